@@ -1,0 +1,2 @@
+budvln_library(actors
+  DEPS budvln::env budvln::model budvln::transport)

@@ -1,0 +1,51 @@
+#include "apps/cli.h"
+
+#include <cstdio>
+
+#include "core/error.h"
+
+namespace budvln::apps {
+
+void AddConfigOptions(CLI::App* command, ConfigArgs* args) {
+  command->add_option("-c,--config", args->path, "YAML config file (keys: configs/defaults.yaml)")
+      ->check(CLI::ExistingFile);
+  command->add_option("--set", args->sets, "Override a key: --set a.b.c=value (repeatable)")
+      ->take_all()
+      ->allow_extra_args(false);
+}
+
+config::Config LoadConfig(const ConfigArgs& args) {
+  return config::Config::Load(FullSchema(), args.path, args.sets);
+}
+
+void RegisterAllCommands(CLI::App* app) {
+  RegisterVersionCommand(app);
+  RegisterConfigCommand(app);
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"budvln: actor-learner training of vision-language navigation agents", "budvln"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  RegisterAllCommands(&app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    for (char& c : msg) {
+      if (c == '\n') c = ' ';
+    }
+    std::fprintf(stderr, "budvln: error: %s (see 'budvln --help')\n", msg.c_str());
+    return 2;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "budvln: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace budvln::apps

@@ -1,0 +1,15 @@
+#include "apps/cli.h"
+#include "core/run_dir.h"
+
+namespace budvln::apps {
+
+const config::Schema& FullSchema() {
+  static const config::Schema* schema = [] {
+    auto* s = new config::Schema;
+    RunConfigSection().Declare(s);
+    return s;
+  }();
+  return *schema;
+}
+
+}  // namespace budvln::apps

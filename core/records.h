@@ -1,0 +1,177 @@
+// The records actors, learner and transport share (DESIGN.md "Records"):
+// plain structs with no behaviour. Env produces Episodes and metrics, actors
+// produce Rollouts, the learner consumes them and produces Tasks and Weights,
+// transport moves all of them between processes.
+//
+// Conventions (REFERENCE.md section 1): Y is up; yaw 0 faces -Z; a positive yaw
+// turns left (counter-clockwise seen from above); distances in metres, angles
+// in radians. Dataset coordinates are double (they round-trip R2R-CE files
+// exactly); per-step poses in rollouts are float (compact on the wire).
+//
+// Observations of a trajectory are kept as one contiguous block (not one
+// buffer per step) so a trajectory crosses the transport in one copy and the
+// learner can view all its frames as one tensor.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace budvln {
+
+using Vec3d = std::array<double, 3>;
+using Vec3f = std::array<float, 3>;
+
+enum class Action : uint8_t { kStop = 0, kForward = 1, kTurnLeft = 2, kTurnRight = 3 };
+inline constexpr int kNumActions = 4;
+
+struct Pose {
+  Vec3f position{};
+  float yaw = 0.f;
+};
+
+// One instruction-following episode, as in an R2R_VLNCE_v1-3 file (field names
+// in the file in comments). Several episodes may share a trajectory_id (path).
+struct Episode {
+  int64_t episode_id = 0;                // episode_id
+  int64_t trajectory_id = 0;             // trajectory_id
+  std::string scene_id;                  // scene_id, e.g. "gen/house_003/house_003.glb"
+  Vec3d start_position{};                // start_position
+  std::array<double, 4> start_rotation{0, 0, 0, 1};  // start_rotation [x, y, z, w]
+  Vec3d goal_position{};                 // goals[0].position
+  double goal_radius = 3.0;              // goals[0].radius
+  double geodesic_distance = 0.0;        // info.geodesic_distance
+  std::vector<Vec3d> reference_path;     // reference_path, start through goal
+  std::string instruction_text;          // instruction.instruction_text
+  std::vector<int32_t> instruction_tokens;  // instruction.instruction_tokens (zero padded)
+  // Ground truth from {split}_gt.json.gz; empty when the split has none.
+  std::vector<uint8_t> gt_actions;       // actions, ending in STOP (0)
+  std::vector<Vec3d> gt_locations;       // locations, forward_steps + 1 of them
+  int32_t gt_forward_steps = 0;          // forward_steps
+};
+
+// What the learner asks an actor to do with an episode.
+enum class Protocol : uint8_t {
+  kDemo = 0,    // oracle follows the reference path (IL data)
+  kGro = 1,     // BudVLN: greedy probe, then group or rectification
+  kDagger = 2,  // mixed oracle/policy execution, every state labelled
+  kEval = 3,    // evaluation, full metrics
+};
+inline constexpr int kNumProtocols = 4;
+
+struct Task {
+  uint64_t task_id = 0;     // unique within a learner run
+  std::string split;        // dataset split the episode belongs to
+  int64_t episode_id = 0;
+  Protocol protocol = Protocol::kEval;
+  uint64_t seed = 0;        // every random choice of the rollout derives from it
+  uint32_t attempt = 0;     // re-issues of the same task after a lease expired
+  float dagger_beta = 0.f;  // DAgger: probability of executing the oracle action
+};
+
+// How a trajectory ended.
+enum class EndReason : uint8_t {
+  kStop = 0,           // the policy (or the oracle) called STOP
+  kStepLimit = 1,      // ran out of steps
+  kOffTrack = 2,       // probe trigger: too far from the reference path / heading
+  kStall = 3,          // probe trigger: no new reference waypoint for too long
+  kPrematureStop = 4,  // probe trigger: STOP far from the goal
+  kForcedStop = 5,     // probe trigger: in the goal zone but no STOP in time
+};
+inline constexpr int kNumEndReasons = 6;
+
+// The metrics of one episode, as habitat-lab / VLN-CE define them.
+struct EpisodeMetrics {
+  double distance_to_goal = 0;  // NE: geodesic distance at the end
+  double success = 0;           // STOP called and NE < 3.0
+  double oracle_success = 0;    // distance_to_goal < 3.0 at some step (start included)
+  double oracle_navigation_error = 0;  // min distance_to_goal along the path
+  double path_length = 0;       // sum of Euclidean step lengths (TL)
+  double spl = 0;               // success * L* / max(L*, path_length)
+  double ndtw = 0;              // exp(-DTW / (|R| * 3.0))
+  double sdtw = 0;              // success * ndtw
+  int32_t steps_taken = 0;      // every action, STOP included
+};
+
+// One step of a trajectory: the action taken from observation t.
+struct Step {
+  Action action = Action::kStop;
+  // log pi(a | history) of all four actions under the behaviour policy, at the
+  // temperature that chose the action (zero-temperature greedy steps store the
+  // temperature-1 distribution).
+  std::array<float, kNumActions> logprobs{};
+  Pose pose;               // pose at which observation t was taken
+  bool collision = false;  // the action was a forward move that was clamped
+  // Expert label (DAgger: oracle action at this state; rectification: the
+  // oracle action of the continuation). kNoLabel where there is none.
+  uint8_t label = kNoLabel;
+  static constexpr uint8_t kNoLabel = 255;
+};
+
+enum class ObsKind : uint8_t { kNone = 0, kPixels = 1, kFeatures = 2 };
+
+// All observations of a trajectory, one per step, contiguous.
+struct Observations {
+  ObsKind kind = ObsKind::kNone;
+  // kPixels: height x width x 3 uint8 (HWC) per step; kFeatures: dim floats.
+  int32_t height = 0, width = 0, dim = 0;
+  std::vector<uint8_t> pixels;   // steps * height * width * 3
+  std::vector<float> features;   // steps * dim
+};
+
+struct Trajectory {
+  std::vector<Step> steps;
+  Observations observations;  // one per step (same count as steps)
+  EpisodeMetrics metrics;
+  EndReason end_reason = EndReason::kStop;
+  std::vector<Vec3f> positions;  // agent positions, start included, one per step + 1
+  float temperature = 1.f;       // sampling temperature of the behaviour policy (0: greedy)
+};
+
+// What a rollout carries (DESIGN.md "Who does what in BudVLN").
+enum class RolloutKind : uint8_t {
+  kGroup = 0,          // GRPO: G trajectories from one start, the greedy probe first
+  kRectification = 1,  // the probe's prefix up to the anchor + the oracle continuation
+  kDagger = 2,         // DAgger: every step labelled with the oracle action
+  kDemo = 3,           // oracle demonstration
+  kEval = 4,           // evaluation: metrics and path (observations optional)
+};
+inline constexpr int kNumRolloutKinds = 5;
+
+struct Rollout {
+  uint64_t task_id = 0;
+  uint64_t actor_run_id = 0;    // random per actor process start
+  uint64_t policy_version = 0;  // weights version that produced it
+  std::string split;
+  int64_t episode_id = 0;
+  RolloutKind kind = RolloutKind::kEval;
+  // Rectification: steps [0, prefix_length) are the agent's own (not trained
+  // on); steps from prefix_length on are the oracle continuation from the
+  // anchor. Zero for other kinds.
+  int32_t prefix_length = 0;
+  EndReason probe_end = EndReason::kStop;  // how the greedy probe ended (kGro)
+  std::vector<Trajectory> trajectories;
+};
+
+// The trainable parameters, broadcast by the learner.
+struct Weights {
+  uint64_t version = 0;
+  uint64_t architecture_hash = 0;  // actors refuse weights of another architecture
+  std::vector<float> parameters;   // one flat buffer
+};
+
+// Heartbeat of an actor.
+struct Status {
+  uint64_t actor_run_id = 0;
+  std::string host;
+  int32_t pid = 0;
+  uint64_t weights_version = 0;  // version the actor currently runs
+  uint64_t env_steps = 0;        // counters since the actor started
+  uint64_t episodes = 0;
+  uint64_t rollouts = 0;
+  uint64_t rejected_samples = 0;  // received samples that failed validation
+  double wall_seconds = 0;
+};
+
+}  // namespace budvln

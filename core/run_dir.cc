@@ -1,0 +1,106 @@
+#include "core/run_dir.h"
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/log.h"
+
+namespace budvln {
+
+namespace fs = std::filesystem;
+
+const config::Section<RunConfig>& RunConfigSection() {
+  static const auto* section =
+      &(new config::Section<RunConfig>("run"))
+           ->Key("name", &RunConfig::name, "Name of the run: its directory is <root>/<name>")
+           .Key("root", &RunConfig::root, "Directory that holds run directories")
+           .Key("seed", &RunConfig::seed, "Master seed; every random stream derives from it",
+                {.min = 0})
+           .Key("threads", &RunConfig::threads,
+                "CPU threads the whole process may use (learner and actors together)",
+                {.min = 1, .max = 256})
+           .Key("log_level", &RunConfig::log_level, "Terminal log level",
+                {.choices = {"trace", "debug", "info", "warn", "error", "off"}});
+  return *section;
+}
+
+void WriteFileAtomic(const fs::path& path, const std::string& contents) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) Fail("cannot write '{}': {}", tmp.string(), std::strerror(errno));
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) Fail("cannot write '{}': {}", tmp.string(), std::strerror(errno));
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) Fail("cannot rename '{}' to '{}': {}", tmp.string(), path.string(), ec.message());
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail("cannot open '{}': {}", path.string(), std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+RunDir::RunDir(fs::path path) : path_(std::move(path)), metrics_mu_(new std::mutex) {}
+RunDir::RunDir(RunDir&&) noexcept = default;
+RunDir& RunDir::operator=(RunDir&&) noexcept = default;
+RunDir::~RunDir() = default;
+
+RunDir RunDir::Open(const std::string& root, const std::string& name, Mode mode,
+                    const config::Config& config) {
+  if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+    Fail("run.name '{}' must be a plain directory name", name);
+  }
+  const fs::path path = fs::path(root) / name;
+  std::error_code ec;
+  const bool exists = fs::exists(path, ec);
+  switch (mode) {
+    case Mode::kCreate:
+      if (exists) {
+        Fail("run directory '{}' already exists (choose another run.name, or pass --overwrite "
+             "or --resume)",
+             path.string());
+      }
+      break;
+    case Mode::kOverwrite:
+      if (exists) fs::remove_all(path, ec);
+      if (ec) Fail("cannot remove '{}': {}", path.string(), ec.message());
+      break;
+    case Mode::kResume:
+      if (!exists) Fail("cannot resume: run directory '{}' does not exist", path.string());
+      break;
+  }
+  fs::create_directories(path, ec);
+  if (ec) Fail("cannot create run directory '{}': {}", path.string(), ec.message());
+
+  RunDir dir(path);
+  const std::string yaml = config.ToYaml();
+  if (mode == Mode::kResume) {
+    const fs::path stored = path / "config.yaml";
+    if (fs::exists(stored) && ReadFile(stored) != yaml) {
+      Fail("cannot resume '{}': its config.yaml differs from the effective config (compare with "
+           "'budvln config show')",
+           path.string());
+    }
+  }
+  WriteFileAtomic(path / "config.yaml", yaml);
+  AddLogFile((path / "log.txt").string());
+  dir.metrics_.open(path / "metrics.jsonl", std::ios::app);
+  if (!dir.metrics_) Fail("cannot open '{}'", (path / "metrics.jsonl").string());
+  return dir;
+}
+
+void RunDir::AppendMetrics(const std::string& json_line) {
+  std::lock_guard<std::mutex> lock(*metrics_mu_);
+  metrics_ << json_line << '\n';
+  metrics_.flush();
+}
+
+}  // namespace budvln

@@ -1,0 +1,66 @@
+// A run directory: runs/<name>/ holding the effective config.yaml, the log
+// file (log.txt) and metrics.jsonl, plus whatever the run writes (checkpoints,
+// evaluation results, plots).
+//
+// An existing run directory is never overwritten unless the caller asks:
+// kCreate fails if it exists, kOverwrite empties it first, kResume reuses it
+// (and requires it to exist).
+//
+// Thread safety: RunDir is not thread-safe except AppendMetrics, which may be
+// called from any thread.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <string>
+
+#include "core/config.h"
+
+namespace budvln {
+
+struct RunConfig {
+  std::string name = "quickstart";
+  std::string root = "runs";
+  uint64_t seed = 1;
+  int threads = 2;
+  std::string log_level = "info";
+};
+const config::Section<RunConfig>& RunConfigSection();
+
+class RunDir {
+ public:
+  enum class Mode { kCreate, kOverwrite, kResume };
+
+  // Creates or opens <root>/<name>, writes config.yaml (except on resume,
+  // where the stored config must match `config`), adds the log file to the
+  // logger. Throws Error when the directory exists under kCreate, is missing
+  // under kResume, or cannot be written.
+  static RunDir Open(const std::string& root, const std::string& name, Mode mode,
+                     const config::Config& config);
+
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path File(const std::string& name) const { return path_ / name; }
+
+  // Appends one JSON object (one line) to metrics.jsonl and flushes it.
+  void AppendMetrics(const std::string& json_line);
+
+  RunDir(RunDir&&) noexcept;
+  RunDir& operator=(RunDir&&) noexcept;
+  ~RunDir();
+
+ private:
+  explicit RunDir(std::filesystem::path path);
+  std::filesystem::path path_;
+  std::unique_ptr<std::mutex> metrics_mu_;
+  std::ofstream metrics_;  // guarded by *metrics_mu_
+};
+
+// Writes `contents` to `path` atomically (temporary file + rename), so a
+// reader or a crash never sees a half-written file. Throws Error on failure.
+void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents);
+
+// Reads a whole file. Throws Error naming the file on failure.
+std::string ReadFile(const std::filesystem::path& path);
+
+}  // namespace budvln

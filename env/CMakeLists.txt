@@ -1,0 +1,2 @@
+budvln_library(env
+  DEPS budvln::core)

@@ -1,0 +1,2 @@
+budvln_library(learner
+  DEPS budvln::env budvln::model budvln::transport)

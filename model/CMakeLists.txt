@@ -1,0 +1,2 @@
+budvln_library(model
+  DEPS budvln::core)

@@ -1,0 +1,79 @@
+#include "core/run_dir.h"
+
+#include <gtest/gtest.h>
+
+#include "core/log.h"
+
+namespace budvln {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RunDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    InitLogging("warn");
+    RunConfigSection().Declare(&schema_);
+    root_ = fs::temp_directory_path() / ("budvln_rundir_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+  }
+  void TearDown() override {
+    InitLogging("warn");  // drop the file sink before removing its file
+    fs::remove_all(root_);
+  }
+  config::Schema schema_;
+  fs::path root_;
+};
+
+TEST_F(RunDirTest, CreatesConfigLogAndMetrics) {
+  config::Config cfg(schema_);
+  {
+    RunDir dir = RunDir::Open(root_.string(), "r1", RunDir::Mode::kCreate, cfg);
+    dir.AppendMetrics(R"({"update": 1})");
+    dir.AppendMetrics(R"({"update": 2})");
+    spdlog::warn("hello log");
+    spdlog::default_logger()->flush();
+  }
+  EXPECT_EQ(ReadFile(root_ / "r1" / "config.yaml"), cfg.ToYaml());
+  EXPECT_EQ(ReadFile(root_ / "r1" / "metrics.jsonl"), "{\"update\": 1}\n{\"update\": 2}\n");
+  EXPECT_NE(ReadFile(root_ / "r1" / "log.txt").find("hello log"), std::string::npos);
+}
+
+TEST_F(RunDirTest, NeverOverwritesUnlessAsked) {
+  config::Config cfg(schema_);
+  RunDir::Open(root_.string(), "r", RunDir::Mode::kCreate, cfg).AppendMetrics("{}");
+  EXPECT_THROW(RunDir::Open(root_.string(), "r", RunDir::Mode::kCreate, cfg), Error);
+  EXPECT_EQ(ReadFile(root_ / "r" / "metrics.jsonl"), "{}\n");  // untouched
+  RunDir::Open(root_.string(), "r", RunDir::Mode::kOverwrite, cfg);
+  EXPECT_EQ(ReadFile(root_ / "r" / "metrics.jsonl"), "");
+}
+
+TEST_F(RunDirTest, ResumeNeedsAnExistingDirWithTheSameConfig) {
+  config::Config cfg(schema_);
+  EXPECT_THROW(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg), Error);
+  RunDir::Open(root_.string(), "r", RunDir::Mode::kCreate, cfg).AppendMetrics("{\"a\":1}");
+  RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg).AppendMetrics("{\"a\":2}");
+  EXPECT_EQ(ReadFile(root_ / "r" / "metrics.jsonl"), "{\"a\":1}\n{\"a\":2}\n");
+  config::Config other = config::Config::Load(schema_, "", {"run.seed=99"});
+  EXPECT_THROW(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, other), Error);
+}
+
+TEST_F(RunDirTest, RejectsPathLikeNames) {
+  config::Config cfg(schema_);
+  EXPECT_THROW(RunDir::Open(root_.string(), "../x", RunDir::Mode::kCreate, cfg), Error);
+  EXPECT_THROW(RunDir::Open(root_.string(), "", RunDir::Mode::kCreate, cfg), Error);
+}
+
+TEST(WriteFileAtomicTest, ReplacesWholeFile) {
+  const fs::path p = fs::temp_directory_path() / ("budvln_atomic_" + std::to_string(::getpid()));
+  WriteFileAtomic(p, "first");
+  WriteFileAtomic(p, "second");
+  EXPECT_EQ(ReadFile(p), "second");
+  EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
+  fs::remove(p);
+  EXPECT_THROW(ReadFile(p), Error);
+}
+
+}  // namespace
+}  // namespace budvln

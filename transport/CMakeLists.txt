@@ -1,0 +1,2 @@
+budvln_library(transport
+  DEPS budvln::core)
