@@ -1,2 +1,9 @@
+# env: the world (scenes, navmesh, motion, oracle, metrics, dataset I/O,
+# sensors, the house generator). Sources are picked up from env/ and its
+# subfolders (render/, gen/), so parallel work on them needs no edits here.
+file(GLOB_RECURSE _env_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 budvln_library(env
-  DEPS budvln::core)
+  SRCS ${_env_srcs}
+  DEPS budvln::core
+  PRIVATE_THIRD_PARTY budvln_dep_recast TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+                      ZLIB::ZLIB budvln_dep_opencv embree PkgConfig::BUDVLN_OSMESA TBB::tbb)
