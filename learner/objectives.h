@@ -1,0 +1,107 @@
+// The learning objectives of BudVLN and its baselines, as functions of the
+// policy's logits over one trajectory. Each returns its loss and writes
+// d loss / d logits, which the caller back-propagates through the model; none
+// of them knows about the network or the transport.
+//
+//   GRPO (paper Eq. 4-6)     reward -> group advantages -> clipped surrogate
+//                            - beta * KL(pi_theta || pi_ref), mean over steps
+//                            and over the G trajectories of a group
+//   Rectification (Eq. 7)    -alpha * sum_t w_t log pi(a*_t), over the oracle
+//                            continuation only, w_t = decay^(t - anchor)
+//   IL / DAgger (VLN-CE)     sum_t w_t CE_t / sum_t w_t, w_t = inflection weight
+//
+// Conventions. Logits are row-major [T x 4] floats (kNumActions = 4). All
+// arithmetic is in double; gradients are written as float. `scale` multiplies
+// both the returned loss and the gradient (the caller uses it to average over
+// groups / batch), so losses of several trajectories can simply be summed.
+//
+// Choices the paper leaves open (docs/design.md, "Objectives"):
+//  * The ratio rho compares the current policy and the behaviour policy at the
+//    same temperature: the temperature the group was sampled at. The actor
+//    records every group member's log-probabilities (the greedy probe's too)
+//    at that temperature, so rho = 1 exactly when the weights did not change.
+//  * The KL term is the exact KL between the two categorical distributions at
+//    temperature 1 (the policies themselves), at every step of the trajectory.
+//  * A group whose rewards are all equal has zero advantages and carries no
+//    signal; it is reported as degenerate and the caller skips and counts it.
+//
+// Thread safety: pure functions; safe from any thread.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/records.h"
+
+namespace budvln::learner {
+
+struct GrpoParams {
+  double success_bonus = 2.0;   // C_succ
+  double spl_weight = 1.0;      // lambda
+  double distance_cost = 1.0 / 6.0;  // C_dist, per metre of remaining geodesic distance
+  double clip_epsilon = 0.2;    // epsilon of the clipped surrogate
+  double kl_beta = 0.04;        // beta
+  double advantage_epsilon = 1e-6;  // eps in (R - mean) / (std + eps)
+};
+
+// R = 1[success] * (C_succ + lambda * SPL) - C_dist * d_remain. A non-finite
+// remaining distance (goal unreachable from where the agent stopped) is
+// charged as `max_distance`.
+double GrpoReward(const EpisodeMetrics& metrics, const GrpoParams& params,
+                  double max_distance = 30.0);
+
+struct GroupAdvantages {
+  std::vector<double> advantages;  // one per trajectory
+  bool degenerate = false;         // all rewards equal: no signal
+  double mean = 0, std = 0;        // of the rewards (population std)
+};
+GroupAdvantages ComputeAdvantages(std::span<const double> rewards, double epsilon);
+
+struct GrpoStepStats {
+  double loss = 0;           // scaled loss of the trajectory
+  double surrogate = 0;      // mean clipped surrogate (unscaled)
+  double kl = 0;             // mean KL(pi_theta || pi_ref) (unscaled)
+  double clipped_steps = 0;  // steps whose gradient the clip removed
+  double mean_ratio = 0;
+};
+
+// One trajectory of a group. `logits`, `ref_logits`: [T x 4]; `actions`: T;
+// `behaviour_logp`: log-probability of the taken action under the behaviour
+// policy at `temperature` (> 0). Loss = -scale * mean_t(min(rho A, clip(rho) A)
+// - beta KL_t). Writes scale * d loss / d logits into `dlogits` ([T x 4]).
+GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const float> ref_logits,
+                                 std::span<const uint8_t> actions,
+                                 std::span<const float> behaviour_logp, double advantage,
+                                 double temperature, const GrpoParams& params, double scale,
+                                 std::span<float> dlogits);
+
+struct RectParams {
+  double alpha = 1.0;   // weight of the rectification loss
+  double decay = 0.95;  // w_t = decay^(t - prefix_length), w at the anchor = 1
+};
+
+// Weights of the steps of a rectification sample: 0 on the prefix [0, prefix),
+// decay^(t - prefix) on the continuation.
+std::vector<double> RectificationWeights(int steps, int prefix_length, double decay);
+
+// Weighted cross-entropy over the continuation: loss = -scale * alpha *
+// sum_t w_t log softmax(logits_t)[labels_t]. Prefix steps get zero gradient.
+double RectificationLoss(std::span<const float> logits, std::span<const uint8_t> labels,
+                         int prefix_length, const RectParams& params, double scale,
+                         std::span<float> dlogits);
+
+// VLN-CE inflection weights: `inflection_weight` at step 0 and wherever the
+// label differs from the previous label, 1 elsewhere.
+std::vector<double> InflectionWeights(std::span<const uint8_t> labels, double inflection_weight);
+
+// sum_t w_t CE(logits_t, labels_t) / sum_t w_t, times scale. Steps whose
+// label is Step::kNoLabel are skipped.
+double WeightedCrossEntropy(std::span<const float> logits, std::span<const uint8_t> labels,
+                            std::span<const double> weights, double scale,
+                            std::span<float> dlogits);
+
+// log softmax(logits / temperature) of one row of 4.
+void LogSoftmax(const float* logits, double temperature, double* out);
+
+}  // namespace budvln::learner
