@@ -1,0 +1,123 @@
+#include "learner/rollout_inbox.h"
+
+#include <spdlog/fmt/fmt.h>
+
+#include "core/error.h"
+
+namespace budvln::learner {
+
+const char* VerdictName(Verdict v) {
+  switch (v) {
+    case Verdict::kAccepted: return "accepted";
+    case Verdict::kUnknownTask: return "unknown_task";
+    case Verdict::kDuplicate: return "duplicate";
+    case Verdict::kStale: return "stale";
+    case Verdict::kMalformed: return "malformed";
+  }
+  return "?";
+}
+
+bool KindFitsProtocol(RolloutKind kind, Protocol protocol) {
+  switch (protocol) {
+    case Protocol::kDemo: return kind == RolloutKind::kDemo;
+    case Protocol::kGro: return kind == RolloutKind::kGroup || kind == RolloutKind::kRectification;
+    case Protocol::kDagger: return kind == RolloutKind::kDagger;
+    case Protocol::kEval: return kind == RolloutKind::kEval;
+  }
+  return false;
+}
+
+std::string CheckRolloutShape(const Rollout& r, const Task& task, const InboxConfig& config) {
+  if (r.episode_id != task.episode_id || r.split != task.split) {
+    return fmt::format("answers episode {}/{} but task {} is for {}/{}", r.split, r.episode_id,
+                       task.task_id, task.split, task.episode_id);
+  }
+  if (!KindFitsProtocol(r.kind, task.protocol)) {
+    return fmt::format("kind {} does not answer protocol {}", static_cast<int>(r.kind),
+                       static_cast<int>(task.protocol));
+  }
+  const size_t expected_trajectories =
+      r.kind == RolloutKind::kGroup ? static_cast<size_t>(config.group_size) : 1;
+  if (r.trajectories.size() != expected_trajectories) {
+    return fmt::format("has {} trajectories, expected {}", r.trajectories.size(),
+                       expected_trajectories);
+  }
+  for (size_t i = 0; i < r.trajectories.size(); ++i) {
+    const Trajectory& t = r.trajectories[i];
+    const size_t n = t.steps.size();
+    const size_t limit = static_cast<size_t>(config.max_steps) * 2;
+    if (n == 0 || n > limit) {
+      return fmt::format("trajectory {} has {} steps (1..{} allowed)", i, n, limit);
+    }
+    const bool needs_obs = r.kind != RolloutKind::kEval;
+    const auto& o = t.observations;
+    if (needs_obs) {
+      const size_t per_step = o.kind == ObsKind::kPixels
+                                  ? static_cast<size_t>(o.height) * o.width * 3
+                                  : static_cast<size_t>(o.dim);
+      const size_t have = o.kind == ObsKind::kPixels ? o.pixels.size() : o.features.size();
+      if (o.kind == ObsKind::kNone || per_step == 0 || have != per_step * n) {
+        return fmt::format("trajectory {}: observations do not match its {} steps", i, n);
+      }
+    }
+    for (size_t s = 0; s < n; ++s) {
+      if (static_cast<int>(t.steps[s].action) >= kNumActions) {
+        return fmt::format("trajectory {} step {}: action out of range", i, s);
+      }
+    }
+    const bool labelled = r.kind == RolloutKind::kDagger || r.kind == RolloutKind::kDemo;
+    for (size_t s = 0; s < n; ++s) {
+      const bool in_continuation =
+          r.kind == RolloutKind::kRectification && static_cast<int>(s) >= r.prefix_length;
+      const uint8_t label = t.steps[s].label;
+      if ((labelled || in_continuation) && label >= kNumActions) {
+        return fmt::format("trajectory {} step {}: missing expert label", i, s);
+      }
+    }
+    if (r.kind == RolloutKind::kGroup && t.temperature <= 0.f) {
+      return fmt::format("group trajectory {} has no sampling temperature", i);
+    }
+  }
+  if (r.kind == RolloutKind::kRectification) {
+    const int n = static_cast<int>(r.trajectories[0].steps.size());
+    if (r.prefix_length < 0 || r.prefix_length >= n) {
+      return fmt::format("prefix_length {} outside [0, {})", r.prefix_length, n);
+    }
+  } else if (r.prefix_length != 0) {
+    return "prefix_length set on a rollout that is not a rectification";
+  }
+  return "";
+}
+
+RolloutInbox::RolloutInbox(const InboxConfig& config, TaskScheduler* scheduler)
+    : config_(config), scheduler_(scheduler) {
+  BUDVLN_CHECK(scheduler_ != nullptr);
+}
+
+Verdict RolloutInbox::Offer(const Rollout& rollout, uint64_t current_version, std::string* why) {
+  auto verdict = [&](Verdict v) {
+    ++counts_[static_cast<int>(v)];
+    return v;
+  };
+  const Task* task = scheduler_->Find(rollout.task_id);
+  if (task == nullptr) {
+    // Either never issued or already completed; the scheduler's task ids only
+    // grow, so an id below the next one was issued.
+    return verdict(rollout.task_id < scheduler_->position().next_task_id ? Verdict::kDuplicate
+                                                                         : Verdict::kUnknownTask);
+  }
+  const uint64_t lag = static_cast<uint64_t>(config_.max_policy_lag);
+  if (rollout.policy_version > current_version ||
+      rollout.policy_version + lag < current_version) {
+    return verdict(Verdict::kStale);
+  }
+  const std::string problem = CheckRolloutShape(rollout, *task, config_);
+  if (!problem.empty()) {
+    if (why != nullptr) *why = problem;
+    return verdict(Verdict::kMalformed);
+  }
+  BUDVLN_CHECK(scheduler_->Complete(rollout.task_id));
+  return verdict(Verdict::kAccepted);
+}
+
+}  // namespace budvln::learner

@@ -1,0 +1,120 @@
+#include "learner/rollout_inbox.h"
+
+#include <gtest/gtest.h>
+
+namespace budvln::learner {
+namespace {
+
+using std::chrono::seconds;
+
+Trajectory MakeTrajectory(int steps, bool labelled, float temperature = 0.4f) {
+  Trajectory t;
+  t.steps.resize(static_cast<size_t>(steps));
+  for (auto& s : t.steps) {
+    s.action = Action::kForward;
+    if (labelled) s.label = 1;
+  }
+  t.observations.kind = ObsKind::kFeatures;
+  t.observations.dim = 8;
+  t.observations.features.assign(static_cast<size_t>(steps) * 8, 0.5f);
+  t.temperature = temperature;
+  return t;
+}
+
+class InboxTest : public ::testing::Test {
+ protected:
+  InboxTest() : scheduler_("train", {10, 11, 12, 13}, 1, seconds(60)), inbox_(cfg_, &scheduler_) {
+    tasks_ = scheduler_.Issue(Protocol::kGro, 4, TaskScheduler::Clock::now());
+  }
+
+  Rollout Group(const Task& t, uint64_t version) {
+    Rollout r;
+    r.task_id = t.task_id;
+    r.split = t.split;
+    r.episode_id = t.episode_id;
+    r.policy_version = version;
+    r.kind = RolloutKind::kGroup;
+    for (int i = 0; i < cfg_.group_size; ++i) r.trajectories.push_back(MakeTrajectory(5, false));
+    return r;
+  }
+
+  Rollout Rect(const Task& t, uint64_t version, int prefix) {
+    Rollout r = Group(t, version);
+    r.kind = RolloutKind::kRectification;
+    r.trajectories.assign(1, MakeTrajectory(6, false));
+    r.prefix_length = prefix;
+    for (int s = prefix; s < 6; ++s) r.trajectories[0].steps[static_cast<size_t>(s)].label = 2;
+    return r;
+  }
+
+  InboxConfig cfg_;
+  TaskScheduler scheduler_;
+  RolloutInbox inbox_;
+  std::vector<Task> tasks_;
+};
+
+TEST_F(InboxTest, AcceptsOnceThenDuplicate) {
+  EXPECT_EQ(inbox_.Offer(Group(tasks_[0], 3), 3), Verdict::kAccepted);
+  EXPECT_EQ(inbox_.Offer(Group(tasks_[0], 3), 3), Verdict::kDuplicate);
+  EXPECT_EQ(inbox_.count(Verdict::kAccepted), 1u);
+  EXPECT_EQ(inbox_.count(Verdict::kDuplicate), 1u);
+  EXPECT_EQ(scheduler_.outstanding(), 3u);
+}
+
+TEST_F(InboxTest, StaleRolloutsAreDroppedAndTheTaskStaysOutstanding) {
+  EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 1), 3), Verdict::kStale);   // lag 2
+  EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 4), 3), Verdict::kStale);   // from the future
+  EXPECT_NE(scheduler_.Find(tasks_[1].task_id), nullptr);
+  EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 2), 3), Verdict::kAccepted);  // lag 1
+}
+
+TEST_F(InboxTest, UnknownTask) {
+  Rollout r = Group(tasks_[0], 0);
+  r.task_id = 12345;
+  EXPECT_EQ(inbox_.Offer(r, 0), Verdict::kUnknownTask);
+}
+
+TEST_F(InboxTest, MalformedRolloutsNameTheProblem) {
+  std::string why;
+  Rollout wrong_episode = Group(tasks_[0], 0);
+  wrong_episode.episode_id = 99;
+  EXPECT_EQ(inbox_.Offer(wrong_episode, 0, &why), Verdict::kMalformed);
+  EXPECT_NE(why.find("episode"), std::string::npos) << why;
+
+  Rollout small_group = Group(tasks_[0], 0);
+  small_group.trajectories.pop_back();
+  EXPECT_EQ(inbox_.Offer(small_group, 0, &why), Verdict::kMalformed);
+  EXPECT_NE(why.find("3 trajectories, expected 4"), std::string::npos) << why;
+
+  Rollout demo = Group(tasks_[0], 0);
+  demo.kind = RolloutKind::kDemo;
+  EXPECT_EQ(inbox_.Offer(demo, 0, &why), Verdict::kMalformed);
+
+  Rollout bad_prefix = Rect(tasks_[0], 0, 6);
+  EXPECT_EQ(inbox_.Offer(bad_prefix, 0, &why), Verdict::kMalformed);
+  EXPECT_NE(why.find("prefix_length"), std::string::npos) << why;
+
+  Rollout unlabelled = Rect(tasks_[0], 0, 2);
+  unlabelled.trajectories[0].steps[4].label = Step::kNoLabel;
+  EXPECT_EQ(inbox_.Offer(unlabelled, 0, &why), Verdict::kMalformed);
+  EXPECT_NE(why.find("step 4: missing expert label"), std::string::npos) << why;
+
+  Rollout short_obs = Group(tasks_[0], 0);
+  short_obs.trajectories[2].observations.features.pop_back();
+  EXPECT_EQ(inbox_.Offer(short_obs, 0, &why), Verdict::kMalformed);
+
+  EXPECT_EQ(inbox_.count(Verdict::kMalformed), 6u);
+  // None of it consumed the task: a good answer is still accepted.
+  EXPECT_EQ(inbox_.Offer(Rect(tasks_[0], 0, 2), 0), Verdict::kAccepted);
+}
+
+TEST(KindFitsProtocolTest, RoutingIsExclusivePerProtocol) {
+  EXPECT_TRUE(KindFitsProtocol(RolloutKind::kGroup, Protocol::kGro));
+  EXPECT_TRUE(KindFitsProtocol(RolloutKind::kRectification, Protocol::kGro));
+  EXPECT_FALSE(KindFitsProtocol(RolloutKind::kDagger, Protocol::kGro));
+  EXPECT_TRUE(KindFitsProtocol(RolloutKind::kDemo, Protocol::kDemo));
+  EXPECT_FALSE(KindFitsProtocol(RolloutKind::kEval, Protocol::kDemo));
+}
+
+}  // namespace
+}  // namespace budvln::learner
