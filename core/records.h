@@ -161,6 +161,24 @@ struct Weights {
   std::vector<float> parameters;   // one flat buffer
 };
 
+// What the learner tells every actor (DESIGN.md "control" topic). Each command
+// supersedes the previous one; `sequence` increases with every command so an
+// actor can tell a new command from a repeat.
+enum class ControlCommand : uint8_t {
+  kRun = 0,       // collect rollouts for the tasks it receives
+  kPause = 1,     // finish the current step, then wait
+  kStop = 2,      // finish the current task and exit
+  kEvaluate = 3,  // evaluate `weights_version` (then keep running)
+};
+inline constexpr int kNumControlCommands = 4;
+
+struct Control {
+  uint64_t sequence = 0;
+  ControlCommand command = ControlCommand::kRun;
+  uint64_t weights_version = 0;  // kEvaluate: the version to evaluate
+  std::string argument;          // free-form detail, e.g. the split to evaluate
+};
+
 // Heartbeat of an actor.
 struct Status {
   uint64_t actor_run_id = 0;

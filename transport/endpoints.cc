@@ -1,0 +1,76 @@
+#include "transport/endpoints.h"
+
+#include <type_traits>
+
+#include "transport/codec.h"
+
+namespace budvln::transport {
+
+uint64_t ReaderStats::total_rejected() const {
+  uint64_t n = 0;
+  for (uint64_t c : rejected) n += c;
+  return n;
+}
+
+template <typename R>
+Writer<R>::Writer(std::unique_ptr<ByteWriter> bytes) : bytes_(std::move(bytes)) {}
+
+template <typename R>
+WriteResult Writer<R>::Write(const R& record, Deadline deadline) {
+  Encode(record, &scratch_);
+  return bytes_->Write(scratch_, deadline);
+}
+
+template <typename R>
+Reader<R>::Reader(std::unique_ptr<ByteReader> bytes) : bytes_(std::move(bytes)) {}
+
+template <typename R>
+bool Reader<R>::PolicyVersionOk(const R& record) {
+  if constexpr (std::is_same_v<R, Weights>) {
+    if (have_version_ && record.version <= last_version_) return false;
+    have_version_ = true;
+    last_version_ = record.version;
+  } else if constexpr (std::is_same_v<R, Rollout>) {
+    if (record.policy_version > max_policy_version_.load()) return false;
+  }
+  return true;
+}
+
+template <typename R>
+ReadResult Reader<R>::Take(R* out, Deadline deadline) {
+  for (;;) {
+    const ReadResult r = bytes_->Take(&scratch_, deadline);
+    if (r != ReadResult::kOk) return r;
+    std::optional<RejectReason> why = Decode(scratch_, out);
+    if (!why && !PolicyVersionOk(*out)) why = RejectReason::kBadPolicyVersion;
+    if (!why) {
+      delivered_.fetch_add(1, std::memory_order_relaxed);
+      return ReadResult::kOk;
+    }
+    rejected_[static_cast<int>(*why)].fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+template <typename R>
+ReaderStats Reader<R>::stats() const {
+  ReaderStats s;
+  s.delivered = delivered_.load(std::memory_order_relaxed);
+  for (int i = 0; i < kNumRejectReasons; ++i) {
+    s.rejected[i] = rejected_[i].load(std::memory_order_relaxed);
+  }
+  s.rejected[static_cast<int>(RejectReason::kIncomplete)] += bytes_->incomplete();
+  return s;
+}
+
+template class Writer<Task>;
+template class Writer<Rollout>;
+template class Writer<Weights>;
+template class Writer<Status>;
+template class Writer<Control>;
+template class Reader<Task>;
+template class Reader<Rollout>;
+template class Reader<Weights>;
+template class Reader<Status>;
+template class Reader<Control>;
+
+}  // namespace budvln::transport

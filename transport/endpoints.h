@@ -1,0 +1,104 @@
+// Typed writers and readers of records, over any Link (link.h).
+//
+//   Writer<R>::Write(record)  encode (codec.h) -> ByteWriter::Write
+//   Reader<R>::Take(&record)  ByteReader::Take -> validate + decode -> record
+//                             a bad sample is dropped, counted by reason, and
+//                             Take goes on waiting for a good one
+//
+// Validation is the same for every implementation. On top of codec.h's
+// checks, Reader<Weights> drops weights whose version is not newer than the
+// last it delivered, and Reader<Rollout> drops rollouts whose policy_version
+// is above set_max_policy_version() (both counted as kBadPolicyVersion).
+//
+// Thread safety: one thread at a time may call Write (Writer) or Take
+// (Reader). stats(), Close(), the matched counts and set_max_policy_version()
+// may be called from any thread.
+//
+// Blocking and shutdown: Write blocks only on keep-all topics whose readers
+// are full, until the deadline (kTimeout: not delivered, retry). Take blocks
+// until a valid record, the deadline (kTimeout) or Close() (kClosed). Close()
+// unblocks both promptly; destroy endpoints after the threads using them
+// have returned.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/records.h"
+#include "transport/link.h"
+#include "transport/reject.h"
+
+namespace budvln::transport {
+
+struct ReaderStats {
+  uint64_t delivered = 0;   // records handed to the caller
+  RejectCounts rejected{};  // dropped samples by RejectReason (kIncomplete included)
+  uint64_t total_rejected() const;
+};
+
+template <typename R>
+class Writer {
+ public:
+  explicit Writer(std::unique_ptr<ByteWriter> bytes);
+  // Encodes and sends one record (see ByteWriter::Write).
+  WriteResult Write(const R& record, Deadline deadline);
+  WriteResult Write(const R& record, std::chrono::milliseconds timeout) {
+    return Write(record, After(timeout));
+  }
+  int MatchedReaders() const { return bytes_->MatchedReaders(); }
+  bool WaitForReaders(int n, Deadline deadline) const {
+    return bytes_->WaitForReaders(n, deadline);
+  }
+  void Close() { bytes_->Close(); }
+  // The byte-level writer, for sending raw (possibly malformed) bytes in tests.
+  ByteWriter& bytes() { return *bytes_; }
+
+ private:
+  std::unique_ptr<ByteWriter> bytes_;
+  std::vector<uint8_t> scratch_;  // encoding buffer, reused
+};
+
+template <typename R>
+class Reader {
+ public:
+  explicit Reader(std::unique_ptr<ByteReader> bytes);
+  // The next valid record into *out. *out is unspecified unless kOk.
+  ReadResult Take(R* out, Deadline deadline);
+  ReadResult Take(R* out, std::chrono::milliseconds timeout) { return Take(out, After(timeout)); }
+  ReaderStats stats() const;
+  int MatchedWriters() const { return bytes_->MatchedWriters(); }
+  bool WaitForWriters(int n, Deadline deadline) const {
+    return bytes_->WaitForWriters(n, deadline);
+  }
+  void Close() { bytes_->Close(); }
+  // Rollouts only: drop rollouts claiming a policy version above `v`.
+  void set_max_policy_version(uint64_t v) { max_policy_version_.store(v); }
+
+ private:
+  // Why a decoded record fails the stateful checks, if it does.
+  bool PolicyVersionOk(const R& record);
+
+  std::unique_ptr<ByteReader> bytes_;
+  std::vector<uint8_t> scratch_;  // received bytes, reused
+  std::atomic<uint64_t> delivered_{0};
+  std::array<std::atomic<uint64_t>, kNumRejectReasons> rejected_{};
+  std::atomic<uint64_t> max_policy_version_{UINT64_MAX};
+  bool have_version_ = false;  // Weights: a version was delivered (Take thread only)
+  uint64_t last_version_ = 0;  // Weights: the last delivered version (Take thread only)
+};
+
+extern template class Writer<Task>;
+extern template class Writer<Rollout>;
+extern template class Writer<Weights>;
+extern template class Writer<Status>;
+extern template class Writer<Control>;
+extern template class Reader<Task>;
+extern template class Reader<Rollout>;
+extern template class Reader<Weights>;
+extern template class Reader<Status>;
+extern template class Reader<Control>;
+
+}  // namespace budvln::transport

@@ -1,0 +1,389 @@
+// Fast DDS 2.9 behind transport's own types (see dds_adapter.h). A port to
+// Fast DDS 3.x changes this file only: headers move to fastdds/..., the
+// fastrtps namespaces become fastdds, ReturnCode_t becomes an int alias,
+// FASTRTPS_DEFAULT_PROFILES_FILE becomes FASTDDS_DEFAULT_PROFILES_FILE, and
+// fastddsgen 3 generates different type-support names.
+#include "transport/internal/dds_adapter.h"
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "budvln_wirePubSubTypes.h"
+#include "core/error.h"
+
+namespace budvln::transport::internal {
+
+extern const char kBuiltinProfiles[];  // builtin_profiles.cc, generated from configs/dds/budvln.xml
+
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+constexpr const char* kProfilesEnv = "FASTRTPS_DEFAULT_PROFILES_FILE";
+
+// Loads the profiles once per process; returns where they came from.
+const std::string& LoadProfiles(const std::string& file) {
+  static std::mutex mu;
+  static std::string source;  // guarded by mu; empty until loaded
+  std::lock_guard<std::mutex> lock(mu);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  if (source.empty()) {
+    const char* env = std::getenv(kProfilesEnv);
+    if (!file.empty()) {
+      if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+        Fail("transport.profiles_file: cannot load DDS profiles from '{}'", file);
+      }
+      source = file;
+    } else if (env != nullptr && *env != '\0') {
+      if (factory->load_profiles() != ReturnCode_t::RETCODE_OK) {
+        Fail("{}: cannot load DDS profiles from '{}'", kProfilesEnv, env);
+      }
+      source = env;
+    } else {
+      const std::string xml = kBuiltinProfiles;
+      if (factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK) {
+        Fail("transport: the built-in DDS profiles do not load");
+      }
+      source = "built-in configs/dds/budvln.xml";
+    }
+  } else if (!file.empty() && file != source) {
+    Fail(
+        "transport.profiles_file: '{}' requested, but this process already loaded DDS "
+        "profiles from {}",
+        file, source);
+  }
+  return source;
+}
+
+std::string GuidString(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  std::ostringstream s;
+  s << guid;
+  return s.str();
+}
+
+dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
+                                       dds::DomainParticipantListener* listener) {
+  const std::string& source = LoadProfiles(o.profiles_file);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(o.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    Fail("transport.profile: no DDS participant profile '{}' in {}", o.profile, source);
+  }
+  qos.name(o.name);
+  if (!o.interfaces.empty()) {
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    for (const std::string& a : o.interfaces) udp->interfaceWhiteList.push_back(a);
+    qos.transport().user_transports.clear();
+    qos.transport().user_transports.push_back(udp);
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    qos.transport().use_builtin_transports = false;
+  }
+  dds::DomainParticipant* p =
+      factory->create_participant(o.domain_id, qos, listener, dds::StatusMask::all());
+  if (p == nullptr) {
+    Fail(
+        "transport: cannot create a DDS participant on domain {} with profile '{}' (interfaces: "
+        "{})",
+        o.domain_id, o.profile,
+        o.interfaces.empty() ? "profile's" : fmt::to_string(o.interfaces.size()));
+  }
+  return p;
+}
+
+template <typename Sample>
+const char* TypeName();
+template <>
+const char* TypeName<wire::BigChunk>() {
+  return "budvln::wire::BigChunk";
+}
+template <>
+const char* TypeName<wire::SmallChunk>() {
+  return "budvln::wire::SmallChunk";
+}
+
+}  // namespace
+
+class DdsParticipant {
+ public:
+  explicit DdsParticipant(const ParticipantOptions& o) : p_(NewParticipant(o, nullptr)) {
+    dds::TypeSupport big(new wire::BigChunkPubSubType());
+    dds::TypeSupport small(new wire::SmallChunkPubSubType());
+    big.register_type(p_, TypeName<wire::BigChunk>());
+    small.register_type(p_, TypeName<wire::SmallChunk>());
+    pub_ = p_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    sub_ = p_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    BUDVLN_CHECK(pub_ != nullptr && sub_ != nullptr);
+  }
+  ~DdsParticipant() {
+    p_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(p_);
+  }
+
+  dds::Topic* TopicFor(const TopicSpec& spec) {
+    std::lock_guard<std::mutex> lock(mu_);
+    dds::Topic*& t = topics_[spec.topic];
+    if (t == nullptr) {
+      t = p_->create_topic(
+          std::string(spec.name),
+          spec.big_chunks ? TypeName<wire::BigChunk>() : TypeName<wire::SmallChunk>(),
+          dds::TOPIC_QOS_DEFAULT);
+      if (t == nullptr) Fail("transport: cannot create DDS topic '{}'", spec.name);
+    }
+    return t;
+  }
+  dds::Publisher* publisher() { return pub_; }
+  dds::Subscriber* subscriber() { return sub_; }
+
+ private:
+  dds::DomainParticipant* p_;
+  dds::Publisher* pub_ = nullptr;
+  dds::Subscriber* sub_ = nullptr;
+  std::mutex mu_;
+  std::map<Topic, dds::Topic*> topics_;  // guarded by mu_
+};
+
+std::shared_ptr<DdsParticipant> CreateParticipant(const ParticipantOptions& options) {
+  return std::make_shared<DdsParticipant>(options);
+}
+
+namespace {
+
+std::string ProfileName(const TopicSpec& spec, bool writer) {
+  return std::string(spec.profile) + (writer ? "_writer" : "_reader");
+}
+
+template <typename Sample>
+class ChunkWriter final : public DdsChunkWriter {
+ public:
+  ChunkWriter(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec) : p_(std::move(p)) {
+    dds::DataWriterQos qos;
+    const std::string profile = ProfileName(spec, true);
+    if (p_->publisher()->get_datawriter_qos_from_profile(profile, qos) !=
+        ReturnCode_t::RETCODE_OK) {
+      Fail("transport: no DDS data_writer profile '{}' in the loaded profiles", profile);
+    }
+    w_ = p_->publisher()->create_datawriter(p_->TopicFor(spec), qos);
+    if (w_ == nullptr) Fail("transport: cannot create the DDS writer of '{}'", spec.name);
+  }
+  ~ChunkWriter() override { p_->publisher()->delete_datawriter(w_); }
+
+  Result Write(const ChunkHeader& h, std::span<const uint8_t> payload) override {
+    sample_.stream_id(h.stream_id);
+    sample_.message_id(h.message_id);
+    sample_.chunk_index(h.index);
+    sample_.chunk_count(h.count);
+    sample_.message_size(h.message_size);
+    sample_.payload().assign(payload.begin(), payload.end());
+    return w_->write(&sample_, dds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK ? Result::kOk
+                                                                            : Result::kTimeout;
+  }
+  int Matched() const override {
+    dds::PublicationMatchedStatus s;
+    w_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+  size_t ChunkCapacity() const override {
+    return std::is_same_v<Sample, wire::BigChunk> ? 1048576 : 16384;
+  }
+
+ private:
+  std::shared_ptr<DdsParticipant> p_;
+  dds::DataWriter* w_ = nullptr;
+  Sample sample_;
+};
+
+class CallbackListener final : public dds::DataReaderListener {
+ public:
+  explicit CallbackListener(std::function<void()> cb) : cb_(std::move(cb)) {}
+  void on_data_available(dds::DataReader*) override { cb_(); }
+
+ private:
+  std::function<void()> cb_;
+};
+
+template <typename Sample>
+class ChunkReader final : public DdsChunkReader {
+ public:
+  ChunkReader(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec,
+              std::function<void()> on_data)
+      : p_(std::move(p)), listener_(std::move(on_data)) {
+    dds::DataReaderQos qos;
+    const std::string profile = ProfileName(spec, false);
+    if (p_->subscriber()->get_datareader_qos_from_profile(profile, qos) !=
+        ReturnCode_t::RETCODE_OK) {
+      Fail("transport: no DDS data_reader profile '{}' in the loaded profiles", profile);
+    }
+    r_ = p_->subscriber()->create_datareader(p_->TopicFor(spec), qos, &listener_,
+                                             dds::StatusMask::data_available());
+    if (r_ == nullptr) Fail("transport: cannot create the DDS reader of '{}'", spec.name);
+  }
+  ~ChunkReader() override {
+    r_->set_listener(nullptr);
+    p_->subscriber()->delete_datareader(r_);
+  }
+
+  bool TakeNext(ChunkHeader* h, std::vector<uint8_t>* payload) override {
+    dds::SampleInfo info;
+    while (r_->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      h->stream_id = sample_.stream_id();
+      h->message_id = sample_.message_id();
+      h->index = sample_.chunk_index();
+      h->count = sample_.chunk_count();
+      h->message_size = sample_.message_size();
+      payload->swap(sample_.payload());
+      return true;
+    }
+    return false;
+  }
+  int Matched() const override {
+    dds::SubscriptionMatchedStatus s;
+    r_->get_subscription_matched_status(s);
+    return s.current_count;
+  }
+
+ private:
+  std::shared_ptr<DdsParticipant> p_;
+  CallbackListener listener_;
+  dds::DataReader* r_ = nullptr;
+  Sample sample_;
+};
+
+}  // namespace
+
+std::unique_ptr<DdsChunkWriter> CreateChunkWriter(std::shared_ptr<DdsParticipant> participant,
+                                                  const TopicSpec& spec) {
+  if (spec.big_chunks) return std::make_unique<ChunkWriter<wire::BigChunk>>(participant, spec);
+  return std::make_unique<ChunkWriter<wire::SmallChunk>>(participant, spec);
+}
+
+std::unique_ptr<DdsChunkReader> CreateChunkReader(std::shared_ptr<DdsParticipant> participant,
+                                                  const TopicSpec& spec,
+                                                  std::function<void()> on_data) {
+  if (spec.big_chunks) {
+    return std::make_unique<ChunkReader<wire::BigChunk>>(participant, spec, std::move(on_data));
+  }
+  return std::make_unique<ChunkReader<wire::SmallChunk>>(participant, spec, std::move(on_data));
+}
+
+EndpointQos ProfileQos(const TopicSpec& spec, bool writer, const std::string& profiles_file) {
+  LoadProfiles(profiles_file);
+  // Profiles are read through a publisher or subscriber; a disabled-by-default
+  // participant factory entity is not needed: use the XML attributes directly.
+  ParticipantOptions o;
+  o.profile = "budvln_participant_loopback";
+  o.profiles_file = profiles_file;
+  o.domain_id = 231;  // no endpoints are created: nothing to cross-talk with
+  DdsParticipant p(o);
+  EndpointQos q;
+  const auto fill = [&](const auto& qos) {
+    q.reliable = qos.reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
+    q.keep_all = qos.history().kind == dds::KEEP_ALL_HISTORY_QOS;
+    q.transient_local = qos.durability().kind == dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.depth = qos.history().depth;
+    q.max_samples = qos.resource_limits().max_samples;
+    q.data_sharing = qos.data_sharing().kind() != dds::OFF;
+  };
+  const std::string profile = ProfileName(spec, writer);
+  if (writer) {
+    dds::DataWriterQos qos;
+    if (p.publisher()->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      Fail("transport: no DDS data_writer profile '{}'", profile);
+    }
+    fill(qos);
+  } else {
+    dds::DataReaderQos qos;
+    if (p.subscriber()->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+      Fail("transport: no DDS data_reader profile '{}'", profile);
+    }
+    fill(qos);
+  }
+  return q;
+}
+
+namespace {
+
+// Collects discovery callbacks of a probe participant.
+class ProbeListener final : public dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(
+      dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    std::lock_guard<std::mutex> lock(mu_);
+    const std::string guid = GuidString(info.info.m_guid);
+    if (info.status == Info::DISCOVERED_PARTICIPANT) {
+      participants_[guid] = info.info.m_participantName.to_string();
+    } else if (info.status != Info::CHANGED_QOS_PARTICIPANT) {
+      participants_.erase(guid);
+    }
+  }
+  void on_subscriber_discovery(dds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    Record(GuidString(info.info.guid()), info.info.topicName().to_string(),
+           info.info.typeName().to_string(), false, info.status == Info::DISCOVERED_READER);
+  }
+  void on_publisher_discovery(dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    Record(GuidString(info.info.guid()), info.info.topicName().to_string(),
+           info.info.typeName().to_string(), true, info.status == Info::DISCOVERED_WRITER);
+  }
+
+  ProbeReport Report() {
+    std::lock_guard<std::mutex> lock(mu_);
+    ProbeReport r;
+    for (const auto& [guid, name] : participants_) r.participants.push_back({guid, name});
+    for (const auto& [guid, e] : endpoints_) r.endpoints.push_back(e);
+    return r;
+  }
+
+ private:
+  void Record(const std::string& guid, std::string topic, std::string type, bool writer,
+              bool discovered) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!discovered) {
+      endpoints_.erase(guid);
+      return;
+    }
+    // The participant part of an endpoint GUID is everything before the entity id.
+    const std::string participant = guid.substr(0, guid.rfind('|'));
+    endpoints_[guid] = {std::move(topic), std::move(type), participant, writer};
+  }
+
+  std::mutex mu_;
+  std::map<std::string, std::string> participants_;      // guarded by mu_
+  std::map<std::string, DiscoveredEndpoint> endpoints_;  // guarded by mu_
+};
+
+}  // namespace
+
+ProbeReport Probe(const ParticipantOptions& options, std::chrono::milliseconds listen) {
+  ProbeListener listener;
+  dds::DomainParticipant* p = NewParticipant(options, &listener);
+  std::this_thread::sleep_for(listen);
+  ProbeReport report = listener.Report();
+  p->set_listener(nullptr);
+  dds::DomainParticipantFactory::get_instance()->delete_participant(p);
+  return report;
+}
+
+}  // namespace budvln::transport::internal

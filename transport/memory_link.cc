@@ -1,0 +1,191 @@
+#include "transport/memory_link.h"
+
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "core/error.h"
+
+namespace budvln::transport {
+namespace {
+
+using Message = std::shared_ptr<const std::vector<uint8_t>>;
+
+struct ReaderQueue {
+  std::deque<Message> messages;  // guarded by Channel::mu
+  bool closed = false;           // guarded by Channel::mu
+};
+
+struct WriterState {
+  std::deque<Message> history;  // transient-local: newest `depth`; guarded by Channel::mu
+  bool closed = false;          // guarded by Channel::mu
+};
+
+// One topic of one domain.
+struct Channel {
+  explicit Channel(const TopicSpec& s) : spec(s) {}
+  const TopicSpec& spec;
+  std::mutex mu;
+  std::condition_variable changed;  // any queue grew or shrank, or something closed
+  std::set<ReaderQueue*> readers;
+  std::set<WriterState*> writers;
+};
+
+struct Domain {
+  std::array<std::unique_ptr<Channel>, kNumTopics> channels;
+  Domain() {
+    for (int t = 0; t < kNumTopics; ++t) {
+      channels[t] = std::make_unique<Channel>(Spec(static_cast<Topic>(t)));
+    }
+  }
+};
+
+// Process-wide registry of live domains.
+std::shared_ptr<Domain> AttachDomain(int domain_id) {
+  static std::mutex mu;
+  static std::map<int, std::weak_ptr<Domain>> domains;
+  std::lock_guard<std::mutex> lock(mu);
+  std::shared_ptr<Domain> d = domains[domain_id].lock();
+  if (!d) {
+    d = std::make_shared<Domain>();
+    domains[domain_id] = d;
+  }
+  return d;
+}
+
+class MemoryWriter final : public ByteWriter {
+ public:
+  MemoryWriter(std::shared_ptr<Domain> domain, Topic topic)
+      : domain_(std::move(domain)), ch_(*domain_->channels[static_cast<int>(topic)]) {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    ch_.writers.insert(&state_);
+    ch_.changed.notify_all();
+  }
+  ~MemoryWriter() override {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    ch_.writers.erase(&state_);
+    ch_.changed.notify_all();
+  }
+
+  WriteResult Write(std::span<const uint8_t> message, Deadline deadline) override {
+    if (message.size() > ch_.spec.max_message_bytes) return WriteResult::kTooLarge;
+    auto msg = std::make_shared<const std::vector<uint8_t>>(message.begin(), message.end());
+    std::unique_lock<std::mutex> lock(ch_.mu);
+    const size_t depth = static_cast<size_t>(ch_.spec.depth);
+    if (ch_.spec.keep_all) {
+      const auto room = [&] {
+        if (state_.closed) return true;
+        for (const ReaderQueue* r : ch_.readers) {
+          if (!r->closed && r->messages.size() >= depth) return false;
+        }
+        return true;
+      };
+      if (!ch_.changed.wait_until(lock, deadline, room)) return WriteResult::kTimeout;
+    }
+    if (state_.closed) return WriteResult::kClosed;
+    for (ReaderQueue* r : ch_.readers) {
+      if (r->closed) continue;
+      r->messages.push_back(msg);
+      if (r->messages.size() > depth) r->messages.pop_front();  // keep-last only
+    }
+    if (ch_.spec.transient_local) {
+      state_.history.push_back(msg);
+      if (state_.history.size() > depth) state_.history.pop_front();
+    }
+    ch_.changed.notify_all();
+    return WriteResult::kOk;
+  }
+
+  int MatchedReaders() const override {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    return static_cast<int>(ch_.readers.size());
+  }
+
+  void Close() override {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    state_.closed = true;
+    ch_.changed.notify_all();
+  }
+
+ private:
+  std::shared_ptr<Domain> domain_;
+  Channel& ch_;
+  WriterState state_;
+};
+
+class MemoryReader final : public ByteReader {
+ public:
+  MemoryReader(std::shared_ptr<Domain> domain, Topic topic)
+      : domain_(std::move(domain)), ch_(*domain_->channels[static_cast<int>(topic)]) {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    if (ch_.spec.transient_local) {
+      for (const WriterState* w : ch_.writers) {
+        for (const Message& m : w->history) queue_.messages.push_back(m);
+      }
+    }
+    ch_.readers.insert(&queue_);
+    ch_.changed.notify_all();
+  }
+  ~MemoryReader() override {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    ch_.readers.erase(&queue_);
+    ch_.changed.notify_all();  // a writer blocked on this queue may go on
+  }
+
+  ReadResult Take(std::vector<uint8_t>* out, Deadline deadline) override {
+    std::unique_lock<std::mutex> lock(ch_.mu);
+    if (!ch_.changed.wait_until(lock, deadline,
+                                [&] { return queue_.closed || !queue_.messages.empty(); })) {
+      return ReadResult::kTimeout;
+    }
+    if (queue_.closed) return ReadResult::kClosed;
+    Message m = std::move(queue_.messages.front());
+    queue_.messages.pop_front();
+    ch_.changed.notify_all();  // room for a blocked writer
+    lock.unlock();
+    out->assign(m->begin(), m->end());
+    return ReadResult::kOk;
+  }
+
+  int MatchedWriters() const override {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    return static_cast<int>(ch_.writers.size());
+  }
+  uint64_t incomplete() const override { return 0; }
+
+  void Close() override {
+    std::lock_guard<std::mutex> lock(ch_.mu);
+    queue_.closed = true;
+    ch_.changed.notify_all();
+  }
+
+ private:
+  std::shared_ptr<Domain> domain_;
+  Channel& ch_;
+  ReaderQueue queue_;
+};
+
+class MemoryLink final : public Link {
+ public:
+  explicit MemoryLink(int domain_id) : domain_(AttachDomain(domain_id)) {}
+  std::unique_ptr<ByteWriter> OpenWriter(Topic topic) override {
+    return std::make_unique<MemoryWriter>(domain_, topic);
+  }
+  std::unique_ptr<ByteReader> OpenReader(Topic topic) override {
+    return std::make_unique<MemoryReader>(domain_, topic);
+  }
+  std::string_view backend() const override { return "memory"; }
+
+ private:
+  std::shared_ptr<Domain> domain_;
+};
+
+}  // namespace
+
+std::unique_ptr<Link> MakeMemoryLink(int domain_id) {
+  return std::make_unique<MemoryLink>(domain_id);
+}
+
+}  // namespace budvln::transport

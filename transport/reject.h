@@ -1,0 +1,35 @@
+// Why a received sample was dropped instead of becoming a record.
+//
+// Every reader (Fast DDS or in-memory) validates each sample before decoding
+// it into a record; a sample that fails is dropped and counted under one of
+// these reasons (ReaderStats), never a crash or a stall.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+namespace budvln::transport {
+
+enum class RejectReason : uint8_t {
+  kBadHeader = 0,     // wrong magic or a record kind other than the topic's
+  kWrongVersion,      // wire schema version this build does not speak
+  kTruncated,         // shorter than its own declared sizes
+  kOversized,         // larger than the topic's limit, a count beyond a limit,
+                      // or bytes left over after the record
+  kShapeMismatch,     // sizes disagree with the declared shapes
+  kNonFinite,         // NaN (or an infinity where none is allowed)
+  kBadEnum,           // an enum value outside its range
+  kBadPolicyVersion,  // weights not newer than the last delivered, or a rollout
+                      // from a policy version newer than the learner published
+  kIncomplete,        // a chunked message whose chunks did not all arrive
+};
+inline constexpr int kNumRejectReasons = 9;
+
+// Stable lower-case name, e.g. "non_finite" (used in status and logs).
+std::string_view RejectReasonName(RejectReason reason);
+
+// Rejected-sample counters indexed by RejectReason.
+using RejectCounts = std::array<uint64_t, kNumRejectReasons>;
+
+}  // namespace budvln::transport

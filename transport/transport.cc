@@ -1,0 +1,52 @@
+#include "transport/transport.h"
+
+#include "core/error.h"
+#include "transport/dds_link.h"
+#include "transport/memory_link.h"
+
+namespace budvln::transport {
+
+const config::Section<TransportConfig>& TransportConfigSection() {
+  static const auto* section =
+      &(new config::Section<TransportConfig>("transport"))
+           ->Key("backend", &TransportConfig::backend,
+                 "How processes meet: dds (Fast DDS) or memory (one process only)",
+                 {.choices = {"dds", "memory"}})
+           .Key("domain_id", &TransportConfig::domain_id,
+                "DDS domain id; experiments on different ids are isolated", {0, 232})
+           .Key("profile", &TransportConfig::profile,
+                "DDS participant profile: default (UDP + SHM, multicast discovery) or loopback "
+                "(127.0.0.1 only)",
+                {.choices = {"default", "loopback"}})
+           .Key("profiles_file", &TransportConfig::profiles_file,
+                "DDS XML profiles replacing the built-in configs/dds/budvln.xml (empty: built-in "
+                "or FASTRTPS_DEFAULT_PROFILES_FILE)")
+           .Key("interfaces", &TransportConfig::interfaces,
+                "IPv4 addresses DDS may use for UDP (empty: the profile's choice)");
+  return *section;
+}
+
+std::string ParticipantProfileName(const std::string& profile) {
+  if (profile == "default") return "budvln_participant";
+  if (profile == "loopback") return "budvln_participant_loopback";
+  Fail("transport.profile: unknown profile '{}' (expected default or loopback)", profile);
+}
+
+std::unique_ptr<Transport> Transport::Create(const TransportConfig& config,
+                                             std::string_view participant_name) {
+  if (config.backend == "memory") {
+    return std::make_unique<Transport>(MakeMemoryLink(config.domain_id));
+  }
+  if (config.backend != "dds") {
+    Fail("transport.backend: unknown backend '{}' (expected dds or memory)", config.backend);
+  }
+  DdsOptions o;
+  o.domain_id = config.domain_id;
+  o.profile = ParticipantProfileName(config.profile);
+  o.participant_name = std::string(participant_name);
+  o.interfaces = config.interfaces;
+  o.profiles_file = config.profiles_file;
+  return std::make_unique<Transport>(MakeDdsLink(o));
+}
+
+}  // namespace budvln::transport
