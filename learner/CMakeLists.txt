@@ -4,4 +4,4 @@ file(GLOB_RECURSE _learner_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 budvln_library(learner
   SRCS ${_learner_srcs}
   DEPS budvln::env budvln::model budvln::transport
-  PRIVATE_THIRD_PARTY nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE_THIRD_PARTY nlohmann_json::nlohmann_json budvln_dep_opencv TBB::tbb)
