@@ -68,6 +68,10 @@ struct Task {
   uint64_t seed = 0;        // every random choice of the rollout derives from it
   uint32_t attempt = 0;     // re-issues of the same task after a lease expired
   float dagger_beta = 0.f;  // DAgger: probability of executing the oracle action
+  // The weights version the task must run with: an actor holding older
+  // weights waits for this version before starting the task, so a rollout
+  // depends only on (policy_version, seed). 0: whatever the actor has.
+  uint64_t policy_version = 0;
 };
 
 // How a trajectory ended.
@@ -97,9 +101,9 @@ struct EpisodeMetrics {
 // One step of a trajectory: the action taken from observation t.
 struct Step {
   Action action = Action::kStop;
-  // log pi(a | history) of all four actions under the behaviour policy, at the
-  // temperature that chose the action (zero-temperature greedy steps store the
-  // temperature-1 distribution).
+  // log pi(a | history) of all four actions under the behaviour policy at the
+  // trajectory's `temperature` (for a GRPO group, the sampling temperature,
+  // also for the greedy probe, whose argmax is that distribution's mode).
   std::array<float, kNumActions> logprobs{};
   Pose pose;               // pose at which observation t was taken
   bool collision = false;  // the action was a forward move that was clamped
@@ -126,7 +130,9 @@ struct Trajectory {
   EpisodeMetrics metrics;
   EndReason end_reason = EndReason::kStop;
   std::vector<Vec3f> positions;  // agent positions, start included, one per step + 1
-  float temperature = 1.f;       // sampling temperature of the behaviour policy (0: greedy)
+  // Temperature of the distribution in Step::logprobs (> 0). Whether actions
+  // were sampled from it or taken greedily is the protocol's business.
+  float temperature = 1.f;
 };
 
 // What a rollout carries (DESIGN.md "Who does what in BudVLN").

@@ -201,6 +201,7 @@ void Encode(const Task& r, std::vector<uint8_t>* out) {
   s.Put<uint64_t>(r.seed);
   s.Put<uint32_t>(r.attempt);
   s.Put<float>(r.dagger_beta);
+  s.Put<uint64_t>(r.policy_version);
 }
 
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
@@ -215,6 +216,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
     if (!(r->dagger_beta >= 0 && r->dagger_beta <= 1)) {
       Reject(RejectReason::kNonFinite, "dagger_beta");
     }
+    r->policy_version = s->Get<uint64_t>("policy_version");
   });
 }
 
