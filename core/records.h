@@ -190,6 +190,7 @@ struct Status {
   uint64_t actor_run_id = 0;
   std::string host;
   int32_t pid = 0;
+  int32_t slots = 0;             // tasks the actor can hold at once (its env copies)
   uint64_t weights_version = 0;  // version the actor currently runs
   uint64_t env_steps = 0;        // counters since the actor started
   uint64_t episodes = 0;

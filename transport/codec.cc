@@ -202,6 +202,7 @@ void Encode(const Task& r, std::vector<uint8_t>* out) {
   s.Put<uint32_t>(r.attempt);
   s.Put<float>(r.dagger_beta);
   s.Put<uint64_t>(r.policy_version);
+  s.Put<uint64_t>(r.actor_run_id);
 }
 
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
@@ -217,6 +218,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
       Reject(RejectReason::kNonFinite, "dagger_beta");
     }
     r->policy_version = s->Get<uint64_t>("policy_version");
+    r->actor_run_id = s->Get<uint64_t>("actor_run_id");
   });
 }
 
@@ -290,6 +292,7 @@ void Encode(const Status& r, std::vector<uint8_t>* out) {
   s.Put<uint64_t>(r.actor_run_id);
   s.PutString(r.host);
   s.Put<int32_t>(r.pid);
+  s.Put<int32_t>(r.slots);
   for (uint64_t v : {r.weights_version, r.env_steps, r.episodes, r.rollouts, r.rejected_samples}) {
     s.Put<uint64_t>(v);
   }
@@ -301,6 +304,8 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
     r->actor_run_id = s->Get<uint64_t>("actor_run_id");
     s->GetString(&r->host, WireLimits::kMaxString, "host");
     r->pid = s->Get<int32_t>("pid");
+    r->slots = s->Get<int32_t>("slots");
+    if (r->slots < 0) Reject(RejectReason::kShapeMismatch, "slots");
     r->weights_version = s->Get<uint64_t>("weights_version");
     r->env_steps = s->Get<uint64_t>("env_steps");
     r->episodes = s->Get<uint64_t>("episodes");
