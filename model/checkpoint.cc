@@ -1,0 +1,163 @@
+#include "model/checkpoint.h"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace budvln::model {
+namespace {
+
+constexpr char kMagic[8] = {'B', 'U', 'D', 'V', 'L', 'N', 'C', 'K'};
+
+uint64_t Fnv1a(std::string_view bytes) {
+  uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+template <typename V>
+void Put(std::string* out, V v) {
+  char buf[sizeof(V)];
+  std::memcpy(buf, &v, sizeof(V));
+  out->append(buf, sizeof(V));
+}
+
+// Bounds-checked reader: never reads past the end.
+class Reader {
+ public:
+  Reader(std::string_view bytes, const std::string& source) : bytes_(bytes), source_(source) {}
+  template <typename V>
+  V Get(const char* what) {
+    Need(sizeof(V), what);
+    V v;
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(V));
+    pos_ += sizeof(V);
+    return v;
+  }
+  std::string_view Bytes(size_t n, const char* what) {
+    Need(n, what);
+    std::string_view v = bytes_.substr(pos_, n);
+    pos_ += n;
+    return v;
+  }
+  size_t pos() const { return pos_; }
+
+ private:
+  void Need(size_t n, const char* what) {
+    if (bytes_.size() - pos_ < n) Fail("{}: truncated checkpoint (reading {})", source_, what);
+  }
+  std::string_view bytes_;
+  const std::string& source_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+std::string SerializeCheckpoint(const ParamStore<float>& params) {
+  std::string out(kMagic, sizeof(kMagic));
+  Put<uint32_t>(&out, kCheckpointVersion);
+  Put<uint64_t>(&out, params.ArchHash());
+  Put<uint32_t>(&out, static_cast<uint32_t>(params.tensors().size()));
+  for (const TensorSpec& t : params.tensors()) {
+    Put<uint32_t>(&out, static_cast<uint32_t>(t.name.size()));
+    out += t.name;
+    Put<uint8_t>(&out, static_cast<uint8_t>(t.group));
+    Put<uint32_t>(&out, static_cast<uint32_t>(t.shape.size()));
+    for (int64_t d : t.shape) Put<int64_t>(&out, d);
+  }
+  for (size_t i = 0; i < params.tensors().size(); ++i) {
+    const float* v = params.data(static_cast<int>(i));
+    out.append(reinterpret_cast<const char*>(v), params.tensors()[i].size * sizeof(float));
+  }
+  Put<uint64_t>(&out, Fnv1a(out));
+  return out;
+}
+
+void ParseCheckpoint(std::string_view bytes, const std::string& source, ParamStore<float>* params) {
+  constexpr size_t kMinSize = sizeof(kMagic) + 4 + 8 + 4 + 8;
+  if (bytes.size() < kMinSize)
+    Fail("{}: not a budvln checkpoint (only {} bytes)", source, bytes.size());
+  if (std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
+    Fail("{}: not a budvln checkpoint (bad magic)", source);
+  }
+  Reader r(bytes, source);
+  r.Bytes(sizeof(kMagic), "magic");
+  const uint32_t version = r.Get<uint32_t>("version");
+  if (version != kCheckpointVersion) {
+    Fail("{}: checkpoint format version {} (this build reads {})", source, version,
+         kCheckpointVersion);
+  }
+  const std::string_view body = bytes.substr(0, bytes.size() - 8);
+  uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  if (stored != Fnv1a(body)) Fail("{}: checkpoint checksum mismatch (corrupt file)", source);
+  const uint64_t arch = r.Get<uint64_t>("architecture hash");
+  if (arch != params->ArchHash()) {
+    Fail(
+        "{}: checkpoint architecture {:016x} does not match the model's {:016x} (different "
+        "model.* sizes or LoRA settings)",
+        source, arch, params->ArchHash());
+  }
+  const uint32_t count = r.Get<uint32_t>("tensor count");
+  const auto& tensors = params->tensors();
+  if (count != tensors.size()) {
+    Fail("{}: checkpoint has {} tensors, the model {}", source, count, tensors.size());
+  }
+  for (const TensorSpec& t : tensors) {
+    const uint32_t len = r.Get<uint32_t>("tensor name length");
+    const std::string_view name = r.Bytes(len, "tensor name");
+    if (name != t.name)
+      Fail("{}: checkpoint tensor '{}' where the model has '{}'", source, name, t.name);
+    const uint8_t group = r.Get<uint8_t>("tensor group");
+    if (group != static_cast<uint8_t>(t.group))
+      Fail("{}: tensor '{}' in another group", source, t.name);
+    const uint32_t rank = r.Get<uint32_t>("tensor rank");
+    bool same = rank == t.shape.size();
+    for (uint32_t d = 0; d < rank; ++d) {
+      const int64_t dim = r.Get<int64_t>("tensor shape");
+      same = same && dim == t.shape[d];
+    }
+    if (!same) Fail("{}: tensor '{}' has another shape in the checkpoint", source, t.name);
+  }
+  const size_t data_bytes = static_cast<size_t>(params->size()) * sizeof(float);
+  if (body.size() - r.pos() != data_bytes) {
+    Fail("{}: checkpoint holds {} bytes of values, the model needs {}", source,
+         body.size() - r.pos(), data_bytes);
+  }
+  // Everything verified: copy.
+  for (size_t i = 0; i < tensors.size(); ++i) {
+    const std::string_view v = r.Bytes(tensors[i].size * sizeof(float), "tensor values");
+    std::memcpy(params->data(static_cast<int>(i)), v.data(), v.size());
+  }
+}
+
+void SaveCheckpoint(const std::string& path, const ParamStore<float>& params) {
+  const std::string bytes = SerializeCheckpoint(params);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) Fail("{}: cannot open for writing", tmp);
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!f) Fail("{}: write failed", tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) Fail("{}: cannot rename to {}: {}", tmp, path, ec.message());
+}
+
+void LoadCheckpoint(const std::string& path, ParamStore<float>* params) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) Fail("{}: cannot open checkpoint", path);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  if (f.bad()) Fail("{}: read failed", path);
+  ParseCheckpoint(ss.str(), path, params);
+}
+
+}  // namespace budvln::model

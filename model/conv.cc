@@ -1,0 +1,144 @@
+#include "model/conv.h"
+
+#include <algorithm>
+#include <vector>
+
+#include "model/gemm.h"
+#include "model/layers.h"
+
+namespace budvln::model {
+namespace {
+
+// Images per weight-gradient partial sum; partials are added in chunk order.
+constexpr int kGradChunk = 8;
+
+// col [Cin*k*k, Ho*Wo] from one image x [Cin, H, W].
+template <typename T>
+void Im2Col(const ConvShape& s, const T* x, T* col) {
+  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel;
+  for (int c = 0; c < s.in_c; ++c) {
+    for (int ky = 0; ky < k; ++ky) {
+      for (int kx = 0; kx < k; ++kx) {
+        T* row = col + (int64_t{(c * k + ky) * k + kx}) * ho * wo;
+        for (int oy = 0; oy < ho; ++oy) {
+          const int iy = oy * s.stride - s.pad + ky;
+          T* out = row + int64_t{oy} * wo;
+          if (iy < 0 || iy >= s.in_h) {
+            std::fill_n(out, wo, T(0));
+            continue;
+          }
+          const T* in = x + (int64_t{c} * s.in_h + iy) * s.in_w;
+          for (int ox = 0; ox < wo; ++ox) {
+            const int ix = ox * s.stride - s.pad + kx;
+            out[ox] = (ix >= 0 && ix < s.in_w) ? in[ix] : T(0);
+          }
+        }
+      }
+    }
+  }
+}
+
+// dx [Cin, H, W] (overwritten) from dcol [Cin*k*k, Ho*Wo].
+template <typename T>
+void Col2Im(const ConvShape& s, const T* col, T* dx) {
+  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel;
+  std::fill_n(dx, s.in_size(), T(0));
+  for (int c = 0; c < s.in_c; ++c) {
+    for (int ky = 0; ky < k; ++ky) {
+      for (int kx = 0; kx < k; ++kx) {
+        const T* row = col + (int64_t{(c * k + ky) * k + kx}) * ho * wo;
+        for (int oy = 0; oy < ho; ++oy) {
+          const int iy = oy * s.stride - s.pad + ky;
+          if (iy < 0 || iy >= s.in_h) continue;
+          T* out = dx + (int64_t{c} * s.in_h + iy) * s.in_w;
+          const T* in = row + int64_t{oy} * wo;
+          for (int ox = 0; ox < wo; ++ox) {
+            const int ix = ox * s.stride - s.pad + kx;
+            if (ix >= 0 && ix < s.in_w) out[ix] += in[ox];
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+template <typename T>
+void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
+                   T* y, bool relu) {
+  const int hw = s.out_h() * s.out_w();
+  th.For(N, [&](int64_t i) {
+    std::vector<T> col(size_t(s.col_rows()) * hw);
+    Im2Col(s, x + i * s.in_size(), col.data());
+    T* yi = y + i * s.out_size();
+    // y[Cout, HoWo] = W[Cout, CKK] col[CKK, HoWo]
+    GemmNN<T>(nullptr, s.out_c, hw, s.col_rows(), w, col.data(), yi, false);
+    for (int c = 0; c < s.out_c; ++c) {
+      T* row = yi + int64_t{c} * hw;
+      for (int j = 0; j < hw; ++j) row[j] += b[c];
+    }
+    if (relu) ReluForward<T>(s.out_size(), yi);
+  });
+}
+
+template <typename T>
+void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, const T* x,
+                    const T* y, T* dy, T* dx, T* dw, T* db, bool relu) {
+  const int hw = s.out_h() * s.out_w();
+  const int chunks = (N + kGradChunk - 1) / kGradChunk;
+  const bool params = dw != nullptr || db != nullptr;
+  // Per-chunk partial [dw | db], summed in chunk order below.
+  const int64_t part = s.weight_size() + s.out_c;
+  std::vector<T> partial(params ? size_t(chunks) * part : 0, T(0));
+  th.For(chunks, [&](int64_t chunk) {
+    std::vector<T> col(size_t(s.col_rows()) * hw);
+    T* pw = params ? partial.data() + chunk * part : nullptr;
+    const int end = std::min<int>(N, (chunk + 1) * kGradChunk);
+    for (int i = chunk * kGradChunk; i < end; ++i) {
+      T* dyi = dy + int64_t{i} * s.out_size();
+      if (relu) ReluBackward<T>(s.out_size(), y + int64_t{i} * s.out_size(), dyi);
+      if (params) {
+        Im2Col(s, x + int64_t{i} * s.in_size(), col.data());
+        // dW[Cout, CKK] += dy[Cout, HoWo] col[CKK, HoWo]^T
+        Gemm<T>(nullptr, false, true, s.out_c, s.col_rows(), hw, dyi, hw, col.data(), hw, pw,
+                s.col_rows(), true);
+        T* pb = pw + s.weight_size();
+        for (int c = 0; c < s.out_c; ++c) {
+          const T* row = dyi + int64_t{c} * hw;
+          T acc = 0;
+          for (int j = 0; j < hw; ++j) acc += row[j];
+          pb[c] += acc;
+        }
+      }
+      if (dx) {
+        // dcol[CKK, HoWo] = W[Cout, CKK]^T dy[Cout, HoWo]
+        GemmTN<T>(nullptr, s.col_rows(), hw, s.out_c, w, dyi, col.data(), false);
+        Col2Im(s, col.data(), dx + int64_t{i} * s.in_size());
+      }
+    }
+  });
+  if (!params) return;
+  for (int c = 0; c < chunks; ++c) {
+    const T* pw = partial.data() + int64_t{c} * part;
+    if (dw) {
+      for (int64_t j = 0; j < s.weight_size(); ++j) dw[j] += pw[j];
+    }
+    if (db) {
+      for (int j = 0; j < s.out_c; ++j) db[j] += pw[s.weight_size() + j];
+    }
+  }
+}
+
+template void Conv2dForward<float>(const Threads&, const ConvShape&, int, const float*,
+                                   const float*, const float*, float*, bool);
+template void Conv2dForward<double>(const Threads&, const ConvShape&, int, const double*,
+                                    const double*, const double*, double*, bool);
+template void Conv2dBackward<float>(const Threads&, const ConvShape&, int, const float*,
+                                    const float*, const float*, float*, float*, float*, float*,
+                                    bool);
+template void Conv2dBackward<double>(const Threads&, const ConvShape&, int, const double*,
+                                     const double*, const double*, double*, double*, double*,
+                                     double*, bool);
+
+}  // namespace budvln::model

@@ -1,0 +1,42 @@
+// Conv2d over channel-major images (CHW, as PyTorch's NCHW), by im2col + Gemm.
+//
+// Per image: col [Cin*k*k, Ho*Wo] = im2col(x [Cin, H, W]); y [Cout, Ho*Wo] =
+// W [Cout, Cin*k*k] col + b. Each image is one product whose shape does not
+// depend on how many images are in the call, so an image gives the same
+// output alone or in a batch of any size, on any number of threads.
+//
+// Thread safety: pure functions; the batched calls run images concurrently on
+// the given Threads and reduce weight gradients in a fixed order.
+#pragma once
+
+#include "model/threads.h"
+
+namespace budvln::model {
+
+struct ConvShape {
+  int in_c = 3, in_h = 64, in_w = 64;
+  int out_c = 16, kernel = 3, stride = 2, pad = 1;
+  int out_h() const { return (in_h + 2 * pad - kernel) / stride + 1; }
+  int out_w() const { return (in_w + 2 * pad - kernel) / stride + 1; }
+  int col_rows() const { return in_c * kernel * kernel; }
+  int64_t in_size() const { return int64_t{in_c} * in_h * in_w; }
+  int64_t out_size() const { return int64_t{out_c} * out_h() * out_w(); }
+  int64_t weight_size() const { return int64_t{out_c} * col_rows(); }
+  // Multiply-adds of one image's forward pass.
+  int64_t macs() const { return weight_size() * out_h() * out_w(); }
+};
+
+// x [N, Cin, H, W] -> y [N, Cout, Ho, Wo]; w [Cout, Cin, k, k], b [Cout].
+// With relu, y = max(conv, 0) (the backward pass then takes relu = true too).
+template <typename T>
+void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
+                   T* y, bool relu);
+
+// dy [N, Cout, Ho, Wo] (overwritten: the ReLU mask is applied in place when
+// relu) -> dx [N, Cin, H, W] (overwritten; null to skip), dw [Cout, Cin*k*k]
+// and db [Cout] accumulated (null when frozen). y is the forward output.
+template <typename T>
+void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, const T* x,
+                    const T* y, T* dy, T* dx, T* dw, T* db, bool relu);
+
+}  // namespace budvln::model

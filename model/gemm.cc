@@ -1,0 +1,109 @@
+#include "model/gemm.h"
+
+// GCC 12 reports false "maybe uninitialized" warnings inside its AVX-512
+// intrinsics when Eigen's kernels are inlined (-march=native): silence them
+// for this file only.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+#include <Eigen/Core>
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace budvln::model {
+namespace {
+
+template <typename T>
+using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <typename T>
+using CMap = Eigen::Map<const RowMat<T>, 0, Eigen::OuterStride<>>;
+template <typename T>
+using MMap = Eigen::Map<RowMat<T>, 0, Eigen::OuterStride<>>;
+
+// Below this many multiply-adds a product runs as one serial call.
+constexpr int64_t kParallelMinMacs = int64_t{1} << 18;
+// Tile extents: rows are cut first (each tile keeps the whole K), columns when
+// there are too few rows.
+constexpr int kRowTile = 64;
+constexpr int kColTile = 128;
+
+template <typename T>
+void GemmSerial(bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B, int ldb,
+                T* C, int ldc, bool acc) {
+  MMap<T> c(C, M, N, Eigen::OuterStride<>(ldc));
+  if (K == 0) {
+    if (!acc) c.setZero();
+    return;
+  }
+  // op(A) is M x K; stored as [M, K] or [K, M].
+  CMap<T> a(A, ta ? K : M, ta ? M : K, Eigen::OuterStride<>(lda));
+  CMap<T> b(B, tb ? N : K, tb ? K : N, Eigen::OuterStride<>(ldb));
+  if (!ta && !tb) {
+    if (acc)
+      c.noalias() += a * b;
+    else
+      c.noalias() = a * b;
+  } else if (!ta && tb) {
+    if (acc)
+      c.noalias() += a * b.transpose();
+    else
+      c.noalias() = a * b.transpose();
+  } else if (ta && !tb) {
+    if (acc)
+      c.noalias() += a.transpose() * b;
+    else
+      c.noalias() = a.transpose() * b;
+  } else {
+    if (acc) {
+      c.noalias() += a.transpose() * b.transpose();
+    } else {
+      c.noalias() = a.transpose() * b.transpose();
+    }
+  }
+}
+
+}  // namespace
+
+template <typename T>
+void Gemm(const Threads* threads, bool ta, bool tb, int M, int N, int K, const T* A, int lda,
+          const T* B, int ldb, T* C, int ldc, bool acc) {
+  BUDVLN_CHECK(M >= 0 && N >= 0 && K >= 0);
+  if (M == 0 || N == 0) return;
+  const int64_t macs = int64_t{M} * N * K;
+  const int row_tiles = (M >= 2 * kRowTile) ? (M + kRowTile - 1) / kRowTile : 1;
+  const int col_tiles = (row_tiles == 1 && N >= 2 * kColTile) ? (N + kColTile - 1) / kColTile : 1;
+  if (threads == nullptr || threads->num_threads() == 1 || macs < kParallelMinMacs ||
+      row_tiles * col_tiles == 1) {
+    // The tiling is a function of the shape alone: serial callers compute the
+    // same tiles in order, so serial and parallel results agree bitwise.
+    for (int rt = 0; rt < row_tiles; ++rt) {
+      for (int ct = 0; ct < col_tiles; ++ct) {
+        const int r0 = rt * kRowTile, c0 = ct * kColTile;
+        const int m = row_tiles == 1 ? M : std::min(kRowTile, M - r0);
+        const int n = col_tiles == 1 ? N : std::min(kColTile, N - c0);
+        const T* a = ta ? A + r0 : A + int64_t{r0} * lda;
+        const T* b = tb ? B + int64_t{c0} * ldb : B + c0;
+        GemmSerial<T>(ta, tb, m, n, K, a, lda, b, ldb, C + int64_t{r0} * ldc + c0, ldc, acc);
+      }
+    }
+    return;
+  }
+  threads->For(int64_t{row_tiles} * col_tiles, [&](int64_t tile) {
+    const int rt = static_cast<int>(tile / col_tiles), ct = static_cast<int>(tile % col_tiles);
+    const int r0 = rt * kRowTile, c0 = ct * kColTile;
+    const int m = row_tiles == 1 ? M : std::min(kRowTile, M - r0);
+    const int n = col_tiles == 1 ? N : std::min(kColTile, N - c0);
+    const T* a = ta ? A + r0 : A + int64_t{r0} * lda;
+    const T* b = tb ? B + int64_t{c0} * ldb : B + c0;
+    GemmSerial<T>(ta, tb, m, n, K, a, lda, b, ldb, C + int64_t{r0} * ldc + c0, ldc, acc);
+  });
+}
+
+template void Gemm<float>(const Threads*, bool, bool, int, int, int, const float*, int,
+                          const float*, int, float*, int, bool);
+template void Gemm<double>(const Threads*, bool, bool, int, int, int, const double*, int,
+                           const double*, int, double*, int, bool);
+
+const char* SimdInstructionSets() { return Eigen::SimdInstructionSetsInUse(); }
+
+}  // namespace budvln::model

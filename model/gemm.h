@@ -1,0 +1,51 @@
+// Gemm: the one matrix product every layer uses (row-major, Eigen inside).
+//
+// Keeping Eigen's product in a single translation unit keeps the build fast
+// and gives the benchmarks one place to measure. Large products are cut into
+// output tiles whose sizes depend only on (M, N, K), and the tiles run on the
+// caller's Threads; each output element is computed by exactly one tile, so
+// the result does not depend on the thread count.
+//
+// Thread safety: a pure function of its inputs; concurrent calls must write
+// disjoint outputs.
+#pragma once
+
+#include <cstdint>
+
+#include "model/threads.h"
+
+namespace budvln::model {
+
+// C[M, N] = op(A) op(B) (+ C when accumulate), all row-major with leading
+// dimensions lda, ldb, ldc. op(A) is A [M, K] or, with trans_a, A^T where A
+// is stored [K, M]; likewise op(B) is B [K, N] or B^T of a [N, K] store.
+// threads may be null (serial). T is float or double.
+template <typename T>
+void Gemm(const Threads* threads, bool trans_a, bool trans_b, int M, int N, int K, const T* A,
+          int lda, const T* B, int ldb, T* C, int ldc, bool accumulate);
+
+// Shorthands for the three products of a linear layer y = x W^T:
+//   forward       Y[M, N]  = X[M, K] W[N, K]^T
+//   input grad    dX[M, K] = dY[M, N] W[N, K]
+//   weight grad   dW[N, K] += dY[M, N]^T X[M, K]
+template <typename T>
+inline void GemmNT(const Threads* th, int M, int N, int K, const T* X, const T* W, T* Y,
+                   bool accumulate) {
+  Gemm<T>(th, false, true, M, N, K, X, K, W, K, Y, N, accumulate);
+}
+template <typename T>
+inline void GemmNN(const Threads* th, int M, int N, int K, const T* A, const T* B, T* C,
+                   bool accumulate) {
+  Gemm<T>(th, false, false, M, N, K, A, K, B, N, C, N, accumulate);
+}
+template <typename T>
+inline void GemmTN(const Threads* th, int M, int N, int K, const T* A, const T* B, T* C,
+                   bool accumulate) {
+  // C[M, N] += A[K, M]^T B[K, N]
+  Gemm<T>(th, true, false, M, N, K, A, M, B, N, C, N, accumulate);
+}
+
+// The SIMD instruction sets Eigen was compiled for in this binary.
+const char* SimdInstructionSets();
+
+}  // namespace budvln::model

@@ -1,0 +1,55 @@
+// ModelConfig: the sizes of the policy, its LoRA adapters and frozen groups,
+// and the optimizer's settings; bound to the config keys "model.*".
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+
+namespace budvln::model {
+
+struct ModelConfig {
+  // Visual encoder: a CNN over RGB frames (CHW floats in [0, 1]).
+  int image_height = 64;
+  int image_width = 64;
+  std::vector<int> conv_channels = {16, 32, 32, 32};
+  int conv_kernel = 3;  // padding kernel / 2
+  int conv_stride = 2;
+  int feature_dim = 256;  // per-frame feature (what a frozen encoder ships)
+  // Instruction encoder.
+  int vocab_size = 2504;
+  int max_instruction_tokens = 200;
+  int embed_dim = 64;
+  int instruction_hidden = 64;  // per direction of the BiGRU
+  // State and head.
+  int action_embed_dim = 32;
+  int state_hidden = 256;
+  int attention_dim = 128;
+  int head_hidden = 256;
+  // LoRA adapters on the named linear maps (rank 0: none).
+  int lora_rank = 0;
+  double lora_alpha = 16.0;
+  std::vector<std::string> lora_targets = {"state_gru.ih", "state_gru.hh", "attn.q", "head.fc1",
+                                           "head.fc2"};
+  // Parameter groups the optimizer leaves alone: visual, instruction, state,
+  // head, lora.
+  std::vector<std::string> frozen_groups = {};
+  uint64_t init_seed = 1;
+  // AdamW and the learning-rate schedule.
+  double lr = 3e-4;
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  double adam_eps = 1e-8;
+  double weight_decay = 0.01;
+  double grad_clip_norm = 1.0;  // 0: no clipping
+  std::string lr_schedule = "cosine";
+  int warmup_steps = 100;
+  int total_steps = 10000;
+  double min_lr_ratio = 0.1;  // cosine floor, as a fraction of lr
+};
+
+const config::Section<ModelConfig>& ModelConfigSection();
+
+}  // namespace budvln::model

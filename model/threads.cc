@@ -1,0 +1,45 @@
+#include "model/threads.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
+#include "core/error.h"
+
+namespace budvln::model {
+
+struct Threads::Arena {
+  explicit Arena(int n) : arena(n) {}
+  mutable tbb::task_arena arena;
+};
+
+Threads::Threads(int num_threads) : num_threads_(num_threads) {
+  BUDVLN_CHECK_GE(num_threads, 1);
+  if (num_threads > 1) arena_ = std::make_unique<Arena>(num_threads);
+}
+
+Threads::~Threads() = default;
+
+void Threads::For(int64_t n, const std::function<void(int64_t)>& fn) const {
+  if (n <= 0) return;
+  if (!arena_ || n == 1) {
+    for (int64_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  arena_->arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int64_t>(0, n, 1),
+        [&](const tbb::blocked_range<int64_t>& r) {
+          for (int64_t i = r.begin(); i != r.end(); ++i) fn(i);
+        },
+        tbb::simple_partitioner());
+  });
+}
+
+const Threads& SerialThreads() {
+  static const Threads* serial = new Threads(1);
+  return *serial;
+}
+
+}  // namespace budvln::model
