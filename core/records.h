@@ -72,6 +72,9 @@ struct Task {
   // weights waits for this version before starting the task, so a rollout
   // depends only on (policy_version, seed). 0: whatever the actor has.
   uint64_t policy_version = 0;
+  // The actor the task is addressed to (its Status.actor_run_id): every actor
+  // reads the tasks topic and takes only its own. 0: any actor may take it.
+  uint64_t actor_run_id = 0;
 };
 
 // How a trajectory ended.
