@@ -28,10 +28,6 @@ PolicyT<T>::PolicyT(const ModelConfig& config) : config_(config) {
     s.kernel = c.conv_kernel;
     s.stride = c.conv_stride;
     s.pad = c.conv_kernel / 2;
-    if (s.out_h() < 1 || s.out_w() < 1) {
-      Fail("model.conv_channels: a {}x{} frame is too small for {} conv layers", c.image_height,
-           c.image_width, c.conv_channels.size());
-    }
     conv_shapes_.push_back(s);
     const std::string name = "visual.conv" + std::to_string(l);
     conv_w_.push_back(

@@ -1,0 +1,327 @@
+// Finite-difference checks (double precision) of every layer's backward pass.
+#include "model/layers.h"
+
+#include <gtest/gtest-spi.h>
+#include <gtest/gtest.h>
+
+#include "model/conv.h"
+#include "model/gru.h"
+#include "model_testing.h"
+
+namespace budvln::model {
+namespace {
+
+using testing::ExpectGradient;
+using testing::RandomVector;
+
+// loss = <out, R> for a fixed random R, so d loss / d out = R.
+double Dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+TEST(GradientCheckTest, DetectsAWrongGradient) {
+  std::vector<double> x = {0.5, -1.0};
+  const std::vector<double> wrong = {2 * 0.5 * 1.001, -2.0};  // d/dx sum x^2, first one off
+  auto loss = [&] { return x[0] * x[0] + x[1] * x[1]; };
+  EXPECT_NONFATAL_FAILURE(ExpectGradient("x", x.data(), 2, wrong.data(), loss), "analytic");
+}
+
+TEST(LinearTest, GradientsWithLoraMatchFiniteDifferences) {
+  Rng rng(1);
+  const int M = 5, in = 7, out = 6, r = 3;
+  auto w = RandomVector(&rng, out * in), b = RandomVector(&rng, out);
+  auto a = RandomVector(&rng, r * in), bb = RandomVector(&rng, out * r);
+  auto x = RandomVector(&rng, M * in), R = RandomVector(&rng, M * out);
+  LinearParams<double> p{in, out, w.data(), b.data(), r, 0.7, a.data(), bb.data()};
+  auto loss = [&] {
+    std::vector<double> y(M * out);
+    LinearForward<double>(nullptr, p, M, x.data(), y.data());
+    return Dot(y, R);
+  };
+  std::vector<double> dx(M * in), dw(out * in, 0), db(out, 0), da(r * in, 0), dbb(out * r, 0);
+  LinearBackwardInput<double>(nullptr, p, M, R.data(), dx.data());
+  LinearBackwardParams<double>(nullptr, p, {dw.data(), db.data(), da.data(), dbb.data()}, M,
+                               x.data(), R.data());
+  ExpectGradient("dx", x.data(), x.size(), dx.data(), loss);
+  ExpectGradient("dw", w.data(), w.size(), dw.data(), loss);
+  ExpectGradient("db", b.data(), b.size(), db.data(), loss);
+  ExpectGradient("dA", a.data(), a.size(), da.data(), loss);
+  ExpectGradient("dB", bb.data(), bb.size(), dbb.data(), loss);
+}
+
+TEST(LinearTest, ParallelTilesEqualSerial) {
+  Rng rng(2);
+  const int M = 300, in = 64, out = 300;
+  std::vector<float> w(out * in), x(M * in);
+  for (auto& v : w) v = static_cast<float>(rng.Uniform(-1, 1));
+  for (auto& v : x) v = static_cast<float>(rng.Uniform(-1, 1));
+  LinearParams<float> p{in, out, w.data(), nullptr};
+  std::vector<float> y1(M * out), y2(M * out);
+  Threads two(2);
+  LinearForward<float>(nullptr, p, M, x.data(), y1.data());
+  LinearForward<float>(&two, p, M, x.data(), y2.data());
+  EXPECT_EQ(y1, y2);
+  // And against a plain dot product.
+  double ref = 0;
+  for (int k = 0; k < in; ++k) ref += double(x[7 * in + k]) * w[11 * in + k];
+  EXPECT_NEAR(y1[7 * out + 11], ref, 1e-4);
+}
+
+TEST(EmbeddingTest, BackwardAddsRowsOfRepeatedIds) {
+  Rng rng(3);
+  const int rows = 5, dim = 4, M = 6;
+  auto table = RandomVector(&rng, rows * dim), R = RandomVector(&rng, M * dim);
+  const int ids[M] = {0, 3, 3, 1, 4, 3};
+  auto loss = [&] {
+    std::vector<double> y(M * dim);
+    EmbeddingForward<double>(table.data(), dim, M, ids, y.data());
+    return Dot(y, R);
+  };
+  std::vector<double> dt(rows * dim, 0);
+  EmbeddingBackward<double>(dim, M, ids, R.data(), dt.data());
+  ExpectGradient("dtable", table.data(), table.size(), dt.data(), loss);
+  EXPECT_EQ(dt[2 * dim], 0.0);  // row 2 never looked up
+}
+
+TEST(LayerNormTest, GradientsMatchFiniteDifferences) {
+  Rng rng(4);
+  const int M = 4, D = 9;
+  auto x = RandomVector(&rng, M * D, 2.0), g = RandomVector(&rng, D), be = RandomVector(&rng, D);
+  auto R = RandomVector(&rng, M * D);
+  std::vector<double> y(M * D), mean(M), rstd(M);
+  auto loss = [&] {
+    LayerNormForward<double>(M, D, x.data(), g.data(), be.data(), y.data(), mean.data(),
+                             rstd.data());
+    return Dot(y, R);
+  };
+  loss();
+  std::vector<double> dx(M * D), dg(D, 0), db(D, 0);
+  LayerNormBackward<double>(M, D, x.data(), g.data(), mean.data(), rstd.data(), R.data(), dx.data(),
+                            dg.data(), db.data());
+  ExpectGradient("dx", x.data(), x.size(), dx.data(), loss);
+  ExpectGradient("dgamma", g.data(), g.size(), dg.data(), loss);
+  ExpectGradient("dbeta", be.data(), be.size(), db.data(), loss);
+  // Normalised rows: mean 0, variance 1 before the affine part.
+  for (int j = 0; j < D; ++j) g[j] = 1, be[j] = 0;
+  loss();
+  double mu = 0, var = 0;
+  for (int j = 0; j < D; ++j) mu += y[j];
+  for (int j = 0; j < D; ++j) var += (y[j] - mu / D) * (y[j] - mu / D);
+  EXPECT_NEAR(mu / D, 0.0, 1e-12);
+  EXPECT_NEAR(var / D, 1.0, 1e-3);
+}
+
+TEST(ReluTest, ForwardAndBackward) {
+  std::vector<double> x = {-2, -0.5, 0.5, 3};
+  ReluForward<double>(4, x.data());
+  EXPECT_EQ(x, (std::vector<double>{0, 0, 0.5, 3}));
+  std::vector<double> dy = {1, 2, 3, 4};
+  ReluBackward<double>(4, x.data(), dy.data());
+  EXPECT_EQ(dy, (std::vector<double>{0, 0, 3, 4}));
+}
+
+TEST(SoftmaxTest, GradientsAndTemperature) {
+  Rng rng(5);
+  const int n = 6;
+  auto x = RandomVector(&rng, n, 3.0), R = RandomVector(&rng, n);
+  auto sm_loss = [&] {
+    std::vector<double> p(n);
+    Softmax<double>(n, x.data(), 1.0, p.data());
+    return Dot(p, R);
+  };
+  auto lsm_loss = [&] {
+    std::vector<double> p(n);
+    LogSoftmax<double>(n, x.data(), 1.0, p.data());
+    return Dot(p, R);
+  };
+  std::vector<double> p(n), lp(n), dx(n);
+  Softmax<double>(n, x.data(), 1.0, p.data());
+  SoftmaxBackward<double>(n, p.data(), R.data(), dx.data());
+  ExpectGradient("softmax dx", x.data(), n, dx.data(), sm_loss);
+  LogSoftmax<double>(n, x.data(), 1.0, lp.data());
+  LogSoftmaxBackward<double>(n, lp.data(), R.data(), dx.data());
+  ExpectGradient("log_softmax dx", x.data(), n, dx.data(), lsm_loss);
+  // Temperature: softmax(x / t); log_softmax consistent with softmax.
+  std::vector<double> pt(n), lpt(n), xs(n);
+  for (int j = 0; j < n; ++j) xs[j] = x[j] / 0.4;
+  Softmax<double>(n, x.data(), 0.4, pt.data());
+  Softmax<double>(n, xs.data(), 1.0, p.data());
+  LogSoftmax<double>(n, x.data(), 0.4, lpt.data());
+  for (int j = 0; j < n; ++j) {
+    EXPECT_NEAR(pt[j], p[j], 1e-12);
+    EXPECT_NEAR(std::exp(lpt[j]), pt[j], 1e-12);
+  }
+}
+
+TEST(AttentionTest, GradientsMatchFiniteDifferences) {
+  Rng rng(6);
+  const int n = 5, d = 4, dv = 3;
+  auto q = RandomVector(&rng, d), k = RandomVector(&rng, n * d), v = RandomVector(&rng, n * dv);
+  auto R = RandomVector(&rng, dv);
+  std::vector<double> p(n), ctx(dv);
+  auto loss = [&] {
+    AttentionForward<double>(n, d, dv, q.data(), k.data(), v.data(), p.data(), ctx.data());
+    return Dot(ctx, R);
+  };
+  loss();
+  double psum = 0;
+  for (double x : p) psum += x;
+  EXPECT_NEAR(psum, 1.0, 1e-12);
+  std::vector<double> dq(d), dk(n * d, 0), dvv(n * dv, 0), scratch(n);
+  AttentionBackward<double>(n, d, dv, q.data(), k.data(), v.data(), p.data(), R.data(), dq.data(),
+                            dk.data(), dvv.data(), scratch.data());
+  ExpectGradient("dq", q.data(), d, dq.data(), loss);
+  ExpectGradient("dkeys", k.data(), k.size(), dk.data(), loss);
+  ExpectGradient("dvalues", v.data(), v.size(), dvv.data(), loss);
+}
+
+TEST(ConvTest, GradientsMatchFiniteDifferences) {
+  Rng rng(7);
+  ConvShape s;
+  s.in_c = 2, s.in_h = 7, s.in_w = 6, s.out_c = 3, s.kernel = 3, s.stride = 2, s.pad = 1;
+  const int N = 3;
+  auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
+  auto x = RandomVector(&rng, N * s.in_size()), R = RandomVector(&rng, N * s.out_size());
+  for (bool relu : {false, true}) {
+    std::vector<double> y(N * s.out_size());
+    auto loss = [&] {
+      Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), relu);
+      return Dot(y, R);
+    };
+    loss();
+    std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
+    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), y.data(), dy.data(),
+                           dx.data(), dw.data(), db.data(), relu);
+    ExpectGradient("conv dx", x.data(), x.size(), dx.data(), loss);
+    ExpectGradient("conv dw", w.data(), w.size(), dw.data(), loss);
+    ExpectGradient("conv db", b.data(), b.size(), db.data(), loss);
+  }
+  // One output value against the definition.
+  std::vector<double> y(N * s.out_size());
+  Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), false);
+  const int img = 1, oc = 2, oy = 1, ox = 2;
+  double ref = b[oc];
+  for (int c = 0; c < s.in_c; ++c)
+    for (int ky = 0; ky < 3; ++ky)
+      for (int kx = 0; kx < 3; ++kx) {
+        const int iy = oy * 2 - 1 + ky, ix = ox * 2 - 1 + kx;
+        if (iy < 0 || iy >= s.in_h || ix < 0 || ix >= s.in_w) continue;
+        ref += w[((oc * s.in_c + c) * 3 + ky) * 3 + kx] *
+               x[img * s.in_size() + (c * s.in_h + iy) * s.in_w + ix];
+      }
+  EXPECT_NEAR(y[img * s.out_size() + (oc * s.out_h() + oy) * s.out_w() + ox], ref, 1e-12);
+}
+
+struct GruFixture {
+  explicit GruFixture(Rng* rng, int in, int H, int lora_rank) {
+    wih = RandomVector(rng, 3 * H * in, 0.5);
+    bih = RandomVector(rng, 3 * H, 0.5);
+    whh = RandomVector(rng, 3 * H * H, 0.5);
+    bhh = RandomVector(rng, 3 * H, 0.5);
+    la = RandomVector(rng, std::max(1, lora_rank) * H, 0.5);
+    lb = RandomVector(rng, 3 * H * std::max(1, lora_rank), 0.5);
+    p.in = in;
+    p.hidden = H;
+    p.ih = {in, 3 * H, wih.data(), bih.data()};
+    p.hh = {H, 3 * H, whh.data(), bhh.data(), lora_rank, 0.5, la.data(), lb.data()};
+    gwih.assign(wih.size(), 0), gbih.assign(bih.size(), 0), gwhh.assign(whh.size(), 0);
+    gbhh.assign(bhh.size(), 0), gla.assign(la.size(), 0), glb.assign(lb.size(), 0);
+    g.ih = {gwih.data(), gbih.data()};
+    g.hh = {gwhh.data(), gbhh.data(), gla.data(), glb.data()};
+  }
+  std::vector<double> wih, bih, whh, bhh, la, lb, gwih, gbih, gwhh, gbhh, gla, glb;
+  GruParams<double> p;
+  GruGrads<double> g;
+};
+
+TEST(GruTest, BackpropThroughTimeOver60StepsMatchesFiniteDifferences) {
+  Rng rng(8);
+  const int Tn = 60, M = 3, in = 4, H = 5;
+  GruFixture f(&rng, in, H, /*lora_rank=*/2);
+  auto x = RandomVector(&rng, Tn * M * in), h0 = RandomVector(&rng, M * H);
+  auto R = RandomVector(&rng, Tn * M * H);
+  for (bool reverse : {false, true}) {
+    GruCache<double> cache;
+    std::vector<double> hs(Tn * M * H);
+    auto loss = [&] {
+      GruSequenceForward<double>(nullptr, f.p, Tn, M, x.data(), h0.data(), hs.data(), &cache,
+                                 reverse);
+      return Dot(hs, R);
+    };
+    loss();
+    for (auto* v : {&f.gwih, &f.gbih, &f.gwhh, &f.gbhh, &f.gla, &f.glb}) {
+      std::fill(v->begin(), v->end(), 0.0);
+    }
+    std::vector<double> dx(x.size()), dh0(h0.size());
+    GruSequenceBackward<double>(nullptr, f.p, f.g, Tn, M, x.data(), h0.data(), hs.data(), cache,
+                                R.data(), dx.data(), dh0.data(), reverse);
+    ExpectGradient("gru dx", x.data(), x.size(), dx.data(), loss);
+    ExpectGradient("gru dh0", h0.data(), h0.size(), dh0.data(), loss);
+    ExpectGradient("gru dW_ih", f.wih.data(), f.wih.size(), f.gwih.data(), loss);
+    ExpectGradient("gru db_ih", f.bih.data(), f.bih.size(), f.gbih.data(), loss);
+    ExpectGradient("gru dW_hh", f.whh.data(), f.whh.size(), f.gwhh.data(), loss);
+    ExpectGradient("gru db_hh", f.bhh.data(), f.bhh.size(), f.gbhh.data(), loss);
+    ExpectGradient("gru dA_hh", f.la.data(), f.la.size(), f.gla.data(), loss);
+    ExpectGradient("gru dB_hh", f.lb.data(), f.lb.size(), f.glb.data(), loss);
+  }
+  // The gradient reaches the first input through 60 steps.
+  double first = 0;
+  GruCache<double> cache;
+  std::vector<double> hs(Tn * M * H), dx(x.size());
+  GruSequenceForward<double>(nullptr, f.p, Tn, M, x.data(), h0.data(), hs.data(), &cache);
+  std::vector<double> only_last(R.size(), 0.0);
+  for (int j = 0; j < M * H; ++j) only_last[(Tn - 1) * M * H + j] = 1.0;
+  GruSequenceBackward<double>(nullptr, f.p, f.g, Tn, M, x.data(), h0.data(), hs.data(), cache,
+                              only_last.data(), dx.data(), nullptr);
+  for (int j = 0; j < M * in; ++j) first += std::abs(dx[j]);
+  EXPECT_GT(first, 0.0);
+}
+
+TEST(GruTest, SequenceEqualsRepeatedSteps) {
+  Rng rng(9);
+  const int Tn = 7, M = 4, in = 3, H = 6;
+  GruFixture f(&rng, in, H, 0);
+  auto x = RandomVector(&rng, Tn * M * in);
+  GruCache<double> cache;
+  std::vector<double> hs(Tn * M * H), h(M * H, 0.0), hn(M * H), gates(M * 4 * H), sc(M * 3 * H);
+  GruSequenceForward<double>(nullptr, f.p, Tn, M, x.data(), nullptr, hs.data(), &cache);
+  for (int t = 0; t < Tn; ++t) {
+    GruStepForward<double>(nullptr, f.p, M, x.data() + t * M * in, h.data(), hn.data(),
+                           gates.data(), sc.data());
+    h = hn;
+    for (int j = 0; j < M * H; ++j) ASSERT_EQ(h[j], hs[t * M * H + j]);
+  }
+}
+
+TEST(BiGruTest, GradientsMatchFiniteDifferences) {
+  Rng rng(10);
+  const int n = 9, in = 4, H = 3;
+  GruFixture f(&rng, in, H, 0), b(&rng, in, H, 0);
+  auto x = RandomVector(&rng, n * in), R = RandomVector(&rng, n * 2 * H);
+  BiGruCache<double> cache;
+  std::vector<double> y(n * 2 * H);
+  auto loss = [&] {
+    BiGruForward<double>(nullptr, f.p, b.p, n, x.data(), y.data(), &cache);
+    return Dot(y, R);
+  };
+  loss();
+  std::vector<double> dx(x.size());
+  BiGruBackward<double>(nullptr, f.p, b.p, f.g, b.g, n, x.data(), cache, R.data(), dx.data());
+  ExpectGradient("bigru dx", x.data(), x.size(), dx.data(), loss);
+  ExpectGradient("bigru fwd dW_hh", f.whh.data(), f.whh.size(), f.gwhh.data(), loss);
+  ExpectGradient("bigru bwd dW_ih", b.wih.data(), b.wih.size(), b.gwih.data(), loss);
+  ExpectGradient("bigru bwd db_hh", b.bhh.data(), b.bhh.size(), b.gbhh.data(), loss);
+  // The backward direction's state at position 0 has read the whole sequence,
+  // so the first output depends on the last input.
+  const double keep = x[(n - 1) * in];
+  BiGruForward<double>(nullptr, f.p, b.p, n, x.data(), y.data(), &cache);
+  const double y0 = y[H];
+  x[(n - 1) * in] = keep + 1.0;
+  BiGruForward<double>(nullptr, f.p, b.p, n, x.data(), y.data(), &cache);
+  EXPECT_NE(y[H], y0);
+}
+
+}  // namespace
+}  // namespace budvln::model

@@ -1,0 +1,206 @@
+// The parameter slab, checkpoints and AdamW.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "model/adamw.h"
+#include "model/checkpoint.h"
+#include "model/policy.h"
+#include "model_testing.h"
+#include "testing.h"
+
+namespace budvln::model {
+namespace {
+
+using testing::RandomBatch;
+using testing::TinyConfig;
+
+TEST(ParamStoreTest, TrainableGroupsFormAPrefixAndValuesSurviveRelayout) {
+  Policy policy(TinyConfig());
+  ParamStore<float>& p = policy.params();
+  EXPECT_EQ(p.num_trainable(), p.size());
+  const std::vector<float> before(p.values().begin(), p.values().end());
+  const int conv = p.Find("visual.conv0.w"), fc2 = p.Find("head.fc2.w");
+  const float conv0 = p.data(conv)[3], fc20 = p.data(fc2)[1];
+  const uint64_t arch = p.ArchHash(), layout = p.LayoutHash();
+  p.SetTrainable(Group::kVisual, false);
+  EXPECT_EQ(p.ArchHash(), arch);
+  EXPECT_NE(p.LayoutHash(), layout);
+  EXPECT_EQ(p.data(conv)[3], conv0);
+  EXPECT_EQ(p.data(fc2)[1], fc20);
+  int64_t visual = 0;
+  for (const TensorSpec& t : p.tensors()) {
+    if (t.group == Group::kVisual) {
+      visual += t.size;
+      EXPECT_GE(t.offset, p.num_trainable()) << t.name;
+    } else {
+      EXPECT_LT(t.offset, p.num_trainable()) << t.name;
+    }
+  }
+  EXPECT_EQ(p.num_trainable(), p.size() - visual);
+  EXPECT_EQ(p.grad(p.values(), conv), nullptr);
+  // Broadcasting: copying values() into another instance gives the same model.
+  Policy other(TinyConfig());
+  other.params().SetTrainable(Group::kVisual, false);
+  ASSERT_EQ(other.params().LayoutHash(), p.LayoutHash());
+  std::copy(p.values().begin(), p.values().end(), other.params().values().begin());
+  auto batch = RandomBatch<float>(TinyConfig(), 3, {3}, 1);
+  std::vector<float> a(12), b(12);
+  Policy::Cache cache;
+  policy.Forward(SerialThreads(), batch.view, &cache, a.data());
+  other.Forward(SerialThreads(), batch.view, &cache, b.data());
+  EXPECT_EQ(a, b);
+}
+
+TEST(CheckpointTest, RoundTripIsExact) {
+  budvln::testing::TempDir dir;
+  Policy a(TinyConfig());
+  ModelConfig other_seed = TinyConfig();
+  other_seed.init_seed = 99;
+  Policy b(other_seed);
+  ASSERT_NE(std::vector<float>(a.params().values().begin(), a.params().values().end()),
+            std::vector<float>(b.params().values().begin(), b.params().values().end()));
+  b.params().SetTrainable(Group::kHead, false);  // layout differs: loaded by name
+  const std::string path = (dir / "ckpt.bin").string();
+  SaveCheckpoint(path, a.params());
+  LoadCheckpoint(path, &b.params());
+  for (size_t id = 0; id < a.params().tensors().size(); ++id) {
+    const int64_t n = a.params().tensors()[id].size;
+    ASSERT_EQ(0, std::memcmp(a.params().data(int(id)), b.params().data(int(id)), n * 4))
+        << a.params().tensors()[id].name;
+  }
+}
+
+TEST(CheckpointTest, CorruptOrMismatchedFilesAreRejectedAndTheModelIsUnchanged) {
+  budvln::testing::TempDir dir;
+  Policy a(TinyConfig());
+  const std::string good = SerializeCheckpoint(a.params());
+  ModelConfig c2 = TinyConfig();
+  c2.init_seed = 5;
+  Policy target(c2);
+  const std::vector<float> keep(target.params().values().begin(), target.params().values().end());
+  auto expect_error = [&](const std::string& bytes, const std::string& needle) {
+    try {
+      ParseCheckpoint(bytes, "x.ckpt", &target.params());
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("x.ckpt"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(keep,
+              std::vector<float>(target.params().values().begin(), target.params().values().end()));
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] ^= 0x10;  // a value byte
+  expect_error(flipped, "checksum");
+  expect_error(good.substr(0, good.size() - 100), "checksum");
+  expect_error(good.substr(0, 10), "not a budvln checkpoint");
+  std::string magic = good;
+  magic[0] = 'X';
+  expect_error(magic, "bad magic");
+  std::string version = good;
+  version[8] = 7;
+  expect_error(version, "format version 7");
+  // Another architecture.
+  ModelConfig bigger = TinyConfig();
+  bigger.state_hidden = 11;
+  Policy other(bigger);
+  expect_error(SerializeCheckpoint(other.params()), "architecture");
+  // A missing file.
+  EXPECT_THROW(LoadCheckpoint((dir / "none.ckpt").string(), &target.params()), Error);
+  // The file path is named when loading from disk.
+  const std::string path = (dir / "bad.ckpt").string();
+  std::ofstream(path, std::ios::binary) << flipped;
+  try {
+    LoadCheckpoint(path, &target.params());
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+  }
+}
+
+TEST(AdamWTest, FrozenGroupsGetNoUpdateAndTrainableOnesDo) {
+  ModelConfig c = TinyConfig();
+  c.frozen_groups = {"visual", "instruction"};
+  Policy policy(c);
+  const std::vector<float> before(policy.params().values().begin(), policy.params().values().end());
+  AdamWOptions o;
+  o.lr = 1e-2;
+  AdamW opt(o, policy.params());
+  auto batch = RandomBatch<float>(c, 4, {4, 3}, 2);
+  Policy::Cache cache;
+  std::vector<float> logits(4 * 2 * 4), dl(logits.size(), 0.1f);
+  for (int step = 0; step < 3; ++step) {
+    std::vector<float> grads(policy.params().size(), 0.f);
+    policy.Forward(SerialThreads(), batch.view, &cache, logits.data());
+    policy.Backward(SerialThreads(), batch.view, cache, dl.data(), grads);
+    const StepReport r = opt.Step(SerialThreads(), &policy.params(), grads);
+    EXPECT_TRUE(r.applied);
+    EXPECT_GT(r.grad_norm, 0);
+  }
+  for (size_t id = 0; id < policy.params().tensors().size(); ++id) {
+    const TensorSpec& t = policy.params().tensors()[id];
+    const float* now = policy.params().data(int(id));
+    bool changed = false;
+    // `before` was captured in the same (frozen-last) layout.
+    for (int64_t j = 0; j < t.size; ++j) changed |= now[j] != before[t.offset + j];
+    const bool frozen = t.group == Group::kVisual || t.group == Group::kInstruction;
+    if (frozen) {
+      EXPECT_FALSE(changed) << t.name;
+    } else if (t.name != "state.action_embed") {  // start-token row only moves a little
+      EXPECT_TRUE(changed) << t.name;
+    }
+  }
+}
+
+TEST(AdamWTest, MatchesTheFormulaWithDecayAndClipping) {
+  ParamStore<float> p;
+  const int w = p.Add("w", Group::kHead, {2}, /*decay=*/true);
+  const int b = p.Add("b", Group::kHead, {1}, /*decay=*/false);
+  p.data(w)[0] = 1.0f, p.data(w)[1] = -2.0f, p.data(b)[0] = 0.5f;
+  AdamWOptions o;
+  o.lr = 0.1, o.weight_decay = 0.5, o.grad_clip_norm = 1.0, o.eps = 1e-8;
+  AdamW opt(o, p);
+  const std::vector<float> g = {3.0f, 0.0f, 4.0f};  // norm 5 -> clipped to 1
+  const StepReport r = opt.Step(SerialThreads(), &p, g);
+  EXPECT_NEAR(r.grad_norm, 5.0, 1e-12);
+  // First step: m_hat = g, v_hat = g^2, update = sign(g) (for g != 0).
+  EXPECT_NEAR(p.data(w)[0], 1.0 - 0.1 * (1.0 + 0.5 * 1.0), 1e-6);
+  EXPECT_NEAR(p.data(w)[1], -2.0 - 0.1 * (0.0 + 0.5 * -2.0), 1e-6);
+  EXPECT_NEAR(p.data(b)[0], 0.5 - 0.1 * 1.0, 1e-6);  // no decay on biases
+  // A non-finite gradient changes nothing.
+  const std::vector<float> keep(p.values().begin(), p.values().end());
+  const std::vector<float> bad = {NAN, 0.f, 1.f};
+  const StepReport r2 = opt.Step(SerialThreads(), &p, bad);
+  EXPECT_FALSE(r2.applied);
+  EXPECT_EQ(keep, std::vector<float>(p.values().begin(), p.values().end()));
+  EXPECT_EQ(opt.step(), 1);
+}
+
+TEST(AdamWTest, LearningRateSchedules) {
+  AdamWOptions o;
+  o.lr = 1.0;
+  o.schedule = LrSchedule::kConstant;
+  EXPECT_EQ(LearningRate(o, 0), 1.0);
+  EXPECT_EQ(LearningRate(o, 1000), 1.0);
+  o.schedule = LrSchedule::kWarmup;
+  o.warmup_steps = 4;
+  EXPECT_DOUBLE_EQ(LearningRate(o, 0), 0.25);
+  EXPECT_DOUBLE_EQ(LearningRate(o, 3), 1.0);
+  EXPECT_DOUBLE_EQ(LearningRate(o, 100), 1.0);
+  o.schedule = LrSchedule::kCosine;
+  o.total_steps = 14;
+  o.min_lr_ratio = 0.1;
+  EXPECT_DOUBLE_EQ(LearningRate(o, 1), 0.5);
+  EXPECT_DOUBLE_EQ(LearningRate(o, 4), 1.0);
+  EXPECT_NEAR(LearningRate(o, 9), 0.55, 1e-12);  // halfway: (1 + 0.1) / 2
+  EXPECT_NEAR(LearningRate(o, 14), 0.1, 1e-12);
+  EXPECT_NEAR(LearningRate(o, 1000), 0.1, 1e-12);
+  ModelConfig c;
+  c.lr_schedule = "sawtooth";
+  EXPECT_THROW(AdamWOptionsFrom(c), Error);
+}
+
+}  // namespace
+}  // namespace budvln::model
