@@ -1,0 +1,74 @@
+#include "env/gen/house.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "env/gen/furniture.h"
+
+namespace budvln::env::gen {
+namespace {
+
+constexpr uint64_t kSeed = 7;
+constexpr int kHouses = 12;
+
+TEST(House, HousesPassVerificationAndHaveTypedFurnishedRooms) {
+  const GenConfig config;
+  std::set<std::string> room_types, categories;
+  int attempts = 0;
+  for (int i = 0; i < kHouses; ++i) {
+    const House h = GenerateHouse(i, kSeed, config, NavMeshConfig{});
+    attempts += h.attempts;
+    EXPECT_GE(static_cast<int>(h.scene.rooms.size()), config.min_rooms);
+    EXPECT_LE(static_cast<int>(h.scene.rooms.size()), config.max_rooms);
+    EXPECT_EQ(h.scene.id, SceneId(i));
+    EXPECT_EQ(h.scene.rooms[0].type, "hallway");
+    int32_t island = kNoIsland;
+    EXPECT_EQ(VerifyHouse(h.scene, h.navmesh, &island), "");
+    EXPECT_EQ(island, h.floor_island);
+    for (const Room& r : h.scene.rooms) room_types.insert(r.type);
+    for (const SceneObject& o : h.scene.objects) {
+      categories.insert(o.category);
+      EXPECT_GE(o.room, 0);
+      // Every object stands inside (or on the walls of) its room.
+      const Vec3f c{(o.bbox.min[0] + o.bbox.max[0]) / 2, 0, (o.bbox.min[2] + o.bbox.max[2]) / 2};
+      EXPECT_EQ(NearestRoom(h.scene, c), o.room) << o.category;
+    }
+  }
+  for (const char* t :
+       {"hallway", "living_room", "kitchen", "bedroom", "bathroom", "dining_room", "office"}) {
+    EXPECT_TRUE(room_types.count(t)) << t;
+  }
+  EXPECT_GE(categories.size(), 20u);
+  RecordProperty("attempts", attempts);
+  EXPECT_LT(attempts, 3 * kHouses) << "most layouts should pass verification";
+}
+
+TEST(House, SameSeedSameHouse) {
+  const House a = GenerateHouse(3, kSeed, GenConfig{}, NavMeshConfig{});
+  const House b = GenerateHouse(3, kSeed, GenConfig{}, NavMeshConfig{});
+  EXPECT_EQ(a.scene.vertices, b.scene.vertices);
+  EXPECT_EQ(a.scene.triangle_material, b.scene.triangle_material);
+  EXPECT_EQ(a.navmesh->key(), b.navmesh->key());
+  const House c = GenerateHouse(4, kSeed, GenConfig{}, NavMeshConfig{});
+  EXPECT_NE(a.scene.vertices, c.scene.vertices);
+}
+
+TEST(Furniture, CatalogueHasTwentyCategoriesWithColours) {
+  EXPECT_GE(FurnitureCategories().size(), 20u);
+  Rng rng(1);
+  for (const std::string& c : FurnitureCategories()) {
+    const FurnitureModel m = BuildFurniture(c, &rng);
+    EXPECT_FALSE(m.parts.empty()) << c;
+    EXPECT_FALSE(m.color.empty()) << c;
+    for (const Part& p : m.parts) {
+      for (int k = 0; k < 3; ++k) EXPECT_LT(p.box.min[k], p.box.max[k]) << c;
+      EXPECT_GE(p.box.min[2], -1e-4f) << c << ": parts start at the back (z = 0)";
+    }
+  }
+  EXPECT_THROW(BuildFurniture("spaceship", &rng), Error);
+}
+
+}  // namespace
+}  // namespace budvln::env::gen
