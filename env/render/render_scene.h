@@ -1,0 +1,71 @@
+// RenderScene: everything the renderers need from one Scene, built once and
+// shared read-only by every renderer and thread that draws it:
+//
+//   Scene (shared_ptr<const>) --> RenderScene --+--> per-triangle shading data
+//                                               +--> one ceiling light per room
+//                                               +--> committed Embree scene (BVH)
+//
+// Each triangle's shading record names the room on each of its sides (probed
+// just off its centroid along +/- its normal), so a wall between two rooms is
+// lit by the light of whichever room the camera looks from.
+//
+// Thread safety: immutable after construction; every const method may be
+// called from any number of threads at once. SharedRenderScene() is
+// thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/records.h"
+#include "env/scene.h"
+
+namespace budvln::env {
+
+class EmbreeScene;  // embree_scene.h, private to env/render
+
+// Shading inputs of one triangle (32 bytes, read per hit by the ray caster).
+struct ShadeTriangle {
+  float normal[3];          // unit geometric normal, (v1 - v0) x (v2 - v0)
+  float rgb[3];             // base colour in [0, 1]
+  int16_t room_front = -1;  // room on the side the normal points to, or -1
+  int16_t room_back = -1;   // room on the other side, or -1
+  Texture texture = Texture::kPlain;
+};
+
+class RenderScene {
+ public:
+  // Validates `scene` (indices in range, one material per triangle) and
+  // builds the shading data and the Embree scene. Throws Error naming the
+  // scene and the bad field, or on an Embree failure. Expensive (a BVH
+  // build): do it once per loaded scene, e.g. through SharedRenderScene().
+  explicit RenderScene(std::shared_ptr<const Scene> scene);
+  ~RenderScene();
+  RenderScene(const RenderScene&) = delete;
+  RenderScene& operator=(const RenderScene&) = delete;
+
+  const Scene& scene() const { return *scene_; }
+  const std::vector<ShadeTriangle>& triangles() const { return triangles_; }
+  // Per room: the centre of its ceiling (floor polygon centroid at
+  // ceiling_y); a renderer hangs the light render.light_drop_m below it.
+  const std::vector<Vec3f>& light_anchors() const { return light_anchors_; }
+  const EmbreeScene& embree() const { return *embree_; }
+
+ private:
+  std::shared_ptr<const Scene> scene_;
+  std::vector<ShadeTriangle> triangles_;
+  std::vector<Vec3f> light_anchors_;
+  std::unique_ptr<EmbreeScene> embree_;
+};
+
+// The RenderScene of `scene`, built on first use and shared while anyone
+// holds it (a process-wide cache keyed by the Scene object; entries are
+// dropped when the last holder lets go). Throws like the constructor.
+std::shared_ptr<const RenderScene> SharedRenderScene(const std::shared_ptr<const Scene>& scene);
+
+// Index of the room whose floor polygon (XZ) and height range contain p, or
+// -1. Exposed for tests.
+int32_t RoomContaining(const Scene& scene, const Vec3f& p);
+
+}  // namespace budvln::env

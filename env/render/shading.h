@@ -1,0 +1,154 @@
+// The shading model both backends implement (this file for the ray caster;
+// the fragment shader in osmesa_shaders.cc mirrors it line for line, and
+// tests/env/render/backend_agreement_test.cc holds them together):
+//
+//   colour = base_rgb * TextureFactor(texture, u, v) * (ambient + diffuse)
+//   diffuse = light_intensity * max(0, n . l) / (1 + light_falloff * d^2)
+//
+// where n is the triangle's geometric normal turned toward the camera, l the
+// unit vector to the ceiling light of the room on the side of the triangle
+// the camera sees, d the distance to that light (no light: diffuse = 0). No
+// shadows. Colours are the materials' 8-bit values / 255, written back with
+// round-to-nearest and clamping; no gamma curve is applied.
+//
+// Procedural textures use world coordinates projected on the plane the
+// normal is most aligned with (TexturePlane), so a floor's planks run along
+// x and a wall's paint mottling is continuous across triangles. The noise is
+// integer hashing of lattice points (no tables, no std:: random), so both
+// backends and every run compute the same values.
+//
+// Thread safety: pure functions.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "env/scene.h"
+
+namespace budvln::env::shading {
+
+// Texture scales (metres) and contrasts. Named once here; the GLSL shader
+// receives the same numbers through osmesa_shaders.cc.
+inline constexpr float kPlankWidth = 0.18f;
+inline constexpr float kPlankLength = 1.2f;
+inline constexpr float kPlankGap = 0.008f;
+inline constexpr float kPlankGapShade = 0.45f;
+inline constexpr float kPlankBase = 0.8f;
+inline constexpr float kPlankSpread = 0.35f;
+inline constexpr float kGrainScaleU = 2.f;
+inline constexpr float kGrainScaleV = 30.f;
+inline constexpr float kGrainContrast = 0.12f;
+inline constexpr float kTileSize = 0.4f;
+inline constexpr float kGrout = 0.01f;
+inline constexpr float kGroutShade = 1.3f;
+inline constexpr float kTileBase = 0.92f;
+inline constexpr float kTileSpread = 0.16f;
+inline constexpr float kCarpetCell = 0.04f;
+inline constexpr float kCarpetBase = 0.8f;
+inline constexpr float kCarpetSpread = 0.4f;
+inline constexpr float kPaintCell = 0.5f;
+inline constexpr float kPaintBase = 0.94f;
+inline constexpr float kPaintSpread = 0.12f;
+// Row salt of the plank offsets (any constant; changing it changes pictures).
+inline constexpr int32_t kPlankRowSalt = 7;
+
+// A 32-bit integer hash of a lattice point (wrapping arithmetic).
+inline uint32_t Hash(int32_t x, int32_t y) {
+  uint32_t h = static_cast<uint32_t>(x) * 0x27d4eb2du ^ static_cast<uint32_t>(y) * 0x165667b1u;
+  h ^= h >> 15;
+  h *= 0x2c1b3c6du;
+  h ^= h >> 12;
+  h *= 0x297a2d39u;
+  h ^= h >> 15;
+  return h;
+}
+
+// Hash mapped to [0, 1).
+inline float Hash01(int32_t x, int32_t y) {
+  return static_cast<float>(Hash(x, y) >> 8) * (1.f / 16777216.f);
+}
+
+inline int32_t FloorInt(float x) { return static_cast<int32_t>(std::floor(x)); }
+
+inline float Mix(float a, float b, float t) { return a + (b - a) * t; }
+
+// Smoothly interpolated lattice noise in [0, 1).
+inline float ValueNoise(float x, float y) {
+  const float fx0 = std::floor(x);
+  const float fy0 = std::floor(y);
+  const int32_t i = static_cast<int32_t>(fx0);
+  const int32_t j = static_cast<int32_t>(fy0);
+  const float fx = x - fx0;
+  const float fy = y - fy0;
+  const float sx = fx * fx * (3.f - 2.f * fx);
+  const float sy = fy * fy * (3.f - 2.f * fy);
+  const float a = Mix(Hash01(i, j), Hash01(i + 1, j), sx);
+  const float b = Mix(Hash01(i, j + 1), Hash01(i + 1, j + 1), sx);
+  return Mix(a, b, sy);
+}
+
+// Texture coordinates of world point p on a surface with normal n.
+inline void TexturePlane(const float n[3], const float p[3], float* u, float* v) {
+  const float ax = std::fabs(n[0]);
+  const float ay = std::fabs(n[1]);
+  const float az = std::fabs(n[2]);
+  if (ay >= ax && ay >= az) {
+    *u = p[0];
+    *v = p[2];
+  } else if (ax >= az) {
+    *u = p[2];
+    *v = p[1];
+  } else {
+    *u = p[0];
+    *v = p[1];
+  }
+}
+
+inline float Planks(float u, float v) {
+  const float row_f = std::floor(v / kPlankWidth);
+  const int32_t row = static_cast<int32_t>(row_f);
+  const float uu = u + Hash01(row, kPlankRowSalt) * kPlankLength;
+  const float col_f = std::floor(uu / kPlankLength);
+  const float fu = uu - col_f * kPlankLength;
+  const float fv = v - row_f * kPlankWidth;
+  if (fu < kPlankGap || fv < kPlankGap) return kPlankGapShade;
+  const float grain = ValueNoise(uu * kGrainScaleU, v * kGrainScaleV) - 0.5f;
+  return kPlankBase + kPlankSpread * Hash01(static_cast<int32_t>(col_f), row) +
+         kGrainContrast * grain;
+}
+
+inline float Tiles(float u, float v) {
+  const float iu = std::floor(u / kTileSize);
+  const float iv = std::floor(v / kTileSize);
+  const float fu = u - iu * kTileSize;
+  const float fv = v - iv * kTileSize;
+  if (fu < kGrout || fv < kGrout) return kGroutShade;
+  return kTileBase + kTileSpread * Hash01(static_cast<int32_t>(iu), static_cast<int32_t>(iv));
+}
+
+// Brightness factor of a texture at (u, v).
+inline float TextureFactor(Texture texture, float u, float v) {
+  switch (texture) {
+    case Texture::kPlanks:
+      return Planks(u, v);
+    case Texture::kTiles:
+      return Tiles(u, v);
+    case Texture::kCarpet:
+      return kCarpetBase + kCarpetSpread * ValueNoise(u / kCarpetCell, v / kCarpetCell);
+    case Texture::kPaint:
+      return kPaintBase + kPaintSpread * ValueNoise(u / kPaintCell, v / kPaintCell);
+    case Texture::kPlain:
+      break;
+  }
+  return 1.f;
+}
+
+// A colour channel in [0, 1] (values outside are clamped) to 8 bits.
+inline uint8_t ToByte(float c) {
+  const float x = c * 255.f + 0.5f;
+  if (!(x > 0.f)) return 0;  // also NaN
+  if (x >= 255.f) return 255;
+  return static_cast<uint8_t>(x);
+}
+
+}  // namespace budvln::env::shading

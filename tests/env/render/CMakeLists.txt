@@ -1,0 +1,14 @@
+# Renderer tests: camera geometry, backend agreement, golden images, edge
+# cases (env_render), and the 8-thread determinism test (env_render_concurrent).
+add_library(budvln_render_testing STATIC render_testing.cc)
+target_link_libraries(budvln_render_testing PUBLIC budvln::env)
+target_include_directories(budvln_render_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+budvln_apply_flags(budvln_render_testing)
+
+budvln_test(env_render
+  SRCS camera_test.cc backend_agreement_test.cc golden_test.cc render_scene_test.cc
+  DEPS budvln::env budvln_render_testing)
+budvln_test(env_render_concurrent
+  SRCS thread_test.cc
+  DEPS budvln::env budvln_render_testing
+  LABELS concurrent)
