@@ -60,6 +60,14 @@ enum class Protocol : uint8_t {
 };
 inline constexpr int kNumProtocols = 4;
 
+// How a GRO task routes after the greedy probe (ablations are configuration):
+enum class GroRoute : uint8_t {
+  kAdaptive = 0,     // BudVLN: group if the probe succeeded, else rectify
+  kAlwaysGroup = 1,  // GRPO only
+  kNeverGroup = 2,   // rectification only (a succeeding probe yields nothing to train)
+};
+inline constexpr int kNumGroRoutes = 3;
+
 struct Task {
   uint64_t task_id = 0;     // unique within a learner run
   std::string split;        // dataset split the episode belongs to
@@ -75,6 +83,12 @@ struct Task {
   // The actor the task is addressed to (its Status.actor_run_id): every actor
   // reads the tasks topic and takes only its own. 0: any actor may take it.
   uint64_t actor_run_id = 0;
+  // How to run it, so an actor needs no learner settings: the sampling
+  // temperature of group members (kGro), DAgger and stochastic evaluation
+  // (0: greedy); the group size G and the route (kGro).
+  float temperature = 0.4f;
+  int32_t group_size = 4;
+  GroRoute route = GroRoute::kAdaptive;
 };
 
 // How a trajectory ended.

@@ -203,6 +203,9 @@ void Encode(const Task& r, std::vector<uint8_t>* out) {
   s.Put<float>(r.dagger_beta);
   s.Put<uint64_t>(r.policy_version);
   s.Put<uint64_t>(r.actor_run_id);
+  s.Put<float>(r.temperature);
+  s.Put<int32_t>(r.group_size);
+  s.Put<uint8_t>(static_cast<uint8_t>(r.route));
 }
 
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
@@ -219,6 +222,15 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
     }
     r->policy_version = s->Get<uint64_t>("policy_version");
     r->actor_run_id = s->Get<uint64_t>("actor_run_id");
+    r->temperature = s->Get<float>("temperature");
+    if (!std::isfinite(r->temperature) || r->temperature < 0) {
+      Reject(RejectReason::kNonFinite, "temperature");
+    }
+    r->group_size = s->Get<int32_t>("group_size");
+    if (r->group_size < 1 || static_cast<size_t>(r->group_size) > WireLimits::kMaxTrajectories) {
+      Reject(RejectReason::kShapeMismatch, "group_size");
+    }
+    r->route = GetEnum<GroRoute>(s, kNumGroRoutes, "route");
   });
 }
 
