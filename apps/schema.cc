@@ -1,5 +1,6 @@
 #include "apps/cli.h"
 #include "core/run_dir.h"
+#include "model/model_config.h"
 
 namespace budvln::apps {
 
@@ -7,6 +8,7 @@ const config::Schema& FullSchema() {
   static const config::Schema* schema = [] {
     auto* s = new config::Schema;
     RunConfigSection().Declare(s);
+    model::ModelConfigSection().Declare(s);
     return s;
   }();
   return *schema;
