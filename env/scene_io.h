@@ -1,0 +1,44 @@
+// Scene files: glTF 2.0 binary (`.glb`, via tinygltf) for the geometry and
+// materials, so a scene we write opens in any glTF viewer, plus a sidecar
+// JSON (`<stem>.semantic.json` next to the .glb) for the semantics: scene id,
+// exact material colours and textures, objects and rooms.
+//
+// Layout of a .glb we write: one buffer; one POSITION accessor holding every
+// vertex; one mesh whose primitives are the maximal runs of consecutive
+// triangles with the same (material, object), in triangle order, each with
+// extras {"budvln_object": instance_id}. Loading our own file therefore gives
+// back the scene exactly (same vertices, triangles and order), and saving is
+// deterministic, so save(load(save(s))) is byte-identical to save(s).
+//
+// Foreign .glb files (e.g. Matterport scenes) load as triangles with their
+// materials' base colours (node transforms are not applied; non-triangle
+// primitives are skipped); without a sidecar they have no objects or rooms.
+//
+// Thread safety: the functions are reentrant. Errors: unreadable or malformed
+// files throw budvln::Error naming the file and, for the sidecar, the field.
+#pragma once
+
+#include <string>
+
+#include "env/scene.h"
+
+namespace budvln::env {
+
+// "<dir>/<stem>.semantic.json" for "<dir>/<stem>.glb".
+std::string SemanticPathFor(const std::string& glb_path);
+// "<dir>/<stem>.navmesh" for "<dir>/<stem>.glb" (NavMesh::LoadOrBuild's cache).
+std::string NavMeshPathFor(const std::string& glb_path);
+
+// Writes `path` (.glb) and its sidecar. Throws Error on failure.
+void SaveScene(const Scene& scene, const std::string& path);
+
+// Reads `path` and, when it exists, its sidecar. Throws Error.
+Scene LoadScene(const std::string& path);
+
+// The sidecar alone, as text (used by SaveScene; exposed for tests).
+std::string SemanticsToJson(const Scene& scene);
+// Applies a sidecar's text to a scene loaded from its .glb (sets id,
+// materials, objects, rooms). `file` names the sidecar in errors.
+void ApplySemanticsJson(const std::string& text, const std::string& file, Scene* scene);
+
+}  // namespace budvln::env

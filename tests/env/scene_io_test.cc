@@ -1,0 +1,146 @@
+#include "env/scene_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "core/error.h"
+#include "env/nav_query.h"
+#include "env/sample_scenes.h"
+#include "env/scene_cache.h"
+#include "testing.h"
+
+namespace budvln::env {
+namespace {
+
+std::string ReadFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void ExpectSameScene(const Scene& a, const Scene& b) {
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.vertices, b.vertices);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.triangle_material, b.triangle_material);
+  EXPECT_EQ(a.triangle_object, b.triangle_object);
+  ASSERT_EQ(a.materials.size(), b.materials.size());
+  for (size_t i = 0; i < a.materials.size(); ++i) {
+    EXPECT_EQ(a.materials[i].name, b.materials[i].name);
+    EXPECT_EQ(a.materials[i].rgb, b.materials[i].rgb);
+    EXPECT_EQ(a.materials[i].texture, b.materials[i].texture);
+  }
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (size_t i = 0; i < a.objects.size(); ++i) {
+    EXPECT_EQ(a.objects[i].instance_id, b.objects[i].instance_id);
+    EXPECT_EQ(a.objects[i].category, b.objects[i].category);
+    EXPECT_EQ(a.objects[i].color, b.objects[i].color);
+    EXPECT_EQ(a.objects[i].room, b.objects[i].room);
+    EXPECT_EQ(a.objects[i].bbox.min, b.objects[i].bbox.min);
+    EXPECT_EQ(a.objects[i].bbox.max, b.objects[i].bbox.max);
+  }
+  ASSERT_EQ(a.rooms.size(), b.rooms.size());
+  for (size_t i = 0; i < a.rooms.size(); ++i) {
+    EXPECT_EQ(a.rooms[i].type, b.rooms[i].type);
+    EXPECT_EQ(a.rooms[i].floor_polygon, b.rooms[i].floor_polygon);
+    EXPECT_EQ(a.rooms[i].floor_y, b.rooms[i].floor_y);
+    EXPECT_EQ(a.rooms[i].ceiling_y, b.rooms[i].ceiling_y);
+    ASSERT_EQ(a.rooms[i].doors.size(), b.rooms[i].doors.size());
+    for (size_t k = 0; k < a.rooms[i].doors.size(); ++k) {
+      EXPECT_EQ(a.rooms[i].doors[k].center, b.rooms[i].doors[k].center);
+      EXPECT_EQ(a.rooms[i].doors[k].width, b.rooms[i].doors[k].width);
+      EXPECT_EQ(a.rooms[i].doors[k].to_room, b.rooms[i].doors[k].to_room);
+    }
+  }
+  EXPECT_EQ(a.bounds.min, b.bounds.min);
+  EXPECT_EQ(a.bounds.max, b.bounds.max);
+}
+
+TEST(SceneIo, GlbRoundTripIsExactAndByteStable) {
+  testing::TempDir dir;
+  const Scene scene = RoomGrid(2, 3, 4);
+  const std::string path = (dir / "grid.glb").string();
+  SaveScene(scene, path);
+  ASSERT_TRUE(std::filesystem::exists(SemanticPathFor(path)));
+  EXPECT_EQ(ReadFile(path).substr(0, 4), "glTF");
+  const Scene loaded = LoadScene(path);
+  ExpectSameScene(scene, loaded);
+  const std::string again = (dir / "again.glb").string();
+  SaveScene(loaded, again);
+  EXPECT_EQ(ReadFile(path), ReadFile(again));
+  EXPECT_EQ(ReadFile(SemanticPathFor(path)), ReadFile(SemanticPathFor(again)));
+}
+
+TEST(SceneIo, GlbWithoutSidecarLoadsGeometryAndColours) {
+  testing::TempDir dir;
+  const Scene scene = TwoRooms(4, 1);
+  const std::string path = (dir / "rooms.glb").string();
+  SaveScene(scene, path);
+  std::filesystem::remove(SemanticPathFor(path));
+  const Scene loaded = LoadScene(path);
+  EXPECT_EQ(loaded.id, "rooms");
+  EXPECT_EQ(loaded.triangles, scene.triangles);
+  ASSERT_EQ(loaded.materials.size(), scene.materials.size());
+  // sRGB -> linear baseColorFactor -> sRGB is exact for 8-bit colours.
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    EXPECT_EQ(loaded.materials[i].rgb, scene.materials[i].rgb);
+  }
+  EXPECT_TRUE(loaded.rooms.empty());
+}
+
+TEST(SceneIo, MalformedFilesAreErrorsNamingTheFileAndField) {
+  testing::TempDir dir;
+  const std::string path = (dir / "s.glb").string();
+  SaveScene(StraightCorridor(4, 1), path);
+  const std::string side = SemanticPathFor(path);
+  std::string text = ReadFile(side);
+  const size_t at = text.find("\"texture\": \"planks\"");
+  ASSERT_NE(at, std::string::npos);
+  testing::WriteText(side, text.substr(0, at) + "\"texture\": 7" +
+                               text.substr(at + std::string("\"texture\": \"planks\"").size()));
+  try {
+    LoadScene(path);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(side), std::string::npos) << msg;
+    EXPECT_NE(msg.find("materials[0]"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("texture"), std::string::npos) << msg;
+  }
+  testing::WriteText(side, "{ not json");
+  EXPECT_THROW(LoadScene(path), Error);
+  testing::WriteText(path, "not a glb at all");
+  EXPECT_THROW(LoadScene(path), Error);
+  EXPECT_THROW(LoadScene((dir / "missing.glb").string()), Error);
+}
+
+TEST(SceneCache, LoadsOnceSharesAndCachesTheNavmesh) {
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir / "sample");
+  SaveScene(StraightCorridor(10, 1), (dir / "sample/corridor.glb").string());
+  SceneCache cache(dir.path().string(), NavMeshConfig{});
+  std::vector<std::shared_ptr<const LoadedScene>> got(4);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 4; ++i) {
+    threads.emplace_back([&, i] { got[i] = cache.Get("sample/corridor.glb"); });
+  }
+  for (auto& t : threads) t.join();
+  for (int i = 1; i < 4; ++i) EXPECT_EQ(got[i].get(), got[0].get());
+  EXPECT_EQ(cache.size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "sample/corridor.navmesh"));
+  NavQuery q(got[0]->navmesh);
+  EXPECT_NEAR(q.GeodesicDistance(Vec3f{1, 0, 0.5f}, Vec3f{9, 0, 0.5f}), 8.0, 0.02);
+  // A missing scene is an error and is not cached.
+  EXPECT_THROW(cache.Get("sample/missing.glb"), Error);
+  EXPECT_EQ(cache.size(), 1u);
+  auto inserted = cache.Insert("mem/rooms", TwoRooms(4, 1));
+  EXPECT_EQ(cache.Get("mem/rooms").get(), inserted.get());
+}
+
+}  // namespace
+}  // namespace budvln::env
