@@ -12,26 +12,37 @@ namespace {
 // Images per weight-gradient partial sum; partials are added in chunk order.
 constexpr int kGradChunk = 8;
 
+// Output columns ox whose input column ox * stride - pad + kx lies inside
+// [0, in_w): [*lo, *hi).
+inline void ValidRange(const ConvShape& s, int kx, int wo, int* lo, int* hi) {
+  const int first = s.pad - kx;  // need ox * stride >= first
+  *lo = first <= 0 ? 0 : (first + s.stride - 1) / s.stride;
+  const int last = s.in_w - 1 + s.pad - kx;  // need ox * stride <= last
+  *hi = last < 0 ? 0 : std::min(wo, last / s.stride + 1);
+  if (*lo > *hi) *lo = *hi;
+}
+
 // col [Cin*k*k, Ho*Wo] from one image x [Cin, H, W].
 template <typename T>
 void Im2Col(const ConvShape& s, const T* x, T* col) {
-  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel;
+  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
   for (int c = 0; c < s.in_c; ++c) {
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
         T* row = col + (int64_t{(c * k + ky) * k + kx}) * ho * wo;
+        int lo, hi;
+        ValidRange(s, kx, wo, &lo, &hi);
         for (int oy = 0; oy < ho; ++oy) {
-          const int iy = oy * s.stride - s.pad + ky;
+          const int iy = oy * st - s.pad + ky;
           T* out = row + int64_t{oy} * wo;
           if (iy < 0 || iy >= s.in_h) {
             std::fill_n(out, wo, T(0));
             continue;
           }
-          const T* in = x + (int64_t{c} * s.in_h + iy) * s.in_w;
-          for (int ox = 0; ox < wo; ++ox) {
-            const int ix = ox * s.stride - s.pad + kx;
-            out[ox] = (ix >= 0 && ix < s.in_w) ? in[ix] : T(0);
-          }
+          const T* in = x + (int64_t{c} * s.in_h + iy) * s.in_w - s.pad + kx;
+          for (int ox = 0; ox < lo; ++ox) out[ox] = T(0);
+          for (int ox = lo; ox < hi; ++ox) out[ox] = in[ox * st];
+          for (int ox = hi; ox < wo; ++ox) out[ox] = T(0);
         }
       }
     }
@@ -41,25 +52,32 @@ void Im2Col(const ConvShape& s, const T* x, T* col) {
 // dx [Cin, H, W] (overwritten) from dcol [Cin*k*k, Ho*Wo].
 template <typename T>
 void Col2Im(const ConvShape& s, const T* col, T* dx) {
-  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel;
+  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
   std::fill_n(dx, s.in_size(), T(0));
   for (int c = 0; c < s.in_c; ++c) {
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
         const T* row = col + (int64_t{(c * k + ky) * k + kx}) * ho * wo;
+        int lo, hi;
+        ValidRange(s, kx, wo, &lo, &hi);
         for (int oy = 0; oy < ho; ++oy) {
-          const int iy = oy * s.stride - s.pad + ky;
+          const int iy = oy * st - s.pad + ky;
           if (iy < 0 || iy >= s.in_h) continue;
-          T* out = dx + (int64_t{c} * s.in_h + iy) * s.in_w;
+          T* out = dx + (int64_t{c} * s.in_h + iy) * s.in_w - s.pad + kx;
           const T* in = row + int64_t{oy} * wo;
-          for (int ox = 0; ox < wo; ++ox) {
-            const int ix = ox * s.stride - s.pad + kx;
-            if (ix >= 0 && ix < s.in_w) out[ix] += in[ox];
-          }
+          for (int ox = lo; ox < hi; ++ox) out[ox * st] += in[ox];
         }
       }
     }
   }
+}
+
+// Grow-only per-thread im2col buffer.
+template <typename T>
+T* ColScratch(size_t n) {
+  thread_local std::vector<T> col;
+  if (col.size() < n) col.resize(n);
+  return col.data();
 }
 
 }  // namespace
@@ -69,11 +87,11 @@ void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, con
                    T* y, bool relu) {
   const int hw = s.out_h() * s.out_w();
   th.For(N, [&](int64_t i) {
-    std::vector<T> col(size_t(s.col_rows()) * hw);
-    Im2Col(s, x + i * s.in_size(), col.data());
+    T* col = ColScratch<T>(size_t(s.col_rows()) * hw);
+    Im2Col(s, x + i * s.in_size(), col);
     T* yi = y + i * s.out_size();
     // y[Cout, HoWo] = W[Cout, CKK] col[CKK, HoWo]
-    GemmNN<T>(nullptr, s.out_c, hw, s.col_rows(), w, col.data(), yi, false);
+    GemmNN<T>(nullptr, s.out_c, hw, s.col_rows(), w, col, yi, false);
     for (int c = 0; c < s.out_c; ++c) {
       T* row = yi + int64_t{c} * hw;
       for (int j = 0; j < hw; ++j) row[j] += b[c];
@@ -92,17 +110,17 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   const int64_t part = s.weight_size() + s.out_c;
   std::vector<T> partial(params ? size_t(chunks) * part : 0, T(0));
   th.For(chunks, [&](int64_t chunk) {
-    std::vector<T> col(size_t(s.col_rows()) * hw);
+    T* col = ColScratch<T>(size_t(s.col_rows()) * hw);
     T* pw = params ? partial.data() + chunk * part : nullptr;
     const int end = std::min<int>(N, (chunk + 1) * kGradChunk);
     for (int i = chunk * kGradChunk; i < end; ++i) {
       T* dyi = dy + int64_t{i} * s.out_size();
       if (relu) ReluBackward<T>(s.out_size(), y + int64_t{i} * s.out_size(), dyi);
       if (params) {
-        Im2Col(s, x + int64_t{i} * s.in_size(), col.data());
+        Im2Col(s, x + int64_t{i} * s.in_size(), col);
         // dW[Cout, CKK] += dy[Cout, HoWo] col[CKK, HoWo]^T
-        Gemm<T>(nullptr, false, true, s.out_c, s.col_rows(), hw, dyi, hw, col.data(), hw, pw,
-                s.col_rows(), true);
+        Gemm<T>(nullptr, false, true, s.out_c, s.col_rows(), hw, dyi, hw, col, hw, pw, s.col_rows(),
+                true);
         T* pb = pw + s.weight_size();
         for (int c = 0; c < s.out_c; ++c) {
           const T* row = dyi + int64_t{c} * hw;
@@ -113,8 +131,8 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
       }
       if (dx) {
         // dcol[CKK, HoWo] = W[Cout, CKK]^T dy[Cout, HoWo]
-        GemmTN<T>(nullptr, s.col_rows(), hw, s.out_c, w, dyi, col.data(), false);
-        Col2Im(s, col.data(), dx + int64_t{i} * s.in_size());
+        GemmTN<T>(nullptr, s.col_rows(), hw, s.out_c, w, dyi, col, false);
+        Col2Im(s, col, dx + int64_t{i} * s.in_size());
       }
     }
   });

@@ -13,6 +13,15 @@ T Sigmoid(T v) {
   return T(1) / (T(1) + std::exp(-v));
 }
 
+// Grow-only per-thread scratch (slot k), so steady-state calls do not
+// allocate: fresh large allocations cost page faults that dominate otherwise.
+template <typename T>
+T* Scratch(int k, size_t n) {
+  thread_local std::vector<T> slots[6];
+  if (slots[k].size() < n) slots[k].resize(n);
+  return slots[k].data();
+}
+
 }  // namespace
 
 template <typename T>
@@ -21,11 +30,11 @@ void GruStepForward(const Threads* th, const GruParams<T>& p, int M, const T* x,
   const int H = p.hidden;
   // gi [M, 3H] = x W_ih^T + b_ih goes to the first 3H of each gates row
   // temporarily; gh [M, 3H] = h_prev W_hh^T + b_hh into scratch.
-  std::vector<T> gi(size_t(M) * 3 * H);
-  LinearForward<T>(th, p.ih, M, x, gi.data());
+  T* gi = Scratch<T>(0, size_t(M) * 3 * H);
+  LinearForward<T>(th, p.ih, M, x, gi);
   LinearForward<T>(th, p.hh, M, h_prev, scratch);
   for (int i = 0; i < M; ++i) {
-    const T* a = gi.data() + int64_t{i} * 3 * H;
+    const T* a = gi + int64_t{i} * 3 * H;
     const T* b = scratch + int64_t{i} * 3 * H;
     const T* hp = h_prev + int64_t{i} * H;
     T* g = gates + int64_t{i} * 4 * H;
@@ -102,34 +111,41 @@ void GruSequenceBackward(const Threads* th, const GruParams<T>& p, const GruGrad
                          const T* dhs, T* dx, T* dh0, bool reverse) {
   const int H = p.hidden;
   const int64_t rows = int64_t{T_len} * M;
-  std::vector<T> dgi(rows * 3 * H), dgh(rows * 3 * H), prev_all(rows * H, T(0));
+  T* dgi = Scratch<T>(1, rows * 3 * H);
+  T* dgh = Scratch<T>(2, rows * 3 * H);
+  T* prev_all = Scratch<T>(3, rows * H);
   // prev_all[t] = the state before reading x[t].
   for (int s = 0; s < T_len; ++s) {
     const int t = reverse ? T_len - 1 - s : s;
-    T* dst = prev_all.data() + int64_t{t} * M * H;
+    T* dst = prev_all + int64_t{t} * M * H;
     if (s == 0) {
-      if (h0) std::copy_n(h0, size_t(M) * H, dst);
+      if (h0) {
+        std::copy_n(h0, size_t(M) * H, dst);
+      } else {
+        std::fill_n(dst, size_t(M) * H, T(0));
+      }
     } else {
       const int tp = reverse ? t + 1 : t - 1;
       std::copy_n(hs + int64_t{tp} * M * H, size_t(M) * H, dst);
     }
   }
-  std::vector<T> dh(size_t(M) * H, T(0)), dprev(size_t(M) * H);
+  T* dh = Scratch<T>(4, size_t(M) * H);
+  T* dprev = Scratch<T>(5, size_t(M) * H);
+  std::fill_n(dh, size_t(M) * H, T(0));
   for (int s = T_len - 1; s >= 0; --s) {
     const int t = reverse ? T_len - 1 - s : s;
     const T* dht = dhs + int64_t{t} * M * H;
-    for (size_t j = 0; j < dh.size(); ++j) dh[j] += dht[j];
-    GruStepBackward<T>(th, p, M, prev_all.data() + int64_t{t} * M * H,
-                       cache.gates.data() + int64_t{t} * M * 4 * H, dh.data(),
-                       dgi.data() + int64_t{t} * M * 3 * H, dgh.data() + int64_t{t} * M * 3 * H,
-                       dprev.data());
-    dh.swap(dprev);
+    for (int64_t j = 0; j < int64_t{M} * H; ++j) dh[j] += dht[j];
+    GruStepBackward<T>(th, p, M, prev_all + int64_t{t} * M * H,
+                       cache.gates.data() + int64_t{t} * M * 4 * H, dh,
+                       dgi + int64_t{t} * M * 3 * H, dgh + int64_t{t} * M * 3 * H, dprev);
+    std::swap(dh, dprev);
   }
-  if (dh0) std::copy(dh.begin(), dh.end(), dh0);
+  if (dh0) std::copy_n(dh, size_t(M) * H, dh0);
   // Parameter gradients over all steps at once (one product each).
-  LinearBackwardParams<T>(th, p.ih, g.ih, static_cast<int>(rows), x, dgi.data());
-  LinearBackwardParams<T>(th, p.hh, g.hh, static_cast<int>(rows), prev_all.data(), dgh.data());
-  if (dx) LinearBackwardInput<T>(th, p.ih, static_cast<int>(rows), dgi.data(), dx);
+  LinearBackwardParams<T>(th, p.ih, g.ih, static_cast<int>(rows), x, dgi);
+  LinearBackwardParams<T>(th, p.hh, g.hh, static_cast<int>(rows), prev_all, dgh);
+  if (dx) LinearBackwardInput<T>(th, p.ih, static_cast<int>(rows), dgi, dx);
 }
 
 template <typename T>

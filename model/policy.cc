@@ -269,7 +269,8 @@ void PolicyT<T>::ConvForward(const Threads& th, int N, const T* pixels,
 
 template <typename T>
 void PolicyT<T>::EncodeFrames(const Threads& th, int N, const T* pixels, T* features) const {
-  std::vector<std::vector<T>> acts(conv_shapes_.size() + 1);
+  thread_local std::vector<std::vector<T>> acts;
+  acts.resize(conv_shapes_.size() + 1);
   ConvForward(th, N, pixels, acts.data());
   // flat [N, flat] -> features [N, F]
   LinearForward<T>(&th, Lin(visual_fc_), N, acts.back().data(), features);
@@ -353,12 +354,11 @@ void PolicyT<T>::Step(const Threads& th, InferenceState* state, const StepObs<T>
   for (int i = 0; i < B; ++i) {
     BUDVLN_CHECK(state->ready[i]) << "env " << i << " not reset or its action not recorded";
   }
-  std::vector<std::vector<T>> acts;
   const T* flat = nullptr;
   if (obs.pixels) {
-    acts.resize(conv_shapes_.size() + 1);
-    ConvForward(th, B, obs.pixels, acts.data());
-    flat = acts.back().data();
+    state->acts.resize(conv_shapes_.size() + 1);
+    ConvForward(th, B, obs.pixels, state->acts.data());
+    flat = state->acts.back().data();
   }
   const int widths[] = {c.feature_dim,
                         c.feature_dim + c.action_embed_dim,
@@ -382,7 +382,8 @@ void PolicyT<T>::Step(const Threads& th, InferenceState* state, const StepObs<T>
     ptrs[k] = cur;
     cur += int64_t{B} * widths[k];
   }
-  std::vector<T> h_new(size_t(B) * S);
+  std::vector<T>& h_new = state->h_new;
+  h_new.resize(size_t(B) * S);
   StepBuffers b{ptrs[0], ptrs[1], h_new.data(), ptrs[3],  ptrs[4],  ptrs[5],  ptrs[6],
                 ptrs[7], ptrs[8], ptrs[9],      ptrs[10], ptrs[11], ptrs[12], logits};
   std::vector<RowInstr> rows(B);

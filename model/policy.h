@@ -96,7 +96,8 @@ class PolicyT {
     std::vector<int32_t> prev_action;  // [B]; kNumActions = start
     std::vector<Instruction> instr;    // [B]
     std::vector<uint8_t> ready;        // env was reset and its last action recorded
-    std::vector<T> scratch;            // step buffers
+    std::vector<T> scratch, h_new;     // step buffers
+    std::vector<std::vector<T>> acts;  // conv activations
   };
   InferenceState NewState(int B) const;
   // Starts a new episode in env `env`: encodes the instruction (zero padded
@@ -118,7 +119,8 @@ class PolicyT {
   void Forward(const Threads& th, const TrajectoryBatch<T>& batch, Cache* cache, T* logits) const;
   // dlogits [T, B, 4] (padded rows ignored) -> parameter gradients ADDED into
   // grads (slab-shaped: params().size() values; frozen tensors untouched).
-  // The batch and cache must be those of the preceding Forward.
+  // The batch and cache must be those of the preceding Forward. Backward
+  // uses scratch space inside the cache: one cache, one Backward at a time.
   void Backward(const Threads& th, const TrajectoryBatch<T>& batch, const Cache& cache,
                 const T* dlogits, std::span<T> grads) const;
 
@@ -190,6 +192,9 @@ class PolicyT<T>::Cache {
   std::vector<Instruction> instr;                         // [B]
   std::vector<std::vector<T>> emb;                        // [B][n, E]
   std::vector<BiGruCache<T>> bigru;                       // [B]
+  // Backward's scratch (kept to avoid page faults of fresh large buffers).
+  mutable std::vector<T> dl, da1, du, dz, dh, dq, dx, df;
+  mutable std::vector<std::vector<T>> dact;  // per conv layer output [T*B, C, H, W]
 };
 
 }  // namespace budvln::model

@@ -123,7 +123,8 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
   const Threads* pth = &th;
 
   // dlogits with padded rows zeroed [R, 4].
-  std::vector<T> dl(dlogits, dlogits + int64_t{R} * kNumActions);
+  std::vector<T>& dl = k.dl;
+  dl.assign(dlogits, dlogits + int64_t{R} * kNumActions);
   for (int t = 0; t < Tn; ++t) {
     for (int b = 0; b < B; ++b) {
       if (t >= batch.lengths[b])
@@ -131,7 +132,10 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
     }
   }
   // Head: logits = fc2 relu(fc1 LayerNorm([h, c])).
-  std::vector<T> da1(int64_t{R} * Hh), du(int64_t{R} * D), dz(int64_t{R} * D);
+  std::vector<T>&da1 = k.da1, &du = k.du, &dz = k.dz;
+  da1.resize(int64_t{R} * Hh);
+  du.resize(int64_t{R} * D);
+  dz.resize(int64_t{R} * D);
   LinearBackwardParams<T>(pth, Lin(fc2_), LinGrad(fc2_, grads), R, k.a1.data(), dl.data());
   LinearBackwardInput<T>(pth, Lin(fc2_), R, dl.data(), da1.data());
   ReluBackward<T>(int64_t{R} * Hh, k.a1.data(), da1.data());
@@ -141,7 +145,9 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
                        du.data(), dz.data(), params_.grad(grads, norm_g_),
                        params_.grad(grads, norm_b_));
   // Split dz into dh [R, S] and dc [R, 2Hi].
-  std::vector<T> dh(int64_t{R} * S), dq(int64_t{R} * A);
+  std::vector<T>&dh = k.dh, &dq = k.dq;
+  dh.resize(int64_t{R} * S);
+  dq.resize(int64_t{R} * A);
   for (int r = 0; r < R; ++r)
     std::copy_n(dz.data() + int64_t{r} * D, S, dh.data() + int64_t{r} * S);
   // Attention per trajectory: rows of b in time order, so dK_b, dV_b sums
@@ -192,7 +198,8 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
   }
 
   // Step GRU, backprop through time: x [T, B, F + Ea] -> h [T, B, S].
-  std::vector<T> dx(int64_t{R} * (F + Ea));
+  std::vector<T>& dx = k.dx;
+  dx.resize(int64_t{R} * (F + Ea));
   GruSequenceBackward<T>(pth, Gru(state_gru_), GruGrad(state_gru_, grads), Tn, B, k.x.data(),
                          nullptr, k.h.data(), k.state_gru, dh.data(), dx.data(), nullptr);
   // Previous-action embedding rows, added in row order.
@@ -206,23 +213,26 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
   }
   // Visual encoder: f = relu(fc(flat)), flat = CNN(pixels).
   if (!batch.obs.pixels || !NeedsGrad(Group::kVisual, {&visual_fc_})) return;
-  std::vector<T> df(int64_t{R} * F);
+  std::vector<T>& df = k.df;
+  df.resize(int64_t{R} * F);
   for (int r = 0; r < R; ++r)
     std::copy_n(dx.data() + int64_t{r} * (F + Ea), F, df.data() + int64_t{r} * F);
   ReluBackward<T>(int64_t{R} * F, k.f.data(), df.data());
   const T* flat = k.conv.back().data();
   LinearBackwardParams<T>(pth, Lin(visual_fc_), LinGrad(visual_fc_, grads), R, flat, df.data());
   if (!params_.trainable(Group::kVisual)) return;  // only the fc adapter trains
-  std::vector<T> dcur(int64_t{R} * flat_dim_), dprev;
-  LinearBackwardInput<T>(pth, Lin(visual_fc_), R, df.data(), dcur.data());
+  // dact[l + 1]: gradient of conv layer l's output; one buffer per layer so
+  // steady-state calls reuse them.
+  k.dact.resize(conv_shapes_.size() + 1);
+  k.dact.back().resize(int64_t{R} * flat_dim_);
+  LinearBackwardInput<T>(pth, Lin(visual_fc_), R, df.data(), k.dact.back().data());
   for (int l = static_cast<int>(conv_shapes_.size()) - 1; l >= 0; --l) {
     const ConvShape& s = conv_shapes_[l];
     const T* in = l == 0 ? batch.obs.pixels : k.conv[l].data();
-    if (l > 0) dprev.resize(int64_t{R} * s.in_size());
-    Conv2dBackward<T>(th, s, R, params_.data(conv_w_[l]), in, k.conv[l + 1].data(), dcur.data(),
-                      l > 0 ? dprev.data() : nullptr, params_.grad(grads, conv_w_[l]),
-                      params_.grad(grads, conv_b_[l]), true);
-    dcur.swap(dprev);
+    if (l > 0) k.dact[l].resize(int64_t{R} * s.in_size());
+    Conv2dBackward<T>(th, s, R, params_.data(conv_w_[l]), in, k.conv[l + 1].data(),
+                      k.dact[l + 1].data(), l > 0 ? k.dact[l].data() : nullptr,
+                      params_.grad(grads, conv_w_[l]), params_.grad(grads, conv_b_[l]), true);
   }
 }
 

@@ -4,6 +4,8 @@
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "model/conv.h"
 #include "model/gru.h"
 #include "model_testing.h"
@@ -198,20 +200,42 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
     ExpectGradient("conv dw", w.data(), w.size(), dw.data(), loss);
     ExpectGradient("conv db", b.data(), b.size(), db.data(), loss);
   }
-  // One output value against the definition.
-  std::vector<double> y(N * s.out_size());
-  Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), false);
-  const int img = 1, oc = 2, oy = 1, ox = 2;
-  double ref = b[oc];
-  for (int c = 0; c < s.in_c; ++c)
-    for (int ky = 0; ky < 3; ++ky)
-      for (int kx = 0; kx < 3; ++kx) {
-        const int iy = oy * 2 - 1 + ky, ix = ox * 2 - 1 + kx;
-        if (iy < 0 || iy >= s.in_h || ix < 0 || ix >= s.in_w) continue;
-        ref += w[((oc * s.in_c + c) * 3 + ky) * 3 + kx] *
-               x[img * s.in_size() + (c * s.in_h + iy) * s.in_w + ix];
-      }
-  EXPECT_NEAR(y[img * s.out_size() + (oc * s.out_h() + oy) * s.out_w() + ox], ref, 1e-12);
+  // Every output against the definition, for several kernel/stride/padding
+  // combinations (edges included).
+  for (auto [k, st, pad] : {std::tuple{3, 2, 1}, {4, 2, 2}, {3, 1, 1}, {5, 3, 2}, {1, 1, 0}}) {
+    ConvShape q = s;
+    q.kernel = k, q.stride = st, q.pad = pad;
+    auto wq = RandomVector(&rng, q.weight_size());
+    std::vector<double> y(N * q.out_size());
+    Conv2dForward<double>(SerialThreads(), q, N, wq.data(), b.data(), x.data(), y.data(), false);
+    for (int img = 0; img < N; ++img)
+      for (int oc = 0; oc < q.out_c; ++oc)
+        for (int oy = 0; oy < q.out_h(); ++oy)
+          for (int ox = 0; ox < q.out_w(); ++ox) {
+            double ref = b[oc];
+            for (int c = 0; c < q.in_c; ++c)
+              for (int ky = 0; ky < k; ++ky)
+                for (int kx = 0; kx < k; ++kx) {
+                  const int iy = oy * st - pad + ky, ix = ox * st - pad + kx;
+                  if (iy < 0 || iy >= q.in_h || ix < 0 || ix >= q.in_w) continue;
+                  ref += wq[((oc * q.in_c + c) * k + ky) * k + kx] *
+                         x[img * q.in_size() + (c * q.in_h + iy) * q.in_w + ix];
+                }
+            ASSERT_NEAR(y[img * q.out_size() + (oc * q.out_h() + oy) * q.out_w() + ox], ref, 1e-12)
+                << "k=" << k << " stride=" << st << " pad=" << pad;
+          }
+    // And the backward pass of the same shape.
+    std::vector<double> yy(N * q.out_size()), R2 = RandomVector(&rng, N * q.out_size());
+    auto loss = [&] {
+      Conv2dForward<double>(SerialThreads(), q, N, wq.data(), b.data(), x.data(), yy.data(), false);
+      return Dot(yy, R2);
+    };
+    std::vector<double> dy = R2, dx(x.size()), dw(wq.size(), 0);
+    Conv2dBackward<double>(SerialThreads(), q, N, wq.data(), x.data(), nullptr, dy.data(),
+                           dx.data(), dw.data(), nullptr, false);
+    ExpectGradient("conv dx", x.data(), x.size(), dx.data(), loss, 20);
+    ExpectGradient("conv dw", wq.data(), wq.size(), dw.data(), loss, 20);
+  }
 }
 
 struct GruFixture {

@@ -1,0 +1,211 @@
+// Policy throughput: batched inference steps/s (B = 1, 8, 32), training
+// trajectory steps/s (forward + backward + AdamW, T = 50) on 1 and 2 threads,
+// and the achieved GFLOP/s of each against a single-precision GEMM peak
+// measured first in the same run (an Eigen 512^3 product, through the same
+// Gemm the layers use). Conv and linear layers are also timed alone at the
+// shapes of the policy. Peer: bench/peers/run_model_peer.sh.
+//
+//   build/h-model/bench/model/budvln_bench_model --benchmark_min_time=1
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
+#include "model/adamw.h"
+#include "model/conv.h"
+#include "model/gemm.h"
+#include "model/layers.h"
+#include "model/policy.h"
+
+namespace budvln::model {
+namespace {
+
+constexpr int kTokens = 30;  // about the mean R2R instruction
+double g_peak_gflops = 0;    // measured in main() before the benchmarks run
+
+std::vector<float> RandomFloats(size_t n, uint64_t seed, float lo = 0.f, float hi = 1.f) {
+  Rng rng(seed);
+  std::vector<float> v(n);
+  for (float& x : v) x = static_cast<float>(rng.Uniform(lo, hi));
+  return v;
+}
+
+void ReportFlops(benchmark::State& state, double flops_per_iter) {
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops_per_iter * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  // Percent of the single-precision GEMM peak of one core.
+  state.counters["pct_peak"] = benchmark::Counter(flops_per_iter * 1e-9 * 100 / g_peak_gflops,
+                                                  benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Best of 5 rounds of ten 512^3 products, one thread.
+double MeasurePeakGflops() {
+  const int n = 512;
+  auto a = RandomFloats(size_t(n) * n, 1), b = RandomFloats(size_t(n) * n, 2);
+  std::vector<float> c(size_t(n) * n);
+  double best = 0;
+  for (int round = 0; round < 6; ++round) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 10; ++i)
+      GemmNN<float>(nullptr, n, n, n, a.data(), b.data(), c.data(), false);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (round > 0) best = std::max(best, 10 * 2.0 * n * n * n / s * 1e-9);  // round 0 warms up
+  }
+  return best;
+}
+
+void BM_GemmPeak(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  auto a = RandomFloats(size_t(n) * n, 1), b = RandomFloats(size_t(n) * n, 2);
+  std::vector<float> c(size_t(n) * n);
+  for (auto _ : state) {
+    GemmNN<float>(nullptr, n, n, n, a.data(), b.data(), c.data(), false);
+    benchmark::DoNotOptimize(c.data());
+  }
+  ReportFlops(state, 2.0 * n * n * n);
+}
+
+std::vector<int32_t> Tokens(int B, int n) {
+  std::vector<int32_t> t(size_t(B) * n);
+  Rng rng(3);
+  for (auto& x : t) x = 1 + static_cast<int32_t>(rng.UniformInt(2000));
+  return t;
+}
+
+void BM_Inference(benchmark::State& state) {
+  const int B = static_cast<int>(state.range(0));
+  const Threads th(static_cast<int>(state.range(1)));
+  const ModelConfig config;
+  const Policy policy(config);
+  auto frames = RandomFloats(size_t(B) * policy.frame_size(), 4);
+  const auto tokens = Tokens(B, kTokens);
+  auto s = policy.NewState(B);
+  for (int b = 0; b < B; ++b) {
+    policy.ResetEnv(th, &s, b, std::span<const int32_t>(tokens.data() + b * kTokens, kTokens));
+  }
+  std::vector<float> logits(size_t(B) * kNumActions);
+  std::vector<int32_t> actions(B, 1);
+  for (auto _ : state) {
+    policy.Step(th, &s, {frames.data(), nullptr}, logits.data());
+    policy.RecordActions(&s, actions);
+    benchmark::DoNotOptimize(logits.data());
+  }
+  state.SetItemsProcessed(state.iterations() * B);
+  ReportFlops(state, double(policy.ForwardFlopsPerStep(kTokens)) * B);
+}
+
+void BM_Train(benchmark::State& state) {
+  const int B = static_cast<int>(state.range(0)), T = 50;
+  const Threads th(static_cast<int>(state.range(1)));
+  const ModelConfig config;
+  Policy policy(config);
+  auto frames = RandomFloats(size_t(T) * B * policy.frame_size(), 5);
+  const auto tokens = Tokens(B, kTokens);
+  std::vector<int32_t> lengths(B, T), actions(size_t(T) * B);
+  Rng rng(6);
+  for (auto& a : actions) a = static_cast<int32_t>(rng.UniformInt(kNumActions));
+  TrajectoryBatch<float> batch{
+      T, B, lengths.data(), {frames.data(), nullptr}, actions.data(), tokens.data(), kTokens};
+  Policy::Cache cache;
+  std::vector<float> logits(size_t(T) * B * kNumActions);
+  const auto dl = RandomFloats(logits.size(), 7, -0.01f, 0.01f);
+  std::vector<float> grads(policy.params().size());
+  AdamW opt(AdamWOptionsFrom(config), policy.params());
+  for (auto _ : state) {
+    std::fill(grads.begin(), grads.end(), 0.f);
+    policy.Forward(th, batch, &cache, logits.data());
+    policy.Backward(th, batch, cache, dl.data(), grads);
+    opt.Step(th, &policy.params(), grads);
+    benchmark::DoNotOptimize(grads.data());
+  }
+  state.SetItemsProcessed(state.iterations() * T * B);
+  // Backward costs about twice the forward products.
+  ReportFlops(state, 3.0 * double(policy.ForwardFlopsPerStep(kTokens)) * T * B);
+}
+
+// Each conv layer of the default CNN, forward over 64 frames, one thread.
+void BM_ConvLayer(benchmark::State& state) {
+  const ModelConfig config;
+  ConvShape s;
+  s.in_c = 3;
+  s.in_h = config.image_height;
+  s.in_w = config.image_width;
+  for (int l = 0; l <= state.range(0); ++l) {
+    s.out_c = config.conv_channels[l];
+    s.kernel = config.conv_kernel;
+    s.stride = config.conv_stride;
+    s.pad = config.conv_kernel / 2;
+    if (l == state.range(0)) break;
+    ConvShape next;
+    next.in_c = s.out_c, next.in_h = s.out_h(), next.in_w = s.out_w();
+    s = next;
+  }
+  const int N = 64;
+  auto x = RandomFloats(N * s.in_size(), 8), w = RandomFloats(s.weight_size(), 9, -0.1f, 0.1f);
+  auto b = RandomFloats(s.out_c, 10);
+  std::vector<float> y(N * s.out_size());
+  for (auto _ : state) {
+    Conv2dForward<float>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), true);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.SetItemsProcessed(state.iterations() * N);
+  ReportFlops(state, 2.0 * double(s.macs()) * N);
+}
+
+// The linear maps of the step GRU and head at training shapes (rows = T*B =
+// 400), forward and weight gradient, one thread.
+void BM_LinearLayer(benchmark::State& state) {
+  const int M = 400, in = static_cast<int>(state.range(0)), out = static_cast<int>(state.range(1));
+  auto x = RandomFloats(size_t(M) * in, 11), w = RandomFloats(size_t(out) * in, 12);
+  auto dy = RandomFloats(size_t(M) * out, 13);
+  std::vector<float> y(size_t(M) * out), dw(size_t(out) * in);
+  LinearParams<float> p{in, out, w.data(), nullptr};
+  LinearGrads<float> g{dw.data(), nullptr};
+  for (auto _ : state) {
+    LinearForward<float>(nullptr, p, M, x.data(), y.data());
+    LinearBackwardParams<float>(nullptr, p, g, M, x.data(), dy.data());
+    benchmark::DoNotOptimize(dw.data());
+  }
+  ReportFlops(state, 4.0 * M * in * out);
+}
+
+BENCHMARK(BM_GemmPeak)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ConvLayer)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LinearLayer)
+    ->Args({288, 768})  // state_gru.ih (F + Ea -> 3S)
+    ->Args({256, 768})  // state_gru.hh
+    ->Args({384, 256})  // head.fc1
+    ->Args({512, 256})  // visual.fc
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Inference)
+    ->ArgsProduct({{1, 8, 32}, {1, 2}})
+    ->ArgNames({"B", "threads"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_Train)
+    ->ArgsProduct({{8, 32}, {1, 2}})
+    ->ArgNames({"B", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace budvln::model
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  using budvln::model::g_peak_gflops;
+  g_peak_gflops = budvln::model::MeasurePeakGflops();
+  std::fprintf(
+      stderr,
+      "budvln model bench: ISA (Eigen SIMD) = %s; sgemm 512^3 peak, 1 thread = %.1f GFLOP/s\n",
+      budvln::model::SimdInstructionSets(), g_peak_gflops);
+  benchmark::AddCustomContext("eigen_simd", budvln::model::SimdInstructionSets());
+  benchmark::AddCustomContext("sgemm_peak_gflops_1thread", std::to_string(g_peak_gflops));
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
