@@ -108,12 +108,16 @@ const Json& Array(const Json& obj, std::string_view key, const Where& w) {
 template <size_t N>
 std::array<double, N> NumbersAt(const Json& v, const Where& w, std::string_view what) {
   const std::string problem = "expected an array of " + std::to_string(N) + " finite numbers";
+  if (v.is_array()) {
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (IsNonFiniteMarker(v[i])) {
+        FailAt(w, what, problem + " (element " + std::to_string(i) + " is NaN or Infinity)");
+      }
+    }
+  }
   if (!v.is_array() || v.size() != N) FailAt(w, what, problem);
   std::array<double, N> out{};
   for (size_t i = 0; i < N; ++i) {
-    if (IsNonFiniteMarker(v[i])) {
-      FailAt(w, what, problem + " (element " + std::to_string(i) + " is NaN or Infinity)");
-    }
     if (!v[i].is_number()) FailAt(w, what, problem);
     out[i] = v[i].get<double>();
     if (!std::isfinite(out[i])) FailAt(w, what, problem + " (element " + std::to_string(i) + ")");
