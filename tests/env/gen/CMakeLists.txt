@@ -1,2 +1,9 @@
+# Generator tests: *_test.cc form env_gen; *_concurrent_test.cc (1 vs 2
+# threads) form env_gen_concurrent with the 'concurrent' label as well.
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-budvln_test(env_gen SRCS ${_srcs} DEPS budvln::env)
+file(GLOB _concurrent CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_concurrent_test.cc)
+if(_concurrent)
+  list(REMOVE_ITEM _srcs ${_concurrent})
+  budvln_test(env_gen_concurrent SRCS ${_concurrent} DEPS budvln::env LABELS env concurrent)
+endif()
+budvln_test(env_gen SRCS ${_srcs} DEPS budvln::env LABELS env)

@@ -1,0 +1,148 @@
+// Paths and instructions of generated houses: the oracle's ground truth
+// reaches every goal, every landmark named exists, is visible from where it
+// is mentioned and is identifiable, and lengths fall in the stated ranges.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "env/env.h"
+#include "env/gen/generate.h"
+#include "env/gen/path_events.h"
+#include "env/gen/phrases.h"
+#include "env/gen/visibility.h"
+#include "env/motion.h"
+
+namespace budvln::env::gen {
+namespace {
+
+constexpr uint64_t kSeed = 11;
+constexpr int kHouses = 3;
+constexpr int kPathsPerHouse = 12;
+
+const std::vector<HouseEpisodes>& Houses() {
+  static const auto* houses = [] {
+    auto* v = new std::vector<HouseEpisodes>;
+    GenConfig config;
+    config.rxr_fraction = 0.3;
+    for (int i = 0; i < kHouses; ++i) {
+      v->push_back(GenerateHouseEpisodes(i, kSeed, {{Split::kTrain, kPathsPerHouse}}, config,
+                                         EnvConfig{}, NavMeshConfig{}));
+    }
+    return v;
+  }();
+  return *houses;
+}
+
+TEST(Episodes, OracleGroundTruthReachesEveryGoal) {
+  const GenConfig config;
+  for (const HouseEpisodes& h : Houses()) {
+    const auto& paths = h.paths.at(Split::kTrain);
+    ASSERT_EQ(static_cast<int>(paths.size()), kPathsPerHouse);
+    Env env(h.house.navmesh, EnvConfig{});
+    for (const PathDraft& d : paths) {
+      const PathPlan& p = d.plan;
+      EXPECT_GE(p.geodesic, config.min_geodesic_m);
+      EXPECT_LE(p.geodesic, config.max_geodesic_m);
+      EXPECT_NE(p.start_room, p.goal_room);
+      ASSERT_GE(p.reference_path.size(), 2u);
+      EXPECT_EQ(p.reference_path.front(), p.start);
+      EXPECT_EQ(p.reference_path.back(), p.goal);
+      for (size_t k = 1; k + 1 < p.reference_path.size(); ++k) {
+        const auto& a = p.reference_path[k - 1];
+        const auto& b = p.reference_path[k];
+        const double gap = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[2] - b[2]) * (a[2] - b[2]));
+        EXPECT_LE(gap, config.waypoint_spacing_m + 1e-3);
+      }
+      // Replaying the ground-truth actions in a fresh Env ends within 3 m.
+      Episode ep;
+      ep.start_position = p.start;
+      ep.start_rotation = QuaternionFromYaw(p.start_yaw);
+      ep.goal_position = p.goal;
+      ep.reference_path = p.reference_path;
+      ep.gt_locations = p.gt_locations;
+      env.Reset(ep);
+      ASSERT_EQ(p.gt_actions.back(), static_cast<uint8_t>(Action::kStop));
+      for (uint8_t a : p.gt_actions) env.Step(static_cast<Action>(a));
+      EXPECT_TRUE(env.done());
+      EXPECT_LT(env.distance_to_goal(), 3.0);
+      EXPECT_EQ(env.Metrics().success, 1.0);
+      EXPECT_EQ(env.positions(), p.gt_locations);
+      EXPECT_EQ(static_cast<int>(p.gt_locations.size()), p.gt_forward_steps + 1);
+    }
+  }
+}
+
+TEST(Episodes, LandmarksExistAreVisibleAndIdentifiable) {
+  int mentions = 0;
+  for (const HouseEpisodes& h : Houses()) {
+    const Scene& scene = h.house.scene;
+    const Visibility vis(scene);
+    for (const PathDraft& d : h.paths.at(Split::kTrain)) {
+      ASSERT_EQ(d.instructions.size(), d.mention_points.size());
+      for (size_t i = 0; i < d.instructions.size(); ++i) {
+        const Instruction& ins = d.instructions[i];
+        ASSERT_EQ(ins.mentions.size(), d.mention_points[i].size());
+        for (size_t m = 0; m < ins.mentions.size(); ++m) {
+          const int32_t id = ins.mentions[m].object;
+          ASSERT_GE(id, 0);
+          ASSERT_LT(id, static_cast<int32_t>(scene.objects.size()));
+          const SceneObject& o = scene.objects[id];
+          EXPECT_TRUE(vis.Visible(d.mention_points[i][m], id)) << o.category << " " << ins.text;
+          EXPECT_TRUE(Identifiable(scene, id)) << o.category << " " << o.color;
+          // The instruction says the colour unless the category alone is unique.
+          if (!CategoryUnique(scene, id)) {
+            EXPECT_NE(ins.text.find(o.color), std::string::npos) << ins.text;
+          }
+          ++mentions;
+        }
+      }
+    }
+  }
+  EXPECT_GT(mentions, kHouses * kPathsPerHouse) << "most instructions name a landmark";
+}
+
+TEST(Episodes, InstructionAndPathLengthsFallInRange) {
+  double geodesic = 0, r2r_words = 0;
+  int paths = 0, r2r = 0, rxr = 0;
+  std::set<std::string> texts;
+  for (const HouseEpisodes& h : Houses()) {
+    for (const PathDraft& d : h.paths.at(Split::kTrain)) {
+      geodesic += d.plan.geodesic;
+      ++paths;
+      for (const Instruction& ins : d.instructions) {
+        const int w = CountWords(ins.text);
+        texts.insert(ins.text);
+        if (ins.style == Style::kR2r) {
+          EXPECT_GE(w, kR2rMinWords) << ins.text;
+          EXPECT_LE(w, kR2rMaxWords) << ins.text;
+          r2r_words += w;
+          ++r2r;
+        } else {
+          EXPECT_GE(w, kRxrMinWords) << ins.text;
+          ++rxr;
+        }
+      }
+    }
+  }
+  EXPECT_GT(r2r, 0);
+  EXPECT_GT(rxr, 0);
+  const double mean_geodesic = geodesic / paths;
+  EXPECT_GT(mean_geodesic, 8.0);
+  EXPECT_LT(mean_geodesic, 12.0);
+  EXPECT_GT(r2r_words / r2r, 24.0);
+  EXPECT_LT(r2r_words / r2r, 34.0);
+  // Three instructions of one path are different phrasings.
+  EXPECT_GT(texts.size(), static_cast<size_t>(0.9 * (r2r + rxr)));
+}
+
+TEST(Episodes, PrintSomeInstructions) {
+  const auto& d = Houses()[0].paths.at(Split::kTrain);
+  for (int i = 0; i < 4; ++i) {
+    for (const Instruction& ins : d[i].instructions) std::printf("%s\n", ins.text.c_str());
+    std::printf("--\n");
+  }
+}
+
+}  // namespace
+}  // namespace budvln::env::gen
