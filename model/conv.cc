@@ -12,37 +12,62 @@ namespace {
 // Images per weight-gradient partial sum; partials are added in chunk order.
 constexpr int kGradChunk = 8;
 
-// Output columns ox whose input column ox * stride - pad + kx lies inside
-// [0, in_w): [*lo, *hi).
-inline void ValidRange(const ConvShape& s, int kx, int wo, int* lo, int* hi) {
-  const int first = s.pad - kx;  // need ox * stride >= first
-  *lo = first <= 0 ? 0 : (first + s.stride - 1) / s.stride;
-  const int last = s.in_w - 1 + s.pad - kx;  // need ox * stride <= last
-  *hi = last < 0 ? 0 : std::min(wo, last / s.stride + 1);
-  if (*lo > *hi) *lo = *hi;
+// Im2col without branches in the inner loop: each input row is first split
+// into `stride` phases (phase p holds x[j * stride + p]) with zero margins, so
+// the inputs of one output row for a given kernel column, x[ox * stride + d]
+// for ox in [0, Wo), are one contiguous run of a phase: a plain copy.
+struct PhaseLayout {
+  int phases, margin, len;  // len = margin + ceil(in_w / stride) + margin
+  explicit PhaseLayout(const ConvShape& s)
+      : phases(s.stride),
+        margin((s.pad + s.stride - 1) / s.stride + (s.kernel + s.stride - 1) / s.stride + 1),
+        len(2 * margin + (s.in_w + s.stride - 1) / s.stride) {}
+  int64_t row() const { return int64_t{phases} * len; }
+  // Offset, inside one split row, of x[ox * stride + d] at ox = 0.
+  int64_t Start(int stride, int d) const {
+    const int phase = ((d % stride) + stride) % stride;
+    const int base = (d - phase) / stride;
+    return int64_t{phase} * len + margin + base;
+  }
+};
+
+template <typename T>
+T* Scratch(int slot, size_t n) {
+  thread_local std::vector<T> buf[2];
+  if (buf[slot].size() < n) buf[slot].resize(n);
+  return buf[slot].data();
 }
 
 // col [Cin*k*k, Ho*Wo] from one image x [Cin, H, W].
 template <typename T>
 void Im2Col(const ConvShape& s, const T* x, T* col) {
   const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
+  const PhaseLayout pl(s);
+  T* split = Scratch<T>(0, size_t(s.in_c) * s.in_h * pl.row());
+  for (int64_t r = 0; r < int64_t{s.in_c} * s.in_h; ++r) {
+    const T* in = x + r * s.in_w;
+    T* out = split + r * pl.row();
+    for (int p = 0; p < st; ++p) {
+      T* o = out + int64_t{p} * pl.len;
+      std::fill_n(o, pl.margin, T(0));
+      int j = 0;
+      for (int ix = p; ix < s.in_w; ++j, ix += st) o[pl.margin + j] = in[ix];
+      std::fill(o + pl.margin + j, o + pl.len, T(0));
+    }
+  }
   for (int c = 0; c < s.in_c; ++c) {
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
         T* row = col + (int64_t{(c * k + ky) * k + kx}) * ho * wo;
-        int lo, hi;
-        ValidRange(s, kx, wo, &lo, &hi);
+        const int64_t start = pl.Start(st, kx - s.pad);
         for (int oy = 0; oy < ho; ++oy) {
           const int iy = oy * st - s.pad + ky;
           T* out = row + int64_t{oy} * wo;
           if (iy < 0 || iy >= s.in_h) {
             std::fill_n(out, wo, T(0));
-            continue;
+          } else {
+            std::copy_n(split + (int64_t{c} * s.in_h + iy) * pl.row() + start, wo, out);
           }
-          const T* in = x + (int64_t{c} * s.in_h + iy) * s.in_w - s.pad + kx;
-          for (int ox = 0; ox < lo; ++ox) out[ox] = T(0);
-          for (int ox = lo; ox < hi; ++ox) out[ox] = in[ox * st];
-          for (int ox = hi; ox < wo; ++ox) out[ox] = T(0);
         }
       }
     }
@@ -53,21 +78,31 @@ void Im2Col(const ConvShape& s, const T* x, T* col) {
 template <typename T>
 void Col2Im(const ConvShape& s, const T* col, T* dx) {
   const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
-  std::fill_n(dx, s.in_size(), T(0));
+  const PhaseLayout pl(s);
+  T* split = Scratch<T>(1, size_t(s.in_c) * s.in_h * pl.row());
+  std::fill_n(split, size_t(s.in_c) * s.in_h * pl.row(), T(0));
   for (int c = 0; c < s.in_c; ++c) {
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
         const T* row = col + (int64_t{(c * k + ky) * k + kx}) * ho * wo;
-        int lo, hi;
-        ValidRange(s, kx, wo, &lo, &hi);
+        const int64_t start = pl.Start(st, kx - s.pad);
         for (int oy = 0; oy < ho; ++oy) {
           const int iy = oy * st - s.pad + ky;
           if (iy < 0 || iy >= s.in_h) continue;
-          T* out = dx + (int64_t{c} * s.in_h + iy) * s.in_w - s.pad + kx;
+          T* out = split + (int64_t{c} * s.in_h + iy) * pl.row() + start;
           const T* in = row + int64_t{oy} * wo;
-          for (int ox = lo; ox < hi; ++ox) out[ox * st] += in[ox];
+          for (int ox = 0; ox < wo; ++ox) out[ox] += in[ox];
         }
       }
+    }
+  }
+  // Margins collected the contributions of padding: dropped.
+  for (int64_t r = 0; r < int64_t{s.in_c} * s.in_h; ++r) {
+    const T* in = split + r * pl.row();
+    T* out = dx + r * s.in_w;
+    for (int p = 0; p < st; ++p) {
+      const T* i = in + int64_t{p} * pl.len + pl.margin;
+      for (int j = 0, ix = p; ix < s.in_w; ++j, ix += st) out[ix] = i[j];
     }
   }
 }

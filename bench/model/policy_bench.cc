@@ -7,6 +7,7 @@
 //
 //   build/h-model/bench/model/budvln_bench_model --benchmark_min_time=1
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -26,6 +27,18 @@ namespace {
 
 constexpr int kTokens = 30;  // about the mean R2R instruction
 double g_peak_gflops = 0;    // measured in main() before the benchmarks run
+
+double ProcessCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// items per second of CPU time of the whole process (all threads): the rate
+// an uncontended machine would show for one thread, robust to other load.
+void ReportCpuRate(benchmark::State& state, double cpu_seconds, double items) {
+  state.counters["items_per_cpu_second"] = items / cpu_seconds;
+}
 
 std::vector<float> RandomFloats(size_t n, uint64_t seed, float lo = 0.f, float hi = 1.f) {
   Rng rng(seed);
@@ -89,11 +102,13 @@ void BM_Inference(benchmark::State& state) {
   }
   std::vector<float> logits(size_t(B) * kNumActions);
   std::vector<int32_t> actions(B, 1);
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     policy.Step(th, &s, {frames.data(), nullptr}, logits.data());
     policy.RecordActions(&s, actions);
     benchmark::DoNotOptimize(logits.data());
   }
+  ReportCpuRate(state, ProcessCpuSeconds() - cpu0, double(state.iterations()) * B);
   state.SetItemsProcessed(state.iterations() * B);
   ReportFlops(state, double(policy.ForwardFlopsPerStep(kTokens)) * B);
 }
@@ -115,6 +130,7 @@ void BM_Train(benchmark::State& state) {
   const auto dl = RandomFloats(logits.size(), 7, -0.01f, 0.01f);
   std::vector<float> grads(policy.params().size());
   AdamW opt(AdamWOptionsFrom(config), policy.params());
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     std::fill(grads.begin(), grads.end(), 0.f);
     policy.Forward(th, batch, &cache, logits.data());
@@ -122,6 +138,7 @@ void BM_Train(benchmark::State& state) {
     opt.Step(th, &policy.params(), grads);
     benchmark::DoNotOptimize(grads.data());
   }
+  ReportCpuRate(state, ProcessCpuSeconds() - cpu0, double(state.iterations()) * T * B);
   state.SetItemsProcessed(state.iterations() * T * B);
   // Backward costs about twice the forward products.
   ReportFlops(state, 3.0 * double(policy.ForwardFlopsPerStep(kTokens)) * T * B);
