@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
-#include <map>
+#include <deque>
 #include <mutex>
 
 #include "core/error.h"
 #include "core/rng.h"
 #include "transport/internal/dds_adapter.h"
+#include "transport/internal/flow_control.h"
+#include "transport/internal/reassembler.h"
 
 namespace budvln::transport {
 namespace {
@@ -28,114 +30,65 @@ uint64_t NewStreamId() {
 class DdsWriter final : public ByteWriter {
  public:
   DdsWriter(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec)
-      : spec_(spec), w_(internal::CreateChunkWriter(std::move(p), spec)), stream_(NewStreamId()) {}
+      : spec_(spec),
+        stream_(NewStreamId()),
+        w_(internal::CreateChunkWriter(p, internal::DataTopic(spec))) {
+    if (spec.keep_all) gate_ = std::make_unique<internal::FlowGate>(p, spec, stream_);
+  }
 
   WriteResult Write(std::span<const uint8_t> message, Deadline deadline) override {
     if (message.size() > spec_.max_message_bytes) return WriteResult::kTooLarge;
     const size_t cap = w_->ChunkCapacity();
     ChunkHeader h;
     h.stream_id = stream_;
-    h.message_id = ++message_id_;
+    h.message_id = message_id_ + 1;
     h.count = static_cast<uint32_t>(std::max<size_t>(1, (message.size() + cap - 1) / cap));
     h.message_size = message.size();
+    if (gate_) {
+      switch (gate_->WaitOpen(h.message_id, w_->Matched(), deadline, closed_)) {
+        case internal::FlowGate::Wait::kOpen:
+          break;
+        case internal::FlowGate::Wait::kTimeout:
+          return WriteResult::kTimeout;
+        case internal::FlowGate::Wait::kClosed:
+          return WriteResult::kClosed;
+      }
+    }
+    ++message_id_;
     for (h.index = 0; h.index < h.count; ++h.index) {
       const size_t at = size_t{h.index} * cap;
       const auto chunk = message.subspan(at, std::min(cap, message.size() - at));
       for (;;) {
         if (closed_.load(std::memory_order_acquire)) return WriteResult::kClosed;
         if (w_->Write(h, chunk) == DdsChunkWriter::Result::kOk) break;
-        // History full (keep-all): Fast DDS blocked max_blocking_time; retry.
+        // Writer history full: Fast DDS blocked max_blocking_time; retry.
+        // Giving up mid-message leaves a prefix that readers discard.
         if (Clock::now() >= deadline) return WriteResult::kTimeout;
       }
     }
     return WriteResult::kOk;
   }
   int MatchedReaders() const override { return w_->Matched(); }
-  void Close() override { closed_.store(true, std::memory_order_release); }
+  void Close() override {
+    closed_.store(true, std::memory_order_release);
+    if (gate_) gate_->Wake();
+  }
 
  private:
   const TopicSpec& spec_;
-  std::unique_ptr<DdsChunkWriter> w_;
   const uint64_t stream_;
-  uint64_t message_id_ = 0;
+  std::unique_ptr<DdsChunkWriter> w_;
+  std::unique_ptr<internal::FlowGate> gate_;  // keep-all topics only
+  uint64_t message_id_ = 0;                   // the last message started
   std::atomic<bool> closed_{false};
-};
-
-// Rebuilds whole messages from the chunks of many writer streams.
-class Reassembler {
- public:
-  explicit Reassembler(size_t max_message_bytes) : max_bytes_(max_message_bytes) {}
-
-  // Feeds one chunk; true when it completed a message, moved into *out.
-  bool Feed(const ChunkHeader& h, std::vector<uint8_t>* payload, std::vector<uint8_t>* out) {
-    const bool sane = h.count >= 1 && h.index < h.count && h.message_size <= max_bytes_ &&
-                      payload->size() <= h.message_size;
-    if (!sane) {
-      ++incomplete_;
-      return false;
-    }
-    if (h.count == 1) {
-      Drop(h.stream_id);
-      if (payload->size() != h.message_size) {
-        ++incomplete_;
-        return false;
-      }
-      out->swap(*payload);
-      return true;
-    }
-    Partial& p = partial_[h.stream_id];
-    if (h.index == 0) {
-      if (!p.data.empty() || p.next != 0) ++incomplete_;  // an abandoned message
-      p.message_id = h.message_id;
-      p.count = h.count;
-      p.next = 0;
-      p.data.clear();
-      p.data.reserve(h.message_size);
-    } else if (p.message_id != h.message_id || p.next != h.index || p.count != h.count) {
-      // A chunk was lost (keep-last / best-effort) or the writer gave up.
-      if (p.next != 0) ++incomplete_;
-      partial_.erase(h.stream_id);
-      return false;
-    }
-    p.data.insert(p.data.end(), payload->begin(), payload->end());
-    ++p.next;
-    if (p.data.size() > h.message_size) {
-      ++incomplete_;
-      partial_.erase(h.stream_id);
-      return false;
-    }
-    if (p.next < p.count) return false;
-    const bool whole = p.data.size() == h.message_size;
-    if (whole) out->swap(p.data);
-    if (!whole) ++incomplete_;
-    partial_.erase(h.stream_id);
-    return whole;
-  }
-  uint64_t incomplete() const { return incomplete_; }
-
- private:
-  struct Partial {
-    uint64_t message_id = 0;
-    uint32_t count = 0, next = 0;
-    std::vector<uint8_t> data;
-  };
-  void Drop(uint64_t stream) {
-    auto it = partial_.find(stream);
-    if (it == partial_.end()) return;
-    if (it->second.next != 0) ++incomplete_;
-    partial_.erase(it);
-  }
-
-  size_t max_bytes_;
-  std::map<uint64_t, Partial> partial_;
-  uint64_t incomplete_ = 0;
 };
 
 class DdsReader final : public ByteReader {
  public:
   DdsReader(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec)
-      : assembler_(spec.max_message_bytes) {
-    r_ = internal::CreateChunkReader(std::move(p), spec, [this] {
+      : spec_(spec), assembler_(spec.max_message_bytes) {
+    if (spec.keep_all) credits_ = std::make_unique<internal::CreditSender>(p, spec);
+    r_ = internal::CreateChunkReader(p, internal::DataTopic(spec), [this] {
       std::lock_guard<std::mutex> lock(mu_);
       pending_ = true;
       cv_.notify_all();
@@ -144,15 +97,15 @@ class DdsReader final : public ByteReader {
   ~DdsReader() override { r_.reset(); }  // no callback runs after this
 
   ReadResult Take(std::vector<uint8_t>* out, Deadline deadline) override {
-    ChunkHeader h;
     for (;;) {
-      while (r_->TakeNext(&h, &payload_)) {
-        if (assembler_.Feed(h, &payload_, out)) {
-          incomplete_.store(assembler_.incomplete(), std::memory_order_relaxed);
-          return ReadResult::kOk;
-        }
+      Drain();
+      if (!ready_.empty()) {
+        Ready& m = ready_.front();
+        out->swap(m.bytes);
+        if (credits_) credits_->Consumed(m.stream, m.message);
+        ready_.pop_front();
+        return ReadResult::kOk;
       }
-      incomplete_.store(assembler_.incomplete(), std::memory_order_relaxed);
       std::unique_lock<std::mutex> lock(mu_);
       if (closed_) return ReadResult::kClosed;
       if (!cv_.wait_until(lock, deadline, [&] { return pending_ || closed_; })) {
@@ -171,14 +124,41 @@ class DdsReader final : public ByteReader {
   }
 
  private:
+  struct Ready {
+    std::vector<uint8_t> bytes;
+    uint64_t stream = 0, message = 0;
+  };
+
+  // Moves arrived chunks into ready_. Keep-all topics stop at the first whole
+  // message; keep-last topics drain everything and keep the newest `depth`
+  // whole messages, so a late joiner of weights sees the latest version, not
+  // the writer's whole backlog.
+  void Drain() {
+    const bool keep_all = spec_.keep_all;
+    while ((!keep_all || ready_.empty()) && r_->TakeNext(&header_, &payload_)) {
+      Ready m;
+      if (!assembler_.Feed(header_, &payload_, &m.bytes)) continue;
+      m.stream = header_.stream_id;
+      m.message = header_.message_id;
+      ready_.push_back(std::move(m));
+      if (!keep_all && ready_.size() > static_cast<size_t>(spec_.depth)) ready_.pop_front();
+    }
+    incomplete_.store(assembler_.incomplete(), std::memory_order_relaxed);
+  }
+
+  const TopicSpec& spec_;
   std::mutex mu_;
   std::condition_variable cv_;
-  bool pending_ = false;          // guarded by mu_: samples arrived since the last wait
-  bool closed_ = false;           // guarded by mu_
-  Reassembler assembler_;         // used by the Take thread only
-  std::vector<uint8_t> payload_;  // used by the Take thread only
+  bool pending_ = false;  // guarded by mu_: samples arrived since the last wait
+  bool closed_ = false;   // guarded by mu_
+  // Used by the Take thread only:
+  ChunkHeader header_;
+  std::vector<uint8_t> payload_;
+  std::deque<Ready> ready_;
+  internal::Reassembler assembler_;
   std::atomic<uint64_t> incomplete_{0};
-  std::unique_ptr<DdsChunkReader> r_;  // last member: destroyed first
+  std::unique_ptr<internal::CreditSender> credits_;  // keep-all topics only
+  std::unique_ptr<DdsChunkReader> r_;                // last member: destroyed first
 };
 
 class DdsLink final : public Link {

@@ -13,9 +13,12 @@ namespace {
 
 using Message = std::shared_ptr<const std::vector<uint8_t>>;
 
+struct WriterState;
+
 struct ReaderQueue {
-  std::deque<Message> messages;  // guarded by Channel::mu
-  bool closed = false;           // guarded by Channel::mu
+  std::deque<std::pair<const WriterState*, Message>> messages;  // guarded by Channel::mu
+  std::map<const WriterState*, size_t> per_writer;  // queued messages; guarded by Channel::mu
+  bool closed = false;                              // guarded by Channel::mu
 };
 
 struct WriterState {
@@ -55,6 +58,12 @@ std::shared_ptr<Domain> AttachDomain(int domain_id) {
   return d;
 }
 
+void PopFront(ReaderQueue* r) {
+  const auto it = r->per_writer.find(r->messages.front().first);
+  if (it != r->per_writer.end() && --it->second == 0) r->per_writer.erase(it);
+  r->messages.pop_front();
+}
+
 class MemoryWriter final : public ByteWriter {
  public:
   MemoryWriter(std::shared_ptr<Domain> domain, Topic topic)
@@ -66,6 +75,12 @@ class MemoryWriter final : public ByteWriter {
   ~MemoryWriter() override {
     std::lock_guard<std::mutex> lock(ch_.mu);
     ch_.writers.erase(&state_);
+    for (ReaderQueue* r : ch_.readers) {  // its queued messages stay, unattributed
+      r->per_writer.erase(&state_);
+      for (auto& [w, m] : r->messages) {
+        if (w == &state_) w = nullptr;
+      }
+    }
     ch_.changed.notify_all();
   }
 
@@ -75,10 +90,12 @@ class MemoryWriter final : public ByteWriter {
     std::unique_lock<std::mutex> lock(ch_.mu);
     const size_t depth = static_cast<size_t>(ch_.spec.depth);
     if (ch_.spec.keep_all) {
+      // A writer may be `depth` messages ahead of each reader (topics.h).
       const auto room = [&] {
         if (state_.closed) return true;
         for (const ReaderQueue* r : ch_.readers) {
-          if (!r->closed && r->messages.size() >= depth) return false;
+          const auto it = r->per_writer.find(&state_);
+          if (!r->closed && it != r->per_writer.end() && it->second >= depth) return false;
         }
         return true;
       };
@@ -87,8 +104,9 @@ class MemoryWriter final : public ByteWriter {
     if (state_.closed) return WriteResult::kClosed;
     for (ReaderQueue* r : ch_.readers) {
       if (r->closed) continue;
-      r->messages.push_back(msg);
-      if (r->messages.size() > depth) r->messages.pop_front();  // keep-last only
+      r->messages.emplace_back(&state_, msg);
+      ++r->per_writer[&state_];
+      if (!ch_.spec.keep_all && r->messages.size() > depth) PopFront(r);
     }
     if (ch_.spec.transient_local) {
       state_.history.push_back(msg);
@@ -122,7 +140,10 @@ class MemoryReader final : public ByteReader {
     std::lock_guard<std::mutex> lock(ch_.mu);
     if (ch_.spec.transient_local) {
       for (const WriterState* w : ch_.writers) {
-        for (const Message& m : w->history) queue_.messages.push_back(m);
+        for (const Message& m : w->history) {
+          queue_.messages.emplace_back(w, m);
+          ++queue_.per_writer[w];
+        }
       }
     }
     ch_.readers.insert(&queue_);
@@ -141,8 +162,8 @@ class MemoryReader final : public ByteReader {
       return ReadResult::kTimeout;
     }
     if (queue_.closed) return ReadResult::kClosed;
-    Message m = std::move(queue_.messages.front());
-    queue_.messages.pop_front();
+    Message m = queue_.messages.front().second;
+    PopFront(&queue_);
     ch_.changed.notify_all();  // room for a blocked writer
     lock.unlock();
     out->assign(m->begin(), m->end());

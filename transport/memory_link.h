@@ -2,9 +2,10 @@
 // id of one process exchange messages through process-wide queues, with the
 // semantics of topics.h (what DDS gives the same topic):
 //
-//   writer --Write--> [ per-reader bounded queue ] --Take--> reader
-//                      keep-all:  a full queue blocks the writer (back-pressure)
-//                      keep-last: a full queue drops its oldest message
+//   writer --Write--> [ per-reader queue ] --Take--> reader
+//                      keep-all:  a writer with `depth` messages not yet taken
+//                                 by some reader blocks (back-pressure)
+//                      keep-last: a queue of `depth` drops its oldest message
 //   transient-local: each writer keeps its newest `depth` messages and hands
 //                    them to readers that join later
 //

@@ -9,9 +9,10 @@
 // | status   | actors -> learner | best-effort  | keep-last          | volatile        |
 // | control  | learner -> actors | reliable     | keep-last          | transient-local |
 //
-// Keep-all topics give back-pressure: when the readers' queues are full a
-// write blocks, and returns WriteResult::kTimeout at its deadline; nothing is
-// dropped silently. Keep-last topics never block: a slow reader sees the
+// Keep-all topics give back-pressure: a writer may be at most `depth`
+// messages ahead of each matched reader (messages the reader has not taken);
+// beyond that a write blocks, and returns WriteResult::kTimeout at its
+// deadline; nothing is dropped silently. Keep-last topics never block: a slow reader sees the
 // newest `depth` messages. Transient-local topics hand a late-joining reader
 // the newest `depth` messages its writers still hold.
 //
@@ -38,7 +39,7 @@ struct TopicSpec {
   std::string_view name;  // the DDS topic name, e.g. "budvln/rollouts"
   bool reliable;
   bool keep_all;  // else keep-last
-  int depth;      // keep-last: messages kept; keep-all: queue bound in messages
+  int depth;      // keep-last: messages a reader keeps; keep-all: window per writer-reader pair
   bool transient_local;
   bool big_chunks;           // DDS: 1 MiB chunks (else 16 KiB)
   size_t max_message_bytes;  // a larger message is refused by writers and readers

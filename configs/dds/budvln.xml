@@ -16,7 +16,11 @@
   data-sharing (AUTOMATIC: on when writer and reader share a host), so they
   never go through the 512 KiB SHM segment or 64 KB UDP fragments on one host.
   Data-sharing needs PREALLOCATED(_WITH_REALLOC) history memory.
-  Keep-all depths are counted in chunks (1 MiB for rollouts, 16 KiB for tasks).
+  Depths are counted in chunks (1 MiB for rollouts and weights, 16 KiB for
+  the others). Keep-all readers have histories far larger than any writer's
+  window: a full keep-all reader history loses samples in Fast DDS 2.9, so
+  back-pressure comes from credits on <topic>/flow (flow_control.h), which
+  keep each writer at most topics.cc's depth messages ahead of each reader.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -62,7 +66,7 @@
     <data_writer profile_name="budvln_tasks_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
-        <resourceLimitsQos><max_samples>128</max_samples><max_instances>1</max_instances><max_samples_per_instance>128</max_samples_per_instance><allocated_samples>128</allocated_samples></resourceLimitsQos>
+        <resourceLimitsQos><max_samples>64</max_samples><max_instances>1</max_instances><max_samples_per_instance>64</max_samples_per_instance><allocated_samples>64</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
@@ -75,7 +79,7 @@
     <data_reader profile_name="budvln_tasks_reader">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
-        <resourceLimitsQos><max_samples>128</max_samples><max_instances>1</max_instances><max_samples_per_instance>128</max_samples_per_instance><allocated_samples>128</allocated_samples></resourceLimitsQos>
+        <resourceLimitsQos><max_samples>65536</max_samples><max_instances>1</max_instances><max_samples_per_instance>65536</max_samples_per_instance><allocated_samples>256</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
@@ -103,7 +107,7 @@
     <data_reader profile_name="budvln_rollouts_reader">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
-        <resourceLimitsQos><max_samples>16</max_samples><max_instances>1</max_instances><max_samples_per_instance>16</max_samples_per_instance><allocated_samples>16</allocated_samples></resourceLimitsQos>
+        <resourceLimitsQos><max_samples>4096</max_samples><max_instances>1</max_instances><max_samples_per_instance>4096</max_samples_per_instance><allocated_samples>32</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
@@ -193,6 +197,31 @@
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
       <times><heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay></times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- credits of keep-all topics (transport/internal/flow_control.h) -->
+    <data_writer profile_name="budvln_flow_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="budvln_flow_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
   </profiles>

@@ -137,15 +137,14 @@ class DdsParticipant {
     dds::DomainParticipantFactory::get_instance()->delete_participant(p_);
   }
 
-  dds::Topic* TopicFor(const TopicSpec& spec) {
+  dds::Topic* TopicFor(const ChunkTopic& topic) {
     std::lock_guard<std::mutex> lock(mu_);
-    dds::Topic*& t = topics_[spec.topic];
+    dds::Topic*& t = topics_[topic.name];
     if (t == nullptr) {
       t = p_->create_topic(
-          std::string(spec.name),
-          spec.big_chunks ? TypeName<wire::BigChunk>() : TypeName<wire::SmallChunk>(),
+          topic.name, topic.big_chunks ? TypeName<wire::BigChunk>() : TypeName<wire::SmallChunk>(),
           dds::TOPIC_QOS_DEFAULT);
-      if (t == nullptr) Fail("transport: cannot create DDS topic '{}'", spec.name);
+      if (t == nullptr) Fail("transport: cannot create DDS topic '{}'", topic.name);
     }
     return t;
   }
@@ -157,7 +156,7 @@ class DdsParticipant {
   dds::Publisher* pub_ = nullptr;
   dds::Subscriber* sub_ = nullptr;
   std::mutex mu_;
-  std::map<Topic, dds::Topic*> topics_;  // guarded by mu_
+  std::map<std::string, dds::Topic*> topics_;  // guarded by mu_
 };
 
 std::shared_ptr<DdsParticipant> CreateParticipant(const ParticipantOptions& options) {
@@ -166,22 +165,22 @@ std::shared_ptr<DdsParticipant> CreateParticipant(const ParticipantOptions& opti
 
 namespace {
 
-std::string ProfileName(const TopicSpec& spec, bool writer) {
-  return std::string(spec.profile) + (writer ? "_writer" : "_reader");
+std::string ProfileName(const std::string& profile, bool writer) {
+  return profile + (writer ? "_writer" : "_reader");
 }
 
 template <typename Sample>
 class ChunkWriter final : public DdsChunkWriter {
  public:
-  ChunkWriter(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec) : p_(std::move(p)) {
+  ChunkWriter(std::shared_ptr<DdsParticipant> p, const ChunkTopic& topic) : p_(std::move(p)) {
     dds::DataWriterQos qos;
-    const std::string profile = ProfileName(spec, true);
+    const std::string profile = ProfileName(topic.profile, true);
     if (p_->publisher()->get_datawriter_qos_from_profile(profile, qos) !=
         ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_writer profile '{}' in the loaded profiles", profile);
     }
-    w_ = p_->publisher()->create_datawriter(p_->TopicFor(spec), qos);
-    if (w_ == nullptr) Fail("transport: cannot create the DDS writer of '{}'", spec.name);
+    w_ = p_->publisher()->create_datawriter(p_->TopicFor(topic), qos);
+    if (w_ == nullptr) Fail("transport: cannot create the DDS writer of '{}'", topic.name);
   }
   ~ChunkWriter() override { p_->publisher()->delete_datawriter(w_); }
 
@@ -222,18 +221,18 @@ class CallbackListener final : public dds::DataReaderListener {
 template <typename Sample>
 class ChunkReader final : public DdsChunkReader {
  public:
-  ChunkReader(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec,
+  ChunkReader(std::shared_ptr<DdsParticipant> p, const ChunkTopic& topic,
               std::function<void()> on_data)
       : p_(std::move(p)), listener_(std::move(on_data)) {
     dds::DataReaderQos qos;
-    const std::string profile = ProfileName(spec, false);
+    const std::string profile = ProfileName(topic.profile, false);
     if (p_->subscriber()->get_datareader_qos_from_profile(profile, qos) !=
         ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_reader profile '{}' in the loaded profiles", profile);
     }
-    r_ = p_->subscriber()->create_datareader(p_->TopicFor(spec), qos, &listener_,
+    r_ = p_->subscriber()->create_datareader(p_->TopicFor(topic), qos, &listener_,
                                              dds::StatusMask::data_available());
-    if (r_ == nullptr) Fail("transport: cannot create the DDS reader of '{}'", spec.name);
+    if (r_ == nullptr) Fail("transport: cannot create the DDS reader of '{}'", topic.name);
   }
   ~ChunkReader() override {
     r_->set_listener(nullptr);
@@ -269,19 +268,27 @@ class ChunkReader final : public DdsChunkReader {
 
 }  // namespace
 
+ChunkTopic DataTopic(const TopicSpec& spec) {
+  return {std::string(spec.name), spec.big_chunks, std::string(spec.profile)};
+}
+
+ChunkTopic FlowTopic(const TopicSpec& spec) {
+  return {std::string(spec.name) + "/flow", false, "budvln_flow"};
+}
+
 std::unique_ptr<DdsChunkWriter> CreateChunkWriter(std::shared_ptr<DdsParticipant> participant,
-                                                  const TopicSpec& spec) {
-  if (spec.big_chunks) return std::make_unique<ChunkWriter<wire::BigChunk>>(participant, spec);
-  return std::make_unique<ChunkWriter<wire::SmallChunk>>(participant, spec);
+                                                  const ChunkTopic& topic) {
+  if (topic.big_chunks) return std::make_unique<ChunkWriter<wire::BigChunk>>(participant, topic);
+  return std::make_unique<ChunkWriter<wire::SmallChunk>>(participant, topic);
 }
 
 std::unique_ptr<DdsChunkReader> CreateChunkReader(std::shared_ptr<DdsParticipant> participant,
-                                                  const TopicSpec& spec,
+                                                  const ChunkTopic& topic,
                                                   std::function<void()> on_data) {
-  if (spec.big_chunks) {
-    return std::make_unique<ChunkReader<wire::BigChunk>>(participant, spec, std::move(on_data));
+  if (topic.big_chunks) {
+    return std::make_unique<ChunkReader<wire::BigChunk>>(participant, topic, std::move(on_data));
   }
-  return std::make_unique<ChunkReader<wire::SmallChunk>>(participant, spec, std::move(on_data));
+  return std::make_unique<ChunkReader<wire::SmallChunk>>(participant, topic, std::move(on_data));
 }
 
 EndpointQos ProfileQos(const TopicSpec& spec, bool writer, const std::string& profiles_file) {
@@ -302,7 +309,7 @@ EndpointQos ProfileQos(const TopicSpec& spec, bool writer, const std::string& pr
     q.max_samples = qos.resource_limits().max_samples;
     q.data_sharing = qos.data_sharing().kind() != dds::OFF;
   };
-  const std::string profile = ProfileName(spec, writer);
+  const std::string profile = ProfileName(std::string(spec.profile), writer);
   if (writer) {
     dds::DataWriterQos qos;
     if (p.publisher()->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {

@@ -68,12 +68,23 @@ class DdsChunkReader {
   virtual int Matched() const = 0;
 };
 
+// A DDS topic of chunks: its name, its chunk type and the XML profile base
+// name of its endpoints (<profile>_writer / <profile>_reader).
+struct ChunkTopic {
+  std::string name;
+  bool big_chunks = false;  // BigChunk (1 MiB) or SmallChunk (16 KiB)
+  std::string profile;
+};
+ChunkTopic DataTopic(const TopicSpec& spec);
+// The credit topic of a keep-all topic (flow_control.h).
+ChunkTopic FlowTopic(const TopicSpec& spec);
+
 // Throw Error when the topic's profiles are missing or the entity cannot be
 // created. on_data is called (on a Fast DDS thread) whenever samples arrive.
 std::unique_ptr<DdsChunkWriter> CreateChunkWriter(std::shared_ptr<DdsParticipant> participant,
-                                                  const TopicSpec& spec);
+                                                  const ChunkTopic& topic);
 std::unique_ptr<DdsChunkReader> CreateChunkReader(std::shared_ptr<DdsParticipant> participant,
-                                                  const TopicSpec& spec,
+                                                  const ChunkTopic& topic,
                                                   std::function<void()> on_data);
 
 // The QoS the loaded profiles give an endpoint of a topic (for checking the

@@ -1,0 +1,181 @@
+#include "sample_records.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstring>
+
+namespace budvln::transport::testing {
+
+Task MakeTask(Rng* rng) {
+  Task t;
+  t.task_id = rng->Next();
+  t.split = "train";
+  t.episode_id = static_cast<int64_t>(rng->UniformInt(100000));
+  t.protocol = static_cast<Protocol>(rng->UniformInt(kNumProtocols));
+  t.seed = rng->Next();
+  t.attempt = static_cast<uint32_t>(rng->UniformInt(3));
+  t.dagger_beta = static_cast<float>(rng->Uniform());
+  t.policy_version = rng->UniformInt(50);
+  t.actor_run_id = rng->Next();
+  return t;
+}
+
+Rollout MakeRollout(Rng* rng, ObsKind kind, int trajectories, int steps, int side, int dim) {
+  Rollout r;
+  r.task_id = rng->Next();
+  r.actor_run_id = rng->Next();
+  r.policy_version = rng->UniformInt(1000);
+  r.split = "train";
+  r.episode_id = static_cast<int64_t>(rng->UniformInt(100000));
+  r.kind = RolloutKind::kGroup;
+  r.probe_end = EndReason::kStop;
+  r.trajectories.resize(trajectories);
+  for (Trajectory& t : r.trajectories) {
+    t.steps.resize(steps);
+    for (Step& s : t.steps) {
+      s.action = static_cast<Action>(rng->UniformInt(kNumActions));
+      for (float& lp : s.logprobs) lp = static_cast<float>(-rng->Uniform(0.01, 5.0));
+      s.pose.position = {static_cast<float>(rng->Normal()), 0.f, static_cast<float>(rng->Normal())};
+      s.pose.yaw = static_cast<float>(rng->Uniform(-3.14, 3.14));
+      s.collision = rng->Bernoulli(0.1);
+      s.label =
+          rng->Bernoulli(0.5) ? static_cast<uint8_t>(rng->UniformInt(kNumActions)) : Step::kNoLabel;
+    }
+    t.positions.resize(steps + 1);
+    for (Vec3f& p : t.positions) p = {static_cast<float>(rng->Normal()), 0.f, 1.f};
+    t.metrics = {rng->Uniform(0, 10),
+                 1,
+                 1,
+                 rng->Uniform(0, 3),
+                 rng->Uniform(0, 20),
+                 rng->Uniform(),
+                 rng->Uniform(),
+                 rng->Uniform(),
+                 steps};
+    t.end_reason = EndReason::kStop;
+    t.temperature = 0.4f;
+    Observations& o = t.observations;
+    o.kind = kind;
+    if (kind == ObsKind::kPixels) {
+      o.height = o.width = side;
+      o.pixels.resize(size_t(steps) * side * side * 3);
+      // Fast fill: 8 bytes of randomness at a time.
+      for (size_t i = 0; i < o.pixels.size(); i += 8) {
+        const uint64_t v = rng->Next();
+        std::memcpy(o.pixels.data() + i, &v, std::min<size_t>(8, o.pixels.size() - i));
+      }
+    } else if (kind == ObsKind::kFeatures) {
+      o.dim = dim;
+      o.features.resize(size_t(steps) * dim);
+      for (float& f : o.features) f = static_cast<float>(rng->Normal());
+    }
+  }
+  return r;
+}
+
+Weights MakeWeights(Rng* rng, size_t parameters, uint64_t version) {
+  Weights w;
+  w.version = version;
+  w.architecture_hash = 0xC0FFEE;
+  w.parameters.resize(parameters);
+  for (size_t i = 0; i < parameters; ++i) w.parameters[i] = static_cast<float>(i % 977) * 1e-3f;
+  if (parameters > 0) w.parameters[0] = static_cast<float>(rng->Normal());
+  return w;
+}
+
+Status MakeStatus(Rng* rng) {
+  Status s;
+  s.actor_run_id = rng->Next();
+  s.host = "host-" + std::to_string(rng->UniformInt(100));
+  s.pid = static_cast<int32_t>(rng->UniformInt(60000));
+  s.slots = static_cast<int32_t>(rng->UniformInt(16));
+  s.weights_version = rng->UniformInt(100);
+  s.env_steps = rng->Next() >> 20;
+  s.episodes = rng->UniformInt(1000);
+  s.rollouts = rng->UniformInt(1000);
+  s.rejected_samples = rng->UniformInt(10);
+  s.wall_seconds = rng->Uniform(0, 1000);
+  return s;
+}
+
+Control MakeControl(Rng* rng) {
+  Control c;
+  c.sequence = rng->UniformInt(1000);
+  c.command = static_cast<ControlCommand>(rng->UniformInt(kNumControlCommands));
+  c.weights_version = rng->UniformInt(100);
+  c.argument = "val_unseen";
+  return c;
+}
+
+namespace {
+
+bool SamePose(const Pose& a, const Pose& b) { return a.position == b.position && a.yaw == b.yaw; }
+
+bool SameMetrics(const EpisodeMetrics& a, const EpisodeMetrics& b) {
+  return a.distance_to_goal == b.distance_to_goal && a.success == b.success &&
+         a.oracle_success == b.oracle_success &&
+         a.oracle_navigation_error == b.oracle_navigation_error && a.path_length == b.path_length &&
+         a.spl == b.spl && a.ndtw == b.ndtw && a.sdtw == b.sdtw && a.steps_taken == b.steps_taken;
+}
+
+bool SameTrajectory(const Trajectory& a, const Trajectory& b) {
+  if (a.steps.size() != b.steps.size()) return false;
+  for (size_t i = 0; i < a.steps.size(); ++i) {
+    const Step &x = a.steps[i], &y = b.steps[i];
+    if (x.action != y.action || x.logprobs != y.logprobs || !SamePose(x.pose, y.pose) ||
+        x.collision != y.collision || x.label != y.label) {
+      return false;
+    }
+  }
+  const Observations &o = a.observations, &p = b.observations;
+  return o.kind == p.kind && o.height == p.height && o.width == p.width && o.dim == p.dim &&
+         o.pixels == p.pixels && o.features == p.features && SameMetrics(a.metrics, b.metrics) &&
+         a.end_reason == b.end_reason && a.positions == b.positions &&
+         a.temperature == b.temperature;
+}
+
+}  // namespace
+
+bool Same(const Task& a, const Task& b) {
+  return a.task_id == b.task_id && a.split == b.split && a.episode_id == b.episode_id &&
+         a.protocol == b.protocol && a.seed == b.seed && a.attempt == b.attempt &&
+         a.dagger_beta == b.dagger_beta && a.policy_version == b.policy_version &&
+         a.actor_run_id == b.actor_run_id;
+}
+
+bool Same(const Rollout& a, const Rollout& b) {
+  if (a.trajectories.size() != b.trajectories.size()) return false;
+  for (size_t i = 0; i < a.trajectories.size(); ++i) {
+    if (!SameTrajectory(a.trajectories[i], b.trajectories[i])) return false;
+  }
+  return a.task_id == b.task_id && a.actor_run_id == b.actor_run_id &&
+         a.policy_version == b.policy_version && a.split == b.split &&
+         a.episode_id == b.episode_id && a.kind == b.kind && a.prefix_length == b.prefix_length &&
+         a.probe_end == b.probe_end;
+}
+
+bool Same(const Weights& a, const Weights& b) {
+  return a.version == b.version && a.architecture_hash == b.architecture_hash &&
+         a.parameters == b.parameters;
+}
+
+bool Same(const Status& a, const Status& b) {
+  return a.actor_run_id == b.actor_run_id && a.host == b.host && a.pid == b.pid &&
+         a.slots == b.slots && a.weights_version == b.weights_version &&
+         a.env_steps == b.env_steps && a.episodes == b.episodes && a.rollouts == b.rollouts &&
+         a.rejected_samples == b.rejected_samples && a.wall_seconds == b.wall_seconds;
+}
+
+bool Same(const Control& a, const Control& b) {
+  return a.sequence == b.sequence && a.command == b.command &&
+         a.weights_version == b.weights_version && a.argument == b.argument;
+}
+
+int FreshDomainId() {
+  static std::atomic<int> counter{0};
+  const int n = counter.fetch_add(1);
+  return 1 + static_cast<int>((static_cast<uint64_t>(::getpid()) * 37 + n * 11) % 200);
+}
+
+}  // namespace budvln::transport::testing

@@ -1,0 +1,32 @@
+// Deterministic sample records for transport tests and benchmarks, and
+// field-by-field equality (records have no operator==).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "core/records.h"
+#include "core/rng.h"
+
+namespace budvln::transport::testing {
+
+Task MakeTask(Rng* rng);
+// A rollout of `trajectories` trajectories of `steps` steps each, with
+// side x side RGB pixels (kind kPixels) or `dim`-float features (kFeatures).
+Rollout MakeRollout(Rng* rng, ObsKind kind, int trajectories, int steps, int side = 64,
+                    int dim = 128);
+Weights MakeWeights(Rng* rng, size_t parameters, uint64_t version);
+Status MakeStatus(Rng* rng);
+Control MakeControl(Rng* rng);
+
+bool Same(const Task& a, const Task& b);
+bool Same(const Rollout& a, const Rollout& b);
+bool Same(const Weights& a, const Weights& b);
+bool Same(const Status& a, const Status& b);
+bool Same(const Control& a, const Control& b);
+
+// A domain id in [1, 200] that differs between tests and processes (pid and
+// a per-process counter), so parallel tests do not cross-talk.
+int FreshDomainId();
+
+}  // namespace budvln::transport::testing

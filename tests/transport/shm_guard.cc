@@ -1,0 +1,59 @@
+#include "shm_guard.h"
+
+#include <filesystem>
+#include <fstream>
+#include <string_view>
+
+namespace budvln::transport::testing {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool IsFastDdsShm(std::string_view name) {
+  return name.starts_with("fastrtps_") || name.starts_with("fast_datasharing");
+}
+
+// Every /dev/shm path mapped by a live process.
+std::set<std::string> MappedShm() {
+  std::set<std::string> mapped;
+  std::error_code ec;
+  for (const auto& proc : fs::directory_iterator("/proc", ec)) {
+    std::ifstream maps(proc.path() / "maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const size_t at = line.find("/dev/shm/");
+      if (at != std::string::npos) mapped.insert(line.substr(at + 9));
+    }
+  }
+  return mapped;
+}
+
+}  // namespace
+
+std::set<std::string> ShmGuard::List() {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
+    const std::string name = e.path().filename().string();
+    if (IsFastDdsShm(name)) names.insert(name);
+  }
+  return names;
+}
+
+ShmGuard::ShmGuard() : before_(List()) {}
+
+ShmGuard::~ShmGuard() {
+  const std::set<std::string> mapped = MappedShm();
+  for (const std::string& name : List()) {
+    if (before_.count(name) || mapped.count(name)) continue;
+    // A lock file's segment may be mapped under its base name.
+    std::string base = name;
+    if (const size_t el = base.find("_el"); el != std::string::npos) base.resize(el);
+    if (const size_t sl = base.find("_sl"); sl != std::string::npos) base.resize(sl);
+    if (base != name && mapped.count(base)) continue;
+    std::error_code ec;
+    fs::remove(fs::path("/dev/shm") / name, ec);
+  }
+}
+
+}  // namespace budvln::transport::testing

@@ -1,0 +1,137 @@
+#include "transport/internal/flow_control.h"
+
+#include <cstring>
+
+#include "core/rng.h"
+
+namespace budvln::transport::internal {
+
+namespace {
+uint64_t NewReaderId() {
+  static std::atomic<uint64_t> counter{0};
+  return MixSeed(static_cast<uint64_t>(Clock::now().time_since_epoch().count()),
+                 counter.fetch_add(1) + 0x9E37);
+}
+}  // namespace
+
+CreditSender::CreditSender(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec)
+    : depth_(spec.depth),
+      reader_id_(NewReaderId()),
+      writer_(CreateChunkWriter(std::move(participant), FlowTopic(spec))) {
+  refresher_ = std::thread([this] { RefreshLoop(); });
+}
+
+CreditSender::~CreditSender() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
+  }
+  stop_cv_.notify_all();
+  refresher_.join();
+}
+
+void CreditSender::Consumed(uint64_t stream, uint64_t message_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  consumed_[stream] = message_id;
+  const uint64_t sent = last_sent_.count(stream) ? last_sent_[stream] : 0;
+  if (message_id >= sent + std::max(1, depth_ / 2)) Send();
+}
+
+void CreditSender::Send() {
+  payload_.resize(consumed_.size() * 16);
+  size_t at = 0;
+  for (const auto& [stream, id] : consumed_) {
+    std::memcpy(payload_.data() + at, &stream, 8);
+    std::memcpy(payload_.data() + at + 8, &id, 8);
+    at += 16;
+    last_sent_[stream] = id;
+  }
+  ChunkHeader h;
+  h.stream_id = reader_id_;
+  h.count = 1;
+  h.message_size = payload_.size();
+  writer_->Write(h, payload_);  // keep-last: never blocks
+}
+
+void CreditSender::RefreshLoop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!stop_) {
+    Send();
+    stop_cv_.wait_for(lock, kCreditRefresh, [&] { return stop_; });
+  }
+}
+
+FlowGate::FlowGate(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec,
+                   uint64_t stream)
+    : depth_(spec.depth), stream_(stream), matched_changed_(Clock::now()) {
+  reader_ = CreateChunkReader(std::move(participant), FlowTopic(spec), [this] {
+    std::lock_guard<std::mutex> lock(mu_);
+    pending_ = true;
+    cv_.notify_all();
+  });
+}
+
+void FlowGate::Wake() {
+  std::lock_guard<std::mutex> lock(mu_);
+  cv_.notify_all();
+}
+
+void FlowGate::Poll() {
+  const auto now = Clock::now();
+  while (reader_->TakeNext(&header_, &payload_)) {
+    const auto [it, fresh] = readers_.try_emplace(header_.stream_id);
+    ReaderCredit& c = it->second;
+    if (fresh) c.base = last_requested_ > 0 ? last_requested_ - 1 : 0;
+    c.seen = now;
+    for (size_t at = 0; at + 16 <= payload_.size(); at += 16) {
+      uint64_t stream, id;
+      std::memcpy(&stream, payload_.data() + at, 8);
+      std::memcpy(&id, payload_.data() + at + 8, 8);
+      if (stream == stream_) {
+        c.consumed = id;
+        c.has_stream = true;
+      }
+    }
+  }
+  for (auto it = readers_.begin(); it != readers_.end();) {
+    it = now - it->second.seen > kCreditStale ? readers_.erase(it) : std::next(it);
+  }
+}
+
+bool FlowGate::Open(uint64_t message_id, int matched) {
+  const auto now = Clock::now();
+  if (matched != last_matched_) {
+    last_matched_ = matched;
+    matched_changed_ = now;
+  }
+  // Wait for a credit from every matched reader, unless one has been silent
+  // since the match count last changed for longer than the grace period
+  // (a reader that died and is not yet unmatched).
+  if (static_cast<int>(readers_.size()) < matched && now - matched_changed_ < kHelloGrace) {
+    return false;
+  }
+  for (const auto& [id, c] : readers_) {
+    const uint64_t consumed = c.has_stream ? std::max(c.consumed, c.base) : c.base;
+    if (message_id > consumed + static_cast<uint64_t>(depth_)) return false;
+  }
+  return true;
+}
+
+FlowGate::Wait FlowGate::WaitOpen(uint64_t message_id, int matched_readers, Deadline deadline,
+                                  const std::atomic<bool>& closed) {
+  std::unique_lock<std::mutex> lock(mu_);
+  last_requested_ = message_id;
+  for (;;) {
+    if (closed.load(std::memory_order_acquire)) return Wait::kClosed;
+    pending_ = false;
+    Poll();
+    if (Open(message_id, matched_readers)) return Wait::kOpen;
+    const auto now = Clock::now();
+    if (now >= deadline) return Wait::kTimeout;
+    // Credits notify; the slice bounds how late a stale reader is noticed.
+    cv_.wait_until(lock, std::min(deadline, now + kCreditRefresh),
+                   [&] { return pending_ || closed.load(std::memory_order_acquire); });
+  }
+}
+
+}  // namespace budvln::transport::internal

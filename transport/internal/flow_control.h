@@ -1,0 +1,105 @@
+// Credit-based flow control of keep-all topics over Fast DDS.
+//
+// Why: in Fast DDS 2.9 a reliable keep-all reader whose history is full drops
+// the samples that arrive meanwhile and never gets them again (the writer
+// keeps them unacknowledged and blocks for good; measured with and without
+// data-sharing, see docs/design.md). So the DDS reader history of keep-all
+// topics is made large enough never to fill, and back-pressure comes from
+// credits instead, with the semantics of topics.h: a writer may be at most
+// `depth` messages ahead of what each reader has taken.
+//
+//   reader side (CreditSender)                  writer side (FlowGate)
+//   Take() delivers message m of stream s  -->  credit topic "<topic>/flow"
+//   consumed[s] = m; a credit sample lists      every reader's consumed[s];
+//   (s, consumed[s]) for all streams; sent      Write of message m waits until
+//   at once when a stream advanced by           m <= consumed + depth for every
+//   depth/2, and every kRefresh by a thread     live reader (one it has heard
+//   (also a hello before anything arrived)      from within kStale)
+//
+// A reader the writer has heard from but that has taken nothing of its
+// stream counts as having consumed up to the writer's position when it was
+// first heard. A writer waits (up to kHelloGrace) for a credit from every
+// DDS-matched reader before it sends, so a new reader is never flooded.
+//
+// Thread safety: both classes are internally synchronized.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "transport/internal/dds_adapter.h"
+#include "transport/link.h"
+
+namespace budvln::transport::internal {
+
+inline constexpr auto kCreditRefresh = std::chrono::milliseconds(20);
+inline constexpr auto kCreditStale = std::chrono::seconds(3);
+inline constexpr auto kHelloGrace = std::chrono::seconds(3);
+
+class CreditSender {
+ public:
+  CreditSender(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec);
+  ~CreditSender();  // stops the refresh thread
+
+  // The message `message_id` of `stream` was delivered to the caller.
+  void Consumed(uint64_t stream, uint64_t message_id);
+
+ private:
+  void Send();  // requires mu_ held
+  void RefreshLoop();
+
+  const int depth_;
+  const uint64_t reader_id_;
+  std::unique_ptr<DdsChunkWriter> writer_;
+  std::mutex mu_;
+  std::condition_variable stop_cv_;
+  bool stop_ = false;                       // guarded by mu_
+  std::map<uint64_t, uint64_t> consumed_;   // stream -> message id; guarded by mu_
+  std::map<uint64_t, uint64_t> last_sent_;  // guarded by mu_
+  std::vector<uint8_t> payload_;            // guarded by mu_
+  std::thread refresher_;
+};
+
+class FlowGate {
+ public:
+  FlowGate(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec, uint64_t stream);
+
+  enum class Wait { kOpen, kTimeout, kClosed };
+  // Blocks until message `message_id` of this writer's stream may be sent
+  // to `matched_readers` DDS-matched readers, the deadline, or *closed.
+  Wait WaitOpen(uint64_t message_id, int matched_readers, Deadline deadline,
+                const std::atomic<bool>& closed);
+  // Wakes a WaitOpen (after Close()).
+  void Wake();
+
+ private:
+  struct ReaderCredit {
+    uint64_t base = 0;      // this writer's last message id when first heard
+    uint64_t consumed = 0;  // valid when has_stream
+    bool has_stream = false;
+    Clock::time_point seen;
+  };
+  void Poll();                                  // requires mu_ held
+  bool Open(uint64_t message_id, int matched);  // requires mu_ held
+
+  const int depth_;
+  const uint64_t stream_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool pending_ = false;                      // guarded by mu_
+  std::map<uint64_t, ReaderCredit> readers_;  // by reader id; guarded by mu_
+  uint64_t last_requested_ = 0;               // guarded by mu_
+  int last_matched_ = 0;                      // guarded by mu_
+  Clock::time_point matched_changed_;         // guarded by mu_
+  ChunkHeader header_;                        // guarded by mu_
+  std::vector<uint8_t> payload_;              // guarded by mu_
+  std::unique_ptr<DdsChunkReader> reader_;    // last: destroyed first
+};
+
+}  // namespace budvln::transport::internal
