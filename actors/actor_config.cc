@@ -1,0 +1,24 @@
+#include "actors/actor_config.h"
+
+namespace budvln::actors {
+
+const config::Section<ActorConfig>& ActorConfigSection() {
+  using C = ActorConfig;
+  static const auto* section =
+      &(new config::Section<C>("actors"))
+           ->Key("envs", &C::envs, "M: env copies per actor, stepped with one batched policy call",
+                 {.min = 1, .max = 1024})
+           .Key("threads", &C::threads, "Threads per actor (render, env stepping, inference)",
+                {.min = 1, .max = 256})
+           .Key("observations", &C::observations,
+                "What rollouts carry per step: pixels, or features of a frozen visual encoder",
+                {.choices = {"pixels", "features"}})
+           .Key("heartbeat_seconds", &C::heartbeat_seconds, "Interval of status heartbeats",
+                {.min = 0.01})
+           .Key("task_wait_seconds", &C::task_wait_seconds,
+                "How long an idle actor waits for a task before checking other topics",
+                {.min = 0.001});
+  return *section;
+}
+
+}  // namespace budvln::actors

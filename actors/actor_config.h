@@ -1,0 +1,23 @@
+// The actor's config keys ("actors.*"), declared once. How each task is run
+// (protocol, temperature, group size, route) travels with the task; these
+// keys are about the actor process itself.
+#pragma once
+
+#include <string>
+
+#include "core/config.h"
+
+namespace budvln::actors {
+
+struct ActorConfig {
+  int envs = 8;     // M: env copies stepped together, one batched policy call per step
+  int threads = 1;  // threads of this actor (render, env stepping and inference)
+  // What a training rollout carries per step: "pixels" (RGB frames) or
+  // "features" (frame features of a frozen visual encoder, far smaller).
+  std::string observations = "pixels";
+  double heartbeat_seconds = 1.0;  // status interval
+  double task_wait_seconds = 0.05;  // how long an idle actor blocks on the task topic
+};
+const config::Section<ActorConfig>& ActorConfigSection();
+
+}  // namespace budvln::actors
