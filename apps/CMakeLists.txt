@@ -6,6 +6,8 @@ configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/build_
 add_library(budvln_apps STATIC
   cli.cc
   cmd_config.cc
+  cmd_transport.cc
+  cmd_generate.cc
   cmd_version.cc
   schema.cc)
 budvln_include_root(apps ${CMAKE_CURRENT_SOURCE_DIR})

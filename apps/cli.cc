@@ -21,6 +21,8 @@ config::Config LoadConfig(const ConfigArgs& args) {
 void RegisterAllCommands(CLI::App* app) {
   RegisterVersionCommand(app);
   RegisterConfigCommand(app);
+  RegisterTransportCommand(app);
+  RegisterGenerateCommand(app);
 }
 
 int Main(int argc, char** argv) {

@@ -28,6 +28,8 @@ config::Config LoadConfig(const ConfigArgs& args);
 // Subcommand registration, one function per cmd_*.cc.
 void RegisterVersionCommand(CLI::App* app);
 void RegisterConfigCommand(CLI::App* app);
+void RegisterTransportCommand(CLI::App* app);
+void RegisterGenerateCommand(CLI::App* app);
 
 // Builds the whole command line.
 void RegisterAllCommands(CLI::App* app);

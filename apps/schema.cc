@@ -1,6 +1,9 @@
 #include "apps/cli.h"
 #include "core/run_dir.h"
+#include "transport/transport.h"
+#include "env/gen/gen_config.h"
 #include "model/model_config.h"
+#include "env/env_config.h"
 
 namespace budvln::apps {
 
@@ -8,7 +11,11 @@ const config::Schema& FullSchema() {
   static const config::Schema* schema = [] {
     auto* s = new config::Schema;
     RunConfigSection().Declare(s);
+    transport::TransportConfigSection().Declare(s);
     model::ModelConfigSection().Declare(s);
+    env::EnvConfigSection().Declare(s);
+    env::NavMeshConfigSection().Declare(s);
+    env::gen::DeclareGenSections(s);
     return s;
   }();
   return *schema;

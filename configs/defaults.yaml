@@ -9,6 +9,17 @@ run:
   threads: 2
   # Terminal log level
   log_level: info
+transport:
+  # How processes meet: dds (Fast DDS) or memory (one process only)
+  backend: dds
+  # DDS domain id; experiments on different ids are isolated
+  domain_id: 0
+  # DDS participant profile: default (UDP + SHM, multicast discovery) or loopback (127.0.0.1 only)
+  profile: default
+  # DDS XML profiles replacing the built-in configs/dds/budvln.xml (empty: built-in or FASTRTPS_DEFAULT_PROFILES_FILE)
+  profiles_file: ""
+  # IPv4 addresses DDS may use for UDP (empty: the profile's choice)
+  interfaces: []
 model:
   # Frame height in pixels
   image_height: 64
@@ -69,3 +80,124 @@ model:
     total_steps: 10000
     # Cosine floor as a fraction of lr
     min_lr_ratio: 0.1
+env:
+  # MOVE_FORWARD step length (m)
+  forward_step_m: 0.25
+  # TURN_LEFT / TURN_RIGHT angle (degrees)
+  turn_deg: 15.0
+  # Actions per episode, STOP included; running out is a failure
+  max_steps: 500
+  # Success and oracle success need distance_to_goal below this (m, strict)
+  success_distance_m: 3.0
+  # Distance threshold d_th of nDTW (m)
+  ndtw_threshold_m: 3.0
+  # The oracle calls STOP within this geodesic distance of the goal (m)
+  oracle_stop_radius_m: 0.5
+  # Waypoint-following oracle: switch to the next waypoint within this (m)
+  oracle_waypoint_radius_m: 0.4
+  # Directory that dataset scene_id paths are relative to
+  scenes_dir: data/scenes
+  # instruction_tokens are zero padded (or cut) to this length
+  max_instruction_tokens: 200
+  navmesh:
+    # Recast cell size (m)
+    cell_size_m: 0.05
+    # Recast cell height (m)
+    cell_height_m: 0.2
+    # Agent cylinder height (m)
+    agent_height_m: 1.5
+    # Agent cylinder radius; the navmesh is eroded by it (m)
+    agent_radius_m: 0.1
+    # Highest step the agent climbs (m)
+    agent_max_climb_m: 0.2
+    # Steepest walkable slope (degrees)
+    agent_max_slope_deg: 45.0
+    # Regions smaller than this squared are removed (cells)
+    region_min_size: 20.0
+    # Regions smaller than this squared are merged (cells)
+    region_merge_size: 20.0
+    # Longest polygon edge (m)
+    edge_max_len_m: 12.0
+    # Contour simplification error (cells)
+    edge_max_error: 1.3
+    # Vertices per polygon
+    verts_per_poly: 6
+    # Detail mesh sample spacing (cells)
+    detail_sample_dist: 6.0
+    # Detail mesh height error (cell heights)
+    detail_sample_max_error: 1.0
+gen:
+  # Fewest rooms of a house, hallway included
+  min_rooms: 4
+  # Most rooms of a house, hallway included
+  max_rooms: 10
+  # Layouts tried per house before generation fails
+  max_house_attempts: 20
+  # Shortest start-to-goal geodesic distance (m)
+  min_geodesic_m: 5.0
+  # Longest start-to-goal geodesic distance (m)
+  max_geodesic_m: 20.0
+  # Path lengths are drawn from a normal law with this mean (m)
+  target_geodesic_mean_m: 10.0
+  # ... and this standard deviation (m)
+  target_geodesic_sd_m: 3.0
+  # Goals tried per path; the one closest to the drawn length wins
+  goal_candidates: 24
+  # Spacing of reference-path waypoints along the geodesic path (m)
+  waypoint_spacing_m: 2.5
+  # Instructions (episodes) per path
+  instructions_per_path: 3
+  # Share of instructions in the long, step-by-step (RxR-like) style
+  rxr_fraction: 0.0
+  # Landmarks farther than this from the path are never named (m)
+  landmark_max_distance_m: 4.5
+  # A stopping landmark lies within this distance of the goal (m)
+  stop_landmark_max_distance_m: 2.5
+  # oneTBB workers for generation (the output never depends on it)
+  threads: 2
+  preset:
+    quickstart:
+      # Houses of the train (and val_seen) split
+      train_houses: 30
+      # Episodes of the train split
+      train_episodes: 600
+      # Episodes of val_seen (new paths in train houses)
+      val_seen_episodes: 99
+      # Held-out houses of val_unseen
+      val_unseen_houses: 6
+      # Episodes of val_unseen
+      val_unseen_episodes: 100
+      # Held-out houses of test
+      test_houses: 6
+      # Episodes of test
+      test_episodes: 100
+    r2r:
+      # Houses of the train (and val_seen) split
+      train_houses: 61
+      # Episodes of the train split
+      train_episodes: 10819
+      # Episodes of val_seen (new paths in train houses)
+      val_seen_episodes: 778
+      # Held-out houses of val_unseen
+      val_unseen_houses: 11
+      # Episodes of val_unseen
+      val_unseen_episodes: 1839
+      # Held-out houses of test
+      test_houses: 18
+      # Episodes of test
+      test_episodes: 3408
+    tiny:
+      # Houses of the train (and val_seen) split
+      train_houses: 3
+      # Episodes of the train split
+      train_episodes: 30
+      # Episodes of val_seen (new paths in train houses)
+      val_seen_episodes: 6
+      # Held-out houses of val_unseen
+      val_unseen_houses: 2
+      # Episodes of val_unseen
+      val_unseen_episodes: 12
+      # Held-out houses of test
+      test_houses: 1
+      # Episodes of test
+      test_episodes: 6
