@@ -10,6 +10,10 @@ const config::Section<ActorConfig>& ActorConfigSection() {
                  {.min = 1, .max = 1024})
            .Key("threads", &C::threads, "Threads per actor (render, env stepping, inference)",
                 {.min = 1, .max = 256})
+           .Key("inference_block", &C::inference_block,
+                "Rows per batched policy call; envs are stepped in blocks of this size so "
+                "results do not depend on actors.envs",
+                {.min = 1, .max = 1024})
            .Key("observations", &C::observations,
                 "What rollouts carry per step: pixels, or features of a frozen visual encoder",
                 {.choices = {"pixels", "features"}})

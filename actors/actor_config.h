@@ -12,6 +12,10 @@ namespace budvln::actors {
 struct ActorConfig {
   int envs = 8;     // M: env copies stepped together, one batched policy call per step
   int threads = 1;  // threads of this actor (render, env stepping and inference)
+  // Rows of one batched policy call. The M envs are stepped in blocks of
+  // exactly this many rows (the last one padded), so the floating-point work
+  // for a row, and hence a rollout, never depends on M.
+  int inference_block = 8;
   // What a training rollout carries per step: "pixels" (RGB frames) or
   // "features" (frame features of a frozen visual encoder, far smaller).
   std::string observations = "pixels";

@@ -48,20 +48,26 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
          model_config.image_height);
   }
   const int m = config.envs;
-  state_ = policy_.NewState(m);
+  block_ = config.inference_block;
+  const int blocks = (m + block_ - 1) / block_;
+  for (int b = 0; b < blocks; ++b) {
+    states_.push_back(policy_.NewState(block_));
+    for (int r = 0; r < block_; ++r) policy_.ResetEnv(*threads_, &states_.back(), r, kIdleTokens);
+  }
   for (int i = 0; i < m; ++i) {
     Slot s;
     s.runner = std::make_unique<EpisodeRunner>(env_config, triggers, record_, render_config.height,
                                                render_config.width, policy_.feature_dim());
     runners_.push_back(s.runner.get());
     slots_.push_back(std::move(s));
-    policy_.ResetEnv(*threads_, &state_, i, kIdleTokens);
   }
-  frames_.assign(size_t(m) * render_config.width * render_config.height * 3, 0);
-  input_.assign(size_t(m) * policy_.frame_size(), 0.f);
-  features_.assign(size_t(m) * policy_.feature_dim(), 0.f);
-  logits_.assign(size_t(m) * kNumActions, 0.f);
-  actions_.assign(size_t(m), 0);
+  // Per-row buffers cover whole blocks; padding rows stay zero.
+  const size_t rows = size_t(blocks) * block_;
+  frames_.assign(rows * render_config.width * render_config.height * 3, 0);
+  input_.assign(rows * policy_.frame_size(), 0.f);
+  features_.assign(rows * policy_.feature_dim(), 0.f);
+  logits_.assign(rows * kNumActions, 0.f);
+  actions_.assign(rows, 0);
 }
 
 int ActorCore::free_slots() const {
@@ -119,33 +125,41 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
   counters_.seconds_render += Since(t0);
 
   t0 = Clock::now();
-  bool any_policy = false, any_active = false;
+  const int blocks = static_cast<int>(states_.size());
+  std::vector<uint8_t> block_policy(size_t(blocks), 0), block_active(size_t(blocks), 0);
   for (int i = 0; i < m; ++i) {
     EpisodeRunner* r = runners_[size_t(i)];
     if (!r->active()) continue;
-    any_active = true;
-    any_policy |= r->wants_policy();
+    block_active[size_t(i / block_)] = 1;
+    block_policy[size_t(i / block_)] |= r->wants_policy();
     if (r->policy_reset_pending()) {
-      policy_.ResetEnv(*threads_, &state_, i, r->episode().instruction_tokens);
+      policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_,
+                       r->episode().instruction_tokens);
       r->policy_reset_done();
     }
   }
-  const bool need_features = record_ == ObsKind::kFeatures && any_active;
-  if (any_policy || need_features) {
-    for (int i = 0; i < m; ++i) {
+  const int64_t fsize = policy_.frame_size(), fdim = policy_.feature_dim();
+  for (int b = 0; b < blocks; ++b) {
+    const bool need_features = record_ == ObsKind::kFeatures && block_active[size_t(b)];
+    if (!block_policy[size_t(b)] && !need_features) continue;
+    const int64_t row0 = int64_t{b} * block_;
+    for (int64_t i = row0; i < row0 + block_; ++i) {
       model::PixelsToInput(&frames_[size_t(i) * frame_bytes], render_config_.height,
-                           render_config_.width, &input_[size_t(i) * policy_.frame_size()]);
+                           render_config_.width, &input_[size_t(i * fsize)]);
     }
-  }
-  if (need_features) policy_.EncodeFrames(*threads_, m, input_.data(), features_.data());
-  if (any_policy) {
-    model::StepObs<float> obs;
-    if (record_ == ObsKind::kFeatures) {
-      obs.features = features_.data();
-    } else {
-      obs.pixels = input_.data();
+    if (need_features) {
+      policy_.EncodeFrames(*threads_, block_, &input_[size_t(row0 * fsize)],
+                           &features_[size_t(row0 * fdim)]);
     }
-    policy_.Step(*threads_, &state_, obs, logits_.data());
+    if (block_policy[size_t(b)]) {
+      model::StepObs<float> obs;
+      if (record_ == ObsKind::kFeatures) {
+        obs.features = &features_[size_t(row0 * fdim)];
+      } else {
+        obs.pixels = &input_[size_t(row0 * fsize)];
+      }
+      policy_.Step(*threads_, &states_[size_t(b)], obs, &logits_[size_t(row0) * kNumActions]);
+    }
   }
   counters_.seconds_inference += Since(t0);
 
@@ -160,7 +174,11 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     if (r->wants_policy()) in.logits = &logits_[size_t(i) * kNumActions];
     actions_[size_t(i)] = static_cast<int32_t>(r->Advance(in));
   });
-  if (any_policy) policy_.RecordActions(&state_, actions_);
+  for (int b = 0; b < blocks; ++b) {
+    if (!block_policy[size_t(b)]) continue;
+    policy_.RecordActions(&states_[size_t(b)],
+                          std::span<const int32_t>(actions_).subspan(size_t(b) * block_, block_));
+  }
   counters_.seconds_env += Since(t0);
   ++counters_.ticks;
 

@@ -6,17 +6,20 @@
 //   Offer(task) -> a free EpisodeRunner begins it
 //   Tick():  render every active runner's view (parallel over runners)
 //            -> features (frozen encoder) when rollouts carry features
-//            -> one Policy::Step for all M rows (rows that need no policy
-//               this step are computed and ignored: the batch shape stays M)
+//            -> Policy::Step in blocks of exactly actors.inference_block rows
+//               (rows that need no policy this step are computed and
+//               ignored; the last block is padded), skipping blocks in
+//               which no runner needs the policy
 //            -> every runner advances one action (parallel over runners)
 //            -> finished runners hand over their rollouts
 //   SetWeights(w) between ticks; it never changes a running rollout's policy
 //   (the caller only swaps when Idle(), or accepts mixing when it opts in).
 //
-// Determinism: each runner draws only from its task's Rng streams and the
-// policy computes each row independently, so a rollout depends only on (task,
-// episode, weights), whatever M, the thread count, or which slot runs it
-// (tests/actors/actor_core_test.cc).
+// Determinism: each runner draws only from its task's Rng streams, and every
+// policy call has the same shape (one block) whatever M, so a rollout depends
+// only on (task, episode, weights), not on M, the thread count, or which slot
+// runs it (tests/actors/actor_core_test.cc). A GEMM's rounding depends on its
+// shape, which is why the block size is fixed rather than M.
 //
 // Thread safety: one thread drives an ActorCore; it uses `threads` inside.
 #pragma once
@@ -96,7 +99,8 @@ class ActorCore {
   env::SceneCache* scenes_;
   const model::Threads* threads_;
   model::Policy policy_;
-  model::Policy::InferenceState state_;
+  int block_ = 1;                                   // rows per policy call
+  std::vector<model::Policy::InferenceState> states_;  // one per block
   ObsKind record_;
   uint64_t weights_version_ = 0;
   uint64_t actor_run_id_ = 0;

@@ -16,7 +16,8 @@
 //                      remaining waypoints to the goal -> one kRectification
 //                      rollout: probe prefix up to the anchor + continuation
 //   DAgger  execute the oracle's action with probability beta, else the
-//           policy's sample; every visited state labelled with the oracle action
+//           policy's sample; every visited state labelled with the action of
+//           the oracle following the reference waypoints (beta = 1: the demo)
 //   Eval    greedy (temperature 0) or sampled decoding to STOP or the step limit
 //
 // Per tick the caller asks pose() (to render), wants_policy() (to include

@@ -97,7 +97,11 @@ class World {
   }
 
   EpisodeLookup Lookup() {
-    return [this](const std::string&, int64_t id) -> const Episode& { return episodes_.at(id); };
+    return [this](const std::string& split, int64_t id) -> const Episode& {
+      auto it = episodes_.find(id);
+      if (it == episodes_.end()) Fail("no episode {} in split '{}'", id, split);
+      return it->second;
+    };
   }
 
   std::shared_ptr<const env::LoadedScene> shared_scene() const { return scene_; }

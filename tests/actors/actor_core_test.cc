@@ -1,0 +1,207 @@
+#include "actors/actor_core.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "actor_fixture.h"
+
+namespace budvln::actors {
+namespace {
+
+using testing::MakeTask;
+using testing::World;
+
+class ActorCoreTest : public ::testing::Test {
+ protected:
+  ActorCoreTest() {
+    world_.AddEpisode(1, 0, 0, 1, 2);
+    world_.AddEpisode(2, 1, 0, 0, 2, 1.0);
+    world_.AddEpisode(3, 0, 1, 1, 0, -2.0);
+    world_.AddEpisode(4, 1, 1, 0, 0, 3.0);
+  }
+
+  std::unique_ptr<ActorCore> Make(int envs, const model::Threads* threads,
+                                  const std::string& obs = "pixels") {
+    ActorConfig c;
+    c.envs = envs;
+    c.observations = obs;
+    auto model = testing::TinyModel();
+    if (obs == "features") model.frozen_groups = {"visual"};
+    return std::make_unique<ActorCore>(c, model, env::EnvConfig{}, testing::SmallRender(),
+                                       TriggerConfig{}, world_.Lookup(), world_.cache(), threads);
+  }
+
+  std::vector<Task> Tasks(Protocol p) {
+    std::vector<Task> tasks;
+    for (int i = 0; i < 6; ++i) {
+      Task t = MakeTask(100 + i, 1 + i % 4, p, 1000 + i);
+      t.route = GroRoute::kAlwaysGroup;  // an untrained policy never succeeds
+      t.group_size = 3;
+      t.dagger_beta = 0.5f;
+      t.temperature = p == Protocol::kEval ? 0.f : 0.7f;
+      tasks.push_back(t);
+    }
+    return tasks;
+  }
+
+  World world_;
+  model::Threads one_{1}, two_{2};
+};
+
+void ExpectSameRollouts(const std::vector<Rollout>& a, const std::vector<Rollout>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].trajectories.size(), b[i].trajectories.size()) << "rollout " << i;
+    EXPECT_EQ(a[i].kind, b[i].kind);
+    EXPECT_EQ(a[i].prefix_length, b[i].prefix_length);
+    for (size_t j = 0; j < a[i].trajectories.size(); ++j) {
+      const Trajectory& x = a[i].trajectories[j];
+      const Trajectory& y = b[i].trajectories[j];
+      ASSERT_EQ(x.steps.size(), y.steps.size()) << "rollout " << i << " trajectory " << j;
+      for (size_t s = 0; s < x.steps.size(); ++s) {
+        ASSERT_EQ(x.steps[s].action, y.steps[s].action) << i << "/" << j << "/" << s;
+        ASSERT_EQ(x.steps[s].logprobs, y.steps[s].logprobs) << i << "/" << j << "/" << s;
+        ASSERT_EQ(x.steps[s].pose.position, y.steps[s].pose.position);
+      }
+      EXPECT_EQ(x.observations.pixels, y.observations.pixels);
+      EXPECT_EQ(x.observations.features, y.observations.features);
+      EXPECT_EQ(x.metrics.ndtw, y.metrics.ndtw);
+    }
+  }
+}
+
+TEST_F(ActorCoreTest, RolloutsDoNotDependOnEnvCountOrThreads) {
+  for (Protocol p : {Protocol::kGro, Protocol::kDagger, Protocol::kEval}) {
+    const auto ref = Make(1, &one_)->Run(Tasks(p));
+    ExpectSameRollouts(ref, Make(4, &one_)->Run(Tasks(p)));
+    ExpectSameRollouts(ref, Make(3, &two_)->Run(Tasks(p)));
+  }
+}
+
+TEST_F(ActorCoreTest, FeatureRolloutsDoNotDependOnEnvCount) {
+  const auto ref = Make(1, &one_, "features")->Run(Tasks(Protocol::kGro));
+  ExpectSameRollouts(ref, Make(4, &two_, "features")->Run(Tasks(Protocol::kGro)));
+  EXPECT_EQ(ref[0].trajectories[0].observations.kind, ObsKind::kFeatures);
+}
+
+TEST_F(ActorCoreTest, DemoFollowsTheGroundTruth) {
+  auto actor = Make(2, &one_);
+  const auto rollouts = actor->Run(Tasks(Protocol::kDemo));
+  for (const Rollout& r : rollouts) {
+    ASSERT_EQ(r.kind, RolloutKind::kDemo);
+    const Trajectory& t = r.trajectories[0];
+    std::vector<uint8_t> actions;
+    for (const auto& s : t.steps) {
+      EXPECT_EQ(s.label, static_cast<uint8_t>(s.action));
+      actions.push_back(static_cast<uint8_t>(s.action));
+    }
+    // The same episode's ground truth (recorded by the same oracle).
+    Episode ep = world_.Lookup()("train", r.episode_id);
+    EXPECT_EQ(actions, ep.gt_actions);
+    EXPECT_EQ(t.metrics.success, 1.0);
+  }
+}
+
+TEST_F(ActorCoreTest, DaggerWithBetaOneReproducesTheDemo) {
+  auto actor = Make(2, &one_);
+  auto demo_tasks = Tasks(Protocol::kDemo);
+  auto dagger_tasks = Tasks(Protocol::kDagger);
+  for (auto& t : dagger_tasks) t.dagger_beta = 1.f;
+  const auto demos = actor->Run(demo_tasks);
+  const auto dagger = actor->Run(dagger_tasks);
+  for (size_t i = 0; i < demos.size(); ++i) {
+    const auto& a = demos[i].trajectories[0].steps;
+    const auto& b = dagger[i].trajectories[0].steps;
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t s = 0; s < a.size(); ++s) {
+      EXPECT_EQ(a[s].action, b[s].action);
+      EXPECT_EQ(a[s].label, b[s].label);
+    }
+    EXPECT_EQ(demos[i].trajectories[0].observations.pixels,
+              dagger[i].trajectories[0].observations.pixels);
+  }
+}
+
+TEST_F(ActorCoreTest, GroupHasGTrajectoriesFromOneStartProbeFirstAndGreedy) {
+  auto actor = Make(3, &one_);
+  const auto rollouts = actor->Run(Tasks(Protocol::kGro));
+  for (const Rollout& r : rollouts) {
+    ASSERT_EQ(r.kind, RolloutKind::kGroup);
+    ASSERT_EQ(r.trajectories.size(), 3u);
+    for (const auto& t : r.trajectories) {
+      EXPECT_EQ(t.positions.front(), r.trajectories[0].positions.front());
+    }
+    // The probe is greedy: every action is the mode of its recorded distribution.
+    for (const auto& s : r.trajectories[0].steps) {
+      const auto& lp = s.logprobs;
+      EXPECT_EQ(static_cast<int>(s.action),
+                static_cast<int>(std::max_element(lp.begin(), lp.end()) - lp.begin()));
+    }
+  }
+}
+
+TEST_F(ActorCoreTest, RecordedLogProbsEqualTheModelsRecomputation) {
+  auto actor = Make(4, &one_);
+  const auto rollouts = actor->Run(Tasks(Protocol::kGro));
+  const model::Policy& policy = actor->policy();
+  for (const Rollout& r : rollouts) {
+    const Episode& ep = world_.Lookup()("train", r.episode_id);
+    for (const Trajectory& t : r.trajectories) {
+      const int T = static_cast<int>(t.steps.size());
+      std::vector<float> input(size_t(T) * policy.frame_size());
+      std::vector<int32_t> actions(static_cast<size_t>(T));
+      for (int s = 0; s < T; ++s) {
+        model::PixelsToInput(&t.observations.pixels[size_t(s) * 32 * 32 * 3], 32, 32,
+                             &input[size_t(s) * policy.frame_size()]);
+        actions[s] = static_cast<int32_t>(t.steps[s].action);
+      }
+      model::TrajectoryBatch<float> batch;
+      batch.T_len = T;
+      batch.B = 1;
+      batch.lengths = &T;
+      batch.obs.pixels = input.data();
+      batch.actions = actions.data();
+      batch.tokens = ep.instruction_tokens.data();
+      batch.token_stride = static_cast<int>(ep.instruction_tokens.size());
+      model::Policy::Cache cache;
+      std::vector<float> logits(size_t(T) * kNumActions);
+      policy.Forward(one_, batch, &cache, logits.data());
+      for (int s = 0; s < T; ++s) {
+        const float* z = &logits[size_t(s) * kNumActions];
+        double m = -INFINITY, sum = 0;
+        for (int k = 0; k < kNumActions; ++k) m = std::max(m, double(z[k]) / t.temperature);
+        for (int k = 0; k < kNumActions; ++k) sum += std::exp(z[k] / t.temperature - m);
+        for (int k = 0; k < kNumActions; ++k) {
+          const double lp = z[k] / t.temperature - m - std::log(sum);
+          ASSERT_NEAR(t.steps[s].logprobs[k], lp, 1e-4) << "step " << s;
+        }
+      }
+    }
+  }
+}
+
+TEST_F(ActorCoreTest, EvalCarriesMetricsAndNoObservations) {
+  auto actor = Make(2, &one_);
+  const auto rollouts = actor->Run(Tasks(Protocol::kEval));
+  for (const Rollout& r : rollouts) {
+    ASSERT_EQ(r.kind, RolloutKind::kEval);
+    const Trajectory& t = r.trajectories[0];
+    EXPECT_EQ(t.observations.kind, ObsKind::kNone);
+    EXPECT_EQ(t.positions.size(), t.steps.size() + 1);
+    EXPECT_EQ(t.metrics.steps_taken, static_cast<int>(t.steps.size()));
+  }
+}
+
+TEST_F(ActorCoreTest, AnUnknownEpisodeIsAnsweredAndCounted) {
+  auto actor = Make(1, &one_);
+  Task bad = MakeTask(9, 999, Protocol::kEval);
+  const auto rollouts = actor->Run({bad});
+  ASSERT_EQ(rollouts.size(), 1u);
+  EXPECT_EQ(rollouts[0].task_id, 9u);
+  EXPECT_TRUE(rollouts[0].trajectories.empty());
+  EXPECT_EQ(actor->counters().failed_tasks, 1u);
+}
+
+}  // namespace
+}  // namespace budvln::actors
