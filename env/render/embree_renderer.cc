@@ -1,9 +1,11 @@
 #include "env/render/embree_renderer.h"
 
 #include <embree3/rtcore.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "env/render/embree_scene.h"
@@ -20,6 +22,8 @@ constexpr int kTile = 4;
 constexpr int kLanes = kTile * kTile;
 static_assert(kLanes == 16, "rtcIntersect16 packets");
 
+using internal::LightColumns;
+
 // Per-frame constants of the shading model, gathered once per view.
 struct ShadeParams {
   float ambient;
@@ -28,40 +32,183 @@ struct ShadeParams {
   float max_depth;
 };
 
-inline void ShadeHit(const ShadeTriangle& tri, const Vec3f* lights, const ShadeParams& sp,
-                     const float p[3], const float dir[3], uint8_t* out) {
-  const float dn = tri.normal[0] * dir[0] + tri.normal[1] * dir[1] + tri.normal[2] * dir[2];
-  const bool front = dn <= 0.f;
-  const float sign = front ? 1.f : -1.f;
-  const int room = front ? tri.room_front : tri.room_back;
-  float u, v;
-  shading::TexturePlane(tri.normal, p, &u, &v);
-  const float tex = shading::TextureFactor(tri.texture, u, v);
-  float diffuse = 0.f;
-  if (room >= 0) {
-    const Vec3f& l = lights[room];
-    const float lx = l[0] - p[0];
-    const float ly = l[1] - p[1];
-    const float lz = l[2] - p[2];
-    const float d2 = lx * lx + ly * ly + lz * lz;
-    const float ndl = sign * (tri.normal[0] * lx + tri.normal[1] * ly + tri.normal[2] * lz);
-    if (ndl > 0.f) diffuse = sp.intensity * ndl / std::sqrt(d2) / (1.f + sp.falloff * d2);
-  }
-  const float k = tex * (sp.ambient + diffuse);
-  out[0] = shading::ToByte(tri.rgb[0] * k);
-  out[1] = shading::ToByte(tri.rgb[1] * k);
-  out[2] = shading::ToByte(tri.rgb[2] * k);
+// sqrt of 16 floats. Spelled with intrinsics because std::sqrt's errno
+// semantics keep the compiler from vectorizing it; IEEE square roots are
+// correctly rounded at every width, so the result is the same on every ISA.
+inline void Sqrt16(const float* in, float* out) {
+#if defined(__AVX512F__)
+  // The masked form: GCC 12 warns about the unmasked one's undefined operand.
+  _mm512_store_ps(out, _mm512_maskz_sqrt_ps(0xffff, _mm512_load_ps(in)));
+#elif defined(__AVX__)
+  for (int i = 0; i < kLanes; i += 8)
+    _mm256_store_ps(out + i, _mm256_sqrt_ps(_mm256_load_ps(in + i)));
+#else
+  for (int i = 0; i < kLanes; i += 4) _mm_store_ps(out + i, _mm_sqrt_ps(_mm_load_ps(in + i)));
+#endif
 }
+
+// The shading of shading.h for one packet, as structure-of-arrays passes
+// the compiler vectorizes: gather the hit triangles' data, then texture
+// and light all 16 lanes at once (each texture only if a lane needs it).
+struct PacketShader {
+  alignas(64) float px[kLanes], py[kLanes], pz[kLanes];
+  alignas(64) float nx[kLanes], ny[kLanes], nz[kLanes];  // facing the camera
+  alignas(64) float cr[kLanes], cg[kLanes], cb[kLanes];
+  alignas(64) float lx[kLanes], ly[kLanes], lz[kLanes];
+  alignas(64) float lit[kLanes], u[kLanes], v[kLanes], tex[kLanes];
+  alignas(64) float d2[kLanes], dist[kLanes], ndl[kLanes];
+  alignas(64) int32_t kind[kLanes];
+  alignas(64) uint8_t out[3 * kLanes];  // RGB, lane-major, as in the image
+
+  alignas(64) int32_t prim[kLanes], room_front[kLanes], room[kLanes];
+
+  // tris: RenderScene::lookup(); lights: the room lights plus a sentinel.
+  void Shade(const RTCRayHit16& packet, const int* hit, const std::vector<ShadeTriangle>& tris,
+             const LightColumns& lights, const ShadeParams& sp, const uint8_t* background) {
+    const auto miss = static_cast<int32_t>(tris.size() - 1);
+    const auto no_room = static_cast<int32_t>(lights.x.size() - 1);
+    for (int i = 0; i < kLanes; ++i) {
+      prim[i] = hit[i] ? static_cast<int32_t>(packet.hit.primID[i]) : miss;
+    }
+    // Most packets see a single triangle (coherent primary rays): then its
+    // record is broadcast, which keeps the vector passes below free of
+    // store-forwarding stalls; otherwise one scalar record load per lane.
+    bool uniform = true;
+    for (int i = 1; i < kLanes; ++i) uniform &= prim[i] == prim[0];
+    if (uniform) {
+      const ShadeTriangle& t = tris[prim[0]];
+      for (int i = 0; i < kLanes; ++i) {
+        nx[i] = t.normal[0];
+        ny[i] = t.normal[1];
+        nz[i] = t.normal[2];
+        cr[i] = t.rgb[0];
+        cg[i] = t.rgb[1];
+        cb[i] = t.rgb[2];
+        room_front[i] = t.room_front;
+        room[i] = t.room_back;
+        kind[i] = static_cast<int32_t>(t.texture);
+      }
+    } else {
+      for (int i = 0; i < kLanes; ++i) {
+        const ShadeTriangle& t = tris[prim[i]];
+        nx[i] = t.normal[0];
+        ny[i] = t.normal[1];
+        nz[i] = t.normal[2];
+        cr[i] = t.rgb[0];
+        cg[i] = t.rgb[1];
+        cb[i] = t.rgb[2];
+        room_front[i] = t.room_front;
+        room[i] = t.room_back;
+        kind[i] = static_cast<int32_t>(t.texture);
+      }
+    }
+    unsigned kinds = 0;
+    for (int i = 0; i < kLanes; ++i) {
+      const float dx = packet.ray.dir_x[i], dy = packet.ray.dir_y[i], dz = packet.ray.dir_z[i];
+      const float dist_t = hit[i] ? packet.ray.tfar[i] : 0.f;
+      px[i] = packet.ray.org_x[i] + dist_t * dx;
+      py[i] = packet.ray.org_y[i] + dist_t * dy;
+      pz[i] = packet.ray.org_z[i] + dist_t * dz;
+      const bool front = nx[i] * dx + ny[i] * dy + nz[i] * dz <= 0.f;
+      const float s = front ? 1.f : -1.f;
+      nx[i] *= s;
+      ny[i] *= s;
+      nz[i] *= s;
+      room[i] = front ? room_front[i] : room[i];
+      kinds |= 1u << kind[i];
+    }
+    if (uniform) {
+      const int32_t rf = tris[prim[0]].room_front, rb = tris[prim[0]].room_back;
+      const float fx = lights.x[rf], fy = lights.y[rf], fz = lights.z[rf];
+      const float bx = lights.x[rb], by = lights.y[rb], bz = lights.z[rb];
+      for (int i = 0; i < kLanes; ++i) {
+        const bool f = room[i] == rf;
+        lx[i] = f ? fx : bx;
+        ly[i] = f ? fy : by;
+        lz[i] = f ? fz : bz;
+        lit[i] = room[i] != no_room ? 1.f : 0.f;
+      }
+    } else {
+      for (int i = 0; i < kLanes; ++i) {
+        const int32_t r = room[i];
+        lx[i] = lights.x[r];
+        ly[i] = lights.y[r];
+        lz[i] = lights.z[r];
+        lit[i] = r != no_room ? 1.f : 0.f;
+      }
+    }
+    for (int i = 0; i < kLanes; ++i) {
+      const float ax = std::fabs(nx[i]), ay = std::fabs(ny[i]), az = std::fabs(nz[i]);
+      const bool floor_like = ay >= ax && ay >= az;
+      const bool x_facing = ax >= az;
+      u[i] = floor_like ? px[i] : (x_facing ? pz[i] : px[i]);
+      v[i] = floor_like ? pz[i] : py[i];
+      tex[i] = 1.f;
+    }
+    ApplyTexture<Texture::kPlanks, shading::Planks>(kinds);
+    ApplyTexture<Texture::kTiles, shading::Tiles>(kinds);
+    ApplyTexture<Texture::kCarpet, shading::Carpet>(kinds);
+    ApplyTexture<Texture::kPaint, shading::Paint>(kinds);
+    for (int i = 0; i < kLanes; ++i) {
+      const float x = lx[i] - px[i], y = ly[i] - py[i], z = lz[i] - pz[i];
+      d2[i] = x * x + y * y + z * z;
+      ndl[i] = lit[i] * (nx[i] * x + ny[i] * y + nz[i] * z);
+    }
+    Sqrt16(d2, dist);
+    for (int i = 0; i < kLanes; ++i) {
+      const float k = tex[i] * (sp.ambient +
+                                shading::Diffuse(sp.intensity, sp.falloff, ndl[i], d2[i], dist[i]));
+      out[3 * i + 0] = hit[i] ? shading::ToByte(cr[i] * k) : background[0];
+      out[3 * i + 1] = hit[i] ? shading::ToByte(cg[i] * k) : background[1];
+      out[3 * i + 2] = hit[i] ? shading::ToByte(cb[i] * k) : background[2];
+    }
+  }
+
+  template <Texture kKind, float (*kFn)(float, float)>
+  void ApplyTexture(unsigned kinds) {
+    if ((kinds & (1u << static_cast<int>(kKind))) == 0) return;
+    for (int i = 0; i < kLanes; ++i) {
+      const float f = kFn(u[i], v[i]);
+      tex[i] = kind[i] == static_cast<int32_t>(kKind) ? f : tex[i];
+    }
+  }
+};
 
 }  // namespace
 
 EmbreeRenderer::EmbreeRenderer(const RenderConfig& config, std::shared_ptr<const RenderScene> scene)
     : Renderer(config, std::move(scene)) {
+  // Per tile column / row, the image-plane offsets and in-image flags of the
+  // 16 lanes (lane i is pixel (i % kTile, i / kTile) of its tile).
   const Camera cam = MakeCamera(Pose{}, this->config());
-  pixel_right_.resize(width());
-  pixel_up_.resize(height());
-  for (int x = 0; x < width(); ++x) pixel_right_[x] = cam.PixelRight(x);
-  for (int y = 0; y < height(); ++y) pixel_up_[y] = cam.PixelUp(y);
+  const int tiles_x = (width() + kTile - 1) / kTile;
+  const int tiles_y = (height() + kTile - 1) / kTile;
+  lane_right_.resize(static_cast<size_t>(tiles_x) * kLanes);
+  lane_col_ok_.resize(lane_right_.size());
+  lane_up_.resize(static_cast<size_t>(tiles_y) * kLanes);
+  lane_row_ok_.resize(lane_up_.size());
+  for (int t = 0; t < tiles_x; ++t) {
+    for (int i = 0; i < kLanes; ++i) {
+      const int x = t * kTile + i % kTile;
+      lane_right_[t * kLanes + i] = cam.PixelRight(std::min(x, width() - 1));
+      lane_col_ok_[t * kLanes + i] = x < width() ? -1 : 0;
+    }
+  }
+  for (int t = 0; t < tiles_y; ++t) {
+    for (int i = 0; i < kLanes; ++i) {
+      const int y = t * kTile + i / kTile;
+      lane_up_[t * kLanes + i] = cam.PixelUp(std::min(y, height() - 1));
+      lane_row_ok_[t * kLanes + i] = y < height() ? -1 : 0;
+    }
+  }
+  for (const Vec3f& l : lights()) {
+    light_columns_.x.push_back(l[0]);
+    light_columns_.y.push_back(l[1]);
+    light_columns_.z.push_back(l[2]);
+  }
+  for (auto* column : {&light_columns_.x, &light_columns_.y, &light_columns_.z}) {
+    column->push_back(0.f);  // the sentinel of surfaces without a room
+  }
   for (int k = 0; k < 3; ++k)
     background_[k] = static_cast<uint8_t>(this->config().background_rgb[k]);
 }
@@ -78,8 +225,7 @@ int64_t EmbreeRenderer::TraceOnly(const Pose& pose) {
 template <bool kShade>
 int64_t EmbreeRenderer::Trace(const Camera& cam, uint8_t* rgb, float* depth) {
   const RTCScene scene = render_scene().embree().handle();
-  const ShadeTriangle* tris = render_scene().triangles().data();
-  const Vec3f* lights = this->lights().data();
+  const std::vector<ShadeTriangle>& tris = render_scene().lookup();
   const ShadeParams sp{static_cast<float>(config().ambient),
                        static_cast<float>(config().light_intensity),
                        static_cast<float>(config().light_falloff), cam.max_depth_m};
@@ -90,52 +236,58 @@ int64_t EmbreeRenderer::Trace(const Camera& cam, uint8_t* rgb, float* depth) {
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) RTCRayHit16 packet;
   alignas(64) int valid[kLanes];
+  alignas(64) int hit[kLanes];
+  PacketShader shader;
+  // Embree writes only tfar and the hit; the rest of the packet is set once.
+  for (int i = 0; i < kLanes; ++i) {
+    packet.ray.org_x[i] = cam.origin[0];
+    packet.ray.org_y[i] = cam.origin[1];
+    packet.ray.org_z[i] = cam.origin[2];
+    packet.ray.tnear[i] = cam.near_m;
+    packet.ray.time[i] = 0.f;
+    packet.ray.mask[i] = ~0u;
+    packet.ray.id[i] = static_cast<unsigned>(i);
+    packet.ray.flags[i] = 0;
+    packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  const float fx = cam.forward[0], fz = cam.forward[2];
+  const float rx = cam.right[0], rz = cam.right[2];
   int64_t hits = 0;
   for (int ty = 0; ty < h; ty += kTile) {
+    const float* up = &lane_up_[static_cast<size_t>(ty / kTile) * kLanes];
+    const int* row_ok = &lane_row_ok_[static_cast<size_t>(ty / kTile) * kLanes];
     for (int tx = 0; tx < w; tx += kTile) {
+      const float* right = &lane_right_[static_cast<size_t>(tx / kTile) * kLanes];
+      const int* col_ok = &lane_col_ok_[static_cast<size_t>(tx / kTile) * kLanes];
       for (int i = 0; i < kLanes; ++i) {
-        const int x = tx + i % kTile;
-        const int y = ty + i / kTile;
-        valid[i] = (x < w && y < h) ? -1 : 0;
-        const float a = pixel_right_[std::min(x, w - 1)];
-        const float b = pixel_up_[std::min(y, h - 1)];
-        packet.ray.org_x[i] = cam.origin[0];
-        packet.ray.org_y[i] = cam.origin[1];
-        packet.ray.org_z[i] = cam.origin[2];
+        valid[i] = row_ok[i] & col_ok[i];
         // up is +Y and forward/right are horizontal (camera.h).
-        packet.ray.dir_x[i] = cam.forward[0] + a * cam.right[0];
-        packet.ray.dir_y[i] = b;
-        packet.ray.dir_z[i] = cam.forward[2] + a * cam.right[2];
-        packet.ray.tnear[i] = cam.near_m;
+        packet.ray.dir_x[i] = fx + right[i] * rx;
+        packet.ray.dir_y[i] = up[i];
+        packet.ray.dir_z[i] = fz + right[i] * rz;
         packet.ray.tfar[i] = std::numeric_limits<float>::infinity();
-        packet.ray.time[i] = 0.f;
-        packet.ray.mask[i] = ~0u;
-        packet.ray.id[i] = static_cast<unsigned>(i);
-        packet.ray.flags[i] = 0;
         packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, scene, &context, &packet);
       for (int i = 0; i < kLanes; ++i) {
-        if (valid[i] == 0) continue;
-        const bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-        hits += hit;
-        if constexpr (kShade) {
-          const size_t pixel = static_cast<size_t>(ty + i / kTile) * w + (tx + i % kTile);
-          const float t = packet.ray.tfar[i];
-          if (depth != nullptr) depth[pixel] = hit ? std::min(t, sp.max_depth) : sp.max_depth;
-          if (rgb == nullptr) continue;
-          uint8_t* out = rgb + 3 * pixel;
-          if (!hit) {
-            out[0] = background_[0];
-            out[1] = background_[1];
-            out[2] = background_[2];
-            continue;
+        hit[i] = valid[i] != 0 && packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        hits += hit[i];
+      }
+      if constexpr (kShade) {
+        if (rgb != nullptr) shader.Shade(packet, hit, tris, light_columns_, sp, background_);
+        alignas(64) float lane_depth[kLanes];
+        for (int i = 0; i < kLanes; ++i) {
+          lane_depth[i] = hit[i] ? std::min(packet.ray.tfar[i], sp.max_depth) : sp.max_depth;
+        }
+        // A tile row is kTile pixels, contiguous in the image: copy it whole.
+        const int row_pixels = std::min(kTile, w - tx);
+        for (int r = 0; r < kTile && ty + r < h; ++r) {
+          const size_t pixel = static_cast<size_t>(ty + r) * w + tx;
+          if (depth != nullptr) {
+            std::memcpy(depth + pixel, lane_depth + r * kTile, row_pixels * sizeof(float));
           }
-          const float dir[3] = {packet.ray.dir_x[i], packet.ray.dir_y[i], packet.ray.dir_z[i]};
-          const float p[3] = {cam.origin[0] + t * dir[0], cam.origin[1] + t * dir[1],
-                              cam.origin[2] + t * dir[2]};
-          ShadeHit(tris[packet.hit.primID[i]], lights, sp, p, dir, out);
+          if (rgb != nullptr)
+            std::memcpy(rgb + 3 * pixel, shader.out + 3 * r * kTile, 3 * row_pixels);
         }
       }
     }

@@ -89,17 +89,17 @@ float Planks(float u, float v) {{
   float col_f = floor(uu / {plank_l});
   float fu = uu - col_f * {plank_l};
   float fv = v - row_f * {plank_w};
-  if (fu < {plank_gap} || fv < {plank_gap}) return {gap_shade};
   float grain = ValueNoise(uu * {grain_u}, v * {grain_v}) - 0.5;
-  return {plank_base} + {plank_spread} * Hash01(int(col_f), row) + {grain_c} * grain;
+  float wood = {plank_base} + {plank_spread} * Hash01(int(col_f), row) + {grain_c} * grain;
+  return (fu < {plank_gap} || fv < {plank_gap}) ? {gap_shade} : wood;
 }}
 float Tiles(float u, float v) {{
   float iu = floor(u / {tile});
   float iv = floor(v / {tile});
   float fu = u - iu * {tile};
   float fv = v - iv * {tile};
-  if (fu < {grout} || fv < {grout}) return {grout_shade};
-  return {tile_base} + {tile_spread} * Hash01(int(iu), int(iv));
+  float tile = {tile_base} + {tile_spread} * Hash01(int(iu), int(iv));
+  return (fu < {grout} || fv < {grout}) ? {grout_shade} : tile;
 }}
 float TextureFactor(int texture, float u, float v) {{
   if (texture == {t_planks}) return Planks(u, v);
@@ -126,7 +126,7 @@ void main() {{
     vec3 l = light.xyz - p;
     float d2 = dot(l, l);
     float ndl = s * dot(n, l);
-    if (ndl > 0.0) diffuse = u_intensity * ndl / sqrt(d2) / (1.0 + u_falloff * d2);
+    if (ndl > 0.0) diffuse = u_intensity * ndl / (sqrt(d2) * (1.0 + u_falloff * d2));
   }}
   o_rgb = vec4(clamp(v_rgb * (tex * (u_ambient + diffuse)), 0.0, 1.0), 1.0);
   o_depth = min(dot(dir, u_forward), u_max_depth);

@@ -156,10 +156,21 @@ RenderScene::RenderScene(std::shared_ptr<const Scene> scene) : scene_(std::move(
     st.room_back = static_cast<int16_t>(RoomOf(s, light_anchors_, back));
     st.texture = m.texture;
   }
+  BuildLookup();
   embree_ = std::make_unique<EmbreeScene>(s);
 }
 
 RenderScene::~RenderScene() = default;
+
+void RenderScene::BuildLookup() {
+  const auto no_room = static_cast<int16_t>(scene_->rooms.size());
+  lookup_ = triangles_;
+  lookup_.push_back(ShadeTriangle{{0.f, 1.f, 0.f}, {0.f, 0.f, 0.f}, -1, -1, Texture::kPlain});
+  for (ShadeTriangle& t : lookup_) {
+    if (t.room_front < 0) t.room_front = no_room;
+    if (t.room_back < 0) t.room_back = no_room;
+  }
+}
 
 std::shared_ptr<const RenderScene> SharedRenderScene(const std::shared_ptr<const Scene>& scene) {
   BUDVLN_CHECK(scene != nullptr);

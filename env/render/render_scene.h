@@ -47,14 +47,22 @@ class RenderScene {
 
   const Scene& scene() const { return *scene_; }
   const std::vector<ShadeTriangle>& triangles() const { return triangles_; }
+  // triangles() for the ray caster's lookups: one more record at index n (a
+  // sentinel: normal +Y, black, plain) that rays which hit nothing read, and
+  // a side without a room stores rooms.size() (a renderer's "no light"
+  // sentinel) instead of -1, so no lane needs a branch.
+  const std::vector<ShadeTriangle>& lookup() const { return lookup_; }
   // Per room: the centre of its ceiling (floor polygon centroid at
   // ceiling_y); a renderer hangs the light render.light_drop_m below it.
   const std::vector<Vec3f>& light_anchors() const { return light_anchors_; }
   const EmbreeScene& embree() const { return *embree_; }
 
  private:
+  void BuildLookup();
+
   std::shared_ptr<const Scene> scene_;
   std::vector<ShadeTriangle> triangles_;
+  std::vector<ShadeTriangle> lookup_;
   std::vector<Vec3f> light_anchors_;
   std::unique_ptr<EmbreeScene> embree_;
 };

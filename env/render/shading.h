@@ -5,8 +5,9 @@
 //   colour = base_rgb * TextureFactor(texture, u, v) * (ambient + diffuse)
 //   diffuse = light_intensity * max(0, n . l) / (1 + light_falloff * d^2)
 //
-// where n is the triangle's geometric normal turned toward the camera, l the
-// unit vector to the ceiling light of the room on the side of the triangle
+// (Diffuse() below fixes the order of operations) where n is the triangle's
+// geometric normal turned toward the camera, l the unit vector to the ceiling
+// light of the room on the side of the triangle
 // the camera sees, d the distance to that light (no light: diffuse = 0). No
 // shadows. Colours are the materials' 8-bit values / 255, written back with
 // round-to-nearest and clamping; no gamma curve is applied.
@@ -20,6 +21,7 @@
 // Thread safety: pure functions.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -68,14 +70,24 @@ inline float Hash01(int32_t x, int32_t y) {
   return static_cast<float>(Hash(x, y) >> 8) * (1.f / 16777216.f);
 }
 
-inline int32_t FloorInt(float x) { return static_cast<int32_t>(std::floor(x)); }
+// floor() for |x| < 2^31, written with a truncating conversion because
+// std::floor does not vectorize without -fno-trapping-math; exact, so it
+// equals GLSL's floor() on the same input.
+inline float Floor(float x) {
+  const float t = static_cast<float>(static_cast<int32_t>(x));
+  return t - (t > x ? 1.f : 0.f);
+}
 
 inline float Mix(float a, float b, float t) { return a + (b - a) * t; }
 
+// c ? a : b as arithmetic (to within an ulp of a), which the compiler
+// vectorizes where it keeps a ternary on a comparison as a branch.
+inline float Select(bool c, float a, float b) { return b + (c ? 1.f : 0.f) * (a - b); }
+
 // Smoothly interpolated lattice noise in [0, 1).
 inline float ValueNoise(float x, float y) {
-  const float fx0 = std::floor(x);
-  const float fy0 = std::floor(y);
+  const float fx0 = Floor(x);
+  const float fy0 = Floor(y);
   const int32_t i = static_cast<int32_t>(fx0);
   const int32_t j = static_cast<int32_t>(fy0);
   const float fx = x - fx0;
@@ -104,29 +116,41 @@ inline void TexturePlane(const float n[3], const float p[3], float* u, float* v)
   }
 }
 
+// The textures, written without branches so the ray caster's per-packet
+// loops vectorize; each returns a brightness factor.
 inline float Planks(float u, float v) {
-  const float row_f = std::floor(v / kPlankWidth);
+  const float row_f = Floor(v / kPlankWidth);
   const int32_t row = static_cast<int32_t>(row_f);
   const float uu = u + Hash01(row, kPlankRowSalt) * kPlankLength;
-  const float col_f = std::floor(uu / kPlankLength);
+  const float col_f = Floor(uu / kPlankLength);
   const float fu = uu - col_f * kPlankLength;
   const float fv = v - row_f * kPlankWidth;
-  if (fu < kPlankGap || fv < kPlankGap) return kPlankGapShade;
   const float grain = ValueNoise(uu * kGrainScaleU, v * kGrainScaleV) - 0.5f;
-  return kPlankBase + kPlankSpread * Hash01(static_cast<int32_t>(col_f), row) +
-         kGrainContrast * grain;
+  const float wood =
+      kPlankBase + kPlankSpread * Hash01(static_cast<int32_t>(col_f), row) + kGrainContrast * grain;
+  return Select(std::min(fu, fv) < kPlankGap, kPlankGapShade, wood);
 }
 
 inline float Tiles(float u, float v) {
-  const float iu = std::floor(u / kTileSize);
-  const float iv = std::floor(v / kTileSize);
+  const float iu = Floor(u / kTileSize);
+  const float iv = Floor(v / kTileSize);
   const float fu = u - iu * kTileSize;
   const float fv = v - iv * kTileSize;
-  if (fu < kGrout || fv < kGrout) return kGroutShade;
-  return kTileBase + kTileSpread * Hash01(static_cast<int32_t>(iu), static_cast<int32_t>(iv));
+  const float tile =
+      kTileBase + kTileSpread * Hash01(static_cast<int32_t>(iu), static_cast<int32_t>(iv));
+  return Select(std::min(fu, fv) < kGrout, kGroutShade, tile);
 }
 
-// Brightness factor of a texture at (u, v).
+inline float Carpet(float u, float v) {
+  return kCarpetBase + kCarpetSpread * ValueNoise(u / kCarpetCell, v / kCarpetCell);
+}
+
+inline float Paint(float u, float v) {
+  return kPaintBase + kPaintSpread * ValueNoise(u / kPaintCell, v / kPaintCell);
+}
+
+// Brightness factor of a texture at (u, v) (the reference definition; the
+// ray caster evaluates the same functions per texture over a whole packet).
 inline float TextureFactor(Texture texture, float u, float v) {
   switch (texture) {
     case Texture::kPlanks:
@@ -134,21 +158,28 @@ inline float TextureFactor(Texture texture, float u, float v) {
     case Texture::kTiles:
       return Tiles(u, v);
     case Texture::kCarpet:
-      return kCarpetBase + kCarpetSpread * ValueNoise(u / kCarpetCell, v / kCarpetCell);
+      return Carpet(u, v);
     case Texture::kPaint:
-      return kPaintBase + kPaintSpread * ValueNoise(u / kPaintCell, v / kPaintCell);
+      return Paint(u, v);
     case Texture::kPlain:
       break;
   }
   return 1.f;
 }
 
-// A colour channel in [0, 1] (values outside are clamped) to 8 bits.
+// The diffuse term: light_intensity * max(0, n.l) / (|l| (1 + falloff |l|^2))
+// for an unnormalised n.l and |l| = sqrt(d2); written as one division.
+inline float Diffuse(float intensity, float falloff, float ndl, float d2, float sqrt_d2) {
+  return ndl > 0.f ? intensity * ndl / (sqrt_d2 * (1.f + falloff * d2)) : 0.f;
+}
+
+// A colour channel in [0, 1] (values outside are clamped, NaN reads 0) to 8
+// bits with round-to-nearest.
 inline uint8_t ToByte(float c) {
-  const float x = c * 255.f + 0.5f;
-  if (!(x > 0.f)) return 0;  // also NaN
-  if (x >= 255.f) return 255;
-  return static_cast<uint8_t>(x);
+  float x = c * 255.f + 0.5f;
+  x = x > 0.f ? x : 0.f;
+  x = x < 255.f ? x : 255.f;
+  return static_cast<uint8_t>(static_cast<int32_t>(x));
 }
 
 }  // namespace budvln::env::shading
