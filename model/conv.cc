@@ -10,7 +10,7 @@ namespace budvln::model {
 namespace {
 
 // Images per weight-gradient partial sum; partials are added in chunk order.
-constexpr int kGradChunk = 8;
+constexpr int kGradChunk = 32;
 
 // Im2col without branches in the inner loop: each input row is first split
 // into `stride` phases (phase p holds x[j * stride + p]) with zero margins, so
@@ -33,7 +33,7 @@ struct PhaseLayout {
 
 template <typename T>
 T* Scratch(int slot, size_t n) {
-  thread_local std::vector<T> buf[2];
+  thread_local std::vector<T> buf[1];
   if (buf[slot].size() < n) buf[slot].resize(n);
   return buf[slot].data();
 }
@@ -74,35 +74,36 @@ void Im2Col(const ConvShape& s, const T* x, T* col) {
   }
 }
 
-// dx [Cin, H, W] (overwritten) from dcol [Cin*k*k, Ho*Wo].
+// Output columns ox whose input column ox * stride - pad + kx lies inside
+// [0, in_w): [*lo, *hi).
+inline void ValidRange(const ConvShape& s, int kx, int wo, int* lo, int* hi) {
+  const int first = s.pad - kx;  // need ox * stride >= first
+  *lo = first <= 0 ? 0 : (first + s.stride - 1) / s.stride;
+  const int last = s.in_w - 1 + s.pad - kx;  // need ox * stride <= last
+  *hi = last < 0 ? 0 : std::min(wo, last / s.stride + 1);
+  if (*lo > *hi) *lo = *hi;
+}
+
+// dx [Cin, H, W] (overwritten) from dcol [Cin*k*k, Ho*Wo]: a strided
+// scatter-add straight into dx (no zeroed split buffer to fill and read back).
 template <typename T>
 void Col2Im(const ConvShape& s, const T* col, T* dx) {
   const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
-  const PhaseLayout pl(s);
-  T* split = Scratch<T>(1, size_t(s.in_c) * s.in_h * pl.row());
-  std::fill_n(split, size_t(s.in_c) * s.in_h * pl.row(), T(0));
+  std::fill_n(dx, s.in_size(), T(0));
   for (int c = 0; c < s.in_c; ++c) {
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
         const T* row = col + (int64_t{(c * k + ky) * k + kx}) * ho * wo;
-        const int64_t start = pl.Start(st, kx - s.pad);
+        int lo, hi;
+        ValidRange(s, kx, wo, &lo, &hi);
         for (int oy = 0; oy < ho; ++oy) {
           const int iy = oy * st - s.pad + ky;
           if (iy < 0 || iy >= s.in_h) continue;
-          T* out = split + (int64_t{c} * s.in_h + iy) * pl.row() + start;
+          T* out = dx + (int64_t{c} * s.in_h + iy) * s.in_w - s.pad + kx;
           const T* in = row + int64_t{oy} * wo;
-          for (int ox = 0; ox < wo; ++ox) out[ox] += in[ox];
+          for (int ox = lo; ox < hi; ++ox) out[ox * st] += in[ox];
         }
       }
-    }
-  }
-  // Margins collected the contributions of padding: dropped.
-  for (int64_t r = 0; r < int64_t{s.in_c} * s.in_h; ++r) {
-    const T* in = split + r * pl.row();
-    T* out = dx + r * s.in_w;
-    for (int p = 0; p < st; ++p) {
-      const T* i = in + int64_t{p} * pl.len + pl.margin;
-      for (int j = 0, ix = p; ix < s.in_w; ++j, ix += st) out[ix] = i[j];
     }
   }
 }
@@ -143,7 +144,9 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   const bool params = dw != nullptr || db != nullptr;
   // Per-chunk partial [dw | db], summed in chunk order below.
   const int64_t part = s.weight_size() + s.out_c;
-  std::vector<T> partial(params ? size_t(chunks) * part : 0, T(0));
+  // Reused between calls (a fresh multi-MB buffer costs page faults).
+  thread_local std::vector<T> partial;
+  partial.assign(params ? size_t(chunks) * part : 0, T(0));
   th.For(chunks, [&](int64_t chunk) {
     T* col = ColScratch<T>(size_t(s.col_rows()) * hw);
     T* pw = params ? partial.data() + chunk * part : nullptr;

@@ -102,6 +102,9 @@ void BM_Inference(benchmark::State& state) {
   }
   std::vector<float> logits(size_t(B) * kNumActions);
   std::vector<int32_t> actions(B, 1);
+  // Warm up outside the timed loop: first calls allocate and fault in pages.
+  policy.Step(th, &s, {frames.data(), nullptr}, logits.data());
+  policy.RecordActions(&s, actions);
   const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     policy.Step(th, &s, {frames.data(), nullptr}, logits.data());
@@ -130,6 +133,8 @@ void BM_Train(benchmark::State& state) {
   const auto dl = RandomFloats(logits.size(), 7, -0.01f, 0.01f);
   std::vector<float> grads(policy.params().size());
   AdamW opt(AdamWOptionsFrom(config), policy.params());
+  policy.Forward(th, batch, &cache, logits.data());  // warm-up, untimed
+  policy.Backward(th, batch, cache, dl.data(), grads);
   const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     std::fill(grads.begin(), grads.end(), 0.f);
