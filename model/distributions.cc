@@ -16,6 +16,11 @@ int Argmax(int n, const float* logits) {
   return best;
 }
 
+void BehaviourLogProbs(int n, const float* logits, float temperature, float* logprobs) {
+  BUDVLN_CHECK_GE(temperature, 0.f);
+  LogSoftmax<float>(n, logits, temperature == 0.f ? 1.f : temperature, logprobs);
+}
+
 int SampleCategorical(int n, const float* logits, float temperature, Rng* rng) {
   BUDVLN_CHECK_GE(temperature, 0.f);
   if (temperature == 0.f) return Argmax(n, logits);

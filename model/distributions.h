@@ -17,6 +17,11 @@ int SampleCategorical(int n, const float* logits, float temperature, Rng* rng);
 // Index of the first maximum.
 int Argmax(int n, const float* logits);
 
+// The behaviour log-probabilities a rollout stores (core/records.h Step) for
+// an action chosen at `temperature`: log_softmax(logits / temperature), and
+// for greedy steps (temperature 0) the temperature-1 distribution.
+void BehaviourLogProbs(int n, const float* logits, float temperature, float* logprobs);
+
 // H(softmax(x)) = -sum p log p.
 template <typename T>
 T Entropy(int n, const T* logits);

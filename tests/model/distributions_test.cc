@@ -63,6 +63,14 @@ TEST(DistributionsTest, GreedyAndOneDrawPerSample) {
   SampleCategorical(4, logits, 0.5f, &rng);
   mirror.Uniform();
   EXPECT_EQ(rng.state(), mirror.state());
+  // Behaviour log-probabilities: tempered, or temperature 1 when greedy.
+  float lp[4], lp1[4];
+  BehaviourLogProbs(4, logits, 0.5f, lp);
+  LogSoftmax<float>(4, logits, 0.5f, lp1);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(lp[j], lp1[j]);
+  BehaviourLogProbs(4, logits, 0.0f, lp);
+  LogSoftmax<float>(4, logits, 1.0f, lp1);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(lp[j], lp1[j]);
   // Same seed, same samples.
   Rng a(3), b(3);
   for (int i = 0; i < 100; ++i) {
