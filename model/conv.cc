@@ -145,11 +145,14 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   // Per-chunk partial [dw | db], summed in chunk order below.
   const int64_t part = s.weight_size() + s.out_c;
   // Reused between calls (a fresh multi-MB buffer costs page faults).
+  // (The tasks below run on other threads, whose thread_local is another
+  // object: they use this thread's buffer through `partials`.)
   thread_local std::vector<T> partial;
   partial.assign(params ? size_t(chunks) * part : 0, T(0));
+  T* const partials = partial.data();
   th.For(chunks, [&](int64_t chunk) {
     T* col = ColScratch<T>(size_t(s.col_rows()) * hw);
-    T* pw = params ? partial.data() + chunk * part : nullptr;
+    T* pw = params ? partials + chunk * part : nullptr;
     const int end = std::min<int>(N, (chunk + 1) * kGradChunk);
     for (int i = chunk * kGradChunk; i < end; ++i) {
       T* dyi = dy + int64_t{i} * s.out_size();
@@ -176,7 +179,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   });
   if (!params) return;
   for (int c = 0; c < chunks; ++c) {
-    const T* pw = partial.data() + int64_t{c} * part;
+    const T* pw = partials + int64_t{c} * part;
     if (dw) {
       for (int64_t j = 0; j < s.weight_size(); ++j) dw[j] += pw[j];
     }

@@ -17,7 +17,7 @@ T Sigmoid(T v) {
 // allocate: fresh large allocations cost page faults that dominate otherwise.
 template <typename T>
 T* Scratch(int k, size_t n) {
-  thread_local std::vector<T> slots[6];
+  thread_local std::vector<T> slots[6];  // [0] unused
   if (slots[k].size() < n) slots[k].resize(n);
   return slots[k].data();
 }
@@ -28,14 +28,16 @@ template <typename T>
 void GruStepForward(const Threads* th, const GruParams<T>& p, int M, const T* x, const T* h_prev,
                     T* h, T* gates, T* scratch) {
   const int H = p.hidden;
-  // gi [M, 3H] = x W_ih^T + b_ih goes to the first 3H of each gates row
-  // temporarily; gh [M, 3H] = h_prev W_hh^T + b_hh into scratch.
-  T* gi = Scratch<T>(0, size_t(M) * 3 * H);
+  // gi [M, 3H] = x W_ih^T + b_ih and gh [M, 3H] = h_prev W_hh^T + b_hh, both
+  // in the caller's scratch (not thread-local: the products may wait on
+  // other tasks, and a task stolen meanwhile could run this function too).
+  T* gi = scratch;
+  T* gh = scratch + int64_t{M} * 3 * H;
   LinearForward<T>(th, p.ih, M, x, gi);
-  LinearForward<T>(th, p.hh, M, h_prev, scratch);
+  LinearForward<T>(th, p.hh, M, h_prev, gh);
   for (int i = 0; i < M; ++i) {
     const T* a = gi + int64_t{i} * 3 * H;
-    const T* b = scratch + int64_t{i} * 3 * H;
+    const T* b = gh + int64_t{i} * 3 * H;
     const T* hp = h_prev + int64_t{i} * H;
     T* g = gates + int64_t{i} * 4 * H;
     T* hi = h + int64_t{i} * H;
@@ -89,7 +91,7 @@ void GruSequenceForward(const Threads* th, const GruParams<T>& p, int T_len, int
                         const T* h0, T* hs, GruCache<T>* cache, bool reverse) {
   const int H = p.hidden;
   cache->gates.resize(size_t(T_len) * M * 4 * H);
-  cache->scratch.resize(size_t(M) * 3 * H);
+  cache->scratch.resize(size_t(M) * 6 * H);
   std::vector<T> zeros;
   if (!h0) {
     zeros.assign(size_t(M) * H, T(0));

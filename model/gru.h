@@ -33,7 +33,7 @@ struct GruGrads {
 
 // One step for M rows: x [M, in], h_prev [M, H] -> h [M, H].
 // gates [M, 4H] receives [r, z, n, W_hn h + b_hn] for the backward pass;
-// scratch [M, 3H].
+// scratch [M, 6H].
 template <typename T>
 void GruStepForward(const Threads* th, const GruParams<T>& p, int M, const T* x, const T* h_prev,
                     T* h, T* gates, T* scratch);
@@ -49,7 +49,7 @@ void GruStepBackward(const Threads* th, const GruParams<T>& p, int M, const T* h
 template <typename T>
 struct GruCache {
   std::vector<T> gates;    // [T, M, 4H]
-  std::vector<T> scratch;  // [M, 3H]
+  std::vector<T> scratch;  // [M, 6H]
 };
 
 // x [T, M, in], h0 [M, H] (null = zeros) -> hs [T, M, H]. With reverse the

@@ -360,19 +360,11 @@ void PolicyT<T>::Step(const Threads& th, InferenceState* state, const StepObs<T>
     ConvForward(th, B, obs.pixels, state->acts.data());
     flat = state->acts.back().data();
   }
-  const int widths[] = {c.feature_dim,
-                        c.feature_dim + c.action_embed_dim,
-                        S,
-                        4 * S,
-                        3 * S,
-                        c.attention_dim,
-                        c.max_instruction_tokens,
-                        Hi2,
-                        S + Hi2,
-                        S + Hi2,
-                        1,
-                        1,
-                        c.head_hidden};
+  const int widths[] = {
+      c.feature_dim,   c.feature_dim + c.action_embed_dim, S,   4 * S,
+      6 * S,  // GRU scratch
+      c.attention_dim, c.max_instruction_tokens,           Hi2, S + Hi2, S + Hi2, 1, 1,
+      c.head_hidden};
   int64_t total = 0;
   for (int w : widths) total += int64_t{B} * w;
   state->scratch.resize(total);

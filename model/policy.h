@@ -139,7 +139,7 @@ class PolicyT {
   };
   // Buffers of M rows of one time step (row-major, each [M, width]).
   struct StepBuffers {
-    T *f, *x, *h, *gates, *gscratch, *q, *p, *c, *z, *u, *mean, *rstd, *a1, *logits;
+    T *f, *x, *h, *gates, *gscratch /* [M, 6S] */, *q, *p, *c, *z, *u, *mean, *rstd, *a1, *logits;
   };
 
   LinearIds AddLinear(const std::string& name, Group group, int in, int out, bool bias);

@@ -72,7 +72,7 @@ void PolicyT<T>::Forward(const Threads& th, const TrajectoryBatch<T>& batch, Cac
   k.x.resize(R * (F + Ea));
   k.h.resize(R * S);
   k.state_gru.gates.resize(R * 4 * S);
-  k.state_gru.scratch.resize(int64_t{B} * 3 * S);
+  k.state_gru.scratch.resize(int64_t{B} * 6 * S);
   k.q.resize(R * A);
   k.p.resize(R * L);
   k.c.resize(R * Hi2);

@@ -309,7 +309,7 @@ TEST(GruTest, SequenceEqualsRepeatedSteps) {
   GruFixture f(&rng, in, H, 0);
   auto x = RandomVector(&rng, Tn * M * in);
   GruCache<double> cache;
-  std::vector<double> hs(Tn * M * H), h(M * H, 0.0), hn(M * H), gates(M * 4 * H), sc(M * 3 * H);
+  std::vector<double> hs(Tn * M * H), h(M * H, 0.0), hn(M * H), gates(M * 4 * H), sc(M * 6 * H);
   GruSequenceForward<double>(nullptr, f.p, Tn, M, x.data(), nullptr, hs.data(), &cache);
   for (int t = 0; t < Tn; ++t) {
     GruStepForward<double>(nullptr, f.p, M, x.data() + t * M * in, h.data(), hn.data(),
