@@ -23,6 +23,7 @@ void RegisterAllCommands(CLI::App* app) {
   RegisterConfigCommand(app);
   RegisterTransportCommand(app);
   RegisterGenerateCommand(app);
+  RegisterDatasetCommand(app);
 }
 
 int Main(int argc, char** argv) {

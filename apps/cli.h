@@ -30,6 +30,7 @@ void RegisterVersionCommand(CLI::App* app);
 void RegisterConfigCommand(CLI::App* app);
 void RegisterTransportCommand(CLI::App* app);
 void RegisterGenerateCommand(CLI::App* app);
+void RegisterDatasetCommand(CLI::App* app);
 
 // Builds the whole command line.
 void RegisterAllCommands(CLI::App* app);

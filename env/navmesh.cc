@@ -227,4 +227,13 @@ std::vector<std::vector<Vec3f>> NavMesh::Polygons() const {
   return out;
 }
 
+std::vector<int32_t> NavMesh::PolygonIslands() const {
+  const dtMeshTile* tile = impl_->tile;
+  std::vector<int32_t> out;
+  for (int i = 0; i < tile->header->polyCount; ++i) {
+    if (tile->polys[i].getType() == DT_POLYTYPE_GROUND) out.push_back(impl_->poly_island[i]);
+  }
+  return out;
+}
+
 }  // namespace budvln::env

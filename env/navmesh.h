@@ -75,6 +75,8 @@ class NavMesh {
   int32_t largest_island() const;
   // The polygon outlines (vertex positions, in order), for drawing.
   std::vector<std::vector<Vec3f>> Polygons() const;
+  // The island of each polygon of Polygons(), in the same order.
+  std::vector<int32_t> PolygonIslands() const;
 
   // The implementation (Detour objects); opaque outside env/.
   struct Impl;

@@ -51,7 +51,7 @@ std::vector<std::string> Tokenize(std::string_view text) {
 Vocab::Vocab() : Vocab(std::vector<std::string>{kPadToken, kUnkToken}) {}
 
 Vocab::Vocab(std::vector<std::string> word_list) : words_(std::move(word_list)) {
-  if (words_.size() < 2) Fail("vocabulary: word_list needs at least <pad> and <unk>");
+  if (words_.size() < 2) Fail("vocabulary: word_list needs at least the PAD and UNK words");
   for (size_t i = 0; i < words_.size(); ++i) {
     if (!index_.emplace(words_[i], static_cast<int32_t>(i)).second) {
       Fail("vocabulary: word_list has '{}' twice (at {})", words_[i], i);

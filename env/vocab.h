@@ -1,10 +1,10 @@
 // The instruction vocabulary of an R2R_VLNCE_v1-3 dataset and tokenisation.
 //
 // Token ids index word_list; PAD is 0 and UNK is 1 (REFERENCE.md), so
-// word_list starts with "<pad>", "<unk>". Tokenize() is habitat-lab's
-// VocabDict.tokenize: lower-case, " 's" split off, "," and "?" removed, then
-// the text is split into runs of word characters (letters, digits, '_', '-')
-// and runs of other characters, each stripped of spaces, empty ones dropped.
+// word_list starts with "<PAD>", "<UNK>" (any spelling is accepted when reading). Tokenize() is
+// habitat-lab's VocabDict.tokenize: lower-case, " 's" split off, "," and "?" removed, then the text
+// is split into runs of word characters (letters, digits, '_', '-') and runs of other characters,
+// each stripped of spaces, empty ones dropped.
 //
 // Thread safety: Vocab is immutable after construction and may be shared.
 #pragma once
@@ -19,18 +19,18 @@ namespace budvln::env {
 
 inline constexpr int32_t kPadIndex = 0;
 inline constexpr int32_t kUnkIndex = 1;
-inline constexpr const char* kPadToken = "<pad>";
-inline constexpr const char* kUnkToken = "<unk>";
+inline constexpr const char* kPadToken = "<PAD>";
+inline constexpr const char* kUnkToken = "<UNK>";
 
 std::vector<std::string> Tokenize(std::string_view text);
 
 class Vocab {
  public:
-  Vocab();  // just "<pad>" and "<unk>"
+  Vocab();  // just "<PAD>" and "<UNK>"
   // From a word_list; its first two entries are taken as PAD and UNK.
   // Throws Error if it has fewer than two words or a duplicate.
   explicit Vocab(std::vector<std::string> word_list);
-  // "<pad>", "<unk>", then every token of `texts` sorted (deterministic).
+  // "<PAD>", "<UNK>", then every token of `texts` sorted (deterministic).
   static Vocab FromTexts(const std::vector<std::string>& texts);
 
   const std::vector<std::string>& words() const { return words_; }

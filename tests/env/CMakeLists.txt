@@ -1,11 +1,19 @@
-# env tests: every *_test.cc is one binary (label env); *_concurrent_test.cc
-# files form a second binary with the label 'concurrent' as well, so
-# scripts/test runs them under ThreadSanitizer.
+# env tests: every *_test.cc is one binary (label env). Two more binaries:
+# *_concurrent_test.cc (label 'concurrent' too, so scripts/test runs them
+# under ThreadSanitizer) and *_cli_test.cc, which run the budvln command.
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 file(GLOB _concurrent CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_concurrent_test.cc)
+file(GLOB _cli CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_cli_test.cc)
 if(_concurrent)
   list(REMOVE_ITEM _srcs ${_concurrent})
   budvln_test(env_concurrent SRCS ${_concurrent} DEPS budvln::env LABELS env concurrent)
+endif()
+if(_cli)
+  list(REMOVE_ITEM _srcs ${_cli})
+endif()
+if(_cli AND TARGET budvln)
+  budvln_test(env_cli SRCS ${_cli} DEPS budvln::env LABELS env)
+  add_dependencies(budvln_test_env_cli budvln)
 endif()
 if(_srcs)
   budvln_test(env SRCS ${_srcs} DEPS budvln::env)

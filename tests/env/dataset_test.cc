@@ -11,6 +11,7 @@
 #include "env/ground_truth.h"
 #include "env/gzip.h"
 #include "env/sample_scenes.h"
+#include "sample_dataset.h"
 #include "testing.h"
 
 namespace budvln::env {
@@ -23,40 +24,8 @@ std::string ReadBytes(const std::string& p) {
   return s.str();
 }
 
-// A small split on the 10-room scene with oracle ground truth.
-Dataset MakeDataset() {
-  auto mesh = NavMesh::Build(RoomGrid(2, 5, 4), NavMeshConfig{});
-  Env env(mesh, EnvConfig{});
-  Rng rng(99);
-  Dataset d;
-  d.split = "val_seen";
-  const std::vector<std::string> texts = {"Walk past the red table, then turn left.",
-                                          "Go into the kitchen's door and stop?",
-                                          "Exit the room and wait by the table"};
-  d.vocab = Vocab::FromTexts(texts);
-  const int32_t island = mesh->largest_island();
-  for (int i = 0; i < 6; ++i) {
-    Episode e;
-    e.episode_id = 100 + i;
-    e.trajectory_id = 7 + i / 2;
-    e.scene_id = "sample/grid/grid.glb";
-    e.start_position = ToDouble(env.query()->RandomPoint(&rng, island).position);
-    e.goal_position = ToDouble(env.query()->RandomPoint(&rng, island).position);
-    e.start_rotation = QuaternionFromYaw(rng.Uniform(-kPi, kPi));
-    std::vector<Vec3f> path;
-    env.query()->Path(env.query()->Snap(ToFloat(e.start_position)),
-                      env.query()->Snap(ToFloat(e.goal_position)), &path);
-    for (const Vec3f& p : path) e.reference_path.push_back(ToDouble(p));
-    e.geodesic_distance =
-        env.query()->GeodesicDistance(ToFloat(e.start_position), ToFloat(e.goal_position));
-    e.instruction_text = texts[i % texts.size()];
-    e.instruction_tokens = d.vocab.Encode(e.instruction_text, 12);
-    EXPECT_TRUE(RecordGroundTruth(&env, &e));
-    d.episodes.push_back(e);
-  }
-  d.has_gt = true;
-  return d;
-}
+using testing_data::MakeSampleDataset;
+Dataset MakeDataset() { return MakeSampleDataset(); }
 
 TEST(Vocab, TokenizesLikeHabitatAndPadsWithZero) {
   EXPECT_EQ(Tokenize("Walk past the red table, then turn left."),
@@ -66,7 +35,7 @@ TEST(Vocab, TokenizesLikeHabitatAndPadsWithZero) {
             (std::vector<std::string>{"the", "kitchen", "'", "s", "door"}));
   EXPECT_EQ(Tokenize("  half-way  "), (std::vector<std::string>{"half-way"}));
   const Vocab v = Vocab::FromTexts({"go left", "go right"});
-  EXPECT_EQ(v.words(), (std::vector<std::string>{"<pad>", "<unk>", "go", "left", "right"}));
+  EXPECT_EQ(v.words(), (std::vector<std::string>{"<PAD>", "<UNK>", "go", "left", "right"}));
   EXPECT_EQ(v.Encode("Go up left", 5), (std::vector<int32_t>{2, kUnkIndex, 3, kPadIndex, 0}));
   EXPECT_EQ(v.Encode("go go go", 2), (std::vector<int32_t>{2, 2}));
   EXPECT_THROW(Vocab({"only"}), Error);
@@ -112,7 +81,7 @@ TEST(Dataset, RoundTripIsExactAndByteStable) {
   for (const char* key :
        {"\"episode_id\":100", "\"trajectory_id\":7", "\"goals\":[{", "\"radius\":3.0",
         "\"info\":{\"geodesic_distance\":", "\"instruction_tokens\":[",
-        "\"word_list\":[\"<pad>\",\"<unk>\"", "\"PAD_INDEX\":0", "\"UNK_INDEX\":1",
+        "\"word_list\":[\"<PAD>\",\"<UNK>\"", "\"PAD_INDEX\":0", "\"UNK_INDEX\":1",
         "\"num_vocab\":", "\"itos\":", "\"stoi\":", "\"word2idx_dict\":"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key;
   }
