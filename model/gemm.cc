@@ -1,9 +1,10 @@
 #include "model/gemm.h"
 
-// GCC 12 reports false "maybe uninitialized" warnings inside its AVX-512
+// GCC 12 reports false "(maybe) uninitialized" warnings inside its AVX-512
 // intrinsics when Eigen's kernels are inlined (-march=native): silence them
 // for this file only.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 
 #include <Eigen/Core>
 #include <algorithm>
