@@ -61,7 +61,8 @@ void BM_GeodesicDistance(benchmark::State& state) {
 BENCHMARK(BM_GeodesicDistance);
 
 // A policy-like action stream: forward half the time, turns otherwise, STOP
-// never (episodes end at the step limit or are reset after 100 steps).
+// never; every 100 steps the env is reset to the next episode (the reset is
+// timed too).
 void BM_EnvStep(benchmark::State& state) {
   EnvConfig config;
   Env env(TenRoomMesh(), config);
@@ -79,10 +80,8 @@ void BM_EnvStep(benchmark::State& state) {
   double sum = 0;
   for (auto _ : state) {
     if (steps == kEpisodeSteps || env.done()) {
-      state.PauseTiming();
-      env.Reset(episodes[++e % episodes.size()]);
+      env.Reset(episodes[++e % episodes.size()]);  // counted: one reset per 100 steps
       steps = 0;
-      state.ResumeTiming();
     }
     sum += env.Step(actions[k++ % actions.size()]).distance_to_goal;
     ++steps;
@@ -90,7 +89,8 @@ void BM_EnvStep(benchmark::State& state) {
   benchmark::DoNotOptimize(sum);
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_EnvStep);
+// Threads(2): two envs over the one shared navmesh (the machine has 2 cores).
+BENCHMARK(BM_EnvStep)->Threads(1)->Threads(2)->UseRealTime();
 
 // Oracle-driven episodes (Reset included): the cost of producing labelled
 // demonstrations.
