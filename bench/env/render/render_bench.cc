@@ -134,10 +134,13 @@ void BM_EmbreeShadedVsRaw(benchmark::State& state) {
   }
   benchmark::DoNotOptimize(hits);
   const auto n = static_cast<double>(state.iterations());
-  state.counters["raw_fps_core"] = n / raw;
-  state.counters["shaded_fps_core"] = n / shaded;
-  state.counters["shaded_over_raw"] = raw / shaded;
-  state.counters["raw_Mrays_core"] = n * size * size / raw / 1e6;
+  // Per thread (averaged over threads): with T threads on T free cores the
+  // total rate is T times these.
+  const auto avg = benchmark::Counter::kAvgThreads;
+  state.counters["raw_fps_core"] = benchmark::Counter(n / raw, avg);
+  state.counters["shaded_fps_core"] = benchmark::Counter(n / shaded, avg);
+  state.counters["shaded_over_raw"] = benchmark::Counter(raw / shaded, avg);
+  state.counters["raw_Mrays_core"] = benchmark::Counter(n * size * size / raw / 1e6, avg);
 }
 
 void Sizes(benchmark::internal::Benchmark* b) {
@@ -145,7 +148,7 @@ void Sizes(benchmark::internal::Benchmark* b) {
   b->Threads(1)->Threads(2)->UseRealTime()->MeasureProcessCPUTime();
 }
 
-BENCHMARK(BM_EmbreeShadedVsRaw)->Arg(64)->Arg(128)->Arg(224);
+BENCHMARK(BM_EmbreeShadedVsRaw)->Arg(64)->Arg(128)->Arg(224)->Threads(1)->Threads(2);
 BENCHMARK(BM_EmbreeRaw)->Apply(Sizes);
 BENCHMARK(BM_EmbreeShaded)->Apply(Sizes);
 BENCHMARK(BM_EmbreeShadedWithDepth)->Arg(64)->UseRealTime();

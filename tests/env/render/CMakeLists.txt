@@ -6,7 +6,7 @@ target_include_directories(budvln_render_testing PUBLIC ${CMAKE_CURRENT_SOURCE_D
 budvln_apply_flags(budvln_render_testing)
 
 budvln_test(env_render
-  SRCS camera_test.cc backend_agreement_test.cc golden_test.cc render_scene_test.cc
+  SRCS camera_test.cc backend_agreement_test.cc golden_test.cc render_scene_test.cc video_test.cc
   DEPS budvln::env budvln_render_testing)
 budvln_test(env_render_concurrent
   SRCS thread_test.cc

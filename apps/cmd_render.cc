@@ -1,0 +1,185 @@
+// `budvln render`: one frame of a scene to a PNG, or an episode's reference
+// path to a video with its instruction overlaid.
+//
+//   budvln render --scene S.glb --pose x,y,z,yaw_deg [--backend embree|osmesa]
+//                 [--size WxH] --out F.png [--depth-out D.png]
+//   budvln render --dataset ROOT --split S --episode ID [--scene S.glb]
+//                 [--size WxH] --video F.mp4|F.avi [--fps N]
+//
+// --scene demo draws the renderer's 10-room demo house (env/render/demo_house.h).
+// Without --scene the episode's scene_id is read under env.scenes_dir.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "apps/cli.h"
+#include "core/error.h"
+#include "env/dataset.h"
+#include "env/env_config.h"
+#include "env/render/demo_house.h"
+#include "env/render/image_io.h"
+#include "env/render/render_config.h"
+#include "env/render/renderer.h"
+#include "env/render/video.h"
+#include "env/scene_io.h"
+
+namespace budvln::apps {
+namespace {
+
+constexpr char kDemoScene[] = "demo";
+constexpr double kDefaultFps = 10.0;
+
+struct RenderArgs {
+  ConfigArgs config;
+  std::string scene;
+  std::string pose;
+  std::string backend;
+  std::string size;
+  std::string out;
+  std::string depth_out;
+  std::string dataset;
+  std::string split = "val_seen";
+  int64_t episode = -1;
+  std::string video;
+  double fps = kDefaultFps;
+};
+
+// "a,b,c,d" -> numbers; throws Error naming the option.
+std::vector<double> ParseNumbers(const std::string& text, const char* option, size_t count) {
+  std::vector<double> values;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string part =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    try {
+      size_t used = 0;
+      values.push_back(std::stod(part, &used));
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      Fail("{} '{}': '{}' is not a number", option, text, part);
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (values.size() != count) {
+    Fail("{} '{}': expected {} comma-separated numbers", option, text, count);
+  }
+  return values;
+}
+
+void ApplySize(const std::string& size, env::RenderConfig* rc) {
+  if (size.empty()) return;
+  const size_t x = size.find('x');
+  if (x == std::string::npos) Fail("--size '{}': expected WxH, e.g. 224x224", size);
+  try {
+    size_t a = 0, b = 0;
+    const std::string w = size.substr(0, x), h = size.substr(x + 1);
+    rc->width = std::stoi(w, &a);
+    rc->height = std::stoi(h, &b);
+    if (a != w.size() || b != h.size()) throw std::invalid_argument(size);
+  } catch (const std::exception&) {
+    Fail("--size '{}': expected WxH, e.g. 224x224", size);
+  }
+}
+
+std::shared_ptr<const env::Scene> LoadSceneArg(const std::string& scene) {
+  if (scene == kDemoScene) return std::make_shared<const env::Scene>(env::DemoHouse({}));
+  return std::make_shared<const env::Scene>(env::LoadScene(scene));
+}
+
+void RenderStill(const RenderArgs& a, const env::RenderConfig& rc) {
+  if (a.scene.empty()) Fail("render: --scene is required with --pose");
+  if (a.out.empty() && a.depth_out.empty())
+    Fail("render: give --out F.png and/or --depth-out D.png");
+  const auto p = ParseNumbers(a.pose, "--pose", 4);
+  Pose pose;
+  pose.position = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])};
+  pose.yaw = static_cast<float>(p[3] * std::numbers::pi / 180.0);
+  auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(a.scene)));
+  std::vector<uint8_t> rgb(renderer->rgb_size());
+  std::vector<float> depth(renderer->depth_size());
+  const auto t0 = std::chrono::steady_clock::now();
+  renderer->Render(pose, rgb, depth);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!a.out.empty()) env::WritePng(a.out, rgb, rc.width, rc.height);
+  if (!a.depth_out.empty()) {
+    env::WritePng(a.depth_out, env::DepthToRgb(depth, static_cast<float>(rc.max_depth_m)), rc.width,
+                  rc.height);
+  }
+  std::printf("%s: %dx%d, %s, %.3f ms\n", a.out.empty() ? a.depth_out.c_str() : a.out.c_str(),
+              rc.width, rc.height, rc.backend.c_str(), ms);
+}
+
+void RenderVideo(const RenderArgs& a, const env::RenderConfig& rc, const env::EnvConfig& ec) {
+  if (a.dataset.empty() || a.episode < 0) {
+    Fail("render: --video needs --dataset ROOT, --split and --episode ID");
+  }
+  const env::Dataset dataset = env::ReadDataset(a.dataset, a.split);
+  const Episode* episode = dataset.Find(a.episode);
+  if (episode == nullptr) {
+    Fail("{}: split '{}' has no episode {}", a.dataset, a.split, a.episode);
+  }
+  const std::string scene_path =
+      a.scene.empty() ? ec.scenes_dir + "/" + episode->scene_id : a.scene;
+  auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(scene_path)));
+  const std::vector<Pose> poses =
+      env::PosesAlongPath(episode->reference_path, env::YawOfQuaternion(episode->start_rotation),
+                          ec.forward_step_m, ec.turn_deg);
+  env::VideoFile video(a.video, rc.width, rc.height, a.fps);
+  std::vector<uint8_t> rgb(renderer->rgb_size());
+  for (const Pose& pose : poses) {
+    renderer->Render(pose, rgb, {});
+    env::OverlayText(rgb, rc.width, rc.height, episode->instruction_text);
+    video.Write(rgb);
+  }
+  video.Close();
+  std::printf("%s: episode %lld, %zu frames of %dx%d at %.1f fps (%s)\n", a.video.c_str(),
+              static_cast<long long>(a.episode), poses.size(), rc.width, rc.height, a.fps,
+              rc.backend.c_str());
+}
+
+void Run(const RenderArgs& a) {
+  const config::Config cfg = LoadConfig(a.config);
+  env::RenderConfig rc = env::RenderConfigSection().Read(cfg);
+  const env::EnvConfig ec = env::EnvConfigSection().Read(cfg);
+  if (!a.backend.empty()) rc.backend = a.backend;
+  ApplySize(a.size, &rc);
+  env::ValidateRenderConfig(rc);
+  if (!a.video.empty()) {
+    RenderVideo(a, rc, ec);
+  } else if (!a.pose.empty()) {
+    RenderStill(a, rc);
+  } else {
+    Fail("render: give --pose (a still) or --video (an episode)");
+  }
+}
+
+}  // namespace
+
+void RegisterRenderCommand(CLI::App* app) {
+  auto* cmd = app->add_subcommand(
+      "render", "Render a scene from a pose to PNG, or an episode's reference path to a video");
+  static RenderArgs args;
+  AddConfigOptions(cmd, &args.config);
+  cmd->add_option("--scene", args.scene, "Scene .glb (or 'demo': the 10-room demo house)");
+  cmd->add_option("--pose", args.pose,
+                  "x,y,z,yaw: feet position (m) and yaw in degrees (0 faces -Z, + turns left)");
+  cmd->add_option("--backend", args.backend, "embree or osmesa (default: render.backend)");
+  cmd->add_option("--size", args.size, "WxH (default: render.width x render.height)");
+  cmd->add_option("--out", args.out, "PNG of the RGB frame");
+  cmd->add_option("--depth-out", args.depth_out, "PNG of the depth (black 0 m, white max depth)");
+  cmd->add_option("--dataset", args.dataset, "Video: dataset root (VLN-CE layout)");
+  cmd->add_option("--split", args.split, "Video: split")->capture_default_str();
+  cmd->add_option("--episode", args.episode, "Video: episode id");
+  cmd->add_option("--video", args.video, "Video file (.mp4 or .avi) of the reference path");
+  cmd->add_option("--fps", args.fps, "Video frame rate")->capture_default_str();
+  cmd->callback([] { Run(args); });
+}
+
+}  // namespace budvln::apps
