@@ -7,6 +7,7 @@ add_library(budvln_apps STATIC
   cli.cc
   cmd_config.cc
   cmd_dataset.cc
+  cmd_dataset_stats.cc
   cmd_transport.cc
   cmd_generate.cc
   cmd_version.cc

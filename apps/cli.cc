@@ -24,6 +24,7 @@ void RegisterAllCommands(CLI::App* app) {
   RegisterTransportCommand(app);
   RegisterGenerateCommand(app);
   RegisterDatasetCommand(app);
+  RegisterDatasetStatsCommands(app);  // after any other `dataset` subcommands
 }
 
 int Main(int argc, char** argv) {

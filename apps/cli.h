@@ -31,6 +31,8 @@ void RegisterConfigCommand(CLI::App* app);
 void RegisterTransportCommand(CLI::App* app);
 void RegisterGenerateCommand(CLI::App* app);
 void RegisterDatasetCommand(CLI::App* app);
+// `dataset stats` and `dataset baselines`; joins an existing `dataset` command.
+void RegisterDatasetStatsCommands(CLI::App* app);
 
 // Builds the whole command line.
 void RegisterAllCommands(CLI::App* app);

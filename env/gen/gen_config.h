@@ -22,9 +22,9 @@ struct GenConfig {
   int32_t max_house_attempts = 20;  // layouts tried before a house is an error
   double min_geodesic_m = 5.0;      // start-to-goal geodesic distance range
   double max_geodesic_m = 20.0;
-  double target_geodesic_mean_m = 10.0;  // paths are drawn around this length
+  double target_geodesic_mean_m = 11.0;  // paths are drawn around this length
   double target_geodesic_sd_m = 3.0;
-  int32_t goal_candidates = 24;          // goals tried per path; the closest to the target wins
+  int32_t goal_candidates = 40;          // goals tried per path; the closest to the target wins
   double waypoint_spacing_m = 2.5;       // reference path waypoints this far apart
   int32_t instructions_per_path = 3;     // R2R: three
   double rxr_fraction = 0.0;             // share of instructions in the long step-by-step style

@@ -10,12 +10,12 @@
 
 #include "core/error.h"
 #include "core/rng.h"
-#include "env/gen/dataset_json.h"
+#include "env/dataset.h"
 #include "env/gen/path_events.h"
 #include "env/gen/visibility.h"
-#include "env/gen/vocab.h"
 #include "env/motion.h"
 #include "env/scene_io.h"
+#include "env/vocab.h"
 
 namespace budvln::env::gen {
 namespace {
@@ -163,11 +163,17 @@ DatasetSummary GenerateDataset(const GenerateOptions& o, const Progress& progres
     summary.episodes[split] = static_cast<int64_t>(list.size());
   }
   const Vocab vocab = Vocab::FromTexts(texts);
-  summary.vocab_size = static_cast<int64_t>(vocab.words().size());
+  summary.vocab_size = static_cast<int64_t>(vocab.size());
   for (auto& [split, list] : episodes) {
-    for (Episode& e : list)
+    Dataset d;
+    d.split = SplitName(split);
+    d.vocab = vocab;
+    d.has_gt = true;
+    d.episodes = std::move(list);
+    for (Episode& e : d.episodes) {
       e.instruction_tokens = vocab.Encode(e.instruction_text, o.env.max_instruction_tokens);
-    WriteSplitFiles(o.out_dir, SplitName(split), list, vocab);
+    }
+    WriteDataset(d, o.out_dir);
   }
 
   nlohmann::json hj = nlohmann::json::array();

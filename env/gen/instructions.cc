@@ -16,7 +16,7 @@ constexpr double kSlightTurnAngle = 1.047;  // 60 degrees: smaller turns are "be
 constexpr int kTurnIntoSamples = 4;
 constexpr int kMaxFillers = 6;
 // R2R-style lengths are drawn around R2R's mean (about 29 words).
-constexpr double kR2rTargetWords = 27;
+constexpr double kR2rTargetWords = 30;
 constexpr double kR2rTargetSpread = 5;
 
 // Removal order when an R2R instruction is too long: lower goes first.

@@ -2,8 +2,7 @@
 # threads) form env_gen_concurrent with the 'concurrent' label as well.
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 file(GLOB _concurrent CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_concurrent_test.cc)
-if(_concurrent)
-  list(REMOVE_ITEM _srcs ${_concurrent})
-  budvln_test(env_gen_concurrent SRCS ${_concurrent} DEPS budvln::env LABELS env concurrent)
-endif()
-budvln_test(env_gen SRCS ${_srcs} DEPS budvln::env LABELS env)
+list(REMOVE_ITEM _srcs ${_concurrent})
+budvln_test(env_gen SRCS ${_srcs} gen_testing.cc DEPS budvln::env LABELS env)
+budvln_test(env_gen_concurrent SRCS ${_concurrent} gen_testing.cc DEPS budvln::env
+            LABELS env concurrent)
