@@ -10,6 +10,7 @@ add_library(budvln_apps STATIC
   cmd_dataset_stats.cc
   cmd_transport.cc
   cmd_generate.cc
+  cmd_render.cc
   cmd_version.cc
   schema.cc)
 budvln_include_root(apps ${CMAKE_CURRENT_SOURCE_DIR})

@@ -23,6 +23,7 @@ void RegisterAllCommands(CLI::App* app) {
   RegisterConfigCommand(app);
   RegisterTransportCommand(app);
   RegisterGenerateCommand(app);
+  RegisterRenderCommand(app);
   RegisterDatasetCommand(app);
   RegisterDatasetStatsCommands(app);  // after any other `dataset` subcommands
 }

@@ -4,6 +4,7 @@
 #include "env/gen/gen_config.h"
 #include "model/model_config.h"
 #include "env/env_config.h"
+#include "env/render/render_config.h"
 
 namespace budvln::apps {
 
@@ -15,6 +16,7 @@ const config::Schema& FullSchema() {
     model::ModelConfigSection().Declare(s);
     env::EnvConfigSection().Declare(s);
     env::NavMeshConfigSection().Declare(s);
+    env::RenderConfigSection().Declare(s);
     env::gen::DeclareGenSections(s);
     return s;
   }();

@@ -126,6 +126,33 @@ env:
     detail_sample_dist: 6.0
     # Detail mesh height error (cell heights)
     detail_sample_max_error: 1.0
+render:
+  # Renderer: embree (ray caster, the fast one) or osmesa (llvmpipe rasterizer)
+  backend: embree
+  # Image width (pixels)
+  width: 64
+  # Image height (pixels)
+  height: 64
+  # Horizontal field of view (degrees); the vertical one follows the aspect
+  hfov_deg: 90.0
+  # Camera height above the agent's feet (m)
+  camera_height_m: 1.25
+  # Near clipping plane (m)
+  near_m: 0.05
+  # Depth is clipped to [0, max_depth_m]; empty pixels read max_depth_m
+  max_depth_m: 10.0
+  # Ambient light level
+  ambient: 0.35
+  # Intensity of each room's ceiling light (Lambert)
+  light_intensity: 0.8
+  # Light falloff k in 1 / (1 + k d^2) (1/m^2); 0 disables it
+  light_falloff: 0.04
+  # Distance of a room's light below the ceiling centre (m)
+  light_drop_m: 0.2
+  # Colour where no geometry is seen, [r, g, b] in 0..255
+  background_rgb: [0, 0, 0]
+  # llvmpipe threads per OSMesa context (0: draw in the calling thread)
+  osmesa_raster_threads: 0
 gen:
   # Fewest rooms of a house, hallway included
   min_rooms: 4
