@@ -8,6 +8,7 @@
 
 #include "env/nav_query.h"
 #include "env/sample_scenes.h"
+#include "env/scene_builder.h"
 #include "testing.h"
 
 namespace budvln::env {
@@ -82,6 +83,23 @@ TEST(NavMesh, DoorNarrowerThanTheAgentIsClosed) {
   // A 1 m door is open and the path through it is straight.
   NavQuery open(Mesh(TwoRooms(4, 1.0f)));
   EXPECT_NEAR(open.GeodesicDistance(Vec3f{2, 0, 2}, Vec3f{6, 0, 2}), 4.0, kTolerance);
+}
+
+TEST(NavMesh, CeilingsAndWallTopsAreNotWalkable) {
+  SceneBuilder b("room_with_ceiling");
+  RoomSpec spec;
+  spec.x1 = 4;
+  spec.z1 = 4;
+  spec.floor_material = b.AddMaterial("floor", {100, 100, 100});
+  spec.wall_material = b.AddMaterial("wall", {200, 200, 200});
+  spec.ceiling = true;
+  spec.ceiling_material = spec.wall_material;
+  b.AddRoom(spec);
+  NavQuery q(Mesh(b.Build()));
+  // Only the floor: the ceiling faces down and 0.1 m wall tops erode away.
+  EXPECT_EQ(q.mesh().num_islands(), 1);
+  EXPECT_NEAR(q.mesh().island_area(0), 3.7 * 3.7, 0.5);
+  EXPECT_LT(q.Snap({2, 2.7f, 2}).position[1], 1.0f);
 }
 
 TEST(NavMesh, OffMeshPointsDoNotSnap) {
