@@ -42,7 +42,7 @@ void AppendBytes(std::vector<unsigned char>* out, const void* data, size_t n) {
   out->insert(out->end(), p, p + n);
 }
 
-// Reads element `i` of an accessor as `count` values of type T (converted).
+// One component at `p` of the given glTF component type, converted to T.
 template <typename T>
 T ReadComponent(const unsigned char* p, int component_type) {
   switch (component_type) {
