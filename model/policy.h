@@ -109,7 +109,10 @@ class PolicyT {
   // One step for all B envs: logits [B, 4]. Every env must have been reset
   // and, after its previous Step, had its action recorded (CHECKed).
   void Step(const Threads& th, InferenceState* state, const StepObs<T>& obs, T* logits) const;
-  // The actions the envs executed after the last Step [B].
+  // The actions the envs executed after the last Step [B]. Per time step an
+  // actor calls Step, then RecordActions for all B envs, then ResetEnv for
+  // the envs whose episode ended (a reset clears the recorded action).
+  // The last two do no heavy work; Step costs ForwardFlopsPerStep() * B.
   void RecordActions(InferenceState* state, std::span<const int32_t> actions) const;
 
   // ---- Training ------------------------------------------------------------------
