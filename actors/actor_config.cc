@@ -6,7 +6,10 @@ const config::Section<ActorConfig>& ActorConfigSection() {
   using C = ActorConfig;
   static const auto* section =
       &(new config::Section<C>("actors"))
-           ->Key("envs", &C::envs, "M: env copies per actor, stepped with one batched policy call",
+           ->Key("in_process", &C::in_process,
+                 "Actors that `budvln train` runs as threads of its own process", {.min = 1,
+                 .max = 64})
+           .Key("envs", &C::envs, "M: env copies per actor, stepped with one batched policy call",
                  {.min = 1, .max = 1024})
            .Key("threads", &C::threads, "Threads per actor (render, env stepping, inference)",
                 {.min = 1, .max = 256})

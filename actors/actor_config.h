@@ -10,6 +10,7 @@
 namespace budvln::actors {
 
 struct ActorConfig {
+  int in_process = 2;  // actors `budvln train` runs as threads of its own process
   int envs = 8;     // M: env copies stepped together, one batched policy call per step
   int threads = 1;  // threads of this actor (render, env stepping and inference)
   // Rows of one batched policy call. The M envs are stepped in blocks of

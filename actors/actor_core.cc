@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "model/weights_io.h"
 
 namespace budvln::actors {
 
@@ -218,16 +219,12 @@ std::vector<Rollout> ActorCore::Run(const std::vector<Task>& tasks) {
 
 void ActorCore::SetWeights(const Weights& w) {
   auto& params = policy_.params();
-  if (w.architecture_hash != params.LayoutHash()) {
+  if (w.architecture_hash != params.ArchHash()) {
     Fail("weights version {}: architecture {:016x} does not match this actor's model {:016x} "
          "(same model.* config on learner and actors?)",
-         w.version, w.architecture_hash, params.LayoutHash());
+         w.version, w.architecture_hash, params.ArchHash());
   }
-  if (w.parameters.size() != static_cast<size_t>(params.size())) {
-    Fail("weights version {}: {} parameters, the model has {}", w.version, w.parameters.size(),
-         params.size());
-  }
-  std::copy(w.parameters.begin(), w.parameters.end(), params.values().begin());
+  model::UnpackCanonical(w.parameters, &params);
   weights_version_ = w.version;
 }
 

@@ -75,8 +75,8 @@ class ActorCore {
   // Returns the rollouts in task order.
   std::vector<Rollout> Run(const std::vector<Task>& tasks);
 
-  // Replaces the policy's parameters. Throws Error when the architecture or
-  // size does not match (another model config).
+  // Replaces the policy's parameters (model/weights_io.h order). Throws Error
+  // when the architecture or size does not match (another model config).
   void SetWeights(const Weights& weights);
   uint64_t weights_version() const { return weights_version_; }
   model::Policy& policy() { return policy_; }

@@ -11,6 +11,8 @@ add_library(budvln_apps STATIC
   cmd_transport.cc
   cmd_generate.cc
   cmd_render.cc
+  cmd_train.cc
+  local_actors.cc
   cmd_version.cc
   schema.cc)
 budvln_include_root(apps ${CMAKE_CURRENT_SOURCE_DIR})

@@ -23,8 +23,9 @@ void RegisterAllCommands(CLI::App* app) {
   RegisterConfigCommand(app);
   RegisterTransportCommand(app);
   RegisterGenerateCommand(app);
-  RegisterRenderCommand(app);
   RegisterDatasetCommand(app);
+  RegisterRenderCommand(app);
+  RegisterTrainCommands(app);
   RegisterDatasetStatsCommands(app);  // after any other `dataset` subcommands
 }
 

@@ -30,8 +30,9 @@ void RegisterVersionCommand(CLI::App* app);
 void RegisterConfigCommand(CLI::App* app);
 void RegisterTransportCommand(CLI::App* app);
 void RegisterGenerateCommand(CLI::App* app);
-void RegisterRenderCommand(CLI::App* app);
 void RegisterDatasetCommand(CLI::App* app);
+void RegisterRenderCommand(CLI::App* app);
+void RegisterTrainCommands(CLI::App* app);
 // `dataset stats` and `dataset baselines`; joins an existing `dataset` command.
 void RegisterDatasetStatsCommands(CLI::App* app);
 

@@ -1,5 +1,9 @@
 #include "apps/cli.h"
+#include "actors/actor_config.h"
+#include "actors/probe_monitor.h"
 #include "core/run_dir.h"
+#include "learner/learner_config.h"
+#include "learner/session.h"
 #include "transport/transport.h"
 #include "env/gen/gen_config.h"
 #include "model/model_config.h"
@@ -18,6 +22,11 @@ const config::Schema& FullSchema() {
     env::NavMeshConfigSection().Declare(s);
     env::RenderConfigSection().Declare(s);
     env::gen::DeclareGenSections(s);
+    actors::ActorConfigSection().Declare(s);
+    actors::TriggerConfigSection().Declare(s);
+    learner::LearnerConfigSection().Declare(s);
+    learner::PretrainConfigSection().Declare(s);
+    learner::DataConfigSection().Declare(s);
     return s;
   }();
   return *schema;

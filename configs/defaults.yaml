@@ -165,11 +165,11 @@ gen:
   # Longest start-to-goal geodesic distance (m)
   max_geodesic_m: 20.0
   # Path lengths are drawn from a normal law with this mean (m)
-  target_geodesic_mean_m: 10.0
+  target_geodesic_mean_m: 11.0
   # ... and this standard deviation (m)
   target_geodesic_sd_m: 3.0
   # Goals tried per path; the one closest to the drawn length wins
-  goal_candidates: 24
+  goal_candidates: 40
   # Spacing of reference-path waypoints along the geodesic path (m)
   waypoint_spacing_m: 2.5
   # Instructions (episodes) per path
@@ -228,3 +228,102 @@ gen:
       test_houses: 1
       # Episodes of test
       test_episodes: 6
+actors:
+  # Actors that `budvln train` runs as threads of its own process
+  in_process: 2
+  # M: env copies per actor, stepped with one batched policy call
+  envs: 8
+  # Threads per actor (render, env stepping, inference)
+  threads: 1
+  # Rows per batched policy call; envs are stepped in blocks of this size so results do not depend on actors.envs
+  inference_block: 8
+  # What rollouts carry per step: pixels, or features of a frozen visual encoder
+  observations: pixels
+  # Interval of status heartbeats
+  heartbeat_seconds: 1.0
+  # How long an idle actor waits for a task before checking other topics
+  task_wait_seconds: 0.05
+  triggers:
+    # Off-track: distance to the reference path (m) beyond which a step offends
+    off_track_distance_m: 3.0
+    # Off-track: heading error (degrees) beyond which a step offends
+    max_heading_error_deg: 120.0
+    # Off-track fires after more than this many consecutive offending steps
+    off_track_patience: 10
+    # Progress stall: steps without reaching a new reference waypoint
+    stall_steps: 60
+    # Goal radius for premature and forced stop (m)
+    success_distance_m: 3.0
+    # Forced stop: steps inside the goal zone without STOP
+    forced_stop_grace_steps: 25
+    # A reference point counts as reached within this distance (m)
+    waypoint_reached_m: 1.0
+learner:
+  # Training method: il, dagger, budvln, rect_only, grpo_only
+  method: budvln
+  # K: instructions (tasks) per optimizer step
+  instructions_per_update: 8
+  # G: trajectories of a GRPO group, probe included
+  group_size: 4
+  # Sampling temperature of group members
+  temperature: 0.4
+  # Rollouts older than current - lag versions are dropped (0: synchronous rounds)
+  max_policy_lag: 0
+  # Trajectories per forward/backward chunk
+  max_batch_trajectories: 32
+  # An update whose gradient norm exceeds this is rejected
+  explode_grad_norm: 1000.0
+  # GRPO reward: C_succ
+  success_bonus: 2.0
+  # GRPO reward: lambda (weight of SPL)
+  spl_weight: 1.0
+  # GRPO reward: C_dist per metre of remaining geodesic distance
+  distance_cost: 0.16666666666666666
+  # GRPO clipped surrogate epsilon
+  clip_epsilon: 0.2
+  # GRPO: weight of KL(pi || pi_ref)
+  kl_beta: 0.04
+  # Rectification loss scale alpha
+  rect_alpha: 1.0
+  # Rectification weight decay per step from the rollback point
+  rect_decay: 0.95
+  # IL/DAgger: weight of steps where the expert action changes
+  inflection_weight: 3.2
+  # DAgger: beta = p^iteration
+  dagger_p: 0.75
+  # DAgger: episodes collected per iteration
+  dagger_episodes_per_iteration: 64
+  # DAgger: training epochs over the aggregate after each iteration
+  dagger_epochs: 2
+  # DAgger: memory budget of the aggregated dataset (MB)
+  dagger_memory_mb: 2048
+  # Optimizer steps of the fine-tuning run
+  updates: 100
+  # Updates between weight broadcasts
+  publish_every: 1
+  # Updates between evaluations (0: evaluate only at the end)
+  eval_every: 0
+  # Updates between run checkpoints
+  checkpoint_every: 25
+  # A task not answered within this is re-issued
+  lease_seconds: 120.0
+pretrain:
+  # IL optimizer steps of the pretraining phase
+  updates: 150
+  # Demonstrations per IL update
+  instructions_per_update: 16
+  # Learning rate of the pretraining phase
+  lr: 0.001
+  # Learning rate of the fine-tuning phase
+  finetune_lr: 0.0001
+  # Freeze the visual encoder when fine-tuning (actors then ship features)
+  freeze_visual_in_finetune: true
+data:
+  # Dataset root (<dir>/<split>/<split>.json.gz)
+  dir: data/quickstart
+  # Preset `budvln train` generates into data.dir when it is missing ('' = never)
+  generate_preset: quickstart
+  # Splits evaluated at the end of a run
+  eval_splits: [val_unseen]
+  # Evaluate at most this many episodes per split (0: all)
+  eval_max_episodes: 0

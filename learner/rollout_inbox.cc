@@ -20,7 +20,11 @@ const char* VerdictName(Verdict v) {
 bool KindFitsProtocol(RolloutKind kind, Protocol protocol) {
   switch (protocol) {
     case Protocol::kDemo: return kind == RolloutKind::kDemo;
-    case Protocol::kGro: return kind == RolloutKind::kGroup || kind == RolloutKind::kRectification;
+    // kEval answers a GRO task that has nothing to train on (a succeeding
+    // probe under route never-group, or an episode the oracle cannot solve).
+    case Protocol::kGro:
+      return kind == RolloutKind::kGroup || kind == RolloutKind::kRectification ||
+             kind == RolloutKind::kEval;
     case Protocol::kDagger: return kind == RolloutKind::kDagger;
     case Protocol::kEval: return kind == RolloutKind::kEval;
   }
@@ -37,8 +41,10 @@ std::string CheckRolloutShape(const Rollout& r, const Task& task, const InboxCon
                        static_cast<int>(task.protocol));
   }
   const size_t expected_trajectories =
-      r.kind == RolloutKind::kGroup ? static_cast<size_t>(config.group_size) : 1;
-  if (r.trajectories.size() != expected_trajectories) {
+      r.kind == RolloutKind::kGroup ? static_cast<size_t>(task.group_size) : 1;
+  // An empty kEval rollout says the actor could not run the task (bad episode).
+  const bool could_not_run = r.kind == RolloutKind::kEval && r.trajectories.empty();
+  if (!could_not_run && r.trajectories.size() != expected_trajectories) {
     return fmt::format("has {} trajectories, expected {}", r.trajectories.size(),
                        expected_trajectories);
   }

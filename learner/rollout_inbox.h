@@ -32,7 +32,6 @@ namespace budvln::learner {
 
 struct InboxConfig {
   int max_policy_lag = 1;  // accept rollouts from versions >= current - lag
-  int group_size = 4;      // G of the GRPO group
   int max_steps = 500;     // step limit of an episode (+1 for the rectification's joins)
 };
 

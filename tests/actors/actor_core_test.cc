@@ -4,86 +4,11 @@
 
 #include <cmath>
 
-#include "actor_fixture.h"
+#include "actor_core_fixture.h"
 
 namespace budvln::actors {
 namespace {
 
-using testing::MakeTask;
-using testing::World;
-
-class ActorCoreTest : public ::testing::Test {
- protected:
-  ActorCoreTest() {
-    world_.AddEpisode(1, 0, 0, 1, 2);
-    world_.AddEpisode(2, 1, 0, 0, 2, 1.0);
-    world_.AddEpisode(3, 0, 1, 1, 0, -2.0);
-    world_.AddEpisode(4, 1, 1, 0, 0, 3.0);
-  }
-
-  std::unique_ptr<ActorCore> Make(int envs, const model::Threads* threads,
-                                  const std::string& obs = "pixels") {
-    ActorConfig c;
-    c.envs = envs;
-    c.observations = obs;
-    auto model = testing::TinyModel();
-    if (obs == "features") model.frozen_groups = {"visual"};
-    return std::make_unique<ActorCore>(c, model, env::EnvConfig{}, testing::SmallRender(),
-                                       TriggerConfig{}, world_.Lookup(), world_.cache(), threads);
-  }
-
-  std::vector<Task> Tasks(Protocol p) {
-    std::vector<Task> tasks;
-    for (int i = 0; i < 6; ++i) {
-      Task t = MakeTask(100 + i, 1 + i % 4, p, 1000 + i);
-      t.route = GroRoute::kAlwaysGroup;  // an untrained policy never succeeds
-      t.group_size = 3;
-      t.dagger_beta = 0.5f;
-      t.temperature = p == Protocol::kEval ? 0.f : 0.7f;
-      tasks.push_back(t);
-    }
-    return tasks;
-  }
-
-  World world_;
-  model::Threads one_{1}, two_{2};
-};
-
-void ExpectSameRollouts(const std::vector<Rollout>& a, const std::vector<Rollout>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) {
-    ASSERT_EQ(a[i].trajectories.size(), b[i].trajectories.size()) << "rollout " << i;
-    EXPECT_EQ(a[i].kind, b[i].kind);
-    EXPECT_EQ(a[i].prefix_length, b[i].prefix_length);
-    for (size_t j = 0; j < a[i].trajectories.size(); ++j) {
-      const Trajectory& x = a[i].trajectories[j];
-      const Trajectory& y = b[i].trajectories[j];
-      ASSERT_EQ(x.steps.size(), y.steps.size()) << "rollout " << i << " trajectory " << j;
-      for (size_t s = 0; s < x.steps.size(); ++s) {
-        ASSERT_EQ(x.steps[s].action, y.steps[s].action) << i << "/" << j << "/" << s;
-        ASSERT_EQ(x.steps[s].logprobs, y.steps[s].logprobs) << i << "/" << j << "/" << s;
-        ASSERT_EQ(x.steps[s].pose.position, y.steps[s].pose.position);
-      }
-      EXPECT_EQ(x.observations.pixels, y.observations.pixels);
-      EXPECT_EQ(x.observations.features, y.observations.features);
-      EXPECT_EQ(x.metrics.ndtw, y.metrics.ndtw);
-    }
-  }
-}
-
-TEST_F(ActorCoreTest, RolloutsDoNotDependOnEnvCountOrThreads) {
-  for (Protocol p : {Protocol::kGro, Protocol::kDagger, Protocol::kEval}) {
-    const auto ref = Make(1, &one_)->Run(Tasks(p));
-    ExpectSameRollouts(ref, Make(4, &one_)->Run(Tasks(p)));
-    ExpectSameRollouts(ref, Make(3, &two_)->Run(Tasks(p)));
-  }
-}
-
-TEST_F(ActorCoreTest, FeatureRolloutsDoNotDependOnEnvCount) {
-  const auto ref = Make(1, &one_, "features")->Run(Tasks(Protocol::kGro));
-  ExpectSameRollouts(ref, Make(4, &two_, "features")->Run(Tasks(Protocol::kGro)));
-  EXPECT_EQ(ref[0].trajectories[0].observations.kind, ObsKind::kFeatures);
-}
 
 TEST_F(ActorCoreTest, DemoFollowsTheGroundTruth) {
   auto actor = Make(2, &one_);

@@ -34,7 +34,7 @@ class InboxTest : public ::testing::Test {
     r.episode_id = t.episode_id;
     r.policy_version = version;
     r.kind = RolloutKind::kGroup;
-    for (int i = 0; i < cfg_.group_size; ++i) r.trajectories.push_back(MakeTrajectory(5, false));
+    for (int i = 0; i < t.group_size; ++i) r.trajectories.push_back(MakeTrajectory(5, false));
     return r;
   }
 

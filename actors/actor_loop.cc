@@ -1,0 +1,136 @@
+#include "actors/actor_loop.h"
+
+#include <unistd.h>
+
+#include "core/error.h"
+#include "core/log.h"
+
+namespace budvln::actors {
+
+namespace {
+using std::chrono::milliseconds;
+constexpr milliseconds kPoll{0};
+constexpr milliseconds kWriteRetry{200};
+
+std::string HostName() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof(buf) - 1) != 0) return "unknown";
+  return buf;
+}
+}  // namespace
+
+ActorLoop::ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
+                     uint64_t run_id)
+    : config_(config),
+      core_(core),
+      run_id_(run_id),
+      tasks_(transport->MakeReader<Task>()),
+      weights_(transport->MakeReader<Weights>()),
+      control_(transport->MakeReader<Control>()),
+      rollouts_(transport->MakeWriter<Rollout>()),
+      status_(transport->MakeWriter<Status>()),
+      started_(transport::Clock::now()) {
+  core_->set_actor_run_id(run_id_);
+}
+
+void ActorLoop::Heartbeat(bool force) {
+  const auto now = transport::Clock::now();
+  const auto interval = std::chrono::duration<double>(config_.heartbeat_seconds);
+  if (!force && now - last_heartbeat_ < interval) return;
+  last_heartbeat_ = now;
+  const ActorCounters& c = core_->counters();
+  Status s;
+  s.actor_run_id = run_id_;
+  s.host = HostName();
+  s.pid = static_cast<int32_t>(getpid());
+  s.slots = draining_ ? 0 : core_->slots();
+  s.weights_version = core_->weights_version();
+  s.env_steps = c.runners.env_steps;
+  s.episodes = c.runners.episodes;
+  s.rollouts = sent_;
+  s.rejected_samples = tasks_->stats().total_rejected() + weights_->stats().total_rejected() +
+                       control_->stats().total_rejected();
+  s.wall_seconds = std::chrono::duration<double>(now - started_).count();
+  status_->Write(s, kPoll);  // best effort: a missed heartbeat is repaired by the next
+}
+
+void ActorLoop::DrainWeights() {
+  Weights w;
+  while (weights_->Take(&w, transport::After(kPoll)) == transport::ReadResult::kOk) {
+    if (!next_weights_ || w.version > next_weights_->version) {
+      next_weights_ = std::make_unique<Weights>(std::move(w));
+    }
+  }
+  if (next_weights_ && core_->Idle() && next_weights_->version > core_->weights_version()) {
+    try {
+      core_->SetWeights(*next_weights_);
+    } catch (const Error& e) {
+      spdlog::error("actor {:016x}: {}", run_id_, e.what());
+    }
+    next_weights_.reset();
+  }
+}
+
+void ActorLoop::DrainTasks(milliseconds wait) {
+  Task t;
+  auto deadline = transport::After(wait);
+  while (tasks_->Take(&t, deadline) == transport::ReadResult::kOk) {
+    if (t.actor_run_id == 0 || t.actor_run_id == run_id_) pending_.push_back(t);
+    deadline = transport::After(kPoll);
+  }
+}
+
+void ActorLoop::DrainControl() {
+  Control c;
+  while (control_->Take(&c, transport::After(kPoll)) == transport::ReadResult::kOk) {
+    if (c.sequence <= control_sequence_) continue;
+    control_sequence_ = c.sequence;
+    if (c.command == ControlCommand::kStop) draining_ = true;
+  }
+}
+
+bool ActorLoop::Send(const Rollout& r) {
+  while (!stop_.load()) {
+    switch (rollouts_->Write(r, kWriteRetry)) {
+      case transport::WriteResult::kOk: ++sent_; return true;
+      case transport::WriteResult::kTimeout: Heartbeat(false); continue;  // back-pressure
+      case transport::WriteResult::kClosed: return false;
+      case transport::WriteResult::kTooLarge:
+        spdlog::error("actor {:016x}: rollout of task {} exceeds the topic's size limit", run_id_,
+                      r.task_id);
+        return false;
+    }
+  }
+  return false;
+}
+
+uint64_t ActorLoop::Run() {
+  Heartbeat(true);
+  std::vector<Rollout> out;
+  const auto wait = milliseconds(static_cast<int64_t>(config_.task_wait_seconds * 1000));
+  while (!stop_.load()) {
+    DrainControl();
+    DrainWeights();
+    DrainTasks(core_->Idle() && pending_.empty() ? wait : kPoll);
+    if (draining_) pending_.clear();
+    // Start the tasks whose weights are here, in arrival order.
+    while (!pending_.empty() && core_->free_slots() > 0 &&
+           pending_.front().policy_version <= core_->weights_version()) {
+      core_->Offer(pending_.front());
+      pending_.pop_front();
+    }
+    if (!core_->Idle()) {
+      out.clear();
+      core_->Tick(&out);
+      for (const Rollout& r : out) Send(r);
+    } else if (draining_) {
+      break;
+    }
+    Heartbeat(false);
+  }
+  draining_ = true;  // the last heartbeat says: no slots, leaving
+  Heartbeat(true);
+  return sent_;
+}
+
+}  // namespace budvln::actors

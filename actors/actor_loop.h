@@ -1,0 +1,68 @@
+// ActorLoop: an ActorCore connected to the topics (DESIGN.md data flow).
+//
+//   weights  -> newest version kept; applied only while the core is idle, so
+//               every rollout comes from one version
+//   tasks    -> those addressed to this actor (or to anyone) wait in a queue
+//               until the weights they name have arrived, then fill free slots
+//   control  -> kStop: finish the running tasks, send their rollouts, return
+//   Tick()   -> rollouts written (retried while the topic applies back-pressure)
+//   status   <- heartbeat every actors.heartbeat_seconds: run id, slots,
+//               weights version, counters; the last one, on leaving, has
+//               zero slots so the learner stops sending it tasks at once
+//
+// Shutdown order: Stop() (or a kStop control) -> the loop finishes its
+// running tasks and returns from Run(); the caller then closes and destroys
+// the endpoints (transport.h).
+//
+// Thread safety: Run() on one thread; Stop() from any thread.
+#pragma once
+
+#include <atomic>
+#include <deque>
+#include <memory>
+#include <string>
+
+#include "actors/actor_config.h"
+#include "actors/actor_core.h"
+#include "transport/transport.h"
+
+namespace budvln::actors {
+
+class ActorLoop {
+ public:
+  // `run_id`: this actor's identity (fresh and random per process start).
+  ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
+            uint64_t run_id);
+
+  // Serves until Stop() or a kStop control message; returns the rollouts sent.
+  uint64_t Run();
+  void Stop() { stop_.store(true); }
+
+  uint64_t run_id() const { return run_id_; }
+
+ private:
+  void Heartbeat(bool force);
+  void DrainWeights();
+  void DrainTasks(std::chrono::milliseconds wait);
+  void DrainControl();
+  bool Send(const Rollout& r);
+
+  ActorConfig config_;
+  ActorCore* core_;
+  uint64_t run_id_;
+  std::unique_ptr<transport::Reader<Task>> tasks_;
+  std::unique_ptr<transport::Reader<Weights>> weights_;
+  std::unique_ptr<transport::Reader<Control>> control_;
+  std::unique_ptr<transport::Writer<Rollout>> rollouts_;
+  std::unique_ptr<transport::Writer<Status>> status_;
+  std::deque<Task> pending_;
+  std::unique_ptr<Weights> next_weights_;  // newest received, not yet applied
+  std::atomic<bool> stop_{false};
+  bool draining_ = false;  // a kStop arrived: no new tasks
+  uint64_t control_sequence_ = 0;
+  uint64_t sent_ = 0;
+  transport::Clock::time_point last_heartbeat_{};
+  transport::Clock::time_point started_;
+};
+
+}  // namespace budvln::actors

@@ -1,0 +1,158 @@
+// `budvln pretrain`, `budvln train` and `budvln eval`: the learner with N
+// actor threads in one process, meeting over the configured transport (DDS
+// or the in-memory twin).
+//
+//   train:    [generate data.dir if missing] -> pretrain (IL) -> eval ->
+//             fine-tune (learner.method) -> eval -> table + curves
+//   pretrain: [generate] -> pretrain -> eval
+//   eval:     --checkpoint C --split S
+#include <cstdio>
+#include <filesystem>
+
+#include "actors/actor_config.h"
+#include "apps/cli.h"
+#include "apps/local_actors.h"
+#include "core/log.h"
+#include "core/run_dir.h"
+#include "env/gen/gen_config.h"
+#include "env/gen/generate.h"
+#include "learner/curves.h"
+#include "learner/session.h"
+
+namespace budvln::apps {
+
+namespace {
+
+struct TrainArgs {
+  ConfigArgs config;
+  bool overwrite = false;
+  bool resume = false;
+  std::string checkpoint;  // eval
+  std::string split;       // eval
+};
+
+enum class Job { kTrain, kPretrain, kEval };
+
+void EnsureDataset(const config::Config& cfg, const learner::DataConfig& data) {
+  if (std::filesystem::exists(env::EpisodesPath(data.dir, "train"))) return;
+  if (data.generate_preset.empty()) {
+    Fail("data.dir '{}' has no train split (generate one with 'budvln generate')", data.dir);
+  }
+  std::fprintf(stderr, "data: generating preset '%s' into %s\n", data.generate_preset.c_str(),
+               data.dir.c_str());
+  env::gen::GenerateOptions o;
+  o.sizes = env::gen::ReadPreset(cfg, data.generate_preset);
+  o.seed = RunConfigSection().Read(cfg).seed;
+  o.gen = env::gen::GenConfigSection().Read(cfg);
+  o.env = env::EnvConfigSection().Read(cfg);
+  o.navmesh = env::NavMeshConfigSection().Read(cfg);
+  o.out_dir = data.dir;
+  env::gen::GenerateDataset(o, {});
+}
+
+void PrintTable(const std::vector<learner::EvalSummary>& rows) {
+  std::printf("\n%-12s %-11s %6s %6s %6s %6s %6s %6s %5s\n", "policy", "split", "NE", "OS", "SR",
+              "SPL", "nDTW", "TL", "n");
+  for (const auto& r : rows) {
+    const auto& m = r.mean;
+    std::printf("%-12s %-11s %6.2f %6.1f %6.1f %6.1f %6.1f %6.2f %5lld\n", r.tag.c_str(),
+                r.split.c_str(), m.distance_to_goal, 100 * m.oracle_success, 100 * m.success,
+                100 * m.spl, 100 * m.ndtw, m.path_length, static_cast<long long>(m.episodes));
+  }
+}
+
+void Run(Job job, const TrainArgs& a) {
+  const config::Config cfg = LoadConfig(a.config);
+  const RunConfig run_cfg = RunConfigSection().Read(cfg);
+  InitLogging(run_cfg.log_level);
+  const auto data = learner::DataConfigSection().Read(cfg);
+  if (job != Job::kEval) EnsureDataset(cfg, data);
+  const auto mode = a.resume      ? RunDir::Mode::kResume
+                    : a.overwrite ? RunDir::Mode::kOverwrite
+                                  : RunDir::Mode::kCreate;
+  RunDir run = RunDir::Open(run_cfg.root, run_cfg.name, mode, cfg);
+  spdlog::info("run directory {}", run.path().string());
+
+  // Datasets the actors and the learner read (immutable from here on).
+  std::map<std::string, env::Dataset> datasets;
+  std::vector<std::string> splits = {"train"};
+  if (job == Job::kEval) splits = {a.split};
+  for (const auto& s : data.eval_splits) {
+    if (job != Job::kEval) splits.push_back(s);
+  }
+  for (const auto& s : splits) datasets.emplace(s, env::ReadDataset(data.dir, s));
+
+  const auto transport_config = transport::TransportConfigSection().Read(cfg);
+  auto learner_transport = transport::Transport::Create(transport_config, "learner");
+  learner::LearnerLoop loop(learner_transport.get(), learner::LoopOptions{});
+  LocalActors actors(cfg, &datasets);
+  model::Threads threads(run_cfg.threads);
+  learner::TrainingSession session(cfg, &run, &loop, &threads,
+                                   [&](const learner::PhaseSpec& spec) {
+                                     actors.Restart(spec);
+                                     loop.ForgetActors();
+                                   });
+  std::vector<learner::EvalSummary> table;
+  if (job == Job::kEval) {
+    if (a.checkpoint.empty()) Fail("eval needs --checkpoint");
+    session.LoadWeights(a.checkpoint);
+    actors.Restart({"pixels", {}});
+    table.push_back(session.Evaluate(a.split, "checkpoint"));
+  } else {
+    actors.Restart({"pixels", {}});
+    session.Pretrain();
+    for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "pretrained"));
+    if (job == Job::kTrain) {
+      session.FineTune();
+      actors.Restart({"pixels", {}});
+      loop.ForgetActors();
+      const std::string tag = learner::LearnerConfigSection().Read(cfg).method;
+      for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, tag));
+    }
+  }
+  loop.StopActors();
+  actors.Stop();
+  PrintTable(table);
+  if (job != Job::kEval) {
+    learner::WriteCurvesPng(run.File("metrics.jsonl"), "wall_seconds",
+                            {{"loss.total", "loss"},
+                             {"loss.grpo", "GRPO loss"},
+                             {"loss.rect", "rectification loss"},
+                             {"loss.il", "IL loss"},
+                             {"routes.groups", "groups per update"},
+                             {"routes.rectifications", "rectifications per update"},
+                             {"kl", "KL to reference"},
+                             {"grad_norm", "gradient norm"},
+                             {"reward.mean", "group reward"}},
+                            run.File("curves.png"));
+    std::printf("\nrun directory: %s (metrics.jsonl, curves.png, eval_*.jsonl)\n",
+                run.path().string().c_str());
+  }
+}
+
+void Register(CLI::App* app, const char* name, const char* help, Job job) {
+  static std::map<std::string, TrainArgs> storage;
+  TrainArgs* args = &storage[name];
+  auto* cmd = app->add_subcommand(name, help);
+  AddConfigOptions(cmd, &args->config);
+  if (job == Job::kEval) {
+    cmd->add_option("--checkpoint", args->checkpoint, "Checkpoint to evaluate")->required();
+    cmd->add_option("--split", args->split, "Split to evaluate")->required();
+  }
+  cmd->add_flag("--overwrite", args->overwrite, "Replace an existing run directory");
+  cmd->add_flag("--resume", args->resume, "Continue in an existing run directory");
+  cmd->callback([args, job] { Run(job, *args); });
+}
+
+}  // namespace
+
+void RegisterTrainCommands(CLI::App* app) {
+  Register(app, "train",
+           "Pretrain (IL), fine-tune (learner.method), evaluate: learner + actor threads",
+           Job::kTrain);
+  Register(app, "pretrain", "IL pretraining on oracle demonstrations, then evaluation",
+           Job::kPretrain);
+  Register(app, "eval", "Evaluate a checkpoint on a split", Job::kEval);
+}
+
+}  // namespace budvln::apps

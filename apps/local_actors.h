@@ -1,0 +1,53 @@
+// LocalActors: N actors as threads of this process, each with its own
+// transport participant (DDS or the in-memory twin, as configured), sharing
+// one SceneCache and the datasets (both immutable once loaded).
+//
+// Start() launches them; Restart(spec) stops, joins and relaunches them with
+// another observation kind (pixels vs features) between training phases;
+// the destructor stops and joins (shutdown order: Stop() every loop, join,
+// destroy loops and cores, then the transports).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "actors/actor_core.h"
+#include "actors/actor_loop.h"
+#include "core/config.h"
+#include "env/dataset.h"
+#include "env/scene_cache.h"
+#include "learner/session.h"
+#include "model/threads.h"
+#include "transport/transport.h"
+
+namespace budvln::apps {
+
+class LocalActors {
+ public:
+  // `datasets`: split -> dataset, read-only while actors run.
+  LocalActors(const config::Config& config, const std::map<std::string, env::Dataset>* datasets);
+  ~LocalActors();
+
+  void Restart(const learner::PhaseSpec& spec);
+  void Stop();
+
+ private:
+  struct Actor {
+    std::unique_ptr<transport::Transport> transport;
+    std::unique_ptr<model::Threads> threads;
+    std::unique_ptr<actors::ActorCore> core;
+    std::unique_ptr<actors::ActorLoop> loop;
+    std::thread thread;
+  };
+
+  const config::Config& config_;
+  const std::map<std::string, env::Dataset>* datasets_;
+  std::unique_ptr<env::SceneCache> scenes_;
+  std::vector<Actor> actors_;
+  uint64_t next_seed_;
+};
+
+}  // namespace budvln::apps

@@ -1,0 +1,103 @@
+#include "learner/learner_config.h"
+
+#include "core/error.h"
+
+namespace budvln::learner {
+
+Method MethodFromName(const std::string& name) {
+  if (name == "il") return Method::kIl;
+  if (name == "dagger") return Method::kDagger;
+  if (name == "budvln") return Method::kBudvln;
+  if (name == "rect_only") return Method::kRectOnly;
+  if (name == "grpo_only") return Method::kGrpoOnly;
+  Fail("learner.method: unknown method '{}'", name);
+}
+
+const char* MethodName(Method m) {
+  switch (m) {
+    case Method::kIl: return "il";
+    case Method::kDagger: return "dagger";
+    case Method::kBudvln: return "budvln";
+    case Method::kRectOnly: return "rect_only";
+    case Method::kGrpoOnly: return "grpo_only";
+  }
+  return "?";
+}
+
+Protocol ProtocolOf(Method m) {
+  switch (m) {
+    case Method::kIl: return Protocol::kDemo;
+    case Method::kDagger: return Protocol::kDagger;
+    default: return Protocol::kGro;
+  }
+}
+
+const config::Section<LearnerConfig>& LearnerConfigSection() {
+  using C = LearnerConfig;
+  static const auto* section =
+      &(new config::Section<C>("learner"))
+           ->Key("method", &C::method, "Training method: il, dagger, budvln, rect_only, grpo_only",
+                 {.choices = {"il", "dagger", "budvln", "rect_only", "grpo_only"}})
+           .Key("instructions_per_update", &C::instructions_per_update,
+                "K: instructions (tasks) per optimizer step", {.min = 1, .max = 4096})
+           .Key("group_size", &C::group_size, "G: trajectories of a GRPO group, probe included",
+                {.min = 2, .max = 64})
+           .Key("temperature", &C::temperature, "Sampling temperature of group members",
+                {.min = 0.01, .max = 10})
+           .Key("max_policy_lag", &C::max_policy_lag,
+                "Rollouts older than current - lag versions are dropped (0: synchronous rounds)",
+                {.min = 0, .max = 1000})
+           .Key("max_batch_trajectories", &C::max_batch_trajectories,
+                "Trajectories per forward/backward chunk", {.min = 1, .max = 4096})
+           .Key("explode_grad_norm", &C::explode_grad_norm,
+                "An update whose gradient norm exceeds this is rejected", {.min = 0})
+           .Key("success_bonus", &C::success_bonus, "GRPO reward: C_succ", {.min = 0})
+           .Key("spl_weight", &C::spl_weight, "GRPO reward: lambda (weight of SPL)", {.min = 0})
+           .Key("distance_cost", &C::distance_cost,
+                "GRPO reward: C_dist per metre of remaining geodesic distance", {.min = 0})
+           .Key("clip_epsilon", &C::clip_epsilon, "GRPO clipped surrogate epsilon",
+                {.min = 0, .max = 1})
+           .Key("kl_beta", &C::kl_beta, "GRPO: weight of KL(pi || pi_ref)", {.min = 0})
+           .Key("rect_alpha", &C::rect_alpha, "Rectification loss scale alpha", {.min = 0})
+           .Key("rect_decay", &C::rect_decay,
+                "Rectification weight decay per step from the rollback point",
+                {.min = 0, .max = 1})
+           .Key("inflection_weight", &C::inflection_weight,
+                "IL/DAgger: weight of steps where the expert action changes", {.min = 0})
+           .Key("dagger_p", &C::dagger_p, "DAgger: beta = p^iteration", {.min = 0, .max = 1})
+           .Key("dagger_episodes_per_iteration", &C::dagger_episodes_per_iteration,
+                "DAgger: episodes collected per iteration", {.min = 1})
+           .Key("dagger_epochs", &C::dagger_epochs,
+                "DAgger: training epochs over the aggregate after each iteration", {.min = 1})
+           .Key("dagger_memory_mb", &C::dagger_memory_mb,
+                "DAgger: memory budget of the aggregated dataset (MB)", {.min = 1})
+           .Key("updates", &C::updates, "Optimizer steps of the fine-tuning run", {.min = 0})
+           .Key("publish_every", &C::publish_every, "Updates between weight broadcasts",
+                {.min = 1})
+           .Key("eval_every", &C::eval_every,
+                "Updates between evaluations (0: evaluate only at the end)", {.min = 0})
+           .Key("checkpoint_every", &C::checkpoint_every, "Updates between run checkpoints",
+                {.min = 1})
+           .Key("lease_seconds", &C::lease_seconds,
+                "A task not answered within this is re-issued", {.min = 0.1});
+  return *section;
+}
+
+GrpoParams GrpoParamsOf(const LearnerConfig& c) {
+  GrpoParams p;
+  p.success_bonus = c.success_bonus;
+  p.spl_weight = c.spl_weight;
+  p.distance_cost = c.distance_cost;
+  p.clip_epsilon = c.clip_epsilon;
+  p.kl_beta = c.kl_beta;
+  return p;
+}
+
+RectParams RectParamsOf(const LearnerConfig& c) {
+  RectParams p;
+  p.alpha = c.rect_alpha;
+  p.decay = c.rect_decay;
+  return p;
+}
+
+}  // namespace budvln::learner

@@ -1,0 +1,90 @@
+// LearnerLoop: the learner's side of the data flow (DESIGN.md), over any
+// Transport (DDS or the in-memory twin).
+//
+//   status   -> ActorRegistry: live actors, their slots, last heartbeat
+//   Round(tasks): each task addressed to the live actor with the most free
+//               slots, leased; expired leases re-sent (to any live actor)
+//   rollouts -> RolloutInbox (validated, deduplicated, stale dropped)
+//               until every task of the round is answered
+//   Update    -> Trainer (one optimizer step), version += 1
+//   Publish   -> weights (version, architecture hash, canonical buffer)
+//
+// Rounds are synchronous: the tasks of a round name the published weights
+// version, actors start them only with that version, and the learner updates
+// once the whole round is in. So a run depends only on its seed and config,
+// not on the number of actors, threads or their timing.
+//
+// Thread safety: one thread runs a LearnerLoop.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "core/records.h"
+#include "learner/rollout_inbox.h"
+#include "learner/task_scheduler.h"
+#include "model/policy.h"
+#include "transport/transport.h"
+
+namespace budvln::learner {
+
+struct LiveActor {
+  int slots = 0;
+  uint64_t weights_version = 0;
+  uint64_t env_steps = 0;
+  int outstanding = 0;
+  std::chrono::steady_clock::time_point last_seen;
+};
+
+struct LoopOptions {
+  double actor_timeout_seconds = 10;  // no heartbeat for this long: the actor is gone
+  double wait_for_actors_seconds = 60;  // a round with no live actor fails after this
+};
+
+class LearnerLoop {
+ public:
+  LearnerLoop(transport::Transport* transport, const LoopOptions& options);
+
+  // Broadcasts the policy's weights as `version`.
+  void Publish(const model::Policy& policy, uint64_t version);
+  uint64_t published_version() const { return published_; }
+
+  // Sends `tasks` (leases owned by `scheduler`) and returns their accepted
+  // rollouts in task order. Re-sends expired leases; stale, duplicate and
+  // malformed rollouts are dropped and counted by `inbox`. `on_progress` is
+  // called after every accepted rollout (may be empty). Throws Error when no
+  // actor is alive for wait_for_actors_seconds.
+  std::vector<Rollout> Round(std::vector<Task> tasks, TaskScheduler* scheduler,
+                             RolloutInbox* inbox,
+                             const std::function<void(size_t done, size_t total)>& on_progress);
+
+  // Tells every actor to finish and exit.
+  void StopActors();
+  // Forgets every known actor (they were replaced); new ones announce themselves.
+  void ForgetActors() { actors_.clear(); }
+
+  const std::map<uint64_t, LiveActor>& actors() const { return actors_; }
+  uint64_t resent_tasks() const { return resent_; }
+  uint64_t bad_samples() const;
+
+ private:
+  void PollStatus();
+  bool Dispatch(Task* task);  // false: no actor with a free slot
+
+  LoopOptions options_;
+  std::unique_ptr<transport::Writer<Task>> tasks_;
+  std::unique_ptr<transport::Writer<Weights>> weights_;
+  std::unique_ptr<transport::Writer<Control>> control_;
+  std::unique_ptr<transport::Reader<Rollout>> rollouts_;
+  std::unique_ptr<transport::Reader<Status>> status_;
+  std::map<uint64_t, LiveActor> actors_;
+  std::map<uint64_t, uint64_t> assigned_;  // task id -> actor run id
+  uint64_t published_ = 0;
+  uint64_t resent_ = 0;
+  uint64_t control_sequence_ = 0;
+};
+
+}  // namespace budvln::learner

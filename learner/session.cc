@@ -1,0 +1,319 @@
+#include "learner/session.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/log.h"
+#include "core/rng.h"
+#include "model/checkpoint.h"
+
+namespace budvln::learner {
+
+namespace {
+
+double NowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+GroRoute RouteOf(Method m) {
+  switch (m) {
+    case Method::kRectOnly: return GroRoute::kNeverGroup;
+    case Method::kGrpoOnly: return GroRoute::kAlwaysGroup;
+    default: return GroRoute::kAdaptive;
+  }
+}
+
+const char* EndReasonName(EndReason r) {
+  switch (r) {
+    case EndReason::kStop: return "stop";
+    case EndReason::kStepLimit: return "step_limit";
+    case EndReason::kOffTrack: return "off_track";
+    case EndReason::kStall: return "stall";
+    case EndReason::kPrematureStop: return "premature_stop";
+    case EndReason::kForcedStop: return "forced_stop";
+  }
+  return "?";
+}
+
+nlohmann::json MeanJson(const env::MeanMetrics& m) {
+  return {{"episodes", m.episodes},      {"ne", m.distance_to_goal},
+          {"os", m.oracle_success},      {"sr", m.success},
+          {"spl", m.spl},                {"ndtw", m.ndtw},
+          {"sdtw", m.sdtw},              {"path_length", m.path_length},
+          {"oracle_ne", m.oracle_navigation_error}, {"steps", m.steps_taken}};
+}
+
+}  // namespace
+
+const config::Section<PretrainConfig>& PretrainConfigSection() {
+  using C = PretrainConfig;
+  static const auto* section =
+      &(new config::Section<C>("pretrain"))
+           ->Key("updates", &C::updates, "IL optimizer steps of the pretraining phase", {.min = 0})
+           .Key("instructions_per_update", &C::instructions_per_update,
+                "Demonstrations per IL update", {.min = 1, .max = 4096})
+           .Key("lr", &C::lr, "Learning rate of the pretraining phase", {.min = 0})
+           .Key("finetune_lr", &C::finetune_lr, "Learning rate of the fine-tuning phase",
+                {.min = 0})
+           .Key("freeze_visual_in_finetune", &C::freeze_visual_in_finetune,
+                "Freeze the visual encoder when fine-tuning (actors then ship features)");
+  return *section;
+}
+
+const config::Section<DataConfig>& DataConfigSection() {
+  using C = DataConfig;
+  static const auto* section =
+      &(new config::Section<C>("data"))
+           ->Key("dir", &C::dir, "Dataset root (<dir>/<split>/<split>.json.gz)")
+           .Key("generate_preset", &C::generate_preset,
+                "Preset `budvln train` generates into data.dir when it is missing ('' = never)")
+           .Key("eval_splits", &C::eval_splits, "Splits evaluated at the end of a run")
+           .Key("eval_max_episodes", &C::eval_max_episodes,
+                "Evaluate at most this many episodes per split (0: all)", {.min = 0});
+  return *section;
+}
+
+TrainingSession::TrainingSession(const config::Config& config, RunDir* run, LearnerLoop* loop,
+                                 const model::Threads* threads, PhaseHook on_phase)
+    : config_(config),
+      learner_(LearnerConfigSection().Read(config)),
+      pretrain_(PretrainConfigSection().Read(config)),
+      data_(DataConfigSection().Read(config)),
+      model_(model::ModelConfigSection().Read(config)),
+      seed_(RunConfigSection().Read(config).seed),
+      run_(run),
+      loop_(loop),
+      threads_(threads),
+      on_phase_(std::move(on_phase)),
+      started_(NowSeconds()) {
+  MethodFromName(learner_.method);  // validates early
+  current_ = MakePolicy(false);
+}
+
+const env::Dataset& TrainingSession::dataset(const std::string& split) {
+  auto it = datasets_.find(split);
+  if (it == datasets_.end()) {
+    it = datasets_.emplace(split, env::ReadDataset(data_.dir, split)).first;
+    if (it->second.vocab.size() > static_cast<size_t>(model_.vocab_size)) {
+      Fail("{}: vocabulary of {} words exceeds model.vocab_size {}", data_.dir,
+           it->second.vocab.size(), model_.vocab_size);
+    }
+  }
+  return it->second;
+}
+
+std::unique_ptr<model::Policy> TrainingSession::MakePolicy(bool freeze_visual) const {
+  auto p = std::make_unique<model::Policy>(model_);
+  if (current_) p->params().CopyValuesFrom(current_->params());
+  if (freeze_visual) p->params().SetTrainable(model::Group::kVisual, false);
+  return p;
+}
+
+TokenLookup TrainingSession::Tokens() {
+  return [this](const std::string& split, int64_t id) -> const std::vector<int32_t>& {
+    const Episode* e = dataset(split).Find(id);
+    BUDVLN_CHECK(e != nullptr) << "accepted rollout of unknown episode " << id;
+    return e->instruction_tokens;
+  };
+}
+
+void TrainingSession::LoadWeights(const std::string& checkpoint) {
+  model::LoadCheckpoint(checkpoint, &current_->params());
+}
+
+void TrainingSession::Pretrain() {
+  RunPhase(Method::kIl, pretrain_.updates, pretrain_.instructions_per_update, "pretrain");
+  model::SaveCheckpoint(run_->File("pretrained.ckpt").string(), current_->params());
+}
+
+void TrainingSession::FineTune() {
+  const Method m = MethodFromName(learner_.method);
+  RunPhase(m, learner_.updates, learner_.instructions_per_update, "finetune");
+  model::SaveCheckpoint(run_->File("finetuned.ckpt").string(), current_->params());
+}
+
+void TrainingSession::RunPhase(Method method, int updates, int per_update,
+                               const std::string& phase) {
+  if (updates == 0) return;
+  const bool finetune = phase != "pretrain";
+  const bool freeze = finetune && pretrain_.freeze_visual_in_finetune;
+  PhaseSpec spec;
+  spec.observations = freeze ? config_.GetString("actors.observations") : "pixels";
+  if (freeze) spec.frozen_groups = {"visual"};
+  if (on_phase_) on_phase_(spec);
+
+  const bool uses_grpo = method == Method::kBudvln || method == Method::kGrpoOnly;
+  std::unique_ptr<model::Policy> reference;
+  if (uses_grpo && learner_.kl_beta > 0) reference = MakePolicy(true);
+  model::AdamWOptions optim = model::AdamWOptionsFrom(model_);
+  optim.lr = finetune ? pretrain_.finetune_lr : pretrain_.lr;
+  optim.total_steps = updates;
+  optim.warmup_steps = std::min(optim.warmup_steps, std::max(1, updates / 10));
+  Trainer trainer(learner_, optim, MakePolicy(freeze), std::move(reference), threads_);
+
+  const env::Dataset& train = dataset("train");
+  std::vector<int64_t> ids;
+  for (const auto& e : train.episodes) ids.push_back(e.episode_id);
+  const auto lease = std::chrono::duration_cast<TaskScheduler::Clock::duration>(
+      std::chrono::duration<double>(learner_.lease_seconds));
+  TaskScheduler scheduler("train", ids, MixSeed(seed_, HashName(phase)), lease);
+  scheduler.set_position({0, 0, next_task_id_});
+  InboxConfig icfg;
+  icfg.max_policy_lag = learner_.max_policy_lag + learner_.publish_every - 1;
+  icfg.max_steps = config_.GetInt("env.max_steps");
+  RolloutInbox inbox(icfg, &scheduler);
+
+  loop_->Publish(trainer.policy(), ++version_);
+  const Protocol protocol = ProtocolOf(method);
+  for (int u = 1; u <= updates; ++u) {
+    const int iteration = (u - 1) * learner_.dagger_epochs / std::max(1, updates);
+    const float beta = static_cast<float>(std::pow(learner_.dagger_p, iteration + 1));
+    std::vector<Task> tasks =
+        scheduler.Issue(protocol, per_update, TaskScheduler::Clock::now(), beta);
+    for (Task& t : tasks) {
+      t.group_size = learner_.group_size;
+      t.route = RouteOf(method);
+      t.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
+    }
+    const auto rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox, {});
+    const UpdateStats s = trainer.Update(rollouts, Tokens());
+    if (s.applied && u % learner_.publish_every == 0) loop_->Publish(trainer.policy(), ++version_);
+    LogUpdate(phase, u, s, rollouts);
+    std::fprintf(stderr, "\r[%s] update %d/%d  loss %.4f  groups %d rect %d  |g| %.3g  %s", phase.c_str(),
+                 u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
+                 s.applied ? "" : s.rejected_reason.c_str());
+    if (u % learner_.checkpoint_every == 0) {
+      model::SaveCheckpoint(run_->File(phase + ".ckpt").string(), trainer.policy().params());
+    }
+  }
+  std::fprintf(stderr, "\n");
+  next_task_id_ = scheduler.position().next_task_id;
+  current_ = MakePolicy(false);
+  current_->params().CopyValuesFrom(trainer.policy().params());
+  if (version_ != loop_->published_version()) loop_->Publish(*current_, ++version_);
+}
+
+void TrainingSession::LogUpdate(const std::string& phase, int update, const UpdateStats& s,
+                                const std::vector<Rollout>& rollouts) {
+  nlohmann::json triggers = nlohmann::json::object();
+  uint64_t steps = 0;
+  int probe_success = 0, probes = 0;
+  for (const Rollout& r : rollouts) {
+    for (const auto& t : r.trajectories) steps += t.steps.size();
+    if (r.kind == RolloutKind::kGroup || r.kind == RolloutKind::kRectification ||
+        (r.kind == RolloutKind::kEval && !r.trajectories.empty() && phase != "eval")) {
+      ++probes;
+      const std::string name = EndReasonName(r.probe_end);
+      triggers[name] = triggers.value(name, 0) + 1;
+      if (r.kind == RolloutKind::kGroup && r.trajectories[0].metrics.success > 0) ++probe_success;
+    }
+  }
+  env_steps_ += steps;
+  nlohmann::json j = {
+      {"phase", phase},
+      {"update", update},
+      {"version", version_},
+      {"applied", s.applied},
+      {"loss", {{"total", s.loss}, {"grpo", s.loss_grpo}, {"rect", s.loss_rect}, {"il", s.loss_il}}},
+      {"routes",
+       {{"groups", s.groups}, {"rectifications", s.rectifications},
+        {"degenerate_groups", s.degenerate_groups}, {"demos", s.demos}, {"dagger", s.dagger}}},
+      {"probe_success_rate", probes ? double(probe_success) / probes : 0.0},
+      {"triggers", triggers},
+      {"reward", {{"mean", s.reward_mean}, {"std", s.reward_std}}},
+      {"advantage_abs_mean", s.advantage_abs_mean},
+      {"kl", s.kl},
+      {"clip_fraction", s.clip_fraction},
+      {"ratio_mean", s.mean_ratio},
+      {"grad_norm", s.grad_norm},
+      {"lr", s.lr},
+      {"trajectory_steps", s.trajectory_steps},
+      {"env_steps", env_steps_},
+      {"policy_lag", 0},
+      {"wall_seconds", NowSeconds() - started_}};
+  if (!s.applied) j["rejected"] = s.rejected_reason;
+  run_->AppendMetrics(j.dump());
+}
+
+EvalSummary TrainingSession::Evaluate(const std::string& split, const std::string& tag) {
+  const env::Dataset& ds = dataset(split);
+  std::vector<int64_t> ids;
+  for (const auto& e : ds.episodes) {
+    if (data_.eval_max_episodes > 0 && static_cast<int>(ids.size()) >= data_.eval_max_episodes) {
+      break;
+    }
+    ids.push_back(e.episode_id);
+  }
+  TaskScheduler scheduler(split, ids, seed_,
+                          std::chrono::duration_cast<TaskScheduler::Clock::duration>(
+                              std::chrono::duration<double>(learner_.lease_seconds)));
+  scheduler.set_position({0, 0, next_task_id_});
+  InboxConfig icfg;
+  icfg.max_policy_lag = 0;
+  icfg.max_steps = config_.GetInt("env.max_steps");
+  RolloutInbox inbox(icfg, &scheduler);
+  if (loop_->published_version() != version_ || version_ == 0) {
+    loop_->Publish(*current_, ++version_);
+  }
+  auto tasks = scheduler.IssueEach(Protocol::kEval, ids, TaskScheduler::Clock::now());
+  for (Task& t : tasks) t.temperature = 0.f;
+  const auto rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox,
+                                     [&](size_t done, size_t total) {
+                                       std::fprintf(stderr, "\r[eval %s %s] %zu/%zu episodes",
+                                                    tag.c_str(), split.c_str(), done, total);
+                                     });
+  std::fprintf(stderr, "\n");
+  next_task_id_ = scheduler.position().next_task_id;
+
+  env::MetricsTable table;
+  env::Predictions predictions;
+  std::ofstream per_episode(run_->File("eval_" + tag + "_" + split + ".jsonl"));
+  const double turn = config_.GetFloat("env.turn_deg") * M_PI / 180.0;
+  for (const Rollout& r : rollouts) {
+    if (r.trajectories.empty()) continue;  // the actor could not run it (counted there)
+    const Trajectory& t = r.trajectories[0];
+    table.Add(r.episode_id, t.metrics);
+    const auto& m = t.metrics;
+    per_episode << nlohmann::json{{"episode_id", r.episode_id},
+                                  {"ne", m.distance_to_goal},
+                                  {"success", m.success},
+                                  {"oracle_success", m.oracle_success},
+                                  {"spl", m.spl},
+                                  {"ndtw", m.ndtw},
+                                  {"sdtw", m.sdtw},
+                                  {"path_length", m.path_length},
+                                  {"steps", m.steps_taken}}
+                       .dump()
+                << "\n";
+    auto& pred = predictions[r.episode_id];
+    for (size_t i = 0; i < t.positions.size(); ++i) {
+      env::PredictionStep p;
+      p.position = {t.positions[i][0], t.positions[i][1], t.positions[i][2]};
+      if (i < t.steps.size()) {
+        p.heading = t.steps[i].pose.yaw;
+      } else if (!t.steps.empty()) {
+        const Step& last = t.steps.back();
+        p.heading = last.pose.yaw + (last.action == Action::kTurnLeft    ? turn
+                                     : last.action == Action::kTurnRight ? -turn
+                                                                          : 0.0);
+        p.stop = last.action == Action::kStop;
+      }
+      pred.push_back(p);
+    }
+  }
+  env::WritePredictions(predictions, run_->File("predictions_" + tag + "_" + split + ".json").string());
+  EvalSummary summary{split, tag, table.Mean()};
+  nlohmann::json j = {{"phase", "eval"}, {"tag", tag}, {"split", split}, {"version", version_},
+                      {"env_steps", env_steps_}, {"wall_seconds", NowSeconds() - started_},
+                      {"metrics", MeanJson(summary.mean)}};
+  run_->AppendMetrics(j.dump());
+  return summary;
+}
+
+}  // namespace budvln::learner

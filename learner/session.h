@@ -1,0 +1,108 @@
+// TrainingSession: the phases of a run, on top of a LearnerLoop.
+//
+//   Pretrain()   IL on oracle demonstrations (Demo tasks), the whole network
+//                trained on pixels -> <run>/pretrained.ckpt (the reference
+//                policy of the KL term)
+//   FineTune()   learner.method from the pretrained weights: BudVLN (GRO
+//                tasks: GRPO groups | rectifications), rect_only, grpo_only,
+//                dagger or il; with pretrain.freeze_visual_in_finetune the
+//                visual encoder is frozen and actors ship features
+//   Evaluate()   every episode of a split exactly once with the current
+//                weights -> per-episode JSONL, means, leaderboard file
+//
+// Every update appends one line to metrics.jsonl (losses by kind, routes,
+// triggers, rewards, KL, clip fraction, gradient norm, lr, env steps, wall
+// time). Each phase ends with a checkpoint.
+//
+// Thread safety: one thread.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/run_dir.h"
+#include "env/dataset.h"
+#include "env/metrics.h"
+#include "learner/learner_config.h"
+#include "learner/learner_loop.h"
+#include "learner/trainer.h"
+#include "model/model_config.h"
+#include "model/threads.h"
+
+namespace budvln::learner {
+
+struct PretrainConfig {
+  int updates = 150;                // IL optimizer steps
+  int instructions_per_update = 16;
+  double lr = 1e-3;
+  double finetune_lr = 1e-4;        // learning rate of the fine-tuning phase
+  bool freeze_visual_in_finetune = true;
+};
+const config::Section<PretrainConfig>& PretrainConfigSection();
+
+struct DataConfig {
+  std::string dir = "data/quickstart";  // dataset root: <dir>/<split>/<split>.json.gz
+  std::string generate_preset = "quickstart";  // `budvln train` generates it when missing
+  std::vector<std::string> eval_splits = {"val_unseen"};
+  int eval_max_episodes = 0;  // 0: every episode of the split
+};
+const config::Section<DataConfig>& DataConfigSection();
+
+struct EvalSummary {
+  std::string split, tag;
+  env::MeanMetrics mean;
+};
+
+// What the session asks of whoever runs the actors (in-process threads or
+// remote processes): to (re)configure them for a phase.
+struct PhaseSpec {
+  std::string observations;  // "pixels" or "features"
+  std::vector<std::string> frozen_groups;
+};
+using PhaseHook = std::function<void(const PhaseSpec&)>;
+
+class TrainingSession {
+ public:
+  TrainingSession(const config::Config& config, RunDir* run, LearnerLoop* loop,
+                  const model::Threads* threads, PhaseHook on_phase);
+
+  void Pretrain();
+  void FineTune();
+  // Evaluates the current weights; `tag` names the output files.
+  EvalSummary Evaluate(const std::string& split, const std::string& tag);
+
+  // Loads weights from a checkpoint into the current policy.
+  void LoadWeights(const std::string& checkpoint);
+
+  const env::Dataset& dataset(const std::string& split);
+
+ private:
+  void RunPhase(Method method, int updates, int per_update, const std::string& phase);
+  void LogUpdate(const std::string& phase, int update, const UpdateStats& s,
+                 const std::vector<Rollout>& rollouts);
+  std::unique_ptr<model::Policy> MakePolicy(bool freeze_visual) const;
+  TokenLookup Tokens();
+
+  const config::Config& config_;
+  LearnerConfig learner_;
+  PretrainConfig pretrain_;
+  DataConfig data_;
+  model::ModelConfig model_;
+  uint64_t seed_;
+  RunDir* run_;
+  LearnerLoop* loop_;
+  const model::Threads* threads_;
+  PhaseHook on_phase_;
+  std::map<std::string, env::Dataset> datasets_;
+  std::unique_ptr<model::Policy> current_;  // the latest weights (between phases)
+  uint64_t version_ = 0;
+  uint64_t env_steps_ = 0;
+  double started_ = 0;
+  uint64_t next_task_id_ = 1;
+};
+
+}  // namespace budvln::learner
