@@ -69,6 +69,9 @@ class DdsWriter final : public ByteWriter {
     return WriteResult::kOk;
   }
   int MatchedReaders() const override { return w_->Matched(); }
+  bool Flush(Deadline deadline) override {
+    return w_->WaitAcknowledged(std::max(Clock::duration::zero(), deadline - Clock::now()));
+  }
   void Close() override {
     closed_.store(true, std::memory_order_release);
     if (gate_) gate_->Wake();

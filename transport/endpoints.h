@@ -49,6 +49,8 @@ class Writer {
     return Write(record, After(timeout));
   }
   int MatchedReaders() const { return bytes_->MatchedReaders(); }
+  // See ByteWriter::Flush: call before destroying a writer at shutdown.
+  bool Flush(Deadline deadline) { return bytes_->Flush(deadline); }
   bool WaitForReaders(int n, Deadline deadline) const {
     return bytes_->WaitForReaders(n, deadline);
   }

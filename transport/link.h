@@ -53,6 +53,11 @@ class ByteWriter {
   // reader a volatile message reaches nobody (kOk); use WaitForReaders first.
   virtual WriteResult Write(std::span<const uint8_t> message, Deadline deadline) = 0;
   virtual int MatchedReaders() const = 0;
+  // True once every matched reader has received (not necessarily taken)
+  // every message written so far; false at the deadline. Call it before
+  // destroying a writer whose last messages must not be lost: destroying a
+  // writer drops what is still in flight.
+  virtual bool Flush(Deadline deadline) = 0;
   // True once at least n readers are matched; false at the deadline.
   bool WaitForReaders(int n, Deadline deadline) const;
   virtual void Close() = 0;

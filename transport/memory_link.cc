@@ -116,6 +116,9 @@ class MemoryWriter final : public ByteWriter {
     return WriteResult::kOk;
   }
 
+  // Messages are in the readers' queues as soon as Write returns.
+  bool Flush(Deadline) override { return true; }
+
   int MatchedReaders() const override {
     std::lock_guard<std::mutex> lock(ch_.mu);
     return static_cast<int>(ch_.readers.size());

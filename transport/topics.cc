@@ -14,8 +14,8 @@ constexpr TopicSpec kSpecs[kNumTopics] = {
     {Topic::kTasks, "budvln/tasks", true, true, 64, false, false, 64 * kKiB, "budvln_tasks"},
     {Topic::kRollouts, "budvln/rollouts", true, true, 8, false, true, 64 * kMiB, "budvln_rollouts"},
     {Topic::kWeights, "budvln/weights", true, false, 1, true, true, 32 * kMiB, "budvln_weights"},
-    {Topic::kStatus, "budvln/status", false, false, 64, false, false, 64 * kKiB, "budvln_status"},
-    {Topic::kControl, "budvln/control", true, false, 4, true, false, 64 * kKiB, "budvln_control"},
+    {Topic::kStatus, "budvln/status", false, false, 64, false, false, 16 * kKiB, "budvln_status"},
+    {Topic::kControl, "budvln/control", true, false, 4, true, false, 16 * kKiB, "budvln_control"},
 };
 
 }  // namespace

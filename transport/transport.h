@@ -17,8 +17,10 @@
 //
 // Ownership and shutdown: endpoints share ownership of what they use, so a
 // Transport may be destroyed before or after its endpoints. Shutdown order
-// for a component: Close() every endpoint (unblocks its threads), join the
-// threads, destroy the endpoints, destroy the Transport.
+// for a component: Flush() writers whose last messages matter (a writer
+// destroyed with messages in flight loses them), Close() every endpoint
+// (unblocks its threads), join the threads, destroy the endpoints, destroy
+// the Transport.
 //
 // Thread safety: MakeWriter / MakeReader may be called from any thread.
 #pragma once

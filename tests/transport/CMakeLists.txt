@@ -12,7 +12,28 @@ budvln_test(transport
   TIMEOUT 60)
 
 budvln_test(transport_concurrent
-  SRCS conformance_test.cc
+  SRCS conformance_test.cc profiles_test.cc
   DEPS budvln::transport budvln_transport_testkit
   LABELS concurrent
   TIMEOUT 120)
+
+add_executable(budvln_transport_peer peer_main.cc)
+target_link_libraries(budvln_transport_peer PRIVATE budvln::transport budvln_transport_testkit)
+budvln_apply_flags(budvln_transport_peer)
+
+budvln_test(transport_multiprocess
+  SRCS multiprocess_test.cc
+  DEPS budvln::transport budvln_transport_testkit
+  LABELS concurrent
+  TIMEOUT 120)
+target_compile_definitions(budvln_test_transport_multiprocess PRIVATE
+  BUDVLN_TRANSPORT_PEER="$<TARGET_FILE:budvln_transport_peer>")
+add_dependencies(budvln_test_transport_multiprocess budvln_transport_peer)
+
+# Runs the `budvln` binary (transport probe).
+budvln_test(transport_probe
+  SRCS probe_test.cc
+  DEPS budvln::transport budvln_transport_testkit
+  LABELS concurrent
+  TIMEOUT 60)
+add_dependencies(budvln_test_transport_probe budvln)

@@ -258,9 +258,10 @@ TEST_P(Conformance, StatusIsKeepLastAndNeverBlocks) {
   auto w = a->MakeWriter<Status>();
   auto r = b->MakeReader<Status>();
   ASSERT_TRUE(w->WaitForReaders(1, After(kMatch)));
+  ASSERT_TRUE(r->WaitForWriters(1, After(kMatch)));
   Rng rng(15);
   const int n = 4 * Spec(Topic::kStatus).depth;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < n; ++i) {  // nobody takes: a keep-last writer never blocks
     Status s = testing::MakeStatus(&rng);
     s.episodes = static_cast<uint64_t>(i);
     ASSERT_EQ(w->Write(s, milliseconds(0)), WriteResult::kOk);
@@ -269,13 +270,20 @@ TEST_P(Conformance, StatusIsKeepLastAndNeverBlocks) {
   Status s;
   uint64_t last = 0;
   int got = 0;
-  while (r->Take(&s, kSilence) == ReadResult::kOk) {
+  while (r->Take(&s, milliseconds(50)) == ReadResult::kOk) {
     EXPECT_TRUE(got == 0 || s.episodes > last);
     last = s.episodes;
     ++got;
   }
-  EXPECT_EQ(last, static_cast<uint64_t>(n - 1));  // the newest always arrives
-  EXPECT_LE(got, Spec(Topic::kStatus).depth);
+  EXPECT_LE(got, Spec(Topic::kStatus).depth);  // the reader kept the newest only
+  // Best-effort: a heartbeat repeated gets through.
+  bool arrived = false;
+  for (int k = 0; k < 100 && !arrived; ++k) {
+    s.episodes = static_cast<uint64_t>(n + k);
+    ASSERT_EQ(w->Write(s, milliseconds(0)), WriteResult::kOk);
+    arrived = r->Take(&s, milliseconds(50)) == ReadResult::kOk;
+  }
+  EXPECT_TRUE(arrived);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::Values("memory", "dds"),

@@ -199,6 +199,12 @@ class ChunkWriter final : public DdsChunkWriter {
     w_->get_publication_matched_status(s);
     return s.current_count;
   }
+  bool WaitAcknowledged(std::chrono::nanoseconds timeout) override {
+    const auto ns = std::max<int64_t>(0, timeout.count());
+    const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ns / 1000000000),
+                                           static_cast<uint32_t>(ns % 1000000000));
+    return w_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+  }
   size_t ChunkCapacity() const override {
     return std::is_same_v<Sample, wire::BigChunk> ? 1048576 : 16384;
   }

@@ -57,6 +57,8 @@ class DdsChunkWriter {
   virtual Result Write(const ChunkHeader& header, std::span<const uint8_t> payload) = 0;
   virtual int Matched() const = 0;
   virtual size_t ChunkCapacity() const = 0;
+  // True once every matched reader acknowledged every chunk written so far.
+  virtual bool WaitAcknowledged(std::chrono::nanoseconds timeout) = 0;
 };
 
 class DdsChunkReader {

@@ -65,14 +65,14 @@ FlowGate::FlowGate(std::shared_ptr<DdsParticipant> participant, const TopicSpec&
                    uint64_t stream)
     : depth_(spec.depth), stream_(stream), matched_changed_(Clock::now()) {
   reader_ = CreateChunkReader(std::move(participant), FlowTopic(spec), [this] {
-    std::lock_guard<std::mutex> lock(mu_);
+    std::lock_guard<std::mutex> lock(signal_mu_);
     pending_ = true;
     cv_.notify_all();
   });
 }
 
 void FlowGate::Wake() {
-  std::lock_guard<std::mutex> lock(mu_);
+  std::lock_guard<std::mutex> lock(signal_mu_);
   cv_.notify_all();
 }
 
@@ -119,16 +119,19 @@ bool FlowGate::Open(uint64_t message_id, int matched) {
 
 FlowGate::Wait FlowGate::WaitOpen(uint64_t message_id, int matched_readers, Deadline deadline,
                                   const std::atomic<bool>& closed) {
-  std::unique_lock<std::mutex> lock(mu_);
   last_requested_ = message_id;
   for (;;) {
     if (closed.load(std::memory_order_acquire)) return Wait::kClosed;
-    pending_ = false;
-    Poll();
+    {
+      std::lock_guard<std::mutex> lock(signal_mu_);
+      pending_ = false;
+    }
+    Poll();  // DDS calls: signal_mu_ not held
     if (Open(message_id, matched_readers)) return Wait::kOpen;
     const auto now = Clock::now();
     if (now >= deadline) return Wait::kTimeout;
     // Credits notify; the slice bounds how late a stale reader is noticed.
+    std::unique_lock<std::mutex> lock(signal_mu_);
     cv_.wait_until(lock, std::min(deadline, now + kCreditRefresh),
                    [&] { return pending_ || closed.load(std::memory_order_acquire); });
   }

@@ -21,7 +21,8 @@
 // first heard. A writer waits (up to kHelloGrace) for a credit from every
 // DDS-matched reader before it sends, so a new reader is never flooded.
 //
-// Thread safety: both classes are internally synchronized.
+// Thread safety: CreditSender is internally synchronized. FlowGate serves
+// one writer: one WaitOpen at a time; Wake may be called from any thread.
 #pragma once
 
 #include <atomic>
@@ -90,16 +91,20 @@ class FlowGate {
 
   const int depth_;
   const uint64_t stream_;
-  std::mutex mu_;
+  // The on_data callback runs on a Fast DDS thread that holds the DDS
+  // reader's lock: it may take only signal_mu_, and DDS calls are never made
+  // with signal_mu_ held (lock order: DDS reader lock -> signal_mu_).
+  std::mutex signal_mu_;
   std::condition_variable cv_;
-  bool pending_ = false;                      // guarded by mu_
-  std::map<uint64_t, ReaderCredit> readers_;  // by reader id; guarded by mu_
-  uint64_t last_requested_ = 0;               // guarded by mu_
-  int last_matched_ = 0;                      // guarded by mu_
-  Clock::time_point matched_changed_;         // guarded by mu_
-  ChunkHeader header_;                        // guarded by mu_
-  std::vector<uint8_t> payload_;              // guarded by mu_
-  std::unique_ptr<DdsChunkReader> reader_;    // last: destroyed first
+  bool pending_ = false;  // guarded by signal_mu_
+  // Used by the writer's thread only (one Write at a time):
+  std::map<uint64_t, ReaderCredit> readers_;  // by reader id
+  uint64_t last_requested_ = 0;
+  int last_matched_ = 0;
+  Clock::time_point matched_changed_;
+  ChunkHeader header_;
+  std::vector<uint8_t> payload_;
+  std::unique_ptr<DdsChunkReader> reader_;  // last: destroyed first
 };
 
 }  // namespace budvln::transport::internal

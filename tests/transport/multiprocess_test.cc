@@ -1,0 +1,93 @@
+// Several processes on one DDS domain: 10,000 rollouts from 4 writers in 2
+// processes reach a slower reader exactly once each, in order per writer.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sample_records.h"
+#include "shm_guard.h"
+#include "transport/transport.h"
+
+extern char** environ;
+
+namespace budvln::transport {
+namespace {
+
+using std::chrono::milliseconds;
+
+pid_t Spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(MultiProcess, TenThousandRolloutsFromFourWritersArriveExactlyOnce) {
+  testing::ShmGuard shm;
+  const int domain = testing::FreshDomainId();
+  constexpr int kPerWriter = 2500, kWritersPerProcess = 2;
+  TransportConfig config;
+  config.domain_id = domain;
+  config.profile = "loopback";
+  auto learner = Transport::Create(config, "learner");
+  auto reader = learner->MakeReader<Rollout>();
+
+  const std::string peer = BUDVLN_TRANSPORT_PEER;
+  const std::string d = std::to_string(domain), w = std::to_string(kWritersPerProcess),
+                    n = std::to_string(kPerWriter);
+  const pid_t a = Spawn({peer, d, w, n, "0"});
+  const pid_t b = Spawn({peer, d, w, n, std::to_string(2 * kPerWriter)});
+
+  // The reader is slower than the writers: it pauses after every rollout.
+  std::vector<int> seen(4 * kPerWriter, 0);
+  std::vector<int64_t> last(4, -1);
+  int received = 0, out_of_order = 0, foreign = 0;
+  Rollout r;
+  while (received < 4 * kPerWriter && reader->Take(&r, milliseconds(30000)) == ReadResult::kOk) {
+    ++received;
+    if (r.task_id >= seen.size()) {
+      ++foreign;
+      continue;
+    }
+    ++seen[r.task_id];
+    const int writer = static_cast<int>(r.task_id / kPerWriter);
+    out_of_order += static_cast<int64_t>(r.task_id) <= last[writer];
+    last[writer] = static_cast<int64_t>(r.task_id);
+    std::this_thread::sleep_for(std::chrono::microseconds(150));
+  }
+  std::fprintf(stderr, "received %d in total; last per writer %ld %ld %ld %ld\n", received,
+               long(last[0]), long(last[1]), long(last[2]), long(last[3]));
+  EXPECT_EQ(Wait(a), 0);
+  EXPECT_EQ(Wait(b), 0);
+  EXPECT_EQ(received, 4 * kPerWriter);
+  EXPECT_EQ(foreign, 0);
+  EXPECT_EQ(out_of_order, 0);
+  int missing = 0, duplicated = 0;
+  for (int c : seen) {
+    missing += c == 0;
+    duplicated += c > 1;
+  }
+  EXPECT_EQ(missing, 0);
+  EXPECT_EQ(duplicated, 0);
+  EXPECT_EQ(reader->stats().total_rejected(), 0u);
+  // Nothing more is in flight.
+  EXPECT_EQ(reader->Take(&r, milliseconds(200)), ReadResult::kTimeout);
+}
+
+}  // namespace
+}  // namespace budvln::transport

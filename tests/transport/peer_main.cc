@@ -1,0 +1,66 @@
+// A helper process for multi-process transport tests: joins a DDS domain
+// (loopback profile) and publishes rollouts from several writer threads.
+//
+//   budvln_transport_peer <domain> <writers> <per_writer> <first_task_id>
+//
+// Writer w publishes task ids first + w * per_writer + i, i = 0..per_writer-1,
+// in order, retrying every write that times out (back-pressure), after its
+// reader has matched. Exits 0 when all are written, 1 on any failure.
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sample_records.h"
+#include "transport/transport.h"
+
+int main(int argc, char** argv) {
+  using namespace budvln;
+  using namespace budvln::transport;
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: %s <domain> <writers> <per_writer> <first_task_id>\n", argv[0]);
+    return 2;
+  }
+  TransportConfig config;
+  config.domain_id = std::atoi(argv[1]);
+  config.profile = "loopback";
+  const int writers = std::atoi(argv[2]);
+  const int per_writer = std::atoi(argv[3]);
+  const uint64_t first = std::strtoull(argv[4], nullptr, 10);
+  try {
+    auto t = Transport::Create(config, "peer");
+    std::vector<std::thread> threads;
+    std::vector<int> failed(writers, 0);
+    for (int w = 0; w < writers; ++w) {
+      threads.emplace_back([&, w] {
+        auto writer = t->MakeWriter<Rollout>();
+        if (!writer->WaitForReaders(1, After(std::chrono::seconds(20)))) {
+          failed[w] = 1;
+          return;
+        }
+        Rng rng = Rng::Stream(first, "peer", w);
+        Rollout r = testing::MakeRollout(&rng, ObsKind::kFeatures, 1, 4, 0, 16);
+        for (int i = 0; i < per_writer; ++i) {
+          r.task_id = first + static_cast<uint64_t>(w) * per_writer + i;
+          int attempts = 0;
+          while (writer->Write(r, std::chrono::milliseconds(500)) != WriteResult::kOk) {
+            if (++attempts > 120) {  // a minute without progress
+              failed[w] = 1;
+              return;
+            }
+          }
+        }
+        if (!writer->Flush(After(std::chrono::seconds(30)))) failed[w] = 1;
+      });
+    }
+    for (auto& th : threads) th.join();
+    for (int f : failed) {
+      if (f) return 1;
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "peer: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

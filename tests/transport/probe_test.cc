@@ -1,0 +1,48 @@
+// `budvln transport probe` lists the participants and topics on a domain,
+// and nothing of another domain.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "sample_records.h"
+#include "shm_guard.h"
+#include "testing.h"
+#include "transport/transport.h"
+
+namespace budvln::transport {
+namespace {
+
+TEST(Probe, ProbeListsParticipantsAndTopics) {
+  testing::ShmGuard shm;
+  const int domain = testing::FreshDomainId();
+  TransportConfig config;
+  config.domain_id = domain;
+  config.profile = "loopback";
+  auto learner = Transport::Create(config, "learner-under-probe");
+  auto weights = learner->MakeWriter<Weights>();
+  auto rollouts = learner->MakeReader<Rollout>();
+  const auto r = budvln::testing::RunBudvln(
+      "transport probe --listen-ms 1500 --set transport.profile=loopback --set "
+      "transport.domain_id=" +
+      std::to_string(domain));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("learner-under-probe"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("budvln/weights"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("budvln/rollouts"), std::string::npos) << r.out;
+  // Another domain is empty.
+  const auto other = budvln::testing::RunBudvln(
+      "transport probe --listen-ms 500 --set transport.profile=loopback --set "
+      "transport.domain_id=" +
+      std::to_string(domain == 200 ? 1 : domain + 1));
+  ASSERT_EQ(other.code, 0) << other.err;
+  EXPECT_EQ(other.out.find("learner-under-probe"), std::string::npos) << other.out;
+}
+
+TEST(Probe, ProbeRejectsABadDomain) {
+  const auto r = budvln::testing::RunBudvln("transport probe --set transport.domain_id=999");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("transport.domain_id"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace budvln::transport
