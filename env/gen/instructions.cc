@@ -37,6 +37,18 @@ std::string RoomOf(const Scene& scene, int32_t room, Rng* rng) {
   return RoomName(scene.rooms[room].type, rng);
 }
 
+// The name of a room entered; one of several rooms of its type is told
+// apart by a landmark ("the bedroom with the blue bed"), added to *mentions.
+std::string EnteredRoom(const Scene& scene, const PathEvent& e, Rng* rng,
+                        std::vector<Mention>* mentions) {
+  std::string name = RoomOf(scene, e.room, rng);
+  if (e.object >= 0) {
+    name += " with " + ObjectName(scene.objects[e.object], /*may_drop_color=*/false, rng);
+    mentions->push_back({e.object, e.seen_from});
+  }
+  return name;
+}
+
 bool IsHallway(const Scene& scene, int32_t room) { return scene.rooms[room].type == "hallway"; }
 
 void Capitalize(std::string* s) {
@@ -126,7 +138,8 @@ Instruction WriteR2r(const Scene& scene, const PathAnalysis& path, Rng* rng) {
       }
       clauses.push_back({TurnText(e, rng), kTurnClause, e.sample, {}});
     } else if (e.kind == PathEvent::kEnterRoom) {
-      const std::string room = RoomOf(scene, e.room, rng);
+      std::vector<Mention> mentions;
+      const std::string room = EnteredRoom(scene, e, rng, &mentions);
       std::string text;
       const PathEvent& prev = ev[i - 1];
       if (prev.kind == PathEvent::kTurn && e.sample - prev.sample <= kTurnIntoSamples &&
@@ -143,7 +156,7 @@ Instruction WriteR2r(const Scene& scene, const PathAnalysis& path, Rng* rng) {
         text = Fill(PickPhrase(ph.exit_room, rng), "", RoomOf(scene, start.room, rng), "") +
                " and " + text;
       }
-      clauses.push_back({text, priority, e.sample, {}});
+      clauses.push_back({text, priority, e.sample, mentions});
     } else if (e.kind == PathEvent::kPassLandmark) {
       clauses.push_back(PassClause(scene, e, rng));
     }
@@ -243,7 +256,7 @@ Instruction WriteRxr(const Scene& scene, const PathAnalysis& path, Rng* rng) {
                    : Fill(PickPhrase(ph.rx_turn, rng), LeftRight(e.turn), "", "");
     } else if (e.kind == PathEvent::kEnterRoom) {
       c.text = Fill(PickPhrase(IsHallway(scene, e.room) ? ph.rx_enter_hallway : ph.rx_enter, rng),
-                    "", RoomOf(scene, e.room, rng), "");
+                    "", EnteredRoom(scene, e, rng, &c.mentions), "");
     } else {
       const std::string name = Name(scene, e.object, rng);
       c.text = e.side == 0 ? Fill(PickPhrase(ph.rx_toward, rng), "", "", name)

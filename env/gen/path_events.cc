@@ -100,6 +100,24 @@ bool CategoryUnique(const Scene& scene, int32_t id) {
   return true;
 }
 
+bool UniqueAmongRoomsOfType(const Scene& scene, int32_t id) {
+  const SceneObject& o = scene.objects[id];
+  const std::string& type = scene.rooms[o.room].type;
+  for (const SceneObject& x : scene.objects) {
+    if (x.instance_id != id && x.room >= 0 && scene.rooms[x.room].type == type &&
+        x.category == o.category && x.color == o.color) {
+      return false;
+    }
+  }
+  return true;
+}
+
+int RoomsOfType(const Scene& scene, int32_t room) {
+  int n = 0;
+  for (const Room& r : scene.rooms) n += r.type == scene.rooms[room].type ? 1 : 0;
+  return n;
+}
+
 double DistanceToObject(const Scene& scene, int32_t id, const Vec3f& p) {
   const Aabb& b = scene.objects[id].bbox;
   const double dx = std::max({b.min[0] - p[0], 0.f, p[0] - b.max[0]});
@@ -150,6 +168,23 @@ PathAnalysis AnalyzePath(const Scene& scene, const Visibility& vis, const PathPl
     e.kind = PathEvent::kEnterRoom;
     e.sample = i;
     e.room = a.rooms[i];
+    if (RoomsOfType(scene, e.room) > 1) {
+      // The largest identifiable object of the room seen while entering it.
+      double best_volume = 0;
+      for (const SceneObject& o : scene.objects) {
+        if (o.room != e.room || !Identifiable(scene, o.instance_id)) continue;
+        if (Volume(o.bbox) <= best_volume || !UniqueAmongRoomsOfType(scene, o.instance_id)) {
+          continue;
+        }
+        for (int32_t k = i; k < std::min(n, i + stay); ++k) {
+          if (DistanceToObject(scene, o.instance_id, a.samples[k]) > config.landmark_max_distance_m)
+            continue;
+          if (!vis.Visible(a.samples[k], o.instance_id)) continue;
+          best_volume = Volume(o.bbox), e.object = o.instance_id, e.seen_from = k;
+          break;
+        }
+      }
+    }
     events.push_back(e);
   }
 

@@ -34,7 +34,11 @@ struct PathEvent {
   int32_t object = -1;   // kPassLandmark, kStop, optionally kTurn: the landmark
   int32_t side = 0;      // where the landmark is: +1 left, -1 right, 0 ahead
   bool at_door = false;  // kTurn: the turn happens at a doorway
-  double salience = 0;   // kPassLandmark: larger is more worth naming
+  // kEnterRoom into one of several rooms of a type: a landmark of the room
+  // that tells it apart ("the bedroom with the blue bed"), and the sample it
+  // is seen from; -1 when the room type is unique in the house.
+  int32_t seen_from = -1;
+  double salience = 0;  // kPassLandmark: larger is more worth naming
 };
 
 struct PathAnalysis {
@@ -50,6 +54,12 @@ struct PathAnalysis {
 bool Identifiable(const Scene& scene, int32_t id);
 // True when object `id`'s category is unique in its room.
 bool CategoryUnique(const Scene& scene, int32_t id);
+
+// True when no other room of the type of object `id`'s room holds an object
+// of its colour + category (so it tells its room apart from the others).
+bool UniqueAmongRoomsOfType(const Scene& scene, int32_t id);
+// Number of rooms of the scene with the type of room `room`.
+int RoomsOfType(const Scene& scene, int32_t room);
 
 // Horizontal distance from p to the object's bounding box (0 inside it).
 double DistanceToObject(const Scene& scene, int32_t id, const Vec3f& p);

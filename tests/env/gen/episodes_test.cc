@@ -102,6 +102,31 @@ TEST(Episodes, LandmarksExistAreVisibleAndIdentifiable) {
   EXPECT_GT(mentions, kHouses * kPathsPerHouse) << "most instructions name a landmark";
 }
 
+TEST(Episodes, RoomsOfARepeatedTypeAreToldApartByAVisibleLandmark) {
+  int told_apart = 0;
+  for (const HouseEpisodes& h : Houses()) {
+    const Scene& scene = h.house.scene;
+    const Visibility vis(scene);
+    for (const PathDraft& d : h.paths.at(Split::kTrain)) {
+      const PathAnalysis a = AnalyzePath(scene, vis, d.plan, GenConfig{});
+      for (const PathEvent& e : a.events) {
+        if (e.kind != PathEvent::kEnterRoom) continue;
+        if (RoomsOfType(scene, e.room) == 1) {
+          EXPECT_EQ(e.object, -1);
+          continue;
+        }
+        if (e.object < 0) continue;  // no landmark of its own in sight: the room is named alone
+        ++told_apart;
+        EXPECT_EQ(scene.objects[e.object].room, e.room);
+        EXPECT_TRUE(UniqueAmongRoomsOfType(scene, e.object));
+        ASSERT_GE(e.seen_from, 0);
+        EXPECT_TRUE(vis.Visible(a.samples[e.seen_from], e.object));
+      }
+    }
+  }
+  EXPECT_GT(told_apart, 0);
+}
+
 TEST(Episodes, InstructionAndPathLengthsFallInRange) {
   double geodesic = 0, r2r_words = 0;
   int paths = 0, r2r = 0, rxr = 0;
@@ -134,14 +159,6 @@ TEST(Episodes, InstructionAndPathLengthsFallInRange) {
   EXPECT_LT(r2r_words / r2r, 34.0);
   // Three instructions of one path are different phrasings.
   EXPECT_GT(texts.size(), static_cast<size_t>(0.9 * (r2r + rxr)));
-}
-
-TEST(Episodes, PrintSomeInstructions) {
-  const auto& d = Houses()[0].paths.at(Split::kTrain);
-  for (int i = 0; i < 4; ++i) {
-    for (const Instruction& ins : d[i].instructions) std::printf("%s\n", ins.text.c_str());
-    std::printf("--\n");
-  }
 }
 
 }  // namespace
