@@ -82,7 +82,7 @@ void BM_Memcpy(benchmark::State& state) {
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * n));
 }
-BENCHMARK(BM_Memcpy)->Arg(32 << 10)->Arg(256 << 10)->Arg(1 << 20)->Arg(10 << 20);
+BENCHMARK(BM_Memcpy)->Arg(32 << 10)->Arg(256 << 10)->Arg(1 << 20)->Arg(10 << 20)->UseRealTime();
 
 // Encode + decode alone (the codec's share of a transfer).
 void BM_Codec(benchmark::State& state) {
@@ -222,7 +222,7 @@ void BM_WeightBroadcast(benchmark::State& state) {
 
 std::atomic<bool> g_stop{false};
 
-int PeerMain(int argc, char** argv) {
+int PeerMain(char** argv) {
   signal(SIGTERM, [](int) { g_stop = true; });
   const std::string mode = argv[1];
   const int domain = std::atoi(argv[2]);
@@ -247,11 +247,11 @@ int PeerMain(int argc, char** argv) {
 }  // namespace budvln::transport
 
 // Threads and processes, memory and DDS, three payloads.
-BENCHMARK(budvln::transport::BM_Codec)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(budvln::transport::BM_Codec)->Arg(0)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(budvln::transport::BM_RolloutThroughput)
     ->ArgsProduct({{0}, {0}, {0, 1, 2}})
     ->ArgsProduct({{1}, {0, 1}, {0, 1, 2}})
-    ->MinTime(2.0)
+    ->MinTime(1.0)
     ->UseRealTime();
 BENCHMARK(budvln::transport::BM_WeightBroadcast)
     ->ArgsProduct({{1, 4, 8}, {0, 1}})
@@ -262,7 +262,7 @@ BENCHMARK(budvln::transport::BM_WeightBroadcast)
 int main(int argc, char** argv) {
   budvln::transport::g_self = argv[0];
   if (argc >= 3 && std::strncmp(argv[1], "--peer-", 7) == 0) {
-    return budvln::transport::PeerMain(argc, argv);
+    return budvln::transport::PeerMain(argv);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

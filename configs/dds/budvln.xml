@@ -9,7 +9,12 @@
   Participant profiles (config key transport.profile):
     budvln_participant           default transports (UDPv4 + SHM), multicast discovery
     budvln_participant_loopback  tests: UDPv4 on 127.0.0.1 only, unicast discovery
-                                 through initial peer 127.0.0.1, no multicast
+                                 through initial peer 127.0.0.1, no multicast.
+                                 maxInitialPeersRange 128: Fast DDS numbers the
+                                 participants of a process 0, 1, 2, ... for its
+                                 whole life, and a peer only probes ids below the
+                                 range (measured: a benchmark process that had
+                                 made ~30 participants was no longer discovered)
   Topic profiles: budvln_<topic>_writer / budvln_<topic>_reader.
 
   Large samples: rollouts and weights use a bounded 1 MiB chunk type and
@@ -31,7 +36,7 @@
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
-        <maxInitialPeersRange>32</maxInitialPeersRange>
+        <maxInitialPeersRange>128</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 
