@@ -58,7 +58,8 @@ void Capitalize(std::string* s) {
 // Joins clauses into sentences of one or two clauses; the last clause (the
 // stop) is its own sentence.
 std::string Join(const std::vector<Clause>& clauses, Rng* rng) {
-  static const std::vector<std::string> kJoiners{" and ", ", then ", " and then ", ", and "};
+  static const std::vector<std::string> kJoiners{" and ", ", then ", " and then ", ", and ",
+                                                 ", after that "};
   std::string out;
   size_t i = 0;
   while (i < clauses.size()) {

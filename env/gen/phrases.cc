@@ -10,12 +10,12 @@ constexpr double kDropColorChance = 0.3;
 
 const std::map<std::string, std::vector<std::string>>& ObjectWords() {
   static const auto* m = new std::map<std::string, std::vector<std::string>>{
-      {"armchair", {"armchair"}},
+      {"armchair", {"armchair", "easy chair"}},
       {"bathtub", {"bathtub", "tub", "bath"}},
       {"bed", {"bed"}},
       {"bench", {"bench"}},
       {"bookshelf", {"bookshelf", "bookcase", "shelf"}},
-      {"cabinet", {"cabinet", "cupboard"}},
+      {"cabinet", {"cabinet", "cupboard", "sideboard"}},
       {"chair", {"chair"}},
       {"coffee_table", {"coffee table"}},
       {"counter", {"counter", "kitchen counter"}},
@@ -24,12 +24,12 @@ const std::map<std::string, std::vector<std::string>>& ObjectWords() {
       {"dresser", {"dresser", "chest of drawers"}},
       {"fireplace", {"fireplace"}},
       {"fridge", {"fridge", "refrigerator"}},
-      {"lamp", {"lamp", "floor lamp"}},
+      {"lamp", {"lamp", "floor lamp", "standing lamp"}},
       {"mirror", {"mirror"}},
       {"nightstand", {"nightstand", "bedside table"}},
-      {"painting", {"painting", "picture"}},
+      {"painting", {"painting", "picture", "artwork"}},
       {"piano", {"piano"}},
-      {"plant", {"plant", "potted plant"}},
+      {"plant", {"plant", "potted plant", "house plant"}},
       {"sink", {"sink"}},
       {"sofa", {"sofa", "couch"}},
       {"stove", {"stove", "oven"}},
@@ -43,13 +43,13 @@ const std::map<std::string, std::vector<std::string>>& ObjectWords() {
 
 const std::map<std::string, std::vector<std::string>>& RoomWords() {
   static const auto* m = new std::map<std::string, std::vector<std::string>>{
-      {"hallway", {"hallway", "hall", "corridor"}},
-      {"living_room", {"living room", "lounge"}},
+      {"hallway", {"hallway", "hall", "corridor", "passage"}},
+      {"living_room", {"living room", "lounge", "family room"}},
       {"kitchen", {"kitchen"}},
       {"bedroom", {"bedroom"}},
-      {"bathroom", {"bathroom"}},
-      {"dining_room", {"dining room"}},
-      {"office", {"office", "study"}},
+      {"bathroom", {"bathroom", "restroom"}},
+      {"dining_room", {"dining room", "dining area"}},
+      {"office", {"office", "study", "home office"}},
   };
   return *m;
 }
@@ -103,7 +103,7 @@ std::string Fill(const std::string& phrase, const std::string& dir, const std::s
 const Phrases& GetPhrases() {
   static const auto* p = new Phrases{
       // turn
-      {"turn {}", "take a {}", "make a {}", "go {}", "turn {}"},
+      {"turn {}", "take a {}", "make a {}", "go {}", "turn {}", "hang a {}", "turn to your {}"},
       // slight_turn
       {"bear {}", "veer slightly {}", "turn slightly {}"},
       // turn_around
@@ -111,25 +111,30 @@ const Phrases& GetPhrases() {
       // turn_at_door
       {"turn {} at the doorway", "turn {} through the door", "take a {} at the door"},
       // exit_room
-      {"exit {r}", "walk out of {r}", "leave {r}", "go out of {r}"},
+      {"exit {r}", "walk out of {r}", "leave {r}", "go out of {r}", "head out of {r}",
+       "get out of {r}"},
       // enter_room
-      {"go into {r}", "enter {r}", "walk into {r}", "head into {r}"},
+      {"go into {r}", "enter {r}", "walk into {r}", "head into {r}", "step into {r}",
+       "proceed into {r}", "make your way into {r}"},
       // enter_hallway
       {"go into {r}", "step out into {r}", "walk down {r}", "head down {r}"},
       // pass
-      {"walk past {o}", "go past {o}", "pass {o}", "continue past {o}"},
+      {"walk past {o}", "go past {o}", "pass {o}", "continue past {o}", "walk by {o}",
+       "move past {o}", "head past {o}"},
       // pass_side
       {"walk past {o} on your {}", "pass {o} on your {}", "go by {o} on your {}"},
       // toward
       {"walk towards {o}", "head toward {o}", "go straight toward {o}"},
       // stop_at
       {"stop next to {o}", "stop in front of {o}", "wait by {o}", "stop beside {o}",
+       "stop right by {o}", "halt next to {o}", "wait beside {o}", "come to a stop next to {o}",
        "stop when you reach {o}", "stop near {o}"},
       // stop_in
-      {"stop in {r}", "wait in {r}", "stop once you are inside {r}", "stop just inside {r}"},
+      {"stop in {r}", "wait in {r}", "stop once you are inside {r}", "stop just inside {r}",
+       "come to a stop in {r}", "stop as soon as you enter {r}"},
       // fillers
       {"walk straight ahead", "keep going straight", "continue forward", "keep walking",
-       "go straight", "walk a few steps"},
+       "proceed forward", "move ahead", "go straight", "walk a few steps"},
       // rx_start
       {"You are starting in {r}.", "You begin in {r}.", "You are standing in {r}."},
       // rx_start_with
