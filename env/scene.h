@@ -1,7 +1,7 @@
 // A scene: the static world of one house. Triangles with a material each, the
 // semantic objects (furniture, landmarks) and rooms. Loaded once and shared,
 // read-only, by every env, renderer and thread that uses it (see SceneCache in
-// scene_io.h); nothing here changes after loading.
+// scene_cache.h; files in scene_io.h); nothing here changes after loading.
 //
 // Coordinates follow REFERENCE.md: Y up, metres; the floor of a house is
 // usually at y = 0.
@@ -33,23 +33,23 @@ enum class Texture : uint8_t {
 inline constexpr int kNumTextures = 5;
 
 struct Material {
-  std::string name;                 // e.g. "kitchen_floor", "sofa_red"
-  std::array<uint8_t, 3> rgb{};     // base colour (sRGB)
+  std::string name;              // e.g. "kitchen_floor", "sofa_red"
+  std::array<uint8_t, 3> rgb{};  // base colour (sRGB)
   Texture texture = Texture::kPlain;
 };
 
 // A semantic object: one piece of furniture or a landmark.
 struct SceneObject {
-  int32_t instance_id = 0;    // unique within the scene; triangle_object refers to it
-  std::string category;       // "sofa", "plant", ...
-  std::string color;          // colour name used in instructions: "red", "blue", ...
+  int32_t instance_id = 0;  // unique within the scene; triangle_object refers to it
+  std::string category;     // "sofa", "plant", ...
+  std::string color;        // colour name used in instructions: "red", "blue", ...
   Aabb bbox;
-  int32_t room = -1;          // index into Scene::rooms, -1 if none
+  int32_t room = -1;  // index into Scene::rooms, -1 if none
 };
 
 struct Door {
-  Vec3f center{};      // on the floor, in the middle of the opening
-  float width = 0.f;   // width of the opening (m)
+  Vec3f center{};        // on the floor, in the middle of the opening
+  float width = 0.f;     // width of the opening (m)
   int32_t to_room = -1;  // the room on the other side, -1 for outside
 };
 
