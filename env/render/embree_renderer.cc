@@ -138,11 +138,7 @@ struct PacketShader {
       }
     }
     for (int i = 0; i < kLanes; ++i) {
-      const float ax = std::fabs(nx[i]), ay = std::fabs(ny[i]), az = std::fabs(nz[i]);
-      const bool floor_like = ay >= ax && ay >= az;
-      const bool x_facing = ax >= az;
-      u[i] = floor_like ? px[i] : (x_facing ? pz[i] : px[i]);
-      v[i] = floor_like ? pz[i] : py[i];
+      shading::TexturePlane(nx[i], ny[i], nz[i], px[i], py[i], pz[i], &u[i], &v[i]);
       tex[i] = 1.f;
     }
     ApplyTexture<Texture::kPlanks, shading::Planks>(kinds);

@@ -70,6 +70,8 @@ class RenderScene {
 // The RenderScene of `scene`, built on first use and shared while anyone
 // holds it (a process-wide cache keyed by the Scene object; entries are
 // dropped when the last holder lets go). Throws like the constructor.
+// From a SceneCache entry, alias the LoadedScene so it stays alive:
+//   SharedRenderScene(std::shared_ptr<const Scene>(loaded, &loaded->scene))
 std::shared_ptr<const RenderScene> SharedRenderScene(const std::shared_ptr<const Scene>& scene);
 
 // Index of the room whose floor polygon (XZ) and height range contain p, or

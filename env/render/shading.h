@@ -99,21 +99,16 @@ inline float ValueNoise(float x, float y) {
   return Mix(a, b, sy);
 }
 
-// Texture coordinates of world point p on a surface with normal n.
-inline void TexturePlane(const float n[3], const float p[3], float* u, float* v) {
-  const float ax = std::fabs(n[0]);
-  const float ay = std::fabs(n[1]);
-  const float az = std::fabs(n[2]);
-  if (ay >= ax && ay >= az) {
-    *u = p[0];
-    *v = p[2];
-  } else if (ax >= az) {
-    *u = p[2];
-    *v = p[1];
-  } else {
-    *u = p[0];
-    *v = p[1];
-  }
+// Texture coordinates of world point p on a surface with normal n: the
+// plane the normal is most aligned with (floors: x, z; walls facing x: z, y;
+// walls facing z: x, y). Written as selections so it vectorizes.
+inline void TexturePlane(float nx, float ny, float nz, float px, float py, float pz, float* u,
+                         float* v) {
+  const float ax = std::fabs(nx), ay = std::fabs(ny), az = std::fabs(nz);
+  const bool floor_like = ay >= ax && ay >= az;
+  const bool x_facing = ax >= az;
+  *u = floor_like ? px : (x_facing ? pz : px);
+  *v = floor_like ? pz : py;
 }
 
 // The textures, written without branches so the ray caster's per-packet

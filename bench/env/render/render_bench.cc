@@ -141,6 +141,8 @@ void BM_EmbreeShadedVsRaw(benchmark::State& state) {
   state.counters["shaded_fps_core"] = benchmark::Counter(n / shaded, avg);
   state.counters["shaded_over_raw"] = benchmark::Counter(raw / shaded, avg);
   state.counters["raw_Mrays_core"] = benchmark::Counter(n * size * size / raw / 1e6, avg);
+  state.counters["triangles"] =
+      benchmark::Counter(static_cast<double>(f.scene->triangles().size()), avg);
 }
 
 void Sizes(benchmark::internal::Benchmark* b) {

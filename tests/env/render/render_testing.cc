@@ -5,6 +5,11 @@
 
 #include "env/scene_builder.h"
 
+// Mesa keeps the framebuffer it makes for each OSMesaMakeCurrent until the
+// process ends (after OSMesaDestroyContext too); LeakSanitizer reports it.
+// Suppressed for libOSMesa only, so leaks of our own code still fail tests.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+
 namespace budvln::env::render_testing {
 
 Scene WallAhead(float distance, float height, float half_width) {
