@@ -55,19 +55,20 @@ void ReportFlops(benchmark::State& state, double flops_per_iter) {
                                                   benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// Best of 30 rounds of four 512^3 products, one thread (the best round is the
-// least disturbed by other load on a shared machine).
+// Best of 30 rounds of four 512^3 products, one thread, in CPU time (the best
+// round is the least disturbed by other load on a shared machine).
 double MeasurePeakGflops() {
   const int n = 512;
   auto a = RandomFloats(size_t(n) * n, 1), b = RandomFloats(size_t(n) * n, 2);
   std::vector<float> c(size_t(n) * n);
   double best = 0;
   for (int round = 0; round < 31; ++round) {
-    const auto t0 = std::chrono::steady_clock::now();
+    // CPU time, like the counters of the non-real-time benchmarks below.
+    const double t0 = ProcessCpuSeconds();
     for (int i = 0; i < 4; ++i) {
       GemmNN<float>(nullptr, n, n, n, a.data(), b.data(), c.data(), false);
     }
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double s = ProcessCpuSeconds() - t0;
     if (round > 0) best = std::max(best, 4 * 2.0 * n * n * n / s * 1e-9);  // round 0 warms up
   }
   return best;
