@@ -1,8 +1,14 @@
 # Generator tests: *_test.cc form env_gen; *_concurrent_test.cc (1 vs 2
-# threads) form env_gen_concurrent with the 'concurrent' label as well.
+# threads) form env_gen_concurrent with the 'concurrent' label as well;
+# *_cli_test.cc run the budvln command (env_gen_cli, built after budvln).
 file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 file(GLOB _concurrent CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_concurrent_test.cc)
-list(REMOVE_ITEM _srcs ${_concurrent})
+file(GLOB _cli CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_cli_test.cc)
+list(REMOVE_ITEM _srcs ${_concurrent} ${_cli})
 budvln_test(env_gen SRCS ${_srcs} gen_testing.cc DEPS budvln::env LABELS env)
 budvln_test(env_gen_concurrent SRCS ${_concurrent} gen_testing.cc DEPS budvln::env
             LABELS env concurrent)
+if(_cli AND TARGET budvln)
+  budvln_test(env_gen_cli SRCS ${_cli} DEPS budvln::env LABELS env)
+  add_dependencies(budvln_test_env_gen_cli budvln)
+endif()

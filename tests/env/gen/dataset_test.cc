@@ -8,6 +8,7 @@
 
 #include <set>
 
+#include "env/dataset_check.h"
 #include "env/env.h"
 #include "env/scene_cache.h"
 #include "gen_testing.h"
@@ -107,6 +108,12 @@ TEST_F(GeneratedDataset, EveryEpisodePassesTheDatasetChecks) {
       EXPECT_LT(env.distance_to_goal(), e.goal_radius);
       EXPECT_EQ(env.positions().size(), e.gt_locations.size());
     }
+    // And env's own dataset checker (what `budvln dataset check` runs).
+    constexpr double kToleranceM = 0.01;
+    const DatasetCheckReport report = CheckDataset(d, &cache, config, kToleranceM);
+    EXPECT_EQ(report.failed, 0) << split << ": "
+                                << (report.problems.empty() ? "" : report.problems[0]);
+    EXPECT_EQ(report.episodes, static_cast<int64_t>(d.episodes.size()));
   }
 }
 
