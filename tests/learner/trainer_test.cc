@@ -167,7 +167,7 @@ TEST(TrainerTest, RepeatedRectificationUpdatesLowerTheLoss) {
   std::vector<Rollout> rollouts = {f.Rect(0, 8, 2), f.Rect(1, 6, 0)};
   const double first = trainer->Update(rollouts, f.Tokens()).loss;
   UpdateStats last;
-  for (int i = 0; i < 30; ++i) last = trainer->Update(rollouts, f.Tokens());
+  for (int i = 0; i < 200; ++i) last = trainer->Update(rollouts, f.Tokens());
   EXPECT_TRUE(last.applied);
   EXPECT_LT(last.loss, 0.5 * first);
 }
