@@ -44,6 +44,14 @@ class DdsWriter final : public ByteWriter {
     h.message_id = message_id_ + 1;
     h.count = static_cast<uint32_t>(std::max<size_t>(1, (message.size() + cap - 1) / cap));
     h.message_size = message.size();
+    // A keep-all message with no matched reader reaches nobody: do not put it
+    // in the DDS history at all. (Measured: a writer filling its data-sharing
+    // pool at full rate while a reader was half-way through matching left that
+    // reader stuck with nothing; writing only once matched avoids it.)
+    if (gate_ && w_->Matched() == 0) {
+      ++message_id_;
+      return WriteResult::kOk;
+    }
     if (gate_) {
       switch (gate_->WaitOpen(h.message_id, w_->Matched(), deadline, closed_)) {
         case internal::FlowGate::Wait::kOpen:

@@ -10,11 +10,14 @@
     budvln_participant           default transports (UDPv4 + SHM), multicast discovery
     budvln_participant_loopback  tests: UDPv4 on 127.0.0.1 only, unicast discovery
                                  through initial peer 127.0.0.1, no multicast.
-                                 maxInitialPeersRange 128: Fast DDS numbers the
+                                 maxInitialPeersRange 60: Fast DDS numbers the
                                  participants of a process 0, 1, 2, ... for its
                                  whole life, and a peer only probes ids below the
-                                 range (measured: a benchmark process that had
-                                 made ~30 participants was no longer discovered)
+                                 range (a benchmark process that had made ~30
+                                 participants was no longer discovered). It must
+                                 stay below 125: participant ports are domain*250
+                                 + 2*id, so a larger range reaches the next
+                                 domain's ports and two domains meet (measured)
   Topic profiles: budvln_<topic>_writer / budvln_<topic>_reader.
 
   Large samples: rollouts and weights use a bounded 1 MiB chunk type and
@@ -36,7 +39,7 @@
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
-        <maxInitialPeersRange>128</maxInitialPeersRange>
+        <maxInitialPeersRange>60</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
 
