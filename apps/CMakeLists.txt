@@ -6,7 +6,6 @@ configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/build_
 add_library(budvln_apps STATIC
   cli.cc
   cmd_config.cc
-  cmd_transport.cc
   cmd_dataset.cc
   cmd_dataset_stats.cc
   cmd_transport.cc
