@@ -179,3 +179,9 @@ int FreshDomainId() {
 }
 
 }  // namespace budvln::transport::testing
+
+// Fast DDS 2.9.1 deletes an object through a base pointer of another size
+// (RTPSReader::~RTPSReader, StatisticsReaderImpl), which ASan reports as
+// new-delete-type-mismatch inside libfastrtps on every reader deletion.
+// Every binary with DDS endpoints links this file; only that check is off.
+extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
