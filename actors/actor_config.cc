@@ -7,10 +7,10 @@ const config::Section<ActorConfig>& ActorConfigSection() {
   static const auto* section =
       &(new config::Section<C>("actors"))
            ->Key("in_process", &C::in_process,
-                 "Actors that `budvln train` runs as threads of its own process", {.min = 1,
-                 .max = 64})
+                 "Actors that `budvln train` runs as threads of its own process",
+                 {.min = 1, .max = 64})
            .Key("envs", &C::envs, "M: env copies per actor, stepped with one batched policy call",
-                 {.min = 1, .max = 1024})
+                {.min = 1, .max = 1024})
            .Key("threads", &C::threads, "Threads per actor (render, env stepping, inference)",
                 {.min = 1, .max = 256})
            .Key("inference_block", &C::inference_block,

@@ -11,8 +11,8 @@ namespace budvln::actors {
 
 struct ActorConfig {
   int in_process = 2;  // actors `budvln train` runs as threads of its own process
-  int envs = 8;     // M: env copies stepped together, one batched policy call per step
-  int threads = 1;  // threads of this actor (render, env stepping and inference)
+  int envs = 8;        // M: env copies stepped together, one batched policy call per step
+  int threads = 1;     // threads of this actor (render, env stepping and inference)
   // Rows of one batched policy call. The M envs are stepped in blocks of
   // exactly this many rows (the last one padded), so the floating-point work
   // for a row, and hence a rollout, never depends on M.
@@ -20,7 +20,7 @@ struct ActorConfig {
   // What a training rollout carries per step: "pixels" (RGB frames) or
   // "features" (frame features of a frozen visual encoder, far smaller).
   std::string observations = "pixels";
-  double heartbeat_seconds = 1.0;  // status interval
+  double heartbeat_seconds = 1.0;   // status interval
   double task_wait_seconds = 0.05;  // how long an idle actor blocks on the task topic
 };
 const config::Section<ActorConfig>& ActorConfigSection();

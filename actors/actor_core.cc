@@ -31,8 +31,8 @@ const std::vector<int32_t> kIdleTokens = {1};
 
 ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_config,
                      const env::EnvConfig& env_config, const env::RenderConfig& render_config,
-                     const TriggerConfig& triggers, EpisodeLookup episodes,
-                     env::SceneCache* scenes, const model::Threads* threads)
+                     const TriggerConfig& triggers, EpisodeLookup episodes, env::SceneCache* scenes,
+                     const model::Threads* threads)
     : config_(config),
       render_config_(render_config),
       episodes_(std::move(episodes)),
@@ -43,10 +43,11 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
   BUDVLN_CHECK(threads_ != nullptr && scenes_ != nullptr);
   if (render_config.width != model_config.image_width ||
       render_config.height != model_config.image_height) {
-    Fail("render.width x render.height ({}x{}) must equal model.image_width x "
-         "model.image_height ({}x{})",
-         render_config.width, render_config.height, model_config.image_width,
-         model_config.image_height);
+    Fail(
+        "render.width x render.height ({}x{}) must equal model.image_width x "
+        "model.image_height ({}x{})",
+        render_config.width, render_config.height, model_config.image_width,
+        model_config.image_height);
   }
   const int m = config.envs;
   block_ = config.inference_block;
@@ -119,9 +120,8 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
   threads_->For(m, [&](int64_t i) {
     Slot& s = slots_[size_t(i)];
     if (!s.runner->active()) return;
-    s.renderer->Render(s.runner->pose(), std::span<uint8_t>(&frames_[size_t(i) * frame_bytes],
-                                                            frame_bytes),
-                       {});
+    s.renderer->Render(s.runner->pose(),
+                       std::span<uint8_t>(&frames_[size_t(i) * frame_bytes], frame_bytes), {});
   });
   counters_.seconds_render += Since(t0);
 
@@ -220,9 +220,10 @@ std::vector<Rollout> ActorCore::Run(const std::vector<Task>& tasks) {
 void ActorCore::SetWeights(const Weights& w) {
   auto& params = policy_.params();
   if (w.architecture_hash != params.ArchHash()) {
-    Fail("weights version {}: architecture {:016x} does not match this actor's model {:016x} "
-         "(same model.* config on learner and actors?)",
-         w.version, w.architecture_hash, params.ArchHash());
+    Fail(
+        "weights version {}: architecture {:016x} does not match this actor's model {:016x} "
+        "(same model.* config on learner and actors?)",
+        w.version, w.architecture_hash, params.ArchHash());
   }
   model::UnpackCanonical(w.parameters, &params);
   weights_version_ = w.version;

@@ -99,7 +99,7 @@ class ActorCore {
   env::SceneCache* scenes_;
   const model::Threads* threads_;
   model::Policy policy_;
-  int block_ = 1;                                   // rows per policy call
+  int block_ = 1;                                      // rows per policy call
   std::vector<model::Policy::InferenceState> states_;  // one per block
   ObsKind record_;
   uint64_t weights_version_ = 0;

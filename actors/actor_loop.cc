@@ -92,9 +92,14 @@ void ActorLoop::DrainControl() {
 bool ActorLoop::Send(const Rollout& r) {
   while (!stop_.load()) {
     switch (rollouts_->Write(r, kWriteRetry)) {
-      case transport::WriteResult::kOk: ++sent_; return true;
-      case transport::WriteResult::kTimeout: Heartbeat(false); continue;  // back-pressure
-      case transport::WriteResult::kClosed: return false;
+      case transport::WriteResult::kOk:
+        ++sent_;
+        return true;
+      case transport::WriteResult::kTimeout:
+        Heartbeat(false);
+        continue;  // back-pressure
+      case transport::WriteResult::kClosed:
+        return false;
       case transport::WriteResult::kTooLarge:
         spdlog::error("actor {:016x}: rollout of task {} exceeds the topic's size limit", run_id_,
                       r.task_id);

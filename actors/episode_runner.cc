@@ -182,11 +182,21 @@ Action EpisodeRunner::Advance(const TickInput& in) {
           Finish(RolloutKind::kGroup);
         }
         break;
-      case Phase::kContinuation: ++counters_.rectifications; Finish(RolloutKind::kRectification); break;
-      case Phase::kDagger: Finish(RolloutKind::kDagger); break;
-      case Phase::kDemo: Finish(RolloutKind::kDemo); break;
-      case Phase::kEval: Finish(RolloutKind::kEval); break;
-      default: BUDVLN_CHECK(false);
+      case Phase::kContinuation:
+        ++counters_.rectifications;
+        Finish(RolloutKind::kRectification);
+        break;
+      case Phase::kDagger:
+        Finish(RolloutKind::kDagger);
+        break;
+      case Phase::kDemo:
+        Finish(RolloutKind::kDemo);
+        break;
+      case Phase::kEval:
+        Finish(RolloutKind::kEval);
+        break;
+      default:
+        BUDVLN_CHECK(false);
     }
   }
   return action;

@@ -52,7 +52,7 @@ struct RunnerCounters {
   uint64_t episodes = 0;      // trajectories finished
   uint64_t groups = 0, rectifications = 0, nothing_to_train = 0;
   std::array<uint64_t, kNumEndReasons> probe_ends{};  // how probes ended
-  uint64_t anchor_fallbacks = 0;  // anchors the oracle could not proceed from
+  uint64_t anchor_fallbacks = 0;                      // anchors the oracle could not proceed from
 };
 
 struct TickInput {

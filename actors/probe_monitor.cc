@@ -17,8 +17,7 @@ const config::Section<TriggerConfig>& TriggerConfigSection() {
                 "Off-track: heading error (degrees) beyond which a step offends",
                 {.min = 0, .max = 180})
            .Key("off_track_patience", &TriggerConfig::off_track_patience,
-                "Off-track fires after more than this many consecutive offending steps",
-                {.min = 0})
+                "Off-track fires after more than this many consecutive offending steps", {.min = 0})
            .Key("stall_steps", &TriggerConfig::stall_steps,
                 "Progress stall: steps without reaching a new reference waypoint", {.min = 1})
            .Key("success_distance_m", &TriggerConfig::success_distance_m,

@@ -18,9 +18,8 @@ void RegisterConfigCommand(CLI::App* app) {
   auto* show = cmd->add_subcommand("show", "Print the effective config: defaults < file < --set");
   AddConfigOptions(show, args);
   show->add_flag("--docs", *with_docs, "Precede each key by its documentation");
-  show->callback([args, with_docs] {
-    std::fputs(LoadConfig(*args).ToYaml(*with_docs).c_str(), stdout);
-  });
+  show->callback(
+      [args, with_docs] { std::fputs(LoadConfig(*args).ToYaml(*with_docs).c_str(), stdout); });
 
   auto* defaults =
       cmd->add_subcommand("defaults", "Print every key with its default and documentation");

@@ -87,11 +87,10 @@ void Run(Job job, const TrainArgs& a) {
   learner::LearnerLoop loop(learner_transport.get(), learner::LoopOptions{});
   LocalActors actors(cfg, &datasets);
   model::Threads threads(run_cfg.threads);
-  learner::TrainingSession session(cfg, &run, &loop, &threads,
-                                   [&](const learner::PhaseSpec& spec) {
-                                     actors.Restart(spec);
-                                     loop.ForgetActors();
-                                   });
+  learner::TrainingSession session(cfg, &run, &loop, &threads, [&](const learner::PhaseSpec& spec) {
+    actors.Restart(spec);
+    loop.ForgetActors();
+  });
   std::vector<learner::EvalSummary> table;
   if (job == Job::kEval) {
     if (a.checkpoint.empty()) Fail("eval needs --checkpoint");

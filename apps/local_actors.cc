@@ -39,8 +39,7 @@ void LocalActors::Restart(const learner::PhaseSpec& spec) {
   const auto render_config = env::RenderConfigSection().Read(config_);
   const auto triggers = actors::TriggerConfigSection().Read(config_);
   const auto transport_config = transport::TransportConfigSection().Read(config_);
-  actors::EpisodeLookup lookup = [this](const std::string& split,
-                                        int64_t id) -> const Episode& {
+  actors::EpisodeLookup lookup = [this](const std::string& split, int64_t id) -> const Episode& {
     auto it = datasets_->find(split);
     if (it == datasets_->end()) Fail("no split '{}' loaded", split);
     const Episode* e = it->second.Find(id);
@@ -52,9 +51,9 @@ void LocalActors::Restart(const learner::PhaseSpec& spec) {
     Actor& a = actors_[i];
     a.transport = transport::Transport::Create(transport_config, "actor");
     a.threads = std::make_unique<model::Threads>(actor_config.threads);
-    a.core = std::make_unique<actors::ActorCore>(actor_config, model_config, env_config,
-                                                 render_config, triggers, lookup, scenes_.get(),
-                                                 a.threads.get());
+    a.core =
+        std::make_unique<actors::ActorCore>(actor_config, model_config, env_config, render_config,
+                                            triggers, lookup, scenes_.get(), a.threads.get());
     std::mt19937_64 gen(next_seed_++);
     a.loop = std::make_unique<actors::ActorLoop>(actor_config, a.core.get(), a.transport.get(),
                                                  gen() | 1);

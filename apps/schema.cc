@@ -1,14 +1,14 @@
-#include "apps/cli.h"
 #include "actors/actor_config.h"
 #include "actors/probe_monitor.h"
+#include "apps/cli.h"
 #include "core/run_dir.h"
+#include "env/env_config.h"
+#include "env/gen/gen_config.h"
+#include "env/render/render_config.h"
 #include "learner/learner_config.h"
 #include "learner/session.h"
-#include "transport/transport.h"
-#include "env/gen/gen_config.h"
 #include "model/model_config.h"
-#include "env/env_config.h"
-#include "env/render/render_config.h"
+#include "transport/transport.h"
 
 namespace budvln::apps {
 

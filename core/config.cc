@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -13,13 +13,20 @@ namespace budvln::config {
 
 std::string_view TypeName(Type type) {
   switch (type) {
-    case Type::kBool: return "a boolean";
-    case Type::kInt: return "an integer";
-    case Type::kFloat: return "a number";
-    case Type::kString: return "a string";
-    case Type::kIntList: return "a list of integers";
-    case Type::kFloatList: return "a list of numbers";
-    case Type::kStringList: return "a list of strings";
+    case Type::kBool:
+      return "a boolean";
+    case Type::kInt:
+      return "an integer";
+    case Type::kFloat:
+      return "a number";
+    case Type::kString:
+      return "a string";
+    case Type::kIntList:
+      return "a list of integers";
+    case Type::kFloatList:
+      return "a list of numbers";
+    case Type::kStringList:
+      return "a list of strings";
   }
   return "?";
 }
@@ -154,7 +161,8 @@ std::vector<T> List(const KeySpec& spec, const YAML::Node& node, const std::stri
 
 Value Convert(const KeySpec& spec, const YAML::Node& node, const std::string& where) {
   switch (spec.type) {
-    case Type::kBool: return Scalar<bool>(spec, node, where);
+    case Type::kBool:
+      return Scalar<bool>(spec, node, where);
     case Type::kInt: {
       auto v = Scalar<int64_t>(spec, node, where);
       CheckNumber(spec, static_cast<double>(v), where);
@@ -185,7 +193,8 @@ Value Convert(const KeySpec& spec, const YAML::Node& node, const std::string& wh
       for (auto x : v) CheckNumber(spec, x, where);
       return v;
     }
-    case Type::kStringList: return List<std::string>(spec, node, where);
+    case Type::kStringList:
+      return List<std::string>(spec, node, where);
   }
   return {};
 }

@@ -124,18 +124,54 @@ class Config {
 namespace internal {
 template <typename T>
 struct TypeOf;
-template <> struct TypeOf<bool> { static constexpr Type kType = Type::kBool; };
-template <> struct TypeOf<int> { static constexpr Type kType = Type::kInt; };
-template <> struct TypeOf<int64_t> { static constexpr Type kType = Type::kInt; };
-template <> struct TypeOf<uint64_t> { static constexpr Type kType = Type::kInt; };
-template <> struct TypeOf<float> { static constexpr Type kType = Type::kFloat; };
-template <> struct TypeOf<double> { static constexpr Type kType = Type::kFloat; };
-template <> struct TypeOf<std::string> { static constexpr Type kType = Type::kString; };
-template <> struct TypeOf<std::vector<int>> { static constexpr Type kType = Type::kIntList; };
-template <> struct TypeOf<std::vector<int64_t>> { static constexpr Type kType = Type::kIntList; };
-template <> struct TypeOf<std::vector<float>> { static constexpr Type kType = Type::kFloatList; };
-template <> struct TypeOf<std::vector<double>> { static constexpr Type kType = Type::kFloatList; };
-template <> struct TypeOf<std::vector<std::string>> { static constexpr Type kType = Type::kStringList; };
+template <>
+struct TypeOf<bool> {
+  static constexpr Type kType = Type::kBool;
+};
+template <>
+struct TypeOf<int> {
+  static constexpr Type kType = Type::kInt;
+};
+template <>
+struct TypeOf<int64_t> {
+  static constexpr Type kType = Type::kInt;
+};
+template <>
+struct TypeOf<uint64_t> {
+  static constexpr Type kType = Type::kInt;
+};
+template <>
+struct TypeOf<float> {
+  static constexpr Type kType = Type::kFloat;
+};
+template <>
+struct TypeOf<double> {
+  static constexpr Type kType = Type::kFloat;
+};
+template <>
+struct TypeOf<std::string> {
+  static constexpr Type kType = Type::kString;
+};
+template <>
+struct TypeOf<std::vector<int>> {
+  static constexpr Type kType = Type::kIntList;
+};
+template <>
+struct TypeOf<std::vector<int64_t>> {
+  static constexpr Type kType = Type::kIntList;
+};
+template <>
+struct TypeOf<std::vector<float>> {
+  static constexpr Type kType = Type::kFloatList;
+};
+template <>
+struct TypeOf<std::vector<double>> {
+  static constexpr Type kType = Type::kFloatList;
+};
+template <>
+struct TypeOf<std::vector<std::string>> {
+  static constexpr Type kType = Type::kStringList;
+};
 
 template <typename T>
 Value ToValue(const T& v) {

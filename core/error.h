@@ -57,13 +57,12 @@ struct Voidify {
 }  // namespace budvln
 
 // Always-on invariant check: BUDVLN_CHECK(ptr != nullptr) << "context";
-#define BUDVLN_CHECK(condition)                   \
-  (condition) ? (void)0                           \
-              : ::budvln::internal::Voidify() &   \
+#define BUDVLN_CHECK(condition)                 \
+  (condition) ? (void)0                         \
+              : ::budvln::internal::Voidify() & \
                     ::budvln::internal::CheckFailure(__FILE__, __LINE__, #condition).stream()
 
-#define BUDVLN_CHECK_OP_(a, op, b)                                                     \
-  BUDVLN_CHECK((a)op(b)) << "(" << (a) << " vs " << (b) << ") "
+#define BUDVLN_CHECK_OP_(a, op, b) BUDVLN_CHECK((a)op(b)) << "(" << (a) << " vs " << (b) << ") "
 
 #define BUDVLN_CHECK_EQ(a, b) BUDVLN_CHECK_OP_(a, ==, b)
 #define BUDVLN_CHECK_NE(a, b) BUDVLN_CHECK_OP_(a, !=, b)

@@ -34,21 +34,21 @@ struct Pose {
 // One instruction-following episode, as in an R2R_VLNCE_v1-3 file (field names
 // in the file in comments). Several episodes may share a trajectory_id (path).
 struct Episode {
-  int64_t episode_id = 0;                // episode_id
-  int64_t trajectory_id = 0;             // trajectory_id
-  std::string scene_id;                  // scene_id, e.g. "gen/house_003/house_003.glb"
-  Vec3d start_position{};                // start_position
+  int64_t episode_id = 0;                            // episode_id
+  int64_t trajectory_id = 0;                         // trajectory_id
+  std::string scene_id;                              // scene_id, e.g. "gen/house_003/house_003.glb"
+  Vec3d start_position{};                            // start_position
   std::array<double, 4> start_rotation{0, 0, 0, 1};  // start_rotation [x, y, z, w]
-  Vec3d goal_position{};                 // goals[0].position
-  double goal_radius = 3.0;              // goals[0].radius
-  double geodesic_distance = 0.0;        // info.geodesic_distance
-  std::vector<Vec3d> reference_path;     // reference_path, start through goal
-  std::string instruction_text;          // instruction.instruction_text
-  std::vector<int32_t> instruction_tokens;  // instruction.instruction_tokens (zero padded)
+  Vec3d goal_position{};                             // goals[0].position
+  double goal_radius = 3.0;                          // goals[0].radius
+  double geodesic_distance = 0.0;                    // info.geodesic_distance
+  std::vector<Vec3d> reference_path;                 // reference_path, start through goal
+  std::string instruction_text;                      // instruction.instruction_text
+  std::vector<int32_t> instruction_tokens;           // instruction.instruction_tokens (zero padded)
   // Ground truth from {split}_gt.json.gz; empty when the split has none.
-  std::vector<uint8_t> gt_actions;       // actions, ending in STOP (0)
-  std::vector<Vec3d> gt_locations;       // locations, forward_steps + 1 of them
-  int32_t gt_forward_steps = 0;          // forward_steps
+  std::vector<uint8_t> gt_actions;  // actions, ending in STOP (0)
+  std::vector<Vec3d> gt_locations;  // locations, forward_steps + 1 of them
+  int32_t gt_forward_steps = 0;     // forward_steps
 };
 
 // What the learner asks an actor to do with an episode.
@@ -69,8 +69,8 @@ enum class GroRoute : uint8_t {
 inline constexpr int kNumGroRoutes = 3;
 
 struct Task {
-  uint64_t task_id = 0;     // unique within a learner run
-  std::string split;        // dataset split the episode belongs to
+  uint64_t task_id = 0;  // unique within a learner run
+  std::string split;     // dataset split the episode belongs to
   int64_t episode_id = 0;
   Protocol protocol = Protocol::kEval;
   uint64_t seed = 0;        // every random choice of the rollout derives from it
@@ -104,15 +104,15 @@ inline constexpr int kNumEndReasons = 6;
 
 // The metrics of one episode, as habitat-lab / VLN-CE define them.
 struct EpisodeMetrics {
-  double distance_to_goal = 0;  // NE: geodesic distance at the end
-  double success = 0;           // STOP called and NE < 3.0
-  double oracle_success = 0;    // distance_to_goal < 3.0 at some step (start included)
+  double distance_to_goal = 0;         // NE: geodesic distance at the end
+  double success = 0;                  // STOP called and NE < 3.0
+  double oracle_success = 0;           // distance_to_goal < 3.0 at some step (start included)
   double oracle_navigation_error = 0;  // min distance_to_goal along the path
-  double path_length = 0;       // sum of Euclidean step lengths (TL)
-  double spl = 0;               // success * L* / max(L*, path_length)
-  double ndtw = 0;              // exp(-DTW / (|R| * 3.0))
-  double sdtw = 0;              // success * ndtw
-  int32_t steps_taken = 0;      // every action, STOP included
+  double path_length = 0;              // sum of Euclidean step lengths (TL)
+  double spl = 0;                      // success * L* / max(L*, path_length)
+  double ndtw = 0;                     // exp(-DTW / (|R| * 3.0))
+  double sdtw = 0;                     // success * ndtw
+  int32_t steps_taken = 0;             // every action, STOP included
 };
 
 // One step of a trajectory: the action taken from observation t.
@@ -137,8 +137,8 @@ struct Observations {
   ObsKind kind = ObsKind::kNone;
   // kPixels: height x width x 3 uint8 (HWC) per step; kFeatures: dim floats.
   int32_t height = 0, width = 0, dim = 0;
-  std::vector<uint8_t> pixels;   // steps * height * width * 3
-  std::vector<float> features;   // steps * dim
+  std::vector<uint8_t> pixels;  // steps * height * width * 3
+  std::vector<float> features;  // steps * dim
 };
 
 struct Trajectory {

@@ -64,9 +64,10 @@ RunDir RunDir::Open(const std::string& root, const std::string& name, Mode mode,
   switch (mode) {
     case Mode::kCreate:
       if (exists) {
-        Fail("run directory '{}' already exists (choose another run.name, or pass --overwrite "
-             "or --resume)",
-             path.string());
+        Fail(
+            "run directory '{}' already exists (choose another run.name, or pass --overwrite "
+            "or --resume)",
+            path.string());
       }
       break;
     case Mode::kOverwrite:
@@ -85,9 +86,10 @@ RunDir RunDir::Open(const std::string& root, const std::string& name, Mode mode,
   if (mode == Mode::kResume) {
     const fs::path stored = path / "config.yaml";
     if (fs::exists(stored) && ReadFile(stored) != yaml) {
-      Fail("cannot resume '{}': its config.yaml differs from the effective config (compare with "
-           "'budvln config show')",
-           path.string());
+      Fail(
+          "cannot resume '{}': its config.yaml differs from the effective config (compare with "
+          "'budvln config show')",
+          path.string());
     }
   }
   WriteFileAtomic(path / "config.yaml", yaml);

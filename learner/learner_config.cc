@@ -15,20 +15,28 @@ Method MethodFromName(const std::string& name) {
 
 const char* MethodName(Method m) {
   switch (m) {
-    case Method::kIl: return "il";
-    case Method::kDagger: return "dagger";
-    case Method::kBudvln: return "budvln";
-    case Method::kRectOnly: return "rect_only";
-    case Method::kGrpoOnly: return "grpo_only";
+    case Method::kIl:
+      return "il";
+    case Method::kDagger:
+      return "dagger";
+    case Method::kBudvln:
+      return "budvln";
+    case Method::kRectOnly:
+      return "rect_only";
+    case Method::kGrpoOnly:
+      return "grpo_only";
   }
   return "?";
 }
 
 Protocol ProtocolOf(Method m) {
   switch (m) {
-    case Method::kIl: return Protocol::kDemo;
-    case Method::kDagger: return Protocol::kDagger;
-    default: return Protocol::kGro;
+    case Method::kIl:
+      return Protocol::kDemo;
+    case Method::kDagger:
+      return Protocol::kDagger;
+    default:
+      return Protocol::kGro;
   }
 }
 
@@ -60,8 +68,7 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
            .Key("kl_beta", &C::kl_beta, "GRPO: weight of KL(pi || pi_ref)", {.min = 0})
            .Key("rect_alpha", &C::rect_alpha, "Rectification loss scale alpha", {.min = 0})
            .Key("rect_decay", &C::rect_decay,
-                "Rectification weight decay per step from the rollback point",
-                {.min = 0, .max = 1})
+                "Rectification weight decay per step from the rollback point", {.min = 0, .max = 1})
            .Key("inflection_weight", &C::inflection_weight,
                 "IL/DAgger: weight of steps where the expert action changes", {.min = 0})
            .Key("dagger_p", &C::dagger_p, "DAgger: beta = p^iteration", {.min = 0, .max = 1})
@@ -72,14 +79,13 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
            .Key("dagger_memory_mb", &C::dagger_memory_mb,
                 "DAgger: memory budget of the aggregated dataset (MB)", {.min = 1})
            .Key("updates", &C::updates, "Optimizer steps of the fine-tuning run", {.min = 0})
-           .Key("publish_every", &C::publish_every, "Updates between weight broadcasts",
-                {.min = 1})
+           .Key("publish_every", &C::publish_every, "Updates between weight broadcasts", {.min = 1})
            .Key("eval_every", &C::eval_every,
                 "Updates between evaluations (0: evaluate only at the end)", {.min = 0})
            .Key("checkpoint_every", &C::checkpoint_every, "Updates between run checkpoints",
                 {.min = 1})
-           .Key("lease_seconds", &C::lease_seconds,
-                "A task not answered within this is re-issued", {.min = 0.1});
+           .Key("lease_seconds", &C::lease_seconds, "A task not answered within this is re-issued",
+                {.min = 0.1});
   return *section;
 }
 

@@ -42,14 +42,14 @@ struct LearnerConfig {
   double rect_decay = 0.95;
   // IL / DAgger
   double inflection_weight = 3.2;
-  double dagger_p = 0.75;          // beta = p^iteration
+  double dagger_p = 0.75;  // beta = p^iteration
   int dagger_episodes_per_iteration = 64;
-  int dagger_epochs = 2;           // retraining epochs over the aggregate after each iteration
-  int dagger_memory_mb = 2048;     // budget of the aggregated dataset
+  int dagger_epochs = 2;        // retraining epochs over the aggregate after each iteration
+  int dagger_memory_mb = 2048;  // budget of the aggregated dataset
   // Loop
   int updates = 100;
-  int publish_every = 1;           // updates between weight broadcasts
-  int eval_every = 0;              // updates between evaluations (0: only at the end)
+  int publish_every = 1;  // updates between weight broadcasts
+  int eval_every = 0;     // updates between evaluations (0: only at the end)
   int checkpoint_every = 25;
   double lease_seconds = 120;
 };

@@ -49,8 +49,9 @@ void LearnerLoop::PollStatus() {
   const auto now = Clock::now();
   while (status_->Take(&s, transport::After(kPoll)) == transport::ReadResult::kOk) {
     auto [it, fresh] = actors_.try_emplace(s.actor_run_id);
-    if (fresh) spdlog::info("actor {:016x} joined from {} (pid {}, {} slots)", s.actor_run_id,
-                            s.host, s.pid, s.slots);
+    if (fresh)
+      spdlog::info("actor {:016x} joined from {} (pid {}, {} slots)", s.actor_run_id, s.host, s.pid,
+                   s.slots);
     it->second.slots = s.slots;
     it->second.weights_version = s.weights_version;
     it->second.env_steps = s.env_steps;
@@ -86,9 +87,9 @@ bool LearnerLoop::Dispatch(Task* task) {
   return true;
 }
 
-std::vector<Rollout> LearnerLoop::Round(
-    std::vector<Task> tasks, TaskScheduler* scheduler, RolloutInbox* inbox,
-    const std::function<void(size_t, size_t)>& on_progress) {
+std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* scheduler,
+                                        RolloutInbox* inbox,
+                                        const std::function<void(size_t, size_t)>& on_progress) {
   std::map<uint64_t, size_t> index;
   for (size_t i = 0; i < tasks.size(); ++i) index[tasks[i].task_id] = i;
   std::vector<Rollout> out(tasks.size());

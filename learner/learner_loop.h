@@ -40,7 +40,7 @@ struct LiveActor {
 };
 
 struct LoopOptions {
-  double actor_timeout_seconds = 10;  // no heartbeat for this long: the actor is gone
+  double actor_timeout_seconds = 10;    // no heartbeat for this long: the actor is gone
   double wait_for_actors_seconds = 60;  // a round with no live actor fails after this
 };
 
@@ -57,8 +57,7 @@ class LearnerLoop {
   // malformed rollouts are dropped and counted by `inbox`. `on_progress` is
   // called after every accepted rollout (may be empty). Throws Error when no
   // actor is alive for wait_for_actors_seconds.
-  std::vector<Rollout> Round(std::vector<Task> tasks, TaskScheduler* scheduler,
-                             RolloutInbox* inbox,
+  std::vector<Rollout> Round(std::vector<Task> tasks, TaskScheduler* scheduler, RolloutInbox* inbox,
                              const std::function<void(size_t done, size_t total)>& on_progress);
 
   // Tells every actor to finish and exit.

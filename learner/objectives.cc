@@ -35,8 +35,8 @@ GroupAdvantages ComputeAdvantages(std::span<const double> rewards, double epsilo
   double var = 0;
   for (double r : rewards) var += (r - g.mean) * (r - g.mean);
   g.std = std::sqrt(var / n);
-  g.degenerate = std::all_of(rewards.begin(), rewards.end(),
-                             [&](double r) { return r == rewards.front(); });
+  g.degenerate =
+      std::all_of(rewards.begin(), rewards.end(), [&](double r) { return r == rewards.front(); });
   g.advantages.resize(rewards.size(), 0.0);
   if (!g.degenerate) {
     for (size_t i = 0; i < rewards.size(); ++i) {
@@ -143,8 +143,8 @@ double RectificationLoss(std::span<const float> logits, std::span<const uint8_t>
   for (int t = prefix_length; t < steps; ++t) {
     const size_t i = static_cast<size_t>(t);
     BUDVLN_CHECK_LT(labels[i], kA) << "continuation step " << t << " has no oracle label";
-    loss += CrossEntropyRow(&logits[i * kA], labels[i], w[i], scale * params.alpha,
-                            &dlogits[i * kA]);
+    loss +=
+        CrossEntropyRow(&logits[i * kA], labels[i], w[i], scale * params.alpha, &dlogits[i * kA]);
   }
   return scale * params.alpha * loss;
 }
@@ -173,8 +173,7 @@ double WeightedCrossEntropy(std::span<const float> logits, std::span<const uint8
   for (size_t t = 0; t < labels.size(); ++t) {
     if (labels[t] == Step::kNoLabel) continue;
     BUDVLN_CHECK_LT(labels[t], kA);
-    loss += CrossEntropyRow(&logits[t * kA], labels[t], weights[t], scale / wsum,
-                            &dlogits[t * kA]);
+    loss += CrossEntropyRow(&logits[t * kA], labels[t], weights[t], scale / wsum, &dlogits[t * kA]);
   }
   return scale * loss / wsum;
 }

@@ -37,12 +37,12 @@
 namespace budvln::learner {
 
 struct GrpoParams {
-  double success_bonus = 2.0;   // C_succ
-  double spl_weight = 1.0;      // lambda
+  double success_bonus = 2.0;        // C_succ
+  double spl_weight = 1.0;           // lambda
   double distance_cost = 1.0 / 6.0;  // C_dist, per metre of remaining geodesic distance
-  double clip_epsilon = 0.2;    // epsilon of the clipped surrogate
-  double kl_beta = 0.04;        // beta
-  double advantage_epsilon = 1e-6;  // eps in (R - mean) / (std + eps)
+  double clip_epsilon = 0.2;         // epsilon of the clipped surrogate
+  double kl_beta = 0.04;             // beta
+  double advantage_epsilon = 1e-6;   // eps in (R - mean) / (std + eps)
 };
 
 // R = 1[success] * (C_succ + lambda * SPL) - C_dist * d_remain. A non-finite

@@ -8,25 +8,33 @@ namespace budvln::learner {
 
 const char* VerdictName(Verdict v) {
   switch (v) {
-    case Verdict::kAccepted: return "accepted";
-    case Verdict::kUnknownTask: return "unknown_task";
-    case Verdict::kDuplicate: return "duplicate";
-    case Verdict::kStale: return "stale";
-    case Verdict::kMalformed: return "malformed";
+    case Verdict::kAccepted:
+      return "accepted";
+    case Verdict::kUnknownTask:
+      return "unknown_task";
+    case Verdict::kDuplicate:
+      return "duplicate";
+    case Verdict::kStale:
+      return "stale";
+    case Verdict::kMalformed:
+      return "malformed";
   }
   return "?";
 }
 
 bool KindFitsProtocol(RolloutKind kind, Protocol protocol) {
   switch (protocol) {
-    case Protocol::kDemo: return kind == RolloutKind::kDemo;
+    case Protocol::kDemo:
+      return kind == RolloutKind::kDemo;
     // kEval answers a GRO task that has nothing to train on (a succeeding
     // probe under route never-group, or an episode the oracle cannot solve).
     case Protocol::kGro:
       return kind == RolloutKind::kGroup || kind == RolloutKind::kRectification ||
              kind == RolloutKind::kEval;
-    case Protocol::kDagger: return kind == RolloutKind::kDagger;
-    case Protocol::kEval: return kind == RolloutKind::kEval;
+    case Protocol::kDagger:
+      return kind == RolloutKind::kDagger;
+    case Protocol::kEval:
+      return kind == RolloutKind::kEval;
   }
   return false;
 }
@@ -113,8 +121,7 @@ Verdict RolloutInbox::Offer(const Rollout& rollout, uint64_t current_version, st
                                                                          : Verdict::kUnknownTask);
   }
   const uint64_t lag = static_cast<uint64_t>(config_.max_policy_lag);
-  if (rollout.policy_version > current_version ||
-      rollout.policy_version + lag < current_version) {
+  if (rollout.policy_version > current_version || rollout.policy_version + lag < current_version) {
     return verdict(Verdict::kStale);
   }
   const std::string problem = CheckRolloutShape(rollout, *task, config_);

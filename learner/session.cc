@@ -1,11 +1,10 @@
 #include "learner/session.h"
 
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -17,36 +16,49 @@ namespace budvln::learner {
 namespace {
 
 double NowSeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 GroRoute RouteOf(Method m) {
   switch (m) {
-    case Method::kRectOnly: return GroRoute::kNeverGroup;
-    case Method::kGrpoOnly: return GroRoute::kAlwaysGroup;
-    default: return GroRoute::kAdaptive;
+    case Method::kRectOnly:
+      return GroRoute::kNeverGroup;
+    case Method::kGrpoOnly:
+      return GroRoute::kAlwaysGroup;
+    default:
+      return GroRoute::kAdaptive;
   }
 }
 
 const char* EndReasonName(EndReason r) {
   switch (r) {
-    case EndReason::kStop: return "stop";
-    case EndReason::kStepLimit: return "step_limit";
-    case EndReason::kOffTrack: return "off_track";
-    case EndReason::kStall: return "stall";
-    case EndReason::kPrematureStop: return "premature_stop";
-    case EndReason::kForcedStop: return "forced_stop";
+    case EndReason::kStop:
+      return "stop";
+    case EndReason::kStepLimit:
+      return "step_limit";
+    case EndReason::kOffTrack:
+      return "off_track";
+    case EndReason::kStall:
+      return "stall";
+    case EndReason::kPrematureStop:
+      return "premature_stop";
+    case EndReason::kForcedStop:
+      return "forced_stop";
   }
   return "?";
 }
 
 nlohmann::json MeanJson(const env::MeanMetrics& m) {
-  return {{"episodes", m.episodes},      {"ne", m.distance_to_goal},
-          {"os", m.oracle_success},      {"sr", m.success},
-          {"spl", m.spl},                {"ndtw", m.ndtw},
-          {"sdtw", m.sdtw},              {"path_length", m.path_length},
-          {"oracle_ne", m.oracle_navigation_error}, {"steps", m.steps_taken}};
+  return {{"episodes", m.episodes},
+          {"ne", m.distance_to_goal},
+          {"os", m.oracle_success},
+          {"sr", m.success},
+          {"spl", m.spl},
+          {"ndtw", m.ndtw},
+          {"sdtw", m.sdtw},
+          {"path_length", m.path_length},
+          {"oracle_ne", m.oracle_navigation_error},
+          {"steps", m.steps_taken}};
 }
 
 }  // namespace
@@ -185,8 +197,8 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
     const UpdateStats s = trainer.Update(rollouts, Tokens());
     if (s.applied && u % learner_.publish_every == 0) loop_->Publish(trainer.policy(), ++version_);
     LogUpdate(phase, u, s, rollouts);
-    std::fprintf(stderr, "\r[%s] update %d/%d  loss %.4f  groups %d rect %d  |g| %.3g  %s", phase.c_str(),
-                 u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
+    std::fprintf(stderr, "\r[%s] update %d/%d  loss %.4f  groups %d rect %d  |g| %.3g  %s",
+                 phase.c_str(), u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
                  s.applied ? "" : s.rejected_reason.c_str());
     if (u % learner_.checkpoint_every == 0) {
       model::SaveCheckpoint(run_->File(phase + ".ckpt").string(), trainer.policy().params());
@@ -220,10 +232,14 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"update", update},
       {"version", version_},
       {"applied", s.applied},
-      {"loss", {{"total", s.loss}, {"grpo", s.loss_grpo}, {"rect", s.loss_rect}, {"il", s.loss_il}}},
+      {"loss",
+       {{"total", s.loss}, {"grpo", s.loss_grpo}, {"rect", s.loss_rect}, {"il", s.loss_il}}},
       {"routes",
-       {{"groups", s.groups}, {"rectifications", s.rectifications},
-        {"degenerate_groups", s.degenerate_groups}, {"demos", s.demos}, {"dagger", s.dagger}}},
+       {{"groups", s.groups},
+        {"rectifications", s.rectifications},
+        {"degenerate_groups", s.degenerate_groups},
+        {"demos", s.demos},
+        {"dagger", s.dagger}}},
       {"probe_success_rate", probes ? double(probe_success) / probes : 0.0},
       {"triggers", triggers},
       {"reward", {{"mean", s.reward_mean}, {"std", s.reward_std}}},
@@ -263,11 +279,11 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
   }
   auto tasks = scheduler.IssueEach(Protocol::kEval, ids, TaskScheduler::Clock::now());
   for (Task& t : tasks) t.temperature = 0.f;
-  const auto rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox,
-                                     [&](size_t done, size_t total) {
-                                       std::fprintf(stderr, "\r[eval %s %s] %zu/%zu episodes",
-                                                    tag.c_str(), split.c_str(), done, total);
-                                     });
+  const auto rollouts =
+      loop_->Round(std::move(tasks), &scheduler, &inbox, [&](size_t done, size_t total) {
+        std::fprintf(stderr, "\r[eval %s %s] %zu/%zu episodes", tag.c_str(), split.c_str(), done,
+                     total);
+      });
   std::fprintf(stderr, "\n");
   next_task_id_ = scheduler.position().next_task_id;
 
@@ -301,16 +317,21 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
         const Step& last = t.steps.back();
         p.heading = last.pose.yaw + (last.action == Action::kTurnLeft    ? turn
                                      : last.action == Action::kTurnRight ? -turn
-                                                                          : 0.0);
+                                                                         : 0.0);
         p.stop = last.action == Action::kStop;
       }
       pred.push_back(p);
     }
   }
-  env::WritePredictions(predictions, run_->File("predictions_" + tag + "_" + split + ".json").string());
+  env::WritePredictions(predictions,
+                        run_->File("predictions_" + tag + "_" + split + ".json").string());
   EvalSummary summary{split, tag, table.Mean()};
-  nlohmann::json j = {{"phase", "eval"}, {"tag", tag}, {"split", split}, {"version", version_},
-                      {"env_steps", env_steps_}, {"wall_seconds", NowSeconds() - started_},
+  nlohmann::json j = {{"phase", "eval"},
+                      {"tag", tag},
+                      {"split", split},
+                      {"version", version_},
+                      {"env_steps", env_steps_},
+                      {"wall_seconds", NowSeconds() - started_},
                       {"metrics", MeanJson(summary.mean)}};
   run_->AppendMetrics(j.dump());
   return summary;

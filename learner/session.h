@@ -36,16 +36,16 @@
 namespace budvln::learner {
 
 struct PretrainConfig {
-  int updates = 150;                // IL optimizer steps
+  int updates = 150;  // IL optimizer steps
   int instructions_per_update = 16;
   double lr = 1e-3;
-  double finetune_lr = 1e-4;        // learning rate of the fine-tuning phase
+  double finetune_lr = 1e-4;  // learning rate of the fine-tuning phase
   bool freeze_visual_in_finetune = true;
 };
 const config::Section<PretrainConfig>& PretrainConfigSection();
 
 struct DataConfig {
-  std::string dir = "data/quickstart";  // dataset root: <dir>/<split>/<split>.json.gz
+  std::string dir = "data/quickstart";         // dataset root: <dir>/<split>/<split>.json.gz
   std::string generate_preset = "quickstart";  // `budvln train` generates it when missing
   std::vector<std::string> eval_splits = {"val_unseen"};
   int eval_max_episodes = 0;  // 0: every episode of the split

@@ -65,10 +65,21 @@ UpdateStats Trainer::ComputeGradients(std::span<const Rollout> rollouts, const T
         planned.push_back({&r, adv.advantages});
         break;
       }
-      case RolloutKind::kRectification: ++stats.rectifications; planned.push_back({&r, {}}); break;
-      case RolloutKind::kDemo: ++stats.demos; planned.push_back({&r, {}}); break;
-      case RolloutKind::kDagger: ++stats.dagger; planned.push_back({&r, {}}); break;
-      case RolloutKind::kEval: ++stats.untrainable; break;  // nothing to train on
+      case RolloutKind::kRectification:
+        ++stats.rectifications;
+        planned.push_back({&r, {}});
+        break;
+      case RolloutKind::kDemo:
+        ++stats.demos;
+        planned.push_back({&r, {}});
+        break;
+      case RolloutKind::kDagger:
+        ++stats.dagger;
+        planned.push_back({&r, {}});
+        break;
+      case RolloutKind::kEval:
+        ++stats.untrainable;
+        break;  // nothing to train on
     }
   }
   stats.instructions = static_cast<int>(planned.size());
@@ -80,8 +91,8 @@ UpdateStats Trainer::ComputeGradients(std::span<const Rollout> rollouts, const T
     if (r.kind == RolloutKind::kGroup) {
       const double g = static_cast<double>(r.trajectories.size());
       for (size_t i = 0; i < r.trajectories.size(); ++i) {
-        seqs.push_back({&r, &r.trajectories[i], Sequence::Kind::kGrpo, p.advantages[i],
-                        per_instruction / g});
+        seqs.push_back(
+            {&r, &r.trajectories[i], Sequence::Kind::kGrpo, p.advantages[i], per_instruction / g});
         stats.advantage_abs_mean += std::abs(p.advantages[i]);
       }
     } else {
@@ -155,8 +166,8 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
     for (int t = 0; t < len; ++t) {
       float* dst = &obs_[static_cast<size_t>((int64_t{t} * B + b) * frame)];
       if (pixels) {
-        model::PixelsToInput(&o.pixels[static_cast<size_t>(t) * o.height * o.width * 3],
-                             o.height, o.width, dst);
+        model::PixelsToInput(&o.pixels[static_cast<size_t>(t) * o.height * o.width * 3], o.height,
+                             o.width, dst);
       } else {
         std::copy_n(&o.features[static_cast<size_t>(t) * o.dim], o.dim, dst);
       }
@@ -205,7 +216,8 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
     acts.resize(static_cast<size_t>(len));
     labels.resize(static_cast<size_t>(len));
     for (int t = 0; t < len; ++t) {
-      std::copy_n(&logits_[static_cast<size_t>(t * B + b) * kA], kA, &z[static_cast<size_t>(t) * kA]);
+      std::copy_n(&logits_[static_cast<size_t>(t * B + b) * kA], kA,
+                  &z[static_cast<size_t>(t) * kA]);
       acts[t] = static_cast<uint8_t>(tr.steps[t].action);
       labels[t] = tr.steps[t].label;
     }
@@ -222,8 +234,8 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
           blogp[t] = tr.steps[t].logprobs[acts[t]];
         }
         if (!with_kl) zr = z;  // beta = 0: the KL term vanishes
-        const GrpoStepStats gs = GrpoTrajectoryLoss(z, zr, acts, blogp, s.advantage,
-                                                     tr.temperature, grpo_, s.scale, g);
+        const GrpoStepStats gs =
+            GrpoTrajectoryLoss(z, zr, acts, blogp, s.advantage, tr.temperature, grpo_, s.scale, g);
         stats->loss_grpo += gs.loss;
         stats->kl += gs.kl * len;
         stats->clip_fraction += gs.clipped_steps;
@@ -256,9 +268,9 @@ UpdateStats Trainer::Update(std::span<const Rollout> rollouts, const TokenLookup
     stats.rejected_reason = "no instruction carried a signal";
     return stats;
   }
-  stats.grad_norm = model::GradNorm(*threads_, std::span<const float>(grads_).first(
-                                                   static_cast<size_t>(
-                                                       policy_->params().num_trainable())));
+  stats.grad_norm = model::GradNorm(
+      *threads_,
+      std::span<const float>(grads_).first(static_cast<size_t>(policy_->params().num_trainable())));
   if (!std::isfinite(stats.grad_norm) || !std::isfinite(stats.loss)) {
     stats.rejected_reason = "non-finite loss or gradient";
     return stats;

@@ -38,22 +38,22 @@
 namespace budvln::learner {
 
 // The instruction tokens of an episode (zero padded), as the dataset has them.
-using TokenLookup = std::function<const std::vector<int32_t>&(const std::string& split,
-                                                               int64_t episode_id)>;
+using TokenLookup =
+    std::function<const std::vector<int32_t>&(const std::string& split, int64_t episode_id)>;
 
 struct UpdateStats {
-  bool applied = false;   // false: rejected (non-finite or exploding gradient), or no signal
+  bool applied = false;  // false: rejected (non-finite or exploding gradient), or no signal
   std::string rejected_reason;
-  int instructions = 0;   // contributing instructions
+  int instructions = 0;  // contributing instructions
   int groups = 0, degenerate_groups = 0, rectifications = 0, demos = 0, dagger = 0;
-  int untrainable = 0;    // kEval answers to training tasks (nothing to train on)
+  int untrainable = 0;           // kEval answers to training tasks (nothing to train on)
   int64_t trajectory_steps = 0;  // steps through forward + backward
-  double loss = 0;        // total
+  double loss = 0;               // total
   double loss_grpo = 0, loss_rect = 0, loss_il = 0;  // contributions to the total
-  double kl = 0;           // mean over GRPO steps
-  double clip_fraction = 0;  // of GRPO steps
+  double kl = 0;                                     // mean over GRPO steps
+  double clip_fraction = 0;                          // of GRPO steps
   double mean_ratio = 0;
-  double reward_mean = 0, reward_std = 0;       // over GRPO trajectories
+  double reward_mean = 0, reward_std = 0;  // over GRPO trajectories
   double advantage_abs_mean = 0;
   double grad_norm = 0, lr = 0;
 };

@@ -9,7 +9,6 @@
 namespace budvln::actors {
 namespace {
 
-
 TEST_F(ActorCoreTest, DemoFollowsTheGroundTruth) {
   auto actor = Make(2, &one_);
   const auto rollouts = actor->Run(Tasks(Protocol::kDemo));

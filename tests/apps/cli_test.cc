@@ -29,8 +29,8 @@ TEST(CliTest, VersionNamesDependencies) {
 }
 
 TEST(CliTest, ConfigShowMergesFileAndOverrides) {
-  const auto r =
-      RunBudvln("config show --config " + SourceDir().string() + "/configs/quickstart.yaml --set run.seed=77");
+  const auto r = RunBudvln("config show --config " + SourceDir().string() +
+                           "/configs/quickstart.yaml --set run.seed=77");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("seed: 77"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("name: quickstart"), std::string::npos) << r.out;

@@ -22,13 +22,13 @@ struct EnvCfg {
 };
 
 const Section<TrainCfg>& TrainSection() {
-  static const auto* s = &(new Section<TrainCfg>("train"))
-                              ->Key("lr", &TrainCfg::lr, "learning rate", {.min = 0, .max = 1})
-                              .Key("updates", &TrainCfg::updates, "updates", {.min = 1})
-                              .Key("eval", &TrainCfg::eval, "evaluate")
-                              .Key("method", &TrainCfg::method, "method",
-                                   {.choices = {"budvln", "il", "dagger"}})
-                              .Key("sizes", &TrainCfg::sizes, "sizes", {.min = 1});
+  static const auto* s =
+      &(new Section<TrainCfg>("train"))
+           ->Key("lr", &TrainCfg::lr, "learning rate", {.min = 0, .max = 1})
+           .Key("updates", &TrainCfg::updates, "updates", {.min = 1})
+           .Key("eval", &TrainCfg::eval, "evaluate")
+           .Key("method", &TrainCfg::method, "method", {.choices = {"budvln", "il", "dagger"}})
+           .Key("sizes", &TrainCfg::sizes, "sizes", {.min = 1});
   return *s;
 }
 

@@ -14,8 +14,9 @@ class RunDirTest : public ::testing::Test {
   void SetUp() override {
     InitLogging("warn");
     RunConfigSection().Declare(&schema_);
-    root_ = fs::temp_directory_path() / ("budvln_rundir_" + std::to_string(::getpid()) + "_" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    root_ = fs::temp_directory_path() /
+            ("budvln_rundir_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(root_);
   }
   void TearDown() override {

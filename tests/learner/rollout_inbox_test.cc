@@ -62,8 +62,8 @@ TEST_F(InboxTest, AcceptsOnceThenDuplicate) {
 }
 
 TEST_F(InboxTest, StaleRolloutsAreDroppedAndTheTaskStaysOutstanding) {
-  EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 1), 3), Verdict::kStale);   // lag 2
-  EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 4), 3), Verdict::kStale);   // from the future
+  EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 1), 3), Verdict::kStale);  // lag 2
+  EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 4), 3), Verdict::kStale);  // from the future
   EXPECT_NE(scheduler_.Find(tasks_[1].task_id), nullptr);
   EXPECT_EQ(inbox_.Offer(Group(tasks_[1], 2), 3), Verdict::kAccepted);  // lag 1
 }

@@ -56,7 +56,7 @@ TEST(TaskSchedulerTest, CompleteCountsOnce) {
   EXPECT_EQ(s.outstanding(), 3u);
   EXPECT_TRUE(s.Complete(tasks[1].task_id));
   EXPECT_FALSE(s.Complete(tasks[1].task_id));  // duplicate
-  EXPECT_FALSE(s.Complete(999));                // unknown
+  EXPECT_FALSE(s.Complete(999));               // unknown
   EXPECT_EQ(s.outstanding(), 2u);
 }
 
