@@ -7,6 +7,19 @@
 
 #include "core/error.h"
 
+// Debian's libtbb is not built with ThreadSanitizer, so TSan cannot see the
+// happens-before edges the scheduler provides. Under TSan, For() states them
+// itself: the caller's writes happen before every task, and every task's
+// writes happen before For() returns.
+#if defined(__SANITIZE_THREAD__)
+#include <sanitizer/tsan_interface.h>
+#define BUDVLN_TSAN_RELEASE(addr) __tsan_release(addr)
+#define BUDVLN_TSAN_ACQUIRE(addr) __tsan_acquire(addr)
+#else
+#define BUDVLN_TSAN_RELEASE(addr) (void)(addr)
+#define BUDVLN_TSAN_ACQUIRE(addr) (void)(addr)
+#endif
+
 namespace budvln::model {
 
 struct Threads::Arena {
@@ -27,14 +40,19 @@ void Threads::For(int64_t n, const std::function<void(int64_t)>& fn) const {
     for (int64_t i = 0; i < n; ++i) fn(i);
     return;
   }
+  char sync = 0;
+  BUDVLN_TSAN_RELEASE(&sync);
   arena_->arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<int64_t>(0, n, 1),
         [&](const tbb::blocked_range<int64_t>& r) {
+          BUDVLN_TSAN_ACQUIRE(&sync);
           for (int64_t i = r.begin(); i != r.end(); ++i) fn(i);
+          BUDVLN_TSAN_RELEASE(&sync);
         },
         tbb::simple_partitioner());
   });
+  BUDVLN_TSAN_ACQUIRE(&sync);
 }
 
 const Threads& SerialThreads() {

@@ -6,6 +6,16 @@
 #include "model/policy.h"
 #include "model_testing.h"
 
+// Debian's libtbb is not built with ThreadSanitizer, so TSan cannot see the
+// synchronisation inside the TBB scheduler: model::Threads annotates the
+// hand-offs of our tasks, and races reported inside TBB's own inlined
+// scheduler code (tbb::detail::d1, e.g. range splitting) are suppressed.
+#if defined(__SANITIZE_THREAD__)
+extern "C" const char* __tsan_default_suppressions() {
+  return "race:tbb::detail::d1::\nrace:/oneapi/tbb/\n";
+}
+#endif
+
 namespace budvln::model {
 namespace {
 
