@@ -3,6 +3,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "core/tsan.h"
+
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -100,8 +102,11 @@ DatasetSummary GenerateDataset(const GenerateOptions& o, const Progress& progres
   std::mutex progress_mu;
   int done = 0;
   tbb::task_arena arena(o.gen.threads);
+  int tsan_sync = 0;  // an address for the TSan happens-before annotations
+  BUDVLN_TSAN_RELEASE(&tsan_sync);
   arena.execute([&] {
     tbb::parallel_for(0, houses, [&](int i) {
+      BUDVLN_TSAN_ACQUIRE(&tsan_sync);
       HouseEpisodes he = GenerateHouseEpisodes(i, o.seed, counts[i], o.gen, o.env, o.navmesh);
       const std::string glb = GlbPath(o.out_dir, i);
       std::error_code ec;
@@ -120,8 +125,10 @@ DatasetSummary GenerateDataset(const GenerateOptions& o, const Progress& progres
         std::lock_guard<std::mutex> lock(progress_mu);
         progress(++done, houses);
       }
+      BUDVLN_TSAN_RELEASE(&tsan_sync);
     });
   });
+  BUDVLN_TSAN_ACQUIRE(&tsan_sync);
 
   // Episodes in split order, house order, path order, instruction order.
   DatasetSummary summary;
