@@ -3,8 +3,6 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "core/tsan.h"
-
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -12,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "core/tsan.h"
 #include "env/dataset.h"
 #include "env/gen/path_events.h"
 #include "env/gen/visibility.h"
