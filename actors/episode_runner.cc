@@ -87,14 +87,7 @@ bool EpisodeRunner::wants_policy() const {
 std::array<float, kNumActions> EpisodeRunner::LogProbs(const float* logits,
                                                        float temperature) const {
   std::array<float, kNumActions> out{};
-  if (logits == nullptr) return out;
-  const double tau = temperature > 0 ? temperature : 1.0;
-  double m = -INFINITY;
-  for (int j = 0; j < kNumActions; ++j) m = std::max(m, logits[j] / tau);
-  double sum = 0;
-  for (int j = 0; j < kNumActions; ++j) sum += std::exp(logits[j] / tau - m);
-  const double lse = m + std::log(sum);
-  for (int j = 0; j < kNumActions; ++j) out[j] = static_cast<float>(logits[j] / tau - lse);
+  if (logits != nullptr) model::BehaviourLogProbs(kNumActions, logits, temperature, out.data());
   return out;
 }
 

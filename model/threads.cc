@@ -6,19 +6,11 @@
 #include <tbb/task_arena.h>
 
 #include "core/error.h"
+#include "core/tsan.h"
 
-// Debian's libtbb is not built with ThreadSanitizer, so TSan cannot see the
-// happens-before edges the scheduler provides. Under TSan, For() states them
-// itself: the caller's writes happen before every task, and every task's
-// writes happen before For() returns.
-#if defined(__SANITIZE_THREAD__)
-#include <sanitizer/tsan_interface.h>
-#define BUDVLN_TSAN_RELEASE(addr) __tsan_release(addr)
-#define BUDVLN_TSAN_ACQUIRE(addr) __tsan_acquire(addr)
-#else
-#define BUDVLN_TSAN_RELEASE(addr) (void)(addr)
-#define BUDVLN_TSAN_ACQUIRE(addr) (void)(addr)
-#endif
+// Debian's libtbb is not built with ThreadSanitizer, so For() states the
+// scheduler's happens-before edges itself (core/tsan.h): the caller's writes
+// happen before every task, and every task's writes before For() returns.
 
 namespace budvln::model {
 
