@@ -91,6 +91,10 @@ void Run(Job job, const TrainArgs& a) {
     actors.Restart(spec);
     loop.ForgetActors();
   });
+  if (a.resume && !session.Resume()) {
+    spdlog::info("nothing committed in {} yet: starting from the beginning", run.path().string());
+    run.RewindMetrics(0);
+  }
   std::vector<learner::EvalSummary> table;
   if (job == Job::kEval) {
     if (a.checkpoint.empty()) Fail("eval needs --checkpoint");
@@ -99,6 +103,9 @@ void Run(Job job, const TrainArgs& a) {
     table.push_back(session.Evaluate(a.split, "checkpoint"));
   } else {
     actors.Restart({"pixels", {}});
+    if (data.eval_untrained) {
+      for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "untrained"));
+    }
     session.Pretrain();
     for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "pretrained"));
     if (job == Job::kTrain) {

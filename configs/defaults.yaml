@@ -327,3 +327,5 @@ data:
   eval_splits: [val_unseen]
   # Evaluate at most this many episodes per split (0: all)
   eval_max_episodes: 0
+  # Also evaluate the untrained policy before pretraining (a table row)
+  eval_untrained: false

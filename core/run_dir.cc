@@ -1,5 +1,6 @@
 #include "core/run_dir.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <sstream>
@@ -94,8 +95,13 @@ RunDir RunDir::Open(const std::string& root, const std::string& name, Mode mode,
   }
   WriteFileAtomic(path / "config.yaml", yaml);
   AddLogFile((path / "log.txt").string());
-  dir.metrics_.open(path / "metrics.jsonl", std::ios::app);
-  if (!dir.metrics_) Fail("cannot open '{}'", (path / "metrics.jsonl").string());
+  const fs::path metrics = path / "metrics.jsonl";
+  if (fs::exists(metrics)) {
+    const std::string text = ReadFile(metrics);
+    dir.metrics_lines_ = static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+  }
+  dir.metrics_.open(metrics, std::ios::app);
+  if (!dir.metrics_) Fail("cannot open '{}'", metrics.string());
   return dir;
 }
 
@@ -103,6 +109,32 @@ void RunDir::AppendMetrics(const std::string& json_line) {
   std::lock_guard<std::mutex> lock(*metrics_mu_);
   metrics_ << json_line << '\n';
   metrics_.flush();
+  ++metrics_lines_;
+}
+
+size_t RunDir::metrics_lines() const {
+  std::lock_guard<std::mutex> lock(*metrics_mu_);
+  return metrics_lines_;
+}
+
+void RunDir::RewindMetrics(size_t lines) {
+  std::lock_guard<std::mutex> lock(*metrics_mu_);
+  const fs::path metrics = path_ / "metrics.jsonl";
+  metrics_.flush();
+  const std::string text = ReadFile(metrics);
+  size_t end = 0;
+  for (size_t i = 0; i < lines; ++i) {
+    const size_t nl = text.find('\n', end);
+    if (nl == std::string::npos) {
+      Fail("{}: has {} complete lines, the checkpoint expects {}", metrics.string(), i, lines);
+    }
+    end = nl + 1;
+  }
+  metrics_.close();
+  WriteFileAtomic(metrics, text.substr(0, end));
+  metrics_lines_ = lines;
+  metrics_.open(metrics, std::ios::app);
+  if (!metrics_) Fail("cannot open '{}'", metrics.string());
 }
 
 }  // namespace budvln

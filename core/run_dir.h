@@ -44,6 +44,12 @@ class RunDir {
 
   // Appends one JSON object (one line) to metrics.jsonl and flushes it.
   void AppendMetrics(const std::string& json_line);
+  // Lines metrics.jsonl holds (those found on opening plus those appended).
+  size_t metrics_lines() const;
+  // Keeps the first `lines` lines of metrics.jsonl and drops the rest: a
+  // resumed run rewinds to its checkpoint, then appends what it redoes.
+  // Throws Error if the file holds fewer lines.
+  void RewindMetrics(size_t lines);
 
   RunDir(RunDir&&) noexcept;
   RunDir& operator=(RunDir&&) noexcept;
@@ -53,7 +59,8 @@ class RunDir {
   explicit RunDir(std::filesystem::path path);
   std::filesystem::path path_;
   std::unique_ptr<std::mutex> metrics_mu_;
-  std::ofstream metrics_;  // guarded by *metrics_mu_
+  std::ofstream metrics_;    // guarded by *metrics_mu_
+  size_t metrics_lines_ = 0;  // guarded by *metrics_mu_
 };
 
 // Writes `contents` to `path` atomically (temporary file + rename), so a

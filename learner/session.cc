@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -18,6 +19,30 @@ namespace {
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+
+// The live progress line: rewritten in place on a terminal; on a pipe or a
+// file only the reports marked `keep` are written, one per line.
+class ProgressLine {
+ public:
+  ProgressLine() : tty_(isatty(fileno(stderr)) != 0) {}
+  ~ProgressLine() { End(); }
+  void Show(const std::string& text, bool keep) {
+    if (tty_) {
+      std::fprintf(stderr, "\r%s\x1b[K", text.c_str());
+      open_ = true;
+    } else if (keep) {
+      std::fprintf(stderr, "%s\n", text.c_str());
+    }
+  }
+  void End() {
+    if (open_) std::fprintf(stderr, "\n");
+    open_ = false;
+  }
+
+ private:
+  bool tty_;
+  bool open_ = false;
+};
 
 GroRoute RouteOf(Method m) {
   switch (m) {
@@ -48,19 +73,6 @@ const char* EndReasonName(EndReason r) {
   return "?";
 }
 
-nlohmann::json MeanJson(const env::MeanMetrics& m) {
-  return {{"episodes", m.episodes},
-          {"ne", m.distance_to_goal},
-          {"os", m.oracle_success},
-          {"sr", m.success},
-          {"spl", m.spl},
-          {"ndtw", m.ndtw},
-          {"sdtw", m.sdtw},
-          {"path_length", m.path_length},
-          {"oracle_ne", m.oracle_navigation_error},
-          {"steps", m.steps_taken}};
-}
-
 }  // namespace
 
 const config::Section<PretrainConfig>& PretrainConfigSection() {
@@ -87,7 +99,9 @@ const config::Section<DataConfig>& DataConfigSection() {
                 "Preset `budvln train` generates into data.dir when it is missing ('' = never)")
            .Key("eval_splits", &C::eval_splits, "Splits evaluated at the end of a run")
            .Key("eval_max_episodes", &C::eval_max_episodes,
-                "Evaluate at most this many episodes per split (0: all)", {.min = 0});
+                "Evaluate at most this many episodes per split (0: all)", {.min = 0})
+           .Key("eval_untrained", &C::eval_untrained,
+                "Also evaluate the untrained policy before pretraining (a table row)");
   return *section;
 }
 
@@ -103,7 +117,8 @@ TrainingSession::TrainingSession(const config::Config& config, RunDir* run, Lear
       loop_(loop),
       threads_(threads),
       on_phase_(std::move(on_phase)),
-      started_(NowSeconds()) {
+      started_(NowSeconds()),
+      store_(run->File("state")) {
   MethodFromName(learner_.method);  // validates early
   current_ = MakePolicy(false);
 }
@@ -139,15 +154,60 @@ void TrainingSession::LoadWeights(const std::string& checkpoint) {
   model::LoadCheckpoint(checkpoint, &current_->params());
 }
 
+bool TrainingSession::Resume() {
+  std::optional<RunState> s = store_.Load();
+  if (!s) return false;
+  model::LoadCheckpoint(store_.BaseFile(*s).string(), &current_->params());
+  run_->RewindMetrics(s->metrics_lines);
+  state_ = *s;
+  version_ = s->version;
+  env_steps_ = s->env_steps;
+  next_task_id_ = s->next_task_id;
+  started_ = NowSeconds() - s->wall_seconds;
+  spdlog::info("resuming after {}{} (weights version {})",
+               s->finished.empty() ? "the start" : s->finished.back(),
+               s->phase ? fmt::format(", {} update {}", s->phase->phase, s->phase->updates_done)
+                        : "",
+               version_);
+  return true;
+}
+
+void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, int updates_done,
+                             const TaskScheduler::Position& position) {
+  state_.version = version_;
+  state_.env_steps = env_steps_;
+  state_.next_task_id = next_task_id_;
+  state_.wall_seconds = NowSeconds() - started_;
+  state_.metrics_lines = run_->metrics_lines();
+  std::string trained, optimizer;
+  if (trainer) {
+    state_.phase = PhaseProgress{phase, updates_done, position};
+    trained = model::SerializeCheckpoint(trainer->policy().params());
+    optimizer = trainer->optimizer().SerializeState();
+  } else {
+    state_.phase.reset();
+  }
+  store_.Save(&state_, model::SerializeCheckpoint(current_->params()), trained, optimizer);
+}
+
+void TrainingSession::Finish(const std::string& stage) {
+  state_.finished.push_back(stage);
+  Commit(nullptr, "", 0, {});
+}
+
 void TrainingSession::Pretrain() {
+  if (state_.Finished("pretrain")) return;
   RunPhase(Method::kIl, pretrain_.updates, pretrain_.instructions_per_update, "pretrain");
   model::SaveCheckpoint(run_->File("pretrained.ckpt").string(), current_->params());
+  Finish("pretrain");
 }
 
 void TrainingSession::FineTune() {
+  if (state_.Finished("finetune")) return;
   const Method m = MethodFromName(learner_.method);
   RunPhase(m, learner_.updates, learner_.instructions_per_update, "finetune");
   model::SaveCheckpoint(run_->File("finetuned.ckpt").string(), current_->params());
+  Finish("finetune");
 }
 
 void TrainingSession::RunPhase(Method method, int updates, int per_update,
@@ -175,15 +235,29 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
   const auto lease = std::chrono::duration_cast<TaskScheduler::Clock::duration>(
       std::chrono::duration<double>(learner_.lease_seconds));
   TaskScheduler scheduler("train", ids, MixSeed(seed_, HashName(phase)), lease);
-  scheduler.set_position({0, 0, next_task_id_});
   InboxConfig icfg;
   icfg.max_policy_lag = learner_.max_policy_lag + learner_.publish_every - 1;
   icfg.max_steps = config_.GetInt("env.max_steps");
   RolloutInbox inbox(icfg, &scheduler);
 
-  loop_->Publish(trainer.policy(), ++version_);
+  int first = 1;
+  if (state_.phase && state_.phase->phase == phase) {
+    // Resumed inside this phase: the checkpoint's weights were published as
+    // version_ when it was taken.
+    model::LoadCheckpoint(store_.TrainerFile(state_).string(), &trainer.policy().params());
+    const std::string optimizer = store_.OptimizerFile(state_).string();
+    trainer.optimizer().RestoreState(ReadFile(optimizer), optimizer);
+    scheduler.set_position(state_.phase->position);
+    first = state_.phase->updates_done + 1;
+    loop_->Publish(trainer.policy(), version_);
+  } else {
+    scheduler.set_position({0, 0, next_task_id_});
+    loop_->Publish(trainer.policy(), ++version_);
+  }
+  bool unpublished = false;  // the trained weights differ from the published ones
+  ProgressLine progress;
   const Protocol protocol = ProtocolOf(method);
-  for (int u = 1; u <= updates; ++u) {
+  for (int u = first; u <= updates; ++u) {
     const int iteration = (u - 1) * learner_.dagger_epochs / std::max(1, updates);
     const float beta = static_cast<float>(std::pow(learner_.dagger_p, iteration + 1));
     std::vector<Task> tasks =
@@ -195,20 +269,26 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
     }
     const auto rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox, {});
     const UpdateStats s = trainer.Update(rollouts, Tokens());
-    if (s.applied && u % learner_.publish_every == 0) loop_->Publish(trainer.policy(), ++version_);
+    unpublished = unpublished || s.applied;
+    if (unpublished && u % learner_.publish_every == 0) {
+      loop_->Publish(trainer.policy(), ++version_);
+      unpublished = false;
+    }
     LogUpdate(phase, u, s, rollouts);
-    std::fprintf(stderr, "\r[%s] update %d/%d  loss %.4f  groups %d rect %d  |g| %.3g  %s",
-                 phase.c_str(), u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
-                 s.applied ? "" : s.rejected_reason.c_str());
+    progress.Show(fmt::format("[{}] update {}/{}  loss {:.4f}  groups {} rect {}  |g| {:.3g}  {}",
+                              phase, u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
+                              s.applied ? "" : s.rejected_reason),
+                  true);
     if (u % learner_.checkpoint_every == 0) {
       model::SaveCheckpoint(run_->File(phase + ".ckpt").string(), trainer.policy().params());
+      if (!unpublished) Commit(&trainer, phase, u, scheduler.position());
     }
   }
-  std::fprintf(stderr, "\n");
+  progress.End();
   next_task_id_ = scheduler.position().next_task_id;
   current_ = MakePolicy(false);
   current_->params().CopyValuesFrom(trainer.policy().params());
-  if (version_ != loop_->published_version()) loop_->Publish(*current_, ++version_);
+  if (unpublished) loop_->Publish(*current_, ++version_);
 }
 
 void TrainingSession::LogUpdate(const std::string& phase, int update, const UpdateStats& s,
@@ -258,6 +338,8 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
 }
 
 EvalSummary TrainingSession::Evaluate(const std::string& split, const std::string& tag) {
+  const std::string stage = "eval/" + tag + "/" + split;
+  if (state_.Finished(stage)) return {split, tag, state_.evaluations.at(stage)};
   const env::Dataset& ds = dataset(split);
   std::vector<int64_t> ids;
   for (const auto& e : ds.episodes) {
@@ -274,17 +356,19 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
   icfg.max_policy_lag = 0;
   icfg.max_steps = config_.GetInt("env.max_steps");
   RolloutInbox inbox(icfg, &scheduler);
-  if (loop_->published_version() != version_ || version_ == 0) {
-    loop_->Publish(*current_, ++version_);
-  }
+  // current_ is the weights of version_ (a resumed run publishes them again
+  // under the same version).
+  if (version_ == 0) ++version_;
+  if (loop_->published_version() != version_) loop_->Publish(*current_, version_);
+  ProgressLine progress;
   auto tasks = scheduler.IssueEach(Protocol::kEval, ids, TaskScheduler::Clock::now());
   for (Task& t : tasks) t.temperature = 0.f;
   const auto rollouts =
       loop_->Round(std::move(tasks), &scheduler, &inbox, [&](size_t done, size_t total) {
-        std::fprintf(stderr, "\r[eval %s %s] %zu/%zu episodes", tag.c_str(), split.c_str(), done,
-                     total);
+        progress.Show(fmt::format("[eval {} {}] {}/{} episodes", tag, split, done, total),
+                      done == total || done % 25 == 0);
       });
-  std::fprintf(stderr, "\n");
+  progress.End();
   next_task_id_ = scheduler.position().next_task_id;
 
   env::MetricsTable table;
@@ -332,8 +416,10 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
                       {"version", version_},
                       {"env_steps", env_steps_},
                       {"wall_seconds", NowSeconds() - started_},
-                      {"metrics", MeanJson(summary.mean)}};
+                      {"metrics", MeanMetricsJson(summary.mean)}};
   run_->AppendMetrics(j.dump());
+  state_.evaluations[stage] = summary.mean;
+  Finish(stage);
   return summary;
 }
 

@@ -14,6 +14,15 @@
 // triggers, rewards, KL, clip fraction, gradient norm, lr, env steps, wall
 // time). Each phase ends with a checkpoint.
 //
+// Run state (learner/run_state.h): every learner.checkpoint_every updates and
+// at the end of every stage (a phase, an evaluation) the session commits its
+// state to <run>/state/. After Resume(), Pretrain(), FineTune() and
+// Evaluate() skip the stages already finished (an evaluation returns its
+// stored means) and continue the phase in progress from its last checkpoint,
+// so a resumed run ends with the same weights, evaluations and metrics as an
+// uninterrupted one. A checkpoint is committed only where the published
+// weights equal the trained ones (always with publish_every = 1).
+//
 // Thread safety: one thread.
 #pragma once
 
@@ -29,6 +38,7 @@
 #include "env/metrics.h"
 #include "learner/learner_config.h"
 #include "learner/learner_loop.h"
+#include "learner/run_state.h"
 #include "learner/trainer.h"
 #include "model/model_config.h"
 #include "model/threads.h"
@@ -49,6 +59,7 @@ struct DataConfig {
   std::string generate_preset = "quickstart";  // `budvln train` generates it when missing
   std::vector<std::string> eval_splits = {"val_unseen"};
   int eval_max_episodes = 0;  // 0: every episode of the split
+  bool eval_untrained = false;  // also evaluate the freshly initialised policy
 };
 const config::Section<DataConfig>& DataConfigSection();
 
@@ -70,6 +81,11 @@ class TrainingSession {
   TrainingSession(const config::Config& config, RunDir* run, LearnerLoop* loop,
                   const model::Threads* threads, PhaseHook on_phase);
 
+  // Continues from <run>/state/ when it holds a committed state: restores the
+  // weights, versions, counters and wall time, and cuts metrics.jsonl back to
+  // the checkpoint. Returns false (and changes nothing) when there is none.
+  bool Resume();
+
   void Pretrain();
   void FineTune();
   // Evaluates the current weights; `tag` names the output files.
@@ -86,6 +102,11 @@ class TrainingSession {
                  const std::vector<Rollout>& rollouts);
   std::unique_ptr<model::Policy> MakePolicy(bool freeze_visual) const;
   TokenLookup Tokens();
+  // Commits the run state: between stages (trainer == nullptr) or inside a
+  // phase after `updates_done` updates.
+  void Commit(const Trainer* trainer, const std::string& phase, int updates_done,
+              const TaskScheduler::Position& position);
+  void Finish(const std::string& stage);
 
   const config::Config& config_;
   LearnerConfig learner_;
@@ -103,6 +124,8 @@ class TrainingSession {
   uint64_t env_steps_ = 0;
   double started_ = 0;
   uint64_t next_task_id_ = 1;
+  RunStateStore store_;
+  RunState state_;
 };
 
 }  // namespace budvln::learner

@@ -77,6 +77,7 @@ class Trainer {
   model::Policy& policy() { return *policy_; }
   const model::Policy& policy() const { return *policy_; }
   model::AdamW& optimizer() { return optimizer_; }
+  const model::AdamW& optimizer() const { return optimizer_; }
 
  private:
   struct Sequence;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
+#include "core/rng.h"
 
 namespace budvln::model {
 namespace {
@@ -60,7 +62,9 @@ double GradNorm(const Threads& th, std::span<const float> g) {
 }
 
 AdamW::AdamW(const AdamWOptions& options, const ParamStore<float>& params)
-    : options_(options), layout_version_(params.layout_version()) {
+    : options_(options),
+      layout_version_(params.layout_version()),
+      layout_hash_(params.LayoutHash()) {
   const int64_t n = params.num_trainable();
   m_.assign(n, 0.f);
   v_.assign(n, 0.f);
@@ -108,6 +112,74 @@ StepReport AdamW::Step(const Threads& th, ParamStore<float>* params, std::span<c
   report.applied = true;
   report.step = step_;
   return report;
+}
+
+namespace {
+
+constexpr char kStateMagic[8] = {'B', 'U', 'D', 'V', 'L', 'N', 'O', 'P'};
+constexpr uint32_t kStateVersion = 1;
+
+template <typename V>
+void PutRaw(std::string* out, const V* v, size_t count) {
+  out->append(reinterpret_cast<const char*>(v), sizeof(V) * count);
+}
+
+}  // namespace
+
+std::string AdamW::SerializeState() const {
+  std::string out(kStateMagic, sizeof(kStateMagic));
+  const int64_t n = static_cast<int64_t>(m_.size());
+  PutRaw(&out, &kStateVersion, 1);
+  PutRaw(&out, &layout_hash_, 1);
+  PutRaw(&out, &step_, 1);
+  PutRaw(&out, &n, 1);
+  PutRaw(&out, m_.data(), m_.size());
+  PutRaw(&out, v_.data(), v_.size());
+  const uint64_t checksum = HashName(out);
+  PutRaw(&out, &checksum, 1);
+  return out;
+}
+
+void AdamW::RestoreState(std::string_view bytes, const std::string& source) {
+  const int64_t n = static_cast<int64_t>(m_.size());
+  const size_t header = sizeof(kStateMagic) + sizeof(uint32_t) + 3 * sizeof(int64_t);
+  const size_t expected = header + 2 * sizeof(float) * static_cast<size_t>(n) + sizeof(uint64_t);
+  if (bytes.size() < header || std::memcmp(bytes.data(), kStateMagic, sizeof(kStateMagic)) != 0) {
+    Fail("{}: not an optimizer state file", source);
+  }
+  auto get = [&](size_t offset, auto* v) { std::memcpy(v, bytes.data() + offset, sizeof(*v)); };
+  uint32_t version = 0;
+  uint64_t layout = 0;
+  int64_t step = 0, count = 0;
+  size_t at = sizeof(kStateMagic);
+  get(at, &version);
+  at += sizeof(version);
+  get(at, &layout);
+  at += sizeof(layout);
+  get(at, &step);
+  at += sizeof(step);
+  get(at, &count);
+  at += sizeof(count);
+  if (version != kStateVersion) {
+    Fail("{}: optimizer state format {} (this build reads {})", source, version, kStateVersion);
+  }
+  if (layout != layout_hash_ || count != n) {
+    Fail("{}: optimizer state of another model or trainable layout ({} values, this one has {})",
+         source, count, n);
+  }
+  if (bytes.size() != expected) {
+    Fail("{}: optimizer state is {} bytes, expected {} (truncated or corrupt)", source,
+         bytes.size(), expected);
+  }
+  uint64_t stored = 0;
+  get(expected - sizeof(stored), &stored);
+  if (stored != HashName(bytes.substr(0, expected - sizeof(stored)))) {
+    Fail("{}: optimizer state checksum mismatch (corrupt file)", source);
+  }
+  if (step < 0) Fail("{}: negative optimizer step {}", source, step);
+  std::memcpy(m_.data(), bytes.data() + at, sizeof(float) * n);
+  std::memcpy(v_.data(), bytes.data() + at + sizeof(float) * n, sizeof(float) * n);
+  step_ = step;
 }
 
 }  // namespace budvln::model

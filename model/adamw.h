@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "model/model_config.h"
@@ -64,9 +65,20 @@ class AdamW {
   int64_t step() const { return step_; }
   const AdamWOptions& options() const { return options_; }
 
+  // The optimizer's state (step count and moments) for run checkpoints:
+  //   "BUDVLNOP" | u32 format version | u64 layout hash | i64 step | i64 n
+  //   | f32 m[n] | f32 v[n] | u64 FNV-1a 64 of every preceding byte
+  // RestoreState verifies the size, magic, version, checksum and that the
+  // layout (architecture and trainable groups) is the one this optimizer was
+  // made for; on any mismatch it throws Error naming `source` and changes
+  // nothing. Options are configuration and are not stored.
+  std::string SerializeState() const;
+  void RestoreState(std::string_view bytes, const std::string& source);
+
  private:
   AdamWOptions options_;
   uint64_t layout_version_;
+  uint64_t layout_hash_;
   std::vector<float> m_, v_;
   std::vector<uint8_t> decay_;  // per trainable element
   int64_t step_ = 0;

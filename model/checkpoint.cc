@@ -6,20 +6,12 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/rng.h"  // HashName: FNV-1a 64, the checksum
 
 namespace budvln::model {
 namespace {
 
 constexpr char kMagic[8] = {'B', 'U', 'D', 'V', 'L', 'N', 'C', 'K'};
-
-uint64_t Fnv1a(std::string_view bytes) {
-  uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 template <typename V>
 void Put(std::string* out, V v) {
@@ -75,7 +67,7 @@ std::string SerializeCheckpoint(const ParamStore<float>& params) {
     const float* v = params.data(static_cast<int>(i));
     out.append(reinterpret_cast<const char*>(v), params.tensors()[i].size * sizeof(float));
   }
-  Put<uint64_t>(&out, Fnv1a(out));
+  Put<uint64_t>(&out, HashName(out));
   return out;
 }
 
@@ -96,7 +88,7 @@ void ParseCheckpoint(std::string_view bytes, const std::string& source, ParamSto
   const std::string_view body = bytes.substr(0, bytes.size() - 8);
   uint64_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (stored != Fnv1a(body)) Fail("{}: checkpoint checksum mismatch (corrupt file)", source);
+  if (stored != HashName(body)) Fail("{}: checkpoint checksum mismatch (corrupt file)", source);
   const uint64_t arch = r.Get<uint64_t>("architecture hash");
   if (arch != params->ArchHash()) {
     Fail(

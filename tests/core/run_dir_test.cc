@@ -60,6 +60,32 @@ TEST_F(RunDirTest, ResumeNeedsAnExistingDirWithTheSameConfig) {
   EXPECT_THROW(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, other), Error);
 }
 
+TEST_F(RunDirTest, RewindKeepsTheFirstLinesAndCountsThem) {
+  config::Config cfg(schema_);
+  {
+    RunDir dir = RunDir::Open(root_.string(), "r", RunDir::Mode::kCreate, cfg);
+    for (int i = 1; i <= 4; ++i) dir.AppendMetrics("{\"u\":" + std::to_string(i) + "}");
+    EXPECT_EQ(dir.metrics_lines(), 4u);
+  }
+  RunDir dir = RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg);
+  EXPECT_EQ(dir.metrics_lines(), 4u);  // counted on opening
+  dir.RewindMetrics(2);
+  dir.AppendMetrics("{\"u\":3}");
+  EXPECT_EQ(dir.metrics_lines(), 3u);
+  EXPECT_EQ(ReadFile(root_ / "r" / "metrics.jsonl"), "{\"u\":1}\n{\"u\":2}\n{\"u\":3}\n");
+  // Rewinding past the end is an error that names the file, and loses nothing.
+  try {
+    dir.RewindMetrics(9);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.jsonl"), std::string::npos) << e.what();
+  }
+  dir.AppendMetrics("{\"u\":4}");
+  EXPECT_EQ(dir.metrics_lines(), 4u);
+  EXPECT_EQ(ReadFile(root_ / "r" / "metrics.jsonl"),
+            "{\"u\":1}\n{\"u\":2}\n{\"u\":3}\n{\"u\":4}\n");
+}
+
 TEST_F(RunDirTest, RejectsPathLikeNames) {
   config::Config cfg(schema_);
   EXPECT_THROW(RunDir::Open(root_.string(), "../x", RunDir::Mode::kCreate, cfg), Error);

@@ -178,6 +178,63 @@ TEST(AdamWTest, MatchesTheFormulaWithDecayAndClipping) {
   EXPECT_EQ(opt.step(), 1);
 }
 
+// Steps `opt` on a fixed pseudo-gradient, `steps` times.
+void StepOn(AdamW* opt, ParamStore<float>* p, int steps, float phase) {
+  std::vector<float> g(p->size());
+  for (int s = 0; s < steps; ++s) {
+    for (size_t i = 0; i < g.size(); ++i) g[i] = std::sin(0.37f * float(i) + phase + float(s));
+    ASSERT_TRUE(opt->Step(SerialThreads(), p, g).applied);
+  }
+}
+
+TEST(AdamWTest, RestoredStateContinuesBitwiseLikeAnUninterruptedOptimizer) {
+  AdamWOptions o;
+  o.lr = 1e-2, o.schedule = LrSchedule::kCosine, o.warmup_steps = 2, o.total_steps = 10;
+  Policy a(TinyConfig()), b(TinyConfig());
+  AdamW opt_a(o, a.params());
+  StepOn(&opt_a, &a.params(), 4, 0.f);
+  const std::string state = opt_a.SerializeState();
+  b.params().CopyValuesFrom(a.params());
+  AdamW opt_b(o, b.params());
+  opt_b.RestoreState(state, "state.bin");
+  EXPECT_EQ(opt_b.step(), 4);
+  StepOn(&opt_a, &a.params(), 3, 1.f);
+  StepOn(&opt_b, &b.params(), 3, 1.f);
+  const std::vector<float> va(a.params().values().begin(), a.params().values().end());
+  const std::vector<float> vb(b.params().values().begin(), b.params().values().end());
+  EXPECT_EQ(va, vb);
+  EXPECT_EQ(opt_a.SerializeState(), opt_b.SerializeState());
+}
+
+TEST(AdamWTest, CorruptOrMismatchedStateIsRejectedAndNothingChanges) {
+  Policy policy(TinyConfig());
+  AdamW opt(AdamWOptions{}, policy.params());
+  StepOn(&opt, &policy.params(), 2, 0.f);
+  const std::string good = opt.SerializeState();
+  auto message = [](AdamW* target, const std::string& bytes) -> std::string {
+    try {
+      target->RestoreState(bytes, "opt.bin");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  AdamW fresh(AdamWOptions{}, policy.params());
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x40;
+  EXPECT_NE(message(&fresh, flipped).find("opt.bin: optimizer state checksum"), std::string::npos);
+  EXPECT_NE(message(&fresh, good.substr(0, good.size() - 9)).find("truncated"), std::string::npos);
+  EXPECT_NE(message(&fresh, "not a state").find("not an optimizer state"), std::string::npos);
+  // Another trainable layout (the visual encoder frozen) is refused.
+  Policy frozen(TinyConfig());
+  frozen.params().SetTrainable(Group::kVisual, false);
+  AdamW other(AdamWOptions{}, frozen.params());
+  EXPECT_NE(message(&other, good).find("another model or trainable layout"), std::string::npos);
+  EXPECT_EQ(fresh.step(), 0);  // every failure left it untouched
+  EXPECT_EQ(message(&fresh, good), "");
+  EXPECT_EQ(fresh.step(), 2);
+}
+
 TEST(AdamWTest, LearningRateSchedules) {
   AdamWOptions o;
   o.lr = 1.0;

@@ -1,0 +1,157 @@
+#include "learner/run_state.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "core/run_dir.h"
+
+namespace budvln::learner {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+template <typename T>
+T Get(const nlohmann::json& j, const char* key, const std::string& source) {
+  auto it = j.find(key);
+  if (it == j.end()) Fail("{}: missing key '{}'", source, key);
+  try {
+    return it->get<T>();
+  } catch (const nlohmann::json::exception&) {
+    Fail("{}: key '{}' has the wrong type", source, key);
+  }
+}
+
+std::string Numbered(const char* stem, uint64_t sequence, const char* ext) {
+  return std::string(stem) + "-" + std::to_string(sequence) + ext;
+}
+
+}  // namespace
+
+bool RunState::Finished(const std::string& stage) const {
+  return std::find(finished.begin(), finished.end(), stage) != finished.end();
+}
+
+nlohmann::json MeanMetricsJson(const env::MeanMetrics& m) {
+  return {{"episodes", m.episodes},
+          {"ne", m.distance_to_goal},
+          {"os", m.oracle_success},
+          {"sr", m.success},
+          {"spl", m.spl},
+          {"ndtw", m.ndtw},
+          {"sdtw", m.sdtw},
+          {"path_length", m.path_length},
+          {"oracle_ne", m.oracle_navigation_error},
+          {"steps", m.steps_taken}};
+}
+
+env::MeanMetrics MeanMetricsFromJson(const nlohmann::json& j, const std::string& source) {
+  env::MeanMetrics m;
+  m.episodes = Get<int64_t>(j, "episodes", source);
+  m.distance_to_goal = Get<double>(j, "ne", source);
+  m.oracle_success = Get<double>(j, "os", source);
+  m.success = Get<double>(j, "sr", source);
+  m.spl = Get<double>(j, "spl", source);
+  m.ndtw = Get<double>(j, "ndtw", source);
+  m.sdtw = Get<double>(j, "sdtw", source);
+  m.path_length = Get<double>(j, "path_length", source);
+  m.oracle_navigation_error = Get<double>(j, "oracle_ne", source);
+  m.steps_taken = Get<double>(j, "steps", source);
+  return m;
+}
+
+RunStateStore::RunStateStore(fs::path dir) : dir_(std::move(dir)) {}
+
+fs::path RunStateStore::BaseFile(const RunState& s) const {
+  return dir_ / Numbered("base", s.sequence, ".ckpt");
+}
+fs::path RunStateStore::TrainerFile(const RunState& s) const {
+  return dir_ / Numbered("trainer", s.sequence, ".ckpt");
+}
+fs::path RunStateStore::OptimizerFile(const RunState& s) const {
+  return dir_ / Numbered("optimizer", s.sequence, ".bin");
+}
+
+std::optional<RunState> RunStateStore::Load() const {
+  const fs::path file = dir_ / "state.json";
+  if (!fs::exists(file)) return std::nullopt;
+  const std::string source = file.string();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFile(file));
+  } catch (const nlohmann::json::parse_error& e) {
+    Fail("{}: not valid JSON ({})", source, e.what());
+  }
+  RunState s;
+  s.sequence = Get<uint64_t>(j, "sequence", source);
+  s.finished = Get<std::vector<std::string>>(j, "finished", source);
+  const auto evaluations = Get<nlohmann::json>(j, "evaluations", source);
+  for (const auto& [stage, means] : evaluations.items()) {
+    s.evaluations[stage] = MeanMetricsFromJson(means, source + ": evaluations." + stage);
+  }
+  s.version = Get<uint64_t>(j, "version", source);
+  s.env_steps = Get<uint64_t>(j, "env_steps", source);
+  s.next_task_id = Get<uint64_t>(j, "next_task_id", source);
+  s.wall_seconds = Get<double>(j, "wall_seconds", source);
+  s.metrics_lines = Get<size_t>(j, "metrics_lines", source);
+  if (j.contains("phase") && !j["phase"].is_null()) {
+    const nlohmann::json& p = j["phase"];
+    const std::string psource = source + ": phase";
+    PhaseProgress progress;
+    progress.phase = Get<std::string>(p, "name", psource);
+    progress.updates_done = Get<int>(p, "updates_done", psource);
+    progress.position.epoch = Get<uint64_t>(p, "epoch", psource);
+    progress.position.index = Get<uint64_t>(p, "index", psource);
+    progress.position.next_task_id = Get<uint64_t>(p, "next_task_id", psource);
+    s.phase = progress;
+  }
+  std::vector<fs::path> needed = {BaseFile(s)};
+  if (s.phase) needed.insert(needed.end(), {TrainerFile(s), OptimizerFile(s)});
+  for (const fs::path& f : needed) {
+    if (!fs::exists(f)) Fail("{}: names '{}', which is missing", source, f.string());
+  }
+  return s;
+}
+
+void RunStateStore::Save(RunState* state, const std::string& base, const std::string& trainer,
+                         const std::string& optimizer) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) Fail("cannot create '{}': {}", dir_.string(), ec.message());
+  ++state->sequence;
+  WriteFileAtomic(BaseFile(*state), base);
+  if (state->phase) {
+    WriteFileAtomic(TrainerFile(*state), trainer);
+    WriteFileAtomic(OptimizerFile(*state), optimizer);
+  }
+  nlohmann::json evaluations = nlohmann::json::object();
+  for (const auto& [stage, means] : state->evaluations) evaluations[stage] = MeanMetricsJson(means);
+  nlohmann::json j = {{"sequence", state->sequence},
+                      {"finished", state->finished},
+                      {"evaluations", evaluations},
+                      {"version", state->version},
+                      {"env_steps", state->env_steps},
+                      {"next_task_id", state->next_task_id},
+                      {"wall_seconds", state->wall_seconds},
+                      {"metrics_lines", state->metrics_lines},
+                      {"phase", nullptr}};
+  if (state->phase) {
+    const PhaseProgress& p = *state->phase;
+    j["phase"] = {{"name", p.phase},
+                  {"updates_done", p.updates_done},
+                  {"epoch", p.position.epoch},
+                  {"index", p.position.index},
+                  {"next_task_id", p.position.next_task_id}};
+  }
+  WriteFileAtomic(dir_ / "state.json", j.dump(2) + "\n");
+  // Older sequences are no longer referenced.
+  const std::vector<fs::path> keep = {BaseFile(*state), TrainerFile(*state),
+                                      OptimizerFile(*state)};
+  for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+    const fs::path& f = entry.path();
+    if (f.filename() == "state.json") continue;
+    if (std::find(keep.begin(), keep.end(), f) == keep.end()) fs::remove(f, ec);
+  }
+}
+
+}  // namespace budvln::learner

@@ -1,0 +1,86 @@
+// RunState: where a training run stands, so that `--resume` continues it and
+// ends exactly where the uninterrupted run would have ended.
+//
+// <run>/state/ holds
+//   state.json            the commit point, written atomically last
+//   base-<seq>.ckpt       the weights between phases (during a phase: the
+//                         weights the phase started from)
+//   trainer-<seq>.ckpt    during a phase: the weights being trained
+//   optimizer-<seq>.bin   during a phase: AdamW's step and moments
+// A save writes the <seq> files first, then state.json naming them, then
+// removes the files of older sequences; a crash at any point leaves the last
+// committed state whole.
+//
+// What state.json records: the stages finished (with the evaluation means the
+// final table prints), the phase in progress (updates done, the task
+// scheduler's position), the weights version, env steps so far, the next task
+// id, the wall time used, and how many lines of metrics.jsonl belong to this
+// state (a resumed run drops the later lines, then appends what it redoes).
+// Nothing else needs saving: rounds are synchronous, so at a checkpoint no
+// task is outstanding, and a rollout depends only on the weights version and
+// the task's seed (derived from the run seed and the task id).
+//
+// Thread safety: not thread-safe; one learner thread.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "env/metrics.h"
+#include "learner/task_scheduler.h"
+
+namespace budvln::learner {
+
+struct PhaseProgress {
+  std::string phase;  // "pretrain" or "finetune"
+  int updates_done = 0;
+  TaskScheduler::Position position;
+};
+
+struct RunState {
+  uint64_t sequence = 0;                // increments with every save
+  std::vector<std::string> finished;    // stage names, in the order they finished
+  std::map<std::string, env::MeanMetrics> evaluations;  // stage name -> means
+  std::optional<PhaseProgress> phase;   // the phase in progress, if any
+  uint64_t version = 0;                 // last published weights version
+  uint64_t env_steps = 0;
+  uint64_t next_task_id = 1;
+  double wall_seconds = 0;
+  size_t metrics_lines = 0;
+
+  bool Finished(const std::string& stage) const;
+};
+
+// Means as JSON (keys episodes, ne, os, sr, spl, ndtw, sdtw, path_length,
+// oracle_ne, steps), as metrics.jsonl and state.json write them.
+nlohmann::json MeanMetricsJson(const env::MeanMetrics& m);
+// Throws Error naming `source` and the key when one is missing or not a number.
+env::MeanMetrics MeanMetricsFromJson(const nlohmann::json& j, const std::string& source);
+
+class RunStateStore {
+ public:
+  explicit RunStateStore(std::filesystem::path dir);  // <run>/state
+
+  // The committed state, or nullopt when there is none. Throws Error naming
+  // the file and field when state.json is unreadable or names missing files.
+  std::optional<RunState> Load() const;
+
+  // Commits `state` (its sequence is incremented first) with the serialized
+  // files: `base` and, when state->phase is set, `trainer` and `optimizer`.
+  void Save(RunState* state, const std::string& base, const std::string& trainer,
+            const std::string& optimizer);
+
+  std::filesystem::path BaseFile(const RunState& s) const;
+  std::filesystem::path TrainerFile(const RunState& s) const;
+  std::filesystem::path OptimizerFile(const RunState& s) const;
+
+ private:
+  std::filesystem::path dir_;
+};
+
+}  // namespace budvln::learner

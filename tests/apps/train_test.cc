@@ -1,0 +1,188 @@
+// End-to-end runs of `budvln train` on the tiny preset, in one process with
+// in-process actor threads: imitation learns, the BudVLN phase takes both
+// routes, and a run killed with SIGKILL and resumed (several times) ends
+// exactly where the uninterrupted run ends.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "core/rng.h"
+#include "core/run_dir.h"
+#include "testing.h"
+
+namespace budvln {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunBudvln;
+using testing::RunShell;
+
+// The tiny dataset, generated once for the whole binary.
+class TrainTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    data_ = new testing::TempDir();
+    const auto r = RunBudvln("generate --preset tiny --quiet --out " + data_->path().string());
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    delete data_;
+    data_ = nullptr;
+  }
+
+  // A config for a small run in `root`; `extra` is appended YAML.
+  fs::path WriteConfig(const std::string& extra) {
+    const fs::path file = runs_.path() / "config.yaml";
+    testing::WriteText(file, "run: {root: " + runs_.path().string() +
+                                 ", name: r, seed: 5, threads: 1, log_level: warn}\n"
+                                 "data: {dir: " + data_->path().string() +
+                                 ", generate_preset: ''}\n"
+                                 "env: {scenes_dir: " + (data_->path() / "scenes").string() +
+                                 "}\n"
+                                 "transport: {backend: memory}\n" + extra);
+    return file;
+  }
+
+  std::vector<nlohmann::json> Metrics(const std::string& name = "r") const {
+    std::ifstream in(runs_.path() / name / "metrics.jsonl");
+    std::vector<nlohmann::json> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+    return lines;
+  }
+
+  static testing::TempDir* data_;
+  testing::TempDir runs_;
+};
+testing::TempDir* TrainTest::data_ = nullptr;
+
+double EvalSuccess(const std::vector<nlohmann::json>& metrics, const std::string& tag) {
+  for (const auto& j : metrics) {
+    if (j["phase"] == "eval" && j["tag"] == tag) return j["metrics"]["sr"].get<double>();
+  }
+  ADD_FAILURE() << "no evaluation tagged " << tag;
+  return -1;
+}
+
+TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
+  // Evaluation on the training split: the claim is that imitation learns the
+  // task at all, measured on every one of the 30 episodes.
+  const fs::path config = WriteConfig(
+      "data: {eval_splits: [train], eval_untrained: true}\n"
+      "actors: {in_process: 1, envs: 8}\n"
+      "pretrain: {updates: 120, instructions_per_update: 8, lr: 0.002}\n"
+      "learner: {updates: 12, instructions_per_update: 8, group_size: 4}\n");
+  const auto r = RunBudvln("train --config " + config.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::printf("%s\n", r.out.c_str());  // the table, for the test log
+  const auto metrics = Metrics();
+  const double untrained = EvalSuccess(metrics, "untrained");
+  const double pretrained = EvalSuccess(metrics, "pretrained");
+  EXPECT_GE(pretrained, untrained + 0.2) << "untrained " << untrained << " pretrained "
+                                         << pretrained;
+  int groups = 0, rects = 0, finetune_updates = 0;
+  for (const auto& j : metrics) {
+    if (j["phase"] != "finetune") continue;
+    ++finetune_updates;
+    groups += j["routes"]["groups"].get<int>();
+    rects += j["routes"]["rectifications"].get<int>();
+  }
+  EXPECT_EQ(finetune_updates, 12);
+  EXPECT_GT(groups, 0) << "no probe succeeded, so GRPO never ran";
+  EXPECT_GT(rects, 0) << "no probe failed, so rectification never ran";
+  // The table printed at the end has the three rows.
+  for (const char* row : {"untrained", "pretrained", "budvln"}) {
+    EXPECT_NE(r.out.find(row), std::string::npos) << r.out;
+  }
+  EXPECT_TRUE(fs::exists(runs_.path() / "r" / "curves.png"));
+  EXPECT_TRUE(fs::exists(runs_.path() / "r" / "predictions_budvln_train.json"));
+}
+
+// metrics.jsonl without the fields that measure time.
+std::vector<std::string> Timeless(const std::vector<nlohmann::json>& metrics) {
+  std::vector<std::string> out;
+  for (nlohmann::json j : metrics) {
+    j.erase("wall_seconds");
+    out.push_back(j.dump());
+  }
+  return out;
+}
+
+int Sequence(const fs::path& run) {
+  try {
+    return nlohmann::json::parse(ReadFile(run / "state" / "state.json"))["sequence"].get<int>();
+  } catch (const std::exception&) {
+    return 0;  // not written yet (or being replaced)
+  }
+}
+
+TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
+  const std::string body =
+      "data: {eval_splits: [val_unseen]}\n"
+      "actors: {in_process: 2, envs: 3}\n"
+      "pretrain: {updates: 16, instructions_per_update: 4}\n"
+      "learner: {updates: 12, instructions_per_update: 4, group_size: 3, checkpoint_every: 2}\n";
+  const fs::path config = WriteConfig(body);
+  const std::string bin = (testing::BinaryDir() / "budvln").string();
+  auto r = RunBudvln("train --config " + config.string() + " --set run.name=whole");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string whole_out = r.out;
+
+  // The same run, killed with SIGKILL a few commits after each (re)start.
+  Rng rng = Rng::Stream(7, "kills", 0);
+  const fs::path run = runs_.path() / "cut";
+  int kills = 0;
+  for (int attempt = 0; attempt < 12; ++attempt) {
+    const std::string flag = attempt == 0 ? "" : " --resume";
+    const std::string log = (runs_.path() / ("attempt" + std::to_string(attempt))).string();
+    const auto started = RunShell(bin + " train --config " + config.string() +
+                                  " --set run.name=cut" + flag + " >" + log + ".out 2>" + log +
+                                  ".err & echo $!");
+    const pid_t pid = std::stoi(started.out);
+    const int start_sequence = Sequence(run);
+    const int wait_for = 1 + static_cast<int>(rng.UniformInt(3));
+    bool exited = false;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::kill(pid, 0) != 0 || RunShell("ps -o stat= -p " + std::to_string(pid)).out[0] == 'Z') {
+        exited = true;
+        break;
+      }
+      if (Sequence(run) >= start_sequence + wait_for) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (exited) {
+      RunShell("wait " + std::to_string(pid));
+      break;
+    }
+    ASSERT_EQ(::kill(pid, SIGKILL), 0);
+    ++kills;
+    RunShell("while kill -0 " + std::to_string(pid) + " 2>/dev/null; do sleep 0.05; done");
+  }
+  ASSERT_GE(kills, 2) << "the run ended before it could be interrupted twice";
+  // Whatever remains after the last kill.
+  r = RunBudvln("train --config " + config.string() + " --set run.name=cut --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  const fs::path whole = runs_.path() / "whole";
+  for (const char* file : {"pretrained.ckpt", "finetuned.ckpt", "eval_pretrained_val_unseen.jsonl",
+                           "eval_budvln_val_unseen.jsonl", "predictions_budvln_val_unseen.json"}) {
+    EXPECT_TRUE(ReadFile(whole / file) == ReadFile(run / file)) << file << " differs";
+  }
+  EXPECT_EQ(Timeless(Metrics("whole")), Timeless(Metrics("cut")));
+  // The printed table is the same too (the resumed run prints the stored rows).
+  const auto table = [](const std::string& out) {
+    const size_t from = out.find("policy"), to = out.find("run directory");
+    return from == std::string::npos ? out : out.substr(from, to - from);
+  };
+  EXPECT_EQ(table(whole_out), table(r.out));
+}
+
+}  // namespace
+}  // namespace budvln
