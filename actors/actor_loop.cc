@@ -17,6 +17,8 @@ std::string HostName() {
   if (gethostname(buf, sizeof(buf) - 1) != 0) return "unknown";
   return buf;
 }
+
+double Seconds(transport::Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 }  // namespace
 
 ActorLoop::ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
@@ -51,6 +53,14 @@ void ActorLoop::Heartbeat(bool force) {
   s.rejected_samples = tasks_->stats().total_rejected() + weights_->stats().total_rejected() +
                        control_->stats().total_rejected();
   s.wall_seconds = std::chrono::duration<double>(now - started_).count();
+  s.oracle_steps = c.runners.oracle_steps;
+  s.groups = c.runners.groups;
+  s.rectifications = c.runners.rectifications;
+  s.probe_ends = c.runners.probe_ends;
+  s.seconds_render = c.seconds_render;
+  s.seconds_env = c.seconds_env;
+  s.seconds_inference = c.seconds_inference;
+  s.seconds_transport = seconds_transport_;
   status_->Write(s, kPoll);  // best effort: a missed heartbeat is repaired by the next
 }
 
@@ -114,9 +124,13 @@ uint64_t ActorLoop::Run() {
   std::vector<Rollout> out;
   const auto wait = milliseconds(static_cast<int64_t>(config_.task_wait_seconds * 1000));
   while (!stop_.load()) {
+    const auto t0 = transport::Clock::now();
     DrainControl();
     DrainWeights();
-    DrainTasks(core_->Idle() && pending_.empty() ? wait : kPoll);
+    const bool idle = core_->Idle() && pending_.empty();
+    // Waiting for work while idle is idle time, not transport time.
+    if (!idle) seconds_transport_ += Seconds(transport::Clock::now() - t0);
+    DrainTasks(idle ? wait : kPoll);
     if (draining_) pending_.clear();
     // Start the tasks whose weights are here, in arrival order.
     while (!pending_.empty() && core_->free_slots() > 0 &&
@@ -127,7 +141,9 @@ uint64_t ActorLoop::Run() {
     if (!core_->Idle()) {
       out.clear();
       core_->Tick(&out);
+      const auto t1 = transport::Clock::now();
       for (const Rollout& r : out) Send(r);
+      seconds_transport_ += Seconds(transport::Clock::now() - t1);
     } else if (draining_) {
       break;
     }

@@ -63,6 +63,7 @@ class ActorLoop {
   uint64_t sent_ = 0;
   transport::Clock::time_point last_heartbeat_{};
   transport::Clock::time_point started_;
+  double seconds_transport_ = 0;  // taking tasks, weights, control; writing rollouts
 };
 
 }  // namespace budvln::actors

@@ -10,6 +10,7 @@ data:
   dir: data/quickstart
   generate_preset: quickstart
   eval_splits: [val_unseen]
+  eval_untrained: true
 env:
   scenes_dir: data/quickstart/scenes
 transport:
@@ -22,13 +23,13 @@ actors:
   threads: 1
   observations: features
 pretrain:
-  updates: 150
+  updates: 800
   instructions_per_update: 16
   lr: 0.001
   finetune_lr: 0.0001
 learner:
   method: budvln
-  updates: 60
+  updates: 150
   instructions_per_update: 8
   group_size: 4
   temperature: 0.4

@@ -102,6 +102,25 @@ enum class EndReason : uint8_t {
 };
 inline constexpr int kNumEndReasons = 6;
 
+// "stop", "step_limit", "off_track", "stall", "premature_stop", "forced_stop".
+constexpr const char* EndReasonName(EndReason r) {
+  switch (r) {
+    case EndReason::kStop:
+      return "stop";
+    case EndReason::kStepLimit:
+      return "step_limit";
+    case EndReason::kOffTrack:
+      return "off_track";
+    case EndReason::kStall:
+      return "stall";
+    case EndReason::kPrematureStop:
+      return "premature_stop";
+    case EndReason::kForcedStop:
+      return "forced_stop";
+  }
+  return "?";
+}
+
 // The metrics of one episode, as habitat-lab / VLN-CE define them.
 struct EpisodeMetrics {
   double distance_to_goal = 0;         // NE: geodesic distance at the end
@@ -214,6 +233,13 @@ struct Status {
   uint64_t rollouts = 0;
   uint64_t rejected_samples = 0;  // received samples that failed validation
   double wall_seconds = 0;
+  uint64_t oracle_steps = 0;  // actions chosen by the oracle
+  uint64_t groups = 0, rectifications = 0;
+  std::array<uint64_t, kNumEndReasons> probe_ends{};  // how GRO probes ended, by EndReason
+  // Where the actor's time went: rendering, env stepping (protocols
+  // included), policy inference, and the transport (taking tasks and
+  // weights, writing rollouts).
+  double seconds_render = 0, seconds_env = 0, seconds_inference = 0, seconds_transport = 0;
 };
 
 }  // namespace budvln

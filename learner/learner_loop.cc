@@ -48,23 +48,81 @@ void LearnerLoop::PollStatus() {
   Status s;
   const auto now = Clock::now();
   while (status_->Take(&s, transport::After(kPoll)) == transport::ReadResult::kOk) {
-    auto [it, fresh] = actors_.try_emplace(s.actor_run_id);
-    if (fresh)
+    Accumulate(s);
+    auto found = actors_.find(s.actor_run_id);
+    if (found == actors_.end()) {
+      if (s.slots == 0) continue;  // a leaving (or forgotten) actor's last words
+      found = actors_.try_emplace(s.actor_run_id).first;
       spdlog::info("actor {:016x} joined from {} (pid {}, {} slots)", s.actor_run_id, s.host, s.pid,
                    s.slots);
-    it->second.slots = s.slots;
-    it->second.weights_version = s.weights_version;
-    it->second.env_steps = s.env_steps;
-    it->second.last_seen = now;
+    }
+    LiveActor& a = found->second;
+    if (a.last.wall_seconds > 0 && s.wall_seconds > a.last.wall_seconds) {
+      a.steps_per_second =
+          double(s.env_steps - a.last.env_steps) / (s.wall_seconds - a.last.wall_seconds);
+    }
+    a.slots = s.slots;
+    a.weights_version = s.weights_version;
+    a.env_steps = s.env_steps;
+    a.last_seen = now;
+    a.leaving = s.slots == 0;
+    a.last = s;
   }
   for (auto it = actors_.begin(); it != actors_.end();) {
     if (now - it->second.last_seen > Seconds(options_.actor_timeout_seconds)) {
-      spdlog::warn("actor {:016x} is gone (no heartbeat for {} s)", it->first,
-                   options_.actor_timeout_seconds);
+      if (it->second.leaving) {
+        spdlog::info("actor {:016x} left", it->first);
+      } else {
+        spdlog::warn("actor {:016x} is gone (no heartbeat for {} s)", it->first,
+                     options_.actor_timeout_seconds);
+      }
       it = actors_.erase(it);
     } else {
       ++it;
     }
+  }
+}
+
+void LearnerLoop::Accumulate(const Status& s) {
+  Status& prev = last_status_[s.actor_run_id];
+  // Heartbeats of one actor carry non-decreasing counters; an older sample
+  // arriving late adds nothing.
+  auto add = [](uint64_t now, uint64_t before, uint64_t* total) {
+    if (now > before) *total += now - before;
+  };
+  auto add_seconds = [](double now, double before, double* total) {
+    if (now > before) *total += now - before;
+  };
+  add(s.env_steps, prev.env_steps, &totals_.env_steps);
+  add(s.oracle_steps, prev.oracle_steps, &totals_.oracle_steps);
+  add(s.episodes, prev.episodes, &totals_.episodes);
+  add(s.rollouts, prev.rollouts, &totals_.rollouts);
+  add(s.groups, prev.groups, &totals_.groups);
+  add(s.rectifications, prev.rectifications, &totals_.rectifications);
+  for (int i = 0; i < kNumEndReasons; ++i) {
+    add(s.probe_ends[i], prev.probe_ends[i], &totals_.probe_ends[i]);
+  }
+  add_seconds(s.seconds_render, prev.seconds_render, &totals_.seconds_render);
+  add_seconds(s.seconds_env, prev.seconds_env, &totals_.seconds_env);
+  add_seconds(s.seconds_inference, prev.seconds_inference, &totals_.seconds_inference);
+  add_seconds(s.seconds_transport, prev.seconds_transport, &totals_.seconds_transport);
+  add_seconds(s.wall_seconds, prev.wall_seconds, &totals_.wall_seconds);
+  if (s.wall_seconds >= prev.wall_seconds) prev = s;
+}
+
+void LearnerLoop::LogActors() const {
+  for (const auto& [id, a] : actors_) {
+    const Status& s = a.last;
+    const double busy =
+        s.seconds_render + s.seconds_env + s.seconds_inference + s.seconds_transport;
+    auto share = [&](double v) { return busy > 0 ? 100.0 * v / busy : 0.0; };
+    spdlog::info(
+        "actor {:016x} {} pid {}: {} slots, weights v{} (lag {}), {:.0f} steps/s, {} steps, {} "
+        "rollouts; time render {:.0f}% env {:.0f}% inference {:.0f}% transport {:.0f}%",
+        id, s.host, s.pid, a.slots, a.weights_version,
+        published_ > a.weights_version ? published_ - a.weights_version : 0, a.steps_per_second,
+        s.env_steps, s.rollouts, share(s.seconds_render), share(s.seconds_env),
+        share(s.seconds_inference), share(s.seconds_transport));
   }
 }
 

@@ -37,7 +37,16 @@ struct LiveActor {
   uint64_t env_steps = 0;
   int outstanding = 0;
   std::chrono::steady_clock::time_point last_seen;
+  Status last;                   // its latest heartbeat (counters since it started)
+  double steps_per_second = 0;   // env steps between its last two heartbeats
+  bool leaving = false;          // announced 0 slots: draining, then gone
 };
+
+// What every actor the loop has heard from consumed, summed over their
+// heartbeats (actors that left included): env steps, oracle steps, episodes,
+// routes, probe endings and seconds by role. Kept in a Status for its fields;
+// its identity fields are unused.
+using ActorTotals = Status;
 
 struct LoopOptions {
   double actor_timeout_seconds = 10;    // no heartbeat for this long: the actor is gone
@@ -66,11 +75,17 @@ class LearnerLoop {
   void ForgetActors() { actors_.clear(); }
 
   const std::map<uint64_t, LiveActor>& actors() const { return actors_; }
+  const ActorTotals& totals() const { return totals_; }
+  void set_totals(const ActorTotals& t) { totals_ = t; }  // a resumed run's
+  // One log line per live actor: host, pid, slots, weights lag, steps/s and
+  // where its time goes.
+  void LogActors() const;
   uint64_t resent_tasks() const { return resent_; }
   uint64_t bad_samples() const;
 
  private:
   void PollStatus();
+  void Accumulate(const Status& s);
   bool Dispatch(Task* task);  // false: no actor with a free slot
 
   LoopOptions options_;
@@ -80,6 +95,8 @@ class LearnerLoop {
   std::unique_ptr<transport::Reader<Rollout>> rollouts_;
   std::unique_ptr<transport::Reader<Status>> status_;
   std::map<uint64_t, LiveActor> actors_;
+  std::map<uint64_t, Status> last_status_;  // by run id, actors that left included
+  ActorTotals totals_;
   std::map<uint64_t, uint64_t> assigned_;  // task id -> actor run id
   uint64_t published_ = 0;
   uint64_t resent_ = 0;

@@ -60,6 +60,49 @@ env::MeanMetrics MeanMetricsFromJson(const nlohmann::json& j, const std::string&
   return m;
 }
 
+nlohmann::json ActorTotalsJson(const Status& t) {
+  nlohmann::json ends = nlohmann::json::object();
+  for (int i = 0; i < kNumEndReasons; ++i) {
+    ends[EndReasonName(static_cast<EndReason>(i))] = t.probe_ends[i];
+  }
+  return {{"env_steps", t.env_steps},
+          {"oracle_steps", t.oracle_steps},
+          {"episodes", t.episodes},
+          {"rollouts", t.rollouts},
+          {"groups", t.groups},
+          {"rectifications", t.rectifications},
+          {"probe_ends", ends},
+          {"seconds",
+           {{"render", t.seconds_render},
+            {"env", t.seconds_env},
+            {"inference", t.seconds_inference},
+            {"transport", t.seconds_transport},
+            {"wall", t.wall_seconds}}}};
+}
+
+Status ActorTotalsFromJson(const nlohmann::json& j, const std::string& source) {
+  Status t;
+  t.env_steps = Get<uint64_t>(j, "env_steps", source);
+  t.oracle_steps = Get<uint64_t>(j, "oracle_steps", source);
+  t.episodes = Get<uint64_t>(j, "episodes", source);
+  t.rollouts = Get<uint64_t>(j, "rollouts", source);
+  t.groups = Get<uint64_t>(j, "groups", source);
+  t.rectifications = Get<uint64_t>(j, "rectifications", source);
+  const auto ends = Get<nlohmann::json>(j, "probe_ends", source);
+  for (int i = 0; i < kNumEndReasons; ++i) {
+    t.probe_ends[i] = Get<uint64_t>(ends, EndReasonName(static_cast<EndReason>(i)),
+                                    source + ": probe_ends");
+  }
+  const auto seconds = Get<nlohmann::json>(j, "seconds", source);
+  const std::string ssource = source + ": seconds";
+  t.seconds_render = Get<double>(seconds, "render", ssource);
+  t.seconds_env = Get<double>(seconds, "env", ssource);
+  t.seconds_inference = Get<double>(seconds, "inference", ssource);
+  t.seconds_transport = Get<double>(seconds, "transport", ssource);
+  t.wall_seconds = Get<double>(seconds, "wall", ssource);
+  return t;
+}
+
 RunStateStore::RunStateStore(fs::path dir) : dir_(std::move(dir)) {}
 
 fs::path RunStateStore::BaseFile(const RunState& s) const {
@@ -94,6 +137,8 @@ std::optional<RunState> RunStateStore::Load() const {
   s.next_task_id = Get<uint64_t>(j, "next_task_id", source);
   s.wall_seconds = Get<double>(j, "wall_seconds", source);
   s.metrics_lines = Get<size_t>(j, "metrics_lines", source);
+  s.learner_seconds = Get<double>(j, "learner_seconds", source);
+  s.actor_totals = ActorTotalsFromJson(Get<nlohmann::json>(j, "actors", source), source + ": actors");
   if (j.contains("phase") && !j["phase"].is_null()) {
     const nlohmann::json& p = j["phase"];
     const std::string psource = source + ": phase";
@@ -134,6 +179,8 @@ void RunStateStore::Save(RunState* state, const std::string& base, const std::st
                       {"next_task_id", state->next_task_id},
                       {"wall_seconds", state->wall_seconds},
                       {"metrics_lines", state->metrics_lines},
+                      {"learner_seconds", state->learner_seconds},
+                      {"actors", ActorTotalsJson(state->actor_totals)},
                       {"phase", nullptr}};
   if (state->phase) {
     const PhaseProgress& p = *state->phase;

@@ -31,6 +31,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/records.h"
 #include "env/metrics.h"
 #include "learner/task_scheduler.h"
 
@@ -52,6 +53,8 @@ struct RunState {
   uint64_t next_task_id = 1;
   double wall_seconds = 0;
   size_t metrics_lines = 0;
+  double learner_seconds = 0;  // spent in optimizer updates
+  Status actor_totals;         // what the actors consumed (LearnerLoop::totals())
 
   bool Finished(const std::string& stage) const;
 };
@@ -61,6 +64,12 @@ struct RunState {
 nlohmann::json MeanMetricsJson(const env::MeanMetrics& m);
 // Throws Error naming `source` and the key when one is missing or not a number.
 env::MeanMetrics MeanMetricsFromJson(const nlohmann::json& j, const std::string& source);
+
+// The summed actor counters (LearnerLoop::totals()) as JSON: env_steps,
+// oracle_steps, episodes, rollouts, groups, rectifications, probe_ends (by
+// EndReasonName) and seconds {render, env, inference, transport, wall}.
+nlohmann::json ActorTotalsJson(const Status& totals);
+Status ActorTotalsFromJson(const nlohmann::json& j, const std::string& source);
 
 class RunStateStore {
  public:

@@ -55,24 +55,6 @@ GroRoute RouteOf(Method m) {
   }
 }
 
-const char* EndReasonName(EndReason r) {
-  switch (r) {
-    case EndReason::kStop:
-      return "stop";
-    case EndReason::kStepLimit:
-      return "step_limit";
-    case EndReason::kOffTrack:
-      return "off_track";
-    case EndReason::kStall:
-      return "stall";
-    case EndReason::kPrematureStop:
-      return "premature_stop";
-    case EndReason::kForcedStop:
-      return "forced_stop";
-  }
-  return "?";
-}
-
 }  // namespace
 
 const config::Section<PretrainConfig>& PretrainConfigSection() {
@@ -164,6 +146,8 @@ bool TrainingSession::Resume() {
   env_steps_ = s->env_steps;
   next_task_id_ = s->next_task_id;
   started_ = NowSeconds() - s->wall_seconds;
+  learner_seconds_ = s->learner_seconds;
+  loop_->set_totals(s->actor_totals);
   spdlog::info("resuming after {}{} (weights version {})",
                s->finished.empty() ? "the start" : s->finished.back(),
                s->phase ? fmt::format(", {} update {}", s->phase->phase, s->phase->updates_done)
@@ -179,6 +163,8 @@ void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, i
   state_.next_task_id = next_task_id_;
   state_.wall_seconds = NowSeconds() - started_;
   state_.metrics_lines = run_->metrics_lines();
+  state_.learner_seconds = learner_seconds_;
+  state_.actor_totals = loop_->totals();
   std::string trained, optimizer;
   if (trainer) {
     state_.phase = PhaseProgress{phase, updates_done, position};
@@ -268,7 +254,9 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
       t.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
     }
     const auto rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox, {});
+    const double update_started = NowSeconds();
     const UpdateStats s = trainer.Update(rollouts, Tokens());
+    learner_seconds_ += NowSeconds() - update_started;
     unpublished = unpublished || s.applied;
     if (unpublished && u % learner_.publish_every == 0) {
       loop_->Publish(trainer.policy(), ++version_);
@@ -332,6 +320,8 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"trajectory_steps", s.trajectory_steps},
       {"env_steps", env_steps_},
       {"policy_lag", 0},
+      {"learner_seconds", learner_seconds_},
+      {"actors", ActorTotalsJson(loop_->totals())},
       {"wall_seconds", NowSeconds() - started_}};
   if (!s.applied) j["rejected"] = s.rejected_reason;
   run_->AppendMetrics(j.dump());

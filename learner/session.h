@@ -122,6 +122,7 @@ class TrainingSession {
   std::unique_ptr<model::Policy> current_;  // the latest weights (between phases)
   uint64_t version_ = 0;
   uint64_t env_steps_ = 0;
+  double learner_seconds_ = 0;  // in optimizer updates (forward, backward, step)
   double started_ = 0;
   uint64_t next_task_id_ = 1;
   RunStateStore store_;

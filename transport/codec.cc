@@ -309,6 +309,11 @@ void Encode(const Status& r, std::vector<uint8_t>* out) {
     s.Put<uint64_t>(v);
   }
   s.Put<double>(r.wall_seconds);
+  for (uint64_t v : {r.oracle_steps, r.groups, r.rectifications}) s.Put<uint64_t>(v);
+  for (uint64_t v : r.probe_ends) s.Put<uint64_t>(v);
+  for (double v : {r.seconds_render, r.seconds_env, r.seconds_inference, r.seconds_transport}) {
+    s.Put<double>(v);
+  }
 }
 
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
@@ -326,6 +331,19 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
     r->wall_seconds = s->Get<double>("wall_seconds");
     if (!std::isfinite(r->wall_seconds) || r->wall_seconds < 0) {
       Reject(RejectReason::kNonFinite, "wall_seconds");
+    }
+    r->oracle_steps = s->Get<uint64_t>("oracle_steps");
+    r->groups = s->Get<uint64_t>("groups");
+    r->rectifications = s->Get<uint64_t>("rectifications");
+    for (uint64_t& v : r->probe_ends) v = s->Get<uint64_t>("probe_ends");
+    const std::pair<double*, const char*> times[] = {
+        {&r->seconds_render, "seconds_render"},
+        {&r->seconds_env, "seconds_env"},
+        {&r->seconds_inference, "seconds_inference"},
+        {&r->seconds_transport, "seconds_transport"}};
+    for (const auto& [v, name] : times) {
+      *v = s->Get<double>(name);
+      if (!std::isfinite(*v) || *v < 0) Reject(RejectReason::kNonFinite, name);
     }
   });
 }

@@ -104,11 +104,12 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   EXPECT_TRUE(fs::exists(runs_.path() / "r" / "predictions_budvln_train.json"));
 }
 
-// metrics.jsonl without the fields that measure time.
+// metrics.jsonl without the fields that measure time (the actors' counters
+// arrive with heartbeats, so when they are sampled is timing too).
 std::vector<std::string> Timeless(const std::vector<nlohmann::json>& metrics) {
   std::vector<std::string> out;
   for (nlohmann::json j : metrics) {
-    j.erase("wall_seconds");
+    for (const char* key : {"wall_seconds", "learner_seconds", "actors"}) j.erase(key);
     out.push_back(j.dump());
   }
   return out;

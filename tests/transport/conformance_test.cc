@@ -171,7 +171,7 @@ TEST_P(Conformance, MalformedSamplesAreCountedWhileGoodOnesFlow) {
   send_raw(bad);
   send_good();
   bad = good;
-  bad[4] = 2;  // wrong schema version
+  bad[4] = static_cast<uint8_t>(transport::kWireVersion + 1);  // wrong schema version
   send_raw(bad);
   // NaN in a log-probability: find the sentinel value the good rollouts carry.
   const float sentinel = -1.2345f, nan = std::nanf("");

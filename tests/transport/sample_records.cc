@@ -96,6 +96,14 @@ Status MakeStatus(Rng* rng) {
   s.rollouts = rng->UniformInt(1000);
   s.rejected_samples = rng->UniformInt(10);
   s.wall_seconds = rng->Uniform(0, 1000);
+  s.oracle_steps = rng->Next() >> 24;
+  s.groups = rng->UniformInt(500);
+  s.rectifications = rng->UniformInt(500);
+  for (uint64_t& v : s.probe_ends) v = rng->UniformInt(300);
+  s.seconds_render = rng->Uniform(0, 100);
+  s.seconds_env = rng->Uniform(0, 100);
+  s.seconds_inference = rng->Uniform(0, 100);
+  s.seconds_transport = rng->Uniform(0, 100);
   return s;
 }
 
@@ -164,7 +172,11 @@ bool Same(const Status& a, const Status& b) {
   return a.actor_run_id == b.actor_run_id && a.host == b.host && a.pid == b.pid &&
          a.slots == b.slots && a.weights_version == b.weights_version &&
          a.env_steps == b.env_steps && a.episodes == b.episodes && a.rollouts == b.rollouts &&
-         a.rejected_samples == b.rejected_samples && a.wall_seconds == b.wall_seconds;
+         a.rejected_samples == b.rejected_samples && a.wall_seconds == b.wall_seconds &&
+         a.oracle_steps == b.oracle_steps && a.groups == b.groups &&
+         a.rectifications == b.rectifications && a.probe_ends == b.probe_ends &&
+         a.seconds_render == b.seconds_render && a.seconds_env == b.seconds_env &&
+         a.seconds_inference == b.seconds_inference && a.seconds_transport == b.seconds_transport;
 }
 
 bool Same(const Control& a, const Control& b) {
