@@ -17,9 +17,6 @@ const config::Section<ActorConfig>& ActorConfigSection() {
                 "Rows per batched policy call; envs are stepped in blocks of this size so "
                 "results do not depend on actors.envs",
                 {.min = 1, .max = 1024})
-           .Key("observations", &C::observations,
-                "What rollouts carry per step: pixels, or features of a frozen visual encoder",
-                {.choices = {"pixels", "features"}})
            .Key("heartbeat_seconds", &C::heartbeat_seconds, "Interval of status heartbeats",
                 {.min = 0.01})
            .Key("task_wait_seconds", &C::task_wait_seconds,

@@ -17,9 +17,6 @@ struct ActorConfig {
   // exactly this many rows (the last one padded), so the floating-point work
   // for a row, and hence a rollout, never depends on M.
   int inference_block = 8;
-  // What a training rollout carries per step: "pixels" (RGB frames) or
-  // "features" (frame features of a frozen visual encoder, far smaller).
-  std::string observations = "pixels";
   double heartbeat_seconds = 1.0;   // status interval
   double task_wait_seconds = 0.05;  // how long an idle actor blocks on the task topic
 };

@@ -17,12 +17,6 @@ double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-ObsKind RecordKind(const std::string& name) {
-  if (name == "pixels") return ObsKind::kPixels;
-  if (name == "features") return ObsKind::kFeatures;
-  Fail("actors.observations: unknown value '{}'", name);
-}
-
 // A placeholder instruction for rows with no task (the model needs every row
 // initialised before a batched step).
 const std::vector<int32_t> kIdleTokens = {1};
@@ -38,8 +32,7 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
       episodes_(std::move(episodes)),
       scenes_(scenes),
       threads_(threads),
-      policy_(model_config),
-      record_(RecordKind(config.observations)) {
+      policy_(model_config) {
   BUDVLN_CHECK(threads_ != nullptr && scenes_ != nullptr);
   if (render_config.width != model_config.image_width ||
       render_config.height != model_config.image_height) {
@@ -58,7 +51,7 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
   }
   for (int i = 0; i < m; ++i) {
     Slot s;
-    s.runner = std::make_unique<EpisodeRunner>(env_config, triggers, record_, render_config.height,
+    s.runner = std::make_unique<EpisodeRunner>(env_config, triggers, render_config.height,
                                                render_config.width, policy_.feature_dim());
     runners_.push_back(s.runner.get());
     slots_.push_back(std::move(s));
@@ -127,11 +120,11 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
 
   t0 = Clock::now();
   const int blocks = static_cast<int>(states_.size());
-  std::vector<uint8_t> block_policy(size_t(blocks), 0), block_active(size_t(blocks), 0);
+  std::vector<uint8_t> block_policy(size_t(blocks), 0), block_features(size_t(blocks), 0);
   for (int i = 0; i < m; ++i) {
     EpisodeRunner* r = runners_[size_t(i)];
     if (!r->active()) continue;
-    block_active[size_t(i / block_)] = 1;
+    block_features[size_t(i / block_)] |= r->records_features();
     block_policy[size_t(i / block_)] |= r->wants_policy();
     if (r->policy_reset_pending()) {
       policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_,
@@ -141,7 +134,7 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
   }
   const int64_t fsize = policy_.frame_size(), fdim = policy_.feature_dim();
   for (int b = 0; b < blocks; ++b) {
-    const bool need_features = record_ == ObsKind::kFeatures && block_active[size_t(b)];
+    const bool need_features = block_features[size_t(b)];
     if (!block_policy[size_t(b)] && !need_features) continue;
     const int64_t row0 = int64_t{b} * block_;
     for (int64_t i = row0; i < row0 + block_; ++i) {
@@ -154,7 +147,9 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     }
     if (block_policy[size_t(b)]) {
       model::StepObs<float> obs;
-      if (record_ == ObsKind::kFeatures) {
+      // Encoding first and stepping from the features is the same arithmetic
+      // as stepping from pixels (same functions, same shapes): bitwise equal.
+      if (need_features) {
         obs.features = &features_[size_t(row0 * fdim)];
       } else {
         obs.pixels = &input_[size_t(row0 * fsize)];
@@ -171,7 +166,7 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     if (!r->active()) return;
     TickInput in;
     in.pixels = &frames_[size_t(i) * frame_bytes];
-    if (record_ == ObsKind::kFeatures) in.features = &features_[size_t(i) * policy_.feature_dim()];
+    if (r->records_features()) in.features = &features_[size_t(i) * policy_.feature_dim()];
     if (r->wants_policy()) in.logits = &logits_[size_t(i) * kNumActions];
     actions_[size_t(i)] = static_cast<int32_t>(r->Advance(in));
   });

@@ -101,7 +101,6 @@ class ActorCore {
   model::Policy policy_;
   int block_ = 1;                                      // rows per policy call
   std::vector<model::Policy::InferenceState> states_;  // one per block
-  ObsKind record_;
   uint64_t weights_version_ = 0;
   uint64_t actor_run_id_ = 0;
   std::vector<Slot> slots_;

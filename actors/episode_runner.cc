@@ -9,19 +9,17 @@
 namespace budvln::actors {
 
 EpisodeRunner::EpisodeRunner(const env::EnvConfig& env_config, const TriggerConfig& triggers,
-                             ObsKind record, int height, int width, int feature_dim)
+                             int height, int width, int feature_dim)
     : env_config_(env_config),
       trigger_config_(triggers),
-      record_(record),
       height_(height),
       width_(width),
-      feature_dim_(feature_dim) {
-  BUDVLN_CHECK(record_ == ObsKind::kPixels || record_ == ObsKind::kFeatures);
-}
+      feature_dim_(feature_dim) {}
 
 void EpisodeRunner::Begin(const Task& task, const Episode& episode,
                           std::shared_ptr<const env::LoadedScene> scene) {
   BUDVLN_CHECK(!active()) << "runner is busy";
+  BUDVLN_CHECK(task.observations == ObsKind::kPixels || task.observations == ObsKind::kFeatures);
   task_ = task;
   episode_ = &episode;
   if (!env_ || scene_ != scene) env_ = std::make_unique<env::Env>(scene->navmesh, env_config_);
@@ -68,8 +66,8 @@ void EpisodeRunner::StartTrajectory(float temperature, bool policy_driven) {
   current_ = Trajectory{};
   current_.temperature = temperature;
   const bool keep_obs = task_.protocol != Protocol::kEval;
-  current_.observations.kind = keep_obs ? record_ : ObsKind::kNone;
-  if (keep_obs && record_ == ObsKind::kPixels) {
+  current_.observations.kind = keep_obs ? task_.observations : ObsKind::kNone;
+  if (keep_obs && task_.observations == ObsKind::kPixels) {
     current_.observations.height = height_;
     current_.observations.width = width_;
   } else if (keep_obs) {

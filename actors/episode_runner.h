@@ -57,21 +57,24 @@ struct RunnerCounters {
 
 struct TickInput {
   const uint8_t* pixels = nullptr;  // HWC frame at pose() (height * width * 3)
-  const float* features = nullptr;  // [feature_dim] when recording features
+  const float* features = nullptr;  // [feature_dim] when the task records features
   const float* logits = nullptr;    // [4] when wants_policy() was true
 };
 
 class EpisodeRunner {
  public:
-  // `record`: what training rollouts carry per step (kPixels or kFeatures).
-  EpisodeRunner(const env::EnvConfig& env_config, const TriggerConfig& triggers, ObsKind record,
-                int height, int width, int feature_dim);
+  // Frames are height x width RGB; features have feature_dim values. What a
+  // training rollout records per step is the task's `observations`.
+  EpisodeRunner(const env::EnvConfig& env_config, const TriggerConfig& triggers, int height,
+                int width, int feature_dim);
 
   // Starts `task` on `episode` in `scene` (its navmesh). Throws Error when
   // the episode cannot be reset (start or goal off the navmesh).
   void Begin(const Task& task, const Episode& episode,
              std::shared_ptr<const env::LoadedScene> scene);
 
+  // True when the running task records features (the core must encode).
+  bool records_features() const { return active() && task_.observations == ObsKind::kFeatures; }
   bool active() const { return phase_ != Phase::kIdle && phase_ != Phase::kFinished; }
   bool finished() const { return phase_ == Phase::kFinished; }
   const std::string& scene_id() const { return scene_->scene_id; }
@@ -118,7 +121,6 @@ class EpisodeRunner {
 
   env::EnvConfig env_config_;
   TriggerConfig trigger_config_;
-  ObsKind record_;
   int height_, width_, feature_dim_;
 
   Phase phase_ = Phase::kIdle;

@@ -87,10 +87,8 @@ void Run(Job job, const TrainArgs& a) {
   learner::LearnerLoop loop(learner_transport.get(), learner::LoopOptions{});
   LocalActors actors(cfg, &datasets);
   model::Threads threads(run_cfg.threads);
-  learner::TrainingSession session(cfg, &run, &loop, &threads, [&](const learner::PhaseSpec& spec) {
-    actors.Restart(spec);
-    loop.ForgetActors();
-  });
+  learner::TrainingSession session(cfg, &run, &loop, &threads);
+  actors.Start();
   if (a.resume && !session.Resume()) {
     spdlog::info("nothing committed in {} yet: starting from the beginning", run.path().string());
     run.RewindMetrics(0);
@@ -99,10 +97,8 @@ void Run(Job job, const TrainArgs& a) {
   if (job == Job::kEval) {
     if (a.checkpoint.empty()) Fail("eval needs --checkpoint");
     session.LoadWeights(a.checkpoint);
-    actors.Restart({"pixels", {}});
     table.push_back(session.Evaluate(a.split, "checkpoint"));
   } else {
-    actors.Restart({"pixels", {}});
     if (data.eval_untrained) {
       for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "untrained"));
     }
@@ -110,8 +106,6 @@ void Run(Job job, const TrainArgs& a) {
     for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "pretrained"));
     if (job == Job::kTrain) {
       session.FineTune();
-      actors.Restart({"pixels", {}});
-      loop.ForgetActors();
       const std::string tag = learner::LearnerConfigSection().Read(cfg).method;
       for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, tag));
     }

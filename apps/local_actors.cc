@@ -29,12 +29,10 @@ void LocalActors::Stop() {
   actors_.clear();
 }
 
-void LocalActors::Restart(const learner::PhaseSpec& spec) {
+void LocalActors::Start() {
   Stop();
-  auto actor_config = actors::ActorConfigSection().Read(config_);
-  actor_config.observations = spec.observations;
-  auto model_config = model::ModelConfigSection().Read(config_);
-  model_config.frozen_groups = spec.frozen_groups;
+  const auto actor_config = actors::ActorConfigSection().Read(config_);
+  const auto model_config = model::ModelConfigSection().Read(config_);
   const auto env_config = env::EnvConfigSection().Read(config_);
   const auto render_config = env::RenderConfigSection().Read(config_);
   const auto triggers = actors::TriggerConfigSection().Read(config_);

@@ -2,10 +2,10 @@
 // transport participant (DDS or the in-memory twin, as configured), sharing
 // one SceneCache and the datasets (both immutable once loaded).
 //
-// Start() launches them; Restart(spec) stops, joins and relaunches them with
-// another observation kind (pixels vs features) between training phases;
-// the destructor stops and joins (shutdown order: Stop() every loop, join,
-// destroy loops and cores, then the transports).
+// Start() launches them (each with a fresh random run id); Stop() and the
+// destructor stop and join them (shutdown order: Stop() every loop, join,
+// destroy loops and cores, then the transports). They serve every phase as
+// they are: tasks say what to record.
 #pragma once
 
 #include <map>
@@ -19,7 +19,6 @@
 #include "core/config.h"
 #include "env/dataset.h"
 #include "env/scene_cache.h"
-#include "learner/session.h"
 #include "model/threads.h"
 #include "transport/transport.h"
 
@@ -31,7 +30,7 @@ class LocalActors {
   LocalActors(const config::Config& config, const std::map<std::string, env::Dataset>* datasets);
   ~LocalActors();
 
-  void Restart(const learner::PhaseSpec& spec);
+  void Start();
   void Stop();
 
  private:

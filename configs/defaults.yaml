@@ -237,8 +237,6 @@ actors:
   threads: 1
   # Rows per batched policy call; envs are stepped in blocks of this size so results do not depend on actors.envs
   inference_block: 8
-  # What rollouts carry per step: pixels, or features of a frozen visual encoder
-  observations: pixels
   # Interval of status heartbeats
   heartbeat_seconds: 1.0
   # How long an idle actor waits for a task before checking other topics

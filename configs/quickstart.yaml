@@ -21,7 +21,6 @@ actors:
   in_process: 2
   envs: 8
   threads: 1
-  observations: features
 pretrain:
   updates: 800
   instructions_per_update: 16

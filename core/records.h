@@ -68,6 +68,10 @@ enum class GroRoute : uint8_t {
 };
 inline constexpr int kNumGroRoutes = 3;
 
+// What a trajectory's observations are (Observations below).
+enum class ObsKind : uint8_t { kNone = 0, kPixels = 1, kFeatures = 2 };
+inline constexpr int kNumObsKinds = 3;
+
 struct Task {
   uint64_t task_id = 0;  // unique within a learner run
   std::string split;     // dataset split the episode belongs to
@@ -89,6 +93,9 @@ struct Task {
   float temperature = 0.4f;
   int32_t group_size = 4;
   GroRoute route = GroRoute::kAdaptive;
+  // What training rollouts carry per step: kPixels (RGB frames) or kFeatures
+  // (the visual encoder's features, when the learner keeps it frozen).
+  ObsKind observations = ObsKind::kPixels;
 };
 
 // How a trajectory ended.
@@ -148,8 +155,6 @@ struct Step {
   uint8_t label = kNoLabel;
   static constexpr uint8_t kNoLabel = 255;
 };
-
-enum class ObsKind : uint8_t { kNone = 0, kPixels = 1, kFeatures = 2 };
 
 // All observations of a trajectory, one per step, contiguous.
 struct Observations {

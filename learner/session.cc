@@ -88,7 +88,7 @@ const config::Section<DataConfig>& DataConfigSection() {
 }
 
 TrainingSession::TrainingSession(const config::Config& config, RunDir* run, LearnerLoop* loop,
-                                 const model::Threads* threads, PhaseHook on_phase)
+                                 const model::Threads* threads)
     : config_(config),
       learner_(LearnerConfigSection().Read(config)),
       pretrain_(PretrainConfigSection().Read(config)),
@@ -98,7 +98,6 @@ TrainingSession::TrainingSession(const config::Config& config, RunDir* run, Lear
       run_(run),
       loop_(loop),
       threads_(threads),
-      on_phase_(std::move(on_phase)),
       started_(NowSeconds()),
       store_(run->File("state")) {
   MethodFromName(learner_.method);  // validates early
@@ -201,10 +200,6 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
   if (updates == 0) return;
   const bool finetune = phase != "pretrain";
   const bool freeze = finetune && pretrain_.freeze_visual_in_finetune;
-  PhaseSpec spec;
-  spec.observations = freeze ? config_.GetString("actors.observations") : "pixels";
-  if (freeze) spec.frozen_groups = {"visual"};
-  if (on_phase_) on_phase_(spec);
 
   const bool uses_grpo = method == Method::kBudvln || method == Method::kGrpoOnly;
   std::unique_ptr<model::Policy> reference;
@@ -252,6 +247,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
       t.group_size = learner_.group_size;
       t.route = RouteOf(method);
       t.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
+      t.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
     }
     const auto rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox, {});
     const double update_started = NowSeconds();

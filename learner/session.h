@@ -6,7 +6,7 @@
 //   FineTune()   learner.method from the pretrained weights: BudVLN (GRO
 //                tasks: GRPO groups | rectifications), rect_only, grpo_only,
 //                dagger or il; with pretrain.freeze_visual_in_finetune the
-//                visual encoder is frozen and actors ship features
+//                visual encoder is frozen and the tasks ask for features
 //   Evaluate()   every episode of a split exactly once with the current
 //                weights -> per-episode JSONL, means, leaderboard file
 //
@@ -68,18 +68,13 @@ struct EvalSummary {
   env::MeanMetrics mean;
 };
 
-// What the session asks of whoever runs the actors (in-process threads or
-// remote processes): to (re)configure them for a phase.
-struct PhaseSpec {
-  std::string observations;  // "pixels" or "features"
-  std::vector<std::string> frozen_groups;
-};
-using PhaseHook = std::function<void(const PhaseSpec&)>;
-
 class TrainingSession {
  public:
+  // Actors need no reconfiguration between phases: each task says what its
+  // rollout records (pixels, or features when the visual encoder is frozen),
+  // and weights travel in a layout-independent order.
   TrainingSession(const config::Config& config, RunDir* run, LearnerLoop* loop,
-                  const model::Threads* threads, PhaseHook on_phase);
+                  const model::Threads* threads);
 
   // Continues from <run>/state/ when it holds a committed state: restores the
   // weights, versions, counters and wall time, and cuts metrics.jsonl back to
@@ -117,7 +112,6 @@ class TrainingSession {
   RunDir* run_;
   LearnerLoop* loop_;
   const model::Threads* threads_;
-  PhaseHook on_phase_;
   std::map<std::string, env::Dataset> datasets_;
   std::unique_ptr<model::Policy> current_;  // the latest weights (between phases)
   uint64_t version_ = 0;

@@ -145,7 +145,7 @@ void GetTrajectory(ByteSource* s, Trajectory* t) {
     for (float c : p) CheckFinite(c, "positions");
   }
   Observations& o = t->observations;
-  o.kind = GetEnum<ObsKind>(s, 3, "observations.kind");
+  o.kind = GetEnum<ObsKind>(s, kNumObsKinds, "observations.kind");
   o.height = s->Get<int32_t>("observations.height");
   o.width = s->Get<int32_t>("observations.width");
   o.dim = s->Get<int32_t>("observations.dim");
@@ -206,6 +206,7 @@ void Encode(const Task& r, std::vector<uint8_t>* out) {
   s.Put<float>(r.temperature);
   s.Put<int32_t>(r.group_size);
   s.Put<uint8_t>(static_cast<uint8_t>(r.route));
+  s.Put<uint8_t>(static_cast<uint8_t>(r.observations));
 }
 
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
@@ -231,6 +232,8 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
       Reject(RejectReason::kShapeMismatch, "group_size");
     }
     r->route = GetEnum<GroRoute>(s, kNumGroRoutes, "route");
+    r->observations = GetEnum<ObsKind>(s, kNumObsKinds, "observations");
+    if (r->observations == ObsKind::kNone) Reject(RejectReason::kBadEnum, "observations");
   });
 }
 

@@ -64,7 +64,6 @@ void BM_ActorTick(benchmark::State& state) {
   ActorConfig config;
   config.envs = envs;
   config.threads = threads;
-  config.observations = "pixels";
   model::Threads pool(threads);
   EpisodeLookup lookup = [&](const std::string&, int64_t id) -> const Episode& {
     return *data.train.Find(id);

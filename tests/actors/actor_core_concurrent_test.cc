@@ -37,10 +37,29 @@ TEST_F(ActorCoreTest, RolloutsDoNotDependOnEnvCountOrThreads) {
   }
 }
 
-TEST_F(ActorCoreTest, FeatureRolloutsDoNotDependOnEnvCount) {
-  const auto ref = Make(1, &one_, "features")->Run(Tasks(Protocol::kGro));
-  ExpectSameRollouts(ref, Make(4, &two_, "features")->Run(Tasks(Protocol::kGro)));
+TEST_F(ActorCoreTest, FeatureRolloutsDoNotDependOnEnvCountAndActLikePixelOnes) {
+  const auto ref = Make(1, &one_)->Run(Tasks(Protocol::kGro, ObsKind::kFeatures));
+  ExpectSameRollouts(ref, Make(4, &two_)->Run(Tasks(Protocol::kGro, ObsKind::kFeatures)));
   EXPECT_EQ(ref[0].trajectories[0].observations.kind, ObsKind::kFeatures);
+  // Tasks recording pixels and features side by side in one block: each
+  // records what it asked for, and every action and log-probability is
+  // bitwise the all-features run's (encoding first is the same arithmetic).
+  auto mixed = Tasks(Protocol::kGro, ObsKind::kFeatures);
+  for (size_t i = 1; i < mixed.size(); i += 2) mixed[i].observations = ObsKind::kPixels;
+  const auto got = Make(4, &two_)->Run(mixed);
+  ASSERT_EQ(got.size(), ref.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].trajectories.size(), ref[i].trajectories.size()) << "task " << i;
+    for (size_t j = 0; j < got[i].trajectories.size(); ++j) {
+      const Trajectory &a = got[i].trajectories[j], &b = ref[i].trajectories[j];
+      EXPECT_EQ(a.observations.kind, mixed[i].observations) << "task " << i;
+      ASSERT_EQ(a.steps.size(), b.steps.size()) << "task " << i << " trajectory " << j;
+      for (size_t k = 0; k < a.steps.size(); ++k) {
+        EXPECT_EQ(a.steps[k].action, b.steps[k].action);
+        EXPECT_EQ(a.steps[k].logprobs, b.steps[k].logprobs);
+      }
+    }
+  }
 }
 
 }  // namespace

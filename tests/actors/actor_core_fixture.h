@@ -24,24 +24,22 @@ class ActorCoreTest : public ::testing::Test {
     world_.AddEpisode(4, 1, 1, 0, 0, 3.0);
   }
 
-  std::unique_ptr<ActorCore> Make(int envs, const model::Threads* threads,
-                                  const std::string& obs = "pixels") {
+  std::unique_ptr<ActorCore> Make(int envs, const model::Threads* threads) {
     ActorConfig c;
     c.envs = envs;
-    c.observations = obs;
     auto model = testing::TinyModel();
-    if (obs == "features") model.frozen_groups = {"visual"};
     return std::make_unique<ActorCore>(c, model, env::EnvConfig{}, testing::SmallRender(),
                                        TriggerConfig{}, world_.Lookup(), world_.cache(), threads);
   }
 
-  std::vector<Task> Tasks(Protocol p) {
+  std::vector<Task> Tasks(Protocol p, ObsKind record = ObsKind::kPixels) {
     std::vector<Task> tasks;
     for (int i = 0; i < 6; ++i) {
       Task t = MakeTask(100 + i, 1 + i % 4, p, 1000 + i);
       t.route = GroRoute::kAlwaysGroup;  // an untrained policy never succeeds
       t.group_size = 3;
       t.dagger_beta = 0.5f;
+      t.observations = record;
       t.temperature = p == Protocol::kEval ? 0.f : 0.7f;
       tasks.push_back(t);
     }

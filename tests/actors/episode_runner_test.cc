@@ -60,7 +60,7 @@ class RollbackTest : public ::testing::Test {
  protected:
   RollbackTest() : episode_(world_.AddEpisode(1, 0, 0, 1, 2)) {}
   EpisodeRunner MakeRunner(const env::EnvConfig& c) {
-    return EpisodeRunner(c, TriggerConfig{}, ObsKind::kPixels, 32, 32, 16);
+    return EpisodeRunner(c, TriggerConfig{}, 32, 32, 16);
   }
   Task GroTask() { return testing::MakeTask(1, 1, Protocol::kGro); }
 

@@ -18,6 +18,10 @@ Task MakeTask(Rng* rng) {
   t.dagger_beta = static_cast<float>(rng->Uniform());
   t.policy_version = rng->UniformInt(50);
   t.actor_run_id = rng->Next();
+  t.temperature = static_cast<float>(rng->Uniform());
+  t.group_size = static_cast<int32_t>(1 + rng->UniformInt(8));
+  t.route = static_cast<GroRoute>(rng->UniformInt(kNumGroRoutes));
+  t.observations = rng->UniformInt(2) ? ObsKind::kFeatures : ObsKind::kPixels;
   return t;
 }
 
@@ -149,7 +153,8 @@ bool Same(const Task& a, const Task& b) {
   return a.task_id == b.task_id && a.split == b.split && a.episode_id == b.episode_id &&
          a.protocol == b.protocol && a.seed == b.seed && a.attempt == b.attempt &&
          a.dagger_beta == b.dagger_beta && a.policy_version == b.policy_version &&
-         a.actor_run_id == b.actor_run_id;
+         a.actor_run_id == b.actor_run_id && a.temperature == b.temperature &&
+         a.group_size == b.group_size && a.route == b.route && a.observations == b.observations;
 }
 
 bool Same(const Rollout& a, const Rollout& b) {
