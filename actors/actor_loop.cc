@@ -96,6 +96,11 @@ void ActorLoop::DrainControl() {
     if (c.sequence <= control_sequence_) continue;
     control_sequence_ = c.sequence;
     if (c.command == ControlCommand::kStop) draining_ = true;
+    if (c.command == ControlCommand::kRun && !c.argument.empty() && c.argument != learner_) {
+      spdlog::info("actor {:016x}: {} learner {}", run_id_,
+                   learner_.empty() ? "joined" : "the learner restarted:", c.argument);
+      learner_ = c.argument;
+    }
   }
 }
 

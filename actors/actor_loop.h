@@ -4,7 +4,8 @@
 //               every rollout comes from one version
 //   tasks    -> those addressed to this actor (or to anyone) wait in a queue
 //               until the weights they name have arrived, then fill free slots
-//   control  -> kStop: finish the running tasks, send their rollouts, return
+//   control  -> kStop: finish the running tasks, send their rollouts, return;
+//               kRun: the learner announcing itself (logged: whom we joined)
 //   Tick()   -> rollouts written (retried while the topic applies back-pressure)
 //   status   <- heartbeat every actors.heartbeat_seconds: run id, slots,
 //               weights version, counters; the last one, on leaving, has
@@ -60,6 +61,7 @@ class ActorLoop {
   std::atomic<bool> stop_{false};
   bool draining_ = false;  // a kStop arrived: no new tasks
   uint64_t control_sequence_ = 0;
+  std::string learner_;  // who the learner said it is (kRun control)
   uint64_t sent_ = 0;
   transport::Clock::time_point last_heartbeat_{};
   transport::Clock::time_point started_;

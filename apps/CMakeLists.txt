@@ -12,6 +12,8 @@ add_library(budvln_apps STATIC
   cmd_generate.cc
   cmd_render.cc
   cmd_train.cc
+  cmd_actor.cc
+  signals.cc
   local_actors.cc
   cmd_version.cc
   schema.cc)

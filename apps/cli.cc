@@ -26,6 +26,7 @@ void RegisterAllCommands(CLI::App* app) {
   RegisterDatasetCommand(app);
   RegisterRenderCommand(app);
   RegisterTrainCommands(app);
+  RegisterActorCommand(app);
   RegisterDatasetStatsCommands(app);  // after any other `dataset` subcommands
 }
 
@@ -50,6 +51,8 @@ int Main(int argc, char** argv) {
   } catch (const Error& e) {
     std::fprintf(stderr, "budvln: error: %s\n", e.what());
     return 1;
+  } catch (const ExitStatus& e) {
+    return e.code;
   }
   return 0;
 }

@@ -32,15 +32,23 @@ void RegisterGenerateCommand(CLI::App* app);
 void RegisterDatasetCommand(CLI::App* app);
 void RegisterRenderCommand(CLI::App* app);
 void RegisterTrainCommands(CLI::App* app);
+void RegisterActorCommand(CLI::App* app);
 // `dataset stats` and `dataset baselines`; joins an existing `dataset` command.
 void RegisterDatasetStatsCommands(CLI::App* app);
 
 // Builds the whole command line.
 void RegisterAllCommands(CLI::App* app);
 
+// Thrown by a subcommand that has already said what happened and wants the
+// process to exit with `code` (e.g. 130 after Ctrl-C).
+struct ExitStatus {
+  int code;
+};
+
 // Runs the `budvln` command: parses argv, runs the chosen subcommand, and
 // turns errors into one line on stderr. Returns the process exit code:
-// 0 on success, 1 when the command failed (budvln::Error), 2 on bad usage.
+// 0 on success, 1 when the command failed (budvln::Error), 2 on bad usage,
+// or the code of an ExitStatus.
 int Main(int argc, char** argv);
 
 }  // namespace budvln::apps

@@ -6,12 +6,19 @@
 //             fine-tune (learner.method) -> eval -> table + curves
 //   pretrain: [generate] -> pretrain -> eval
 //   eval:     --checkpoint C --split S
+//   learner:  train without actor threads: actor processes join over DDS
+//
+// Ctrl-C (or SIGTERM): the learner commits a checkpoint of the last finished
+// update, tells the actors to stop, and exits with 130; `--resume` continues.
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 
 #include "actors/actor_config.h"
 #include "apps/cli.h"
 #include "apps/local_actors.h"
+#include "apps/signals.h"
 #include "core/log.h"
 #include "core/run_dir.h"
 #include "env/gen/gen_config.h"
@@ -31,7 +38,7 @@ struct TrainArgs {
   std::string split;       // eval
 };
 
-enum class Job { kTrain, kPretrain, kEval };
+enum class Job { kTrain, kPretrain, kEval, kLearner };
 
 void EnsureDataset(const config::Config& cfg, const learner::DataConfig& data) {
   if (std::filesystem::exists(env::EpisodesPath(data.dir, "train"))) return;
@@ -50,6 +57,11 @@ void EnsureDataset(const config::Config& cfg, const learner::DataConfig& data) {
   env::gen::GenerateDataset(o, {});
 }
 
+std::string HostName() {
+  char buf[256] = {0};
+  return gethostname(buf, sizeof(buf) - 1) == 0 ? std::string(buf) : std::string("unknown");
+}
+
 void PrintTable(const std::vector<learner::EvalSummary>& rows) {
   std::printf("\n%-12s %-11s %6s %6s %6s %6s %6s %6s %5s\n", "policy", "split", "NE", "OS", "SR",
               "SPL", "nDTW", "TL", "n");
@@ -58,6 +70,51 @@ void PrintTable(const std::vector<learner::EvalSummary>& rows) {
     std::printf("%-12s %-11s %6.2f %6.1f %6.1f %6.1f %6.1f %6.2f %5lld\n", r.tag.c_str(),
                 r.split.c_str(), m.distance_to_goal, 100 * m.oracle_success, 100 * m.success,
                 100 * m.spl, 100 * m.ndtw, m.path_length, static_cast<long long>(m.episodes));
+  }
+}
+
+// The stages of a job, after the run directory, transport and actors are up.
+void RunJobs(Job job, const TrainArgs& a, const config::Config& cfg,
+             const learner::DataConfig& data, learner::TrainingSession& session, RunDir& run,
+             learner::LearnerLoop& loop, LocalActors& actors) {
+  if (a.resume && !session.Resume()) {
+    spdlog::info("nothing committed in {} yet: starting from the beginning", run.path().string());
+    run.RewindMetrics(0);
+  }
+  std::vector<learner::EvalSummary> table;
+  if (job == Job::kEval) {
+    if (a.checkpoint.empty()) Fail("eval needs --checkpoint");
+    session.LoadWeights(a.checkpoint);
+    table.push_back(session.Evaluate(a.split, "checkpoint"));
+  } else {
+    if (data.eval_untrained) {
+      for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "untrained"));
+    }
+    session.Pretrain();
+    for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "pretrained"));
+    if (job == Job::kTrain || job == Job::kLearner) {
+      session.FineTune();
+      const std::string tag = learner::LearnerConfigSection().Read(cfg).method;
+      for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, tag));
+    }
+  }
+  loop.StopActors();
+  actors.Stop();
+  PrintTable(table);
+  if (job != Job::kEval) {
+    learner::WriteCurvesPng(run.File("metrics.jsonl"), "wall_seconds",
+                            {{"loss.total", "loss"},
+                             {"loss.grpo", "GRPO loss"},
+                             {"loss.rect", "rectification loss"},
+                             {"loss.il", "IL loss"},
+                             {"routes.groups", "groups per update"},
+                             {"routes.rectifications", "rectifications per update"},
+                             {"kl", "KL to reference"},
+                             {"grad_norm", "gradient norm"},
+                             {"reward.mean", "group reward"}},
+                            run.File("curves.png"));
+    std::printf("\nrun directory: %s (metrics.jsonl, curves.png, eval_*.jsonl)\n",
+                run.path().string().c_str());
   }
 }
 
@@ -82,51 +139,33 @@ void Run(Job job, const TrainArgs& a) {
   }
   for (const auto& s : splits) datasets.emplace(s, env::ReadDataset(data.dir, s));
 
+  const std::atomic<bool>& stop = InstallStopSignals();
   const auto transport_config = transport::TransportConfigSection().Read(cfg);
   auto learner_transport = transport::Transport::Create(transport_config, "learner");
-  learner::LearnerLoop loop(learner_transport.get(), learner::LoopOptions{});
+  learner::LoopOptions loop_options;
+  loop_options.stop_requested = &stop;
+  // Remote actors may start long after the learner: it waits for them.
+  if (job == Job::kLearner) loop_options.wait_for_actors_seconds = 0;
+  learner::LearnerLoop loop(learner_transport.get(), loop_options);
   LocalActors actors(cfg, &datasets);
   model::Threads threads(run_cfg.threads);
   learner::TrainingSession session(cfg, &run, &loop, &threads);
-  actors.Start();
-  if (a.resume && !session.Resume()) {
-    spdlog::info("nothing committed in {} yet: starting from the beginning", run.path().string());
-    run.RewindMetrics(0);
+  if (job != Job::kLearner) actors.Start();
+  loop.Announce(fmt::format("{} pid {} ({})", HostName(), ::getpid(), run.path().string()));
+  if (job == Job::kLearner) {
+    spdlog::info("learner on {} domain {}: waiting for actors ('budvln actor --config ...')",
+                 transport_config.backend, transport_config.domain_id);
   }
-  std::vector<learner::EvalSummary> table;
-  if (job == Job::kEval) {
-    if (a.checkpoint.empty()) Fail("eval needs --checkpoint");
-    session.LoadWeights(a.checkpoint);
-    table.push_back(session.Evaluate(a.split, "checkpoint"));
-  } else {
-    if (data.eval_untrained) {
-      for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "untrained"));
-    }
-    session.Pretrain();
-    for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "pretrained"));
-    if (job == Job::kTrain) {
-      session.FineTune();
-      const std::string tag = learner::LearnerConfigSection().Read(cfg).method;
-      for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, tag));
-    }
-  }
-  loop.StopActors();
-  actors.Stop();
-  PrintTable(table);
-  if (job != Job::kEval) {
-    learner::WriteCurvesPng(run.File("metrics.jsonl"), "wall_seconds",
-                            {{"loss.total", "loss"},
-                             {"loss.grpo", "GRPO loss"},
-                             {"loss.rect", "rectification loss"},
-                             {"loss.il", "IL loss"},
-                             {"routes.groups", "groups per update"},
-                             {"routes.rectifications", "rectifications per update"},
-                             {"kl", "KL to reference"},
-                             {"grad_norm", "gradient norm"},
-                             {"reward.mean", "group reward"}},
-                            run.File("curves.png"));
-    std::printf("\nrun directory: %s (metrics.jsonl, curves.png, eval_*.jsonl)\n",
-                run.path().string().c_str());
+  try {
+    RunJobs(job, a, cfg, data, session, run, loop, actors);
+  } catch (const learner::Interrupted&) {
+    loop.StopActors();
+    actors.Stop();
+    std::fprintf(stderr,
+                 "\ninterrupted: %s keeps its last checkpoint; continue with the same command "
+                 "and --resume\n",
+                 run.path().string().c_str());
+    throw ExitStatus{130};
   }
 }
 
@@ -153,6 +192,10 @@ void RegisterTrainCommands(CLI::App* app) {
   Register(app, "pretrain", "IL pretraining on oracle demonstrations, then evaluation",
            Job::kPretrain);
   Register(app, "eval", "Evaluate a checkpoint on a split", Job::kEval);
+  Register(app, "learner",
+           "The learner of `train` alone: pretrain, fine-tune and evaluate with the actors that "
+           "join (`budvln actor`, any host, any number, any order)",
+           Job::kLearner);
 }
 
 }  // namespace budvln::apps

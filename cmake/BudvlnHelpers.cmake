@@ -72,10 +72,14 @@ set(BUDVLN_SEES_transport core transport)
 set(BUDVLN_SEES_actors core env model transport actors)
 set(BUDVLN_SEES_learner core env model transport learner)
 
-# budvln_test(<name> SRCS ... DEPS ... [LABELS ...] [TIMEOUT s])
-# One GoogleTest binary per module; every TEST is its own CTest case.
+# budvln_test(<name> SRCS ... DEPS ... [TIMEOUT s])
+# One GoogleTest binary per module; every TEST is its own CTest case, named
+# <name>.<Suite>.<Test> and labelled <name>. The label is the only one:
+# gtest_discover_tests (CMake 3.25) splits a list-valued LABELS property into
+# separate arguments, so scripts select by regular expressions over the name
+# instead: *_concurrent (also run under TSan), *_slow (not under ASan).
 function(budvln_test name)
-  cmake_parse_arguments(A "" "TIMEOUT" "SRCS;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "TIMEOUT" "SRCS;DEPS" ${ARGN})
   set(target budvln_test_${name})
   add_executable(${target} ${A_SRCS})
   target_link_libraries(${target} PRIVATE ${A_DEPS} budvln_testing GTest::gmock GTest::gtest_main)
@@ -87,7 +91,7 @@ function(budvln_test name)
     TEST_PREFIX "${name}."
     DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    PROPERTIES LABELS "${name};${A_LABELS}" TIMEOUT ${A_TIMEOUT})
+    PROPERTIES LABELS "${name}" TIMEOUT ${A_TIMEOUT})
 endfunction()
 
 # budvln_bench(<name> SRCS ... DEPS ...): a Google Benchmark binary.

@@ -157,11 +157,35 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
   auto last_alive = Clock::now();
   Rollout r;
   while (done < tasks.size()) {
+    if (options_.stop_requested && options_.stop_requested->load()) throw Interrupted();
     PollStatus();
-    if (!actors_.empty()) last_alive = Clock::now();
-    if (Clock::now() - last_alive > Seconds(options_.wait_for_actors_seconds)) {
+    // Tasks held by actors that are gone go out again now, not at lease end.
+    for (auto a = assigned_.begin(); a != assigned_.end();) {
+      if (actors_.count(a->second) != 0) {
+        ++a;
+        continue;
+      }
+      if (auto t = scheduler->Reissue(a->first, Clock::now())) {
+        unsent.push_back(*t);
+        ++resent_;
+      }
+      a = assigned_.erase(a);
+    }
+    const auto now = Clock::now();
+    if (!actors_.empty()) last_alive = now;
+    if (options_.wait_for_actors_seconds > 0 &&
+        now - last_alive > Seconds(options_.wait_for_actors_seconds)) {
       Fail("no actor has been alive for {} s (start some with 'budvln actor')",
            options_.wait_for_actors_seconds);
+    }
+    if (options_.log_actors_seconds > 0 && now - last_log_ > Seconds(options_.log_actors_seconds)) {
+      last_log_ = now;
+      if (actors_.empty()) {
+        spdlog::info("waiting for actors ({} of {} rollouts of this round in)", done,
+                     tasks.size());
+      } else {
+        LogActors();
+      }
     }
     for (const Task& t : scheduler->Expired(Clock::now())) {
       auto a = assigned_.find(t.task_id);
@@ -195,9 +219,27 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
   return out;
 }
 
+uint64_t LearnerLoop::NextControlSequence() {
+  // Wall-clock microseconds, so a restarted learner's commands still count
+  // as new for actors that kept running.
+  const auto now = std::chrono::duration_cast<std::chrono::microseconds>(
+                       std::chrono::system_clock::now().time_since_epoch())
+                       .count();
+  control_sequence_ = std::max<uint64_t>(control_sequence_ + 1, static_cast<uint64_t>(now));
+  return control_sequence_;
+}
+
+void LearnerLoop::Announce(const std::string& who) {
+  Control c;
+  c.sequence = NextControlSequence();
+  c.command = ControlCommand::kRun;
+  c.argument = who;
+  control_->Write(c, kWriteTimeout);
+}
+
 void LearnerLoop::StopActors() {
   Control c;
-  c.sequence = ++control_sequence_;
+  c.sequence = NextControlSequence();
   c.command = ControlCommand::kStop;
   control_->Write(c, kWriteTimeout);
 }

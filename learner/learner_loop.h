@@ -3,7 +3,8 @@
 //
 //   status   -> ActorRegistry: live actors, their slots, last heartbeat
 //   Round(tasks): each task addressed to the live actor with the most free
-//               slots, leased; expired leases re-sent (to any live actor)
+//               slots, leased; expired leases, and those of an actor that
+//               stopped heartbeating, re-sent (to any live actor)
 //   rollouts -> RolloutInbox (validated, deduplicated, stale dropped)
 //               until every task of the round is answered
 //   Update    -> Trainer (one optimizer step), version += 1
@@ -17,12 +18,14 @@
 // Thread safety: one thread runs a LearnerLoop.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <map>
 #include <memory>
 #include <vector>
 
+#include "core/error.h"
 #include "core/records.h"
 #include "learner/rollout_inbox.h"
 #include "learner/task_scheduler.h"
@@ -50,7 +53,17 @@ using ActorTotals = Status;
 
 struct LoopOptions {
   double actor_timeout_seconds = 10;    // no heartbeat for this long: the actor is gone
-  double wait_for_actors_seconds = 60;  // a round with no live actor fails after this
+  double wait_for_actors_seconds = 60;  // a round with no live actor fails after this (0: never)
+  double log_actors_seconds = 30;       // LogActors() this often during rounds (0: never)
+  // When set and true, Round() throws Interrupted (Ctrl-C). Not owned.
+  const std::atomic<bool>* stop_requested = nullptr;
+};
+
+// Round() was interrupted by LoopOptions::stop_requested; nothing of the
+// round is returned.
+class Interrupted : public Error {
+ public:
+  Interrupted() : Error("interrupted") {}
 };
 
 class LearnerLoop {
@@ -69,6 +82,9 @@ class LearnerLoop {
   std::vector<Rollout> Round(std::vector<Task> tasks, TaskScheduler* scheduler, RolloutInbox* inbox,
                              const std::function<void(size_t done, size_t total)>& on_progress);
 
+  // Tells every actor who the learner is (`who`: host, pid, run), so actors
+  // can say whom they joined; also marks a restarted learner.
+  void Announce(const std::string& who);
   // Tells every actor to finish and exit.
   void StopActors();
   // Forgets every known actor (they were replaced); new ones announce themselves.
@@ -85,6 +101,7 @@ class LearnerLoop {
 
  private:
   void PollStatus();
+  uint64_t NextControlSequence();
   void Accumulate(const Status& s);
   bool Dispatch(Task* task);  // false: no actor with a free slot
 
@@ -101,6 +118,7 @@ class LearnerLoop {
   uint64_t published_ = 0;
   uint64_t resent_ = 0;
   uint64_t control_sequence_ = 0;
+  std::chrono::steady_clock::time_point last_log_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace budvln::learner

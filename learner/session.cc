@@ -241,6 +241,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
   for (int u = first; u <= updates; ++u) {
     const int iteration = (u - 1) * learner_.dagger_epochs / std::max(1, updates);
     const float beta = static_cast<float>(std::pow(learner_.dagger_p, iteration + 1));
+    const TaskScheduler::Position before = scheduler.position();
     std::vector<Task> tasks =
         scheduler.Issue(protocol, per_update, TaskScheduler::Clock::now(), beta);
     for (Task& t : tasks) {
@@ -249,7 +250,15 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
       t.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
       t.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
     }
-    const auto rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox, {});
+    std::vector<Rollout> rollouts;
+    try {
+      rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox, {});
+    } catch (const Interrupted&) {
+      // Keep every finished update: the round in progress is redone on resume.
+      progress.End();
+      if (!unpublished) Commit(&trainer, phase, u - 1, before);
+      throw;
+    }
     const double update_started = NowSeconds();
     const UpdateStats s = trainer.Update(rollouts, Tokens());
     learner_seconds_ += NowSeconds() - update_started;

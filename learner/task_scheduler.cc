@@ -74,6 +74,14 @@ const Task* TaskScheduler::Find(uint64_t task_id) const {
   return it == leased_.end() ? nullptr : &it->second.task;
 }
 
+std::optional<Task> TaskScheduler::Reissue(uint64_t task_id, Clock::time_point now) {
+  auto it = leased_.find(task_id);
+  if (it == leased_.end()) return std::nullopt;
+  ++it->second.task.attempt;
+  it->second.deadline = now + lease_;
+  return it->second.task;
+}
+
 std::vector<Task> TaskScheduler::Expired(Clock::time_point now) {
   std::vector<Task> out;
   for (auto& [id, lease] : leased_) {

@@ -51,6 +51,9 @@ class TaskScheduler {
 
   // Leases that ran out by `now`, extended and with attempt + 1.
   std::vector<Task> Expired(Clock::time_point now);
+  // The leased task `task_id` re-leased at once with attempt + 1 (its actor
+  // is gone); nullopt when it is not leased.
+  std::optional<Task> Reissue(uint64_t task_id, Clock::time_point now);
 
   // Leased tasks whose result has not arrived yet.
   size_t outstanding() const { return leased_.size(); }

@@ -3,10 +3,9 @@ budvln_test(apps
   DEPS budvln::core)
 add_dependencies(budvln_test_apps budvln)
 
-# Whole training runs (tens of seconds each): not under the sanitizers.
-budvln_test(apps_train
+# Whole training runs (tens of seconds each): *_slow, so not under ASan.
+budvln_test(apps_slow
   SRCS train_test.cc
   DEPS budvln::core
-  LABELS apps slow
   TIMEOUT 900)
-add_dependencies(budvln_test_apps_train budvln)
+add_dependencies(budvln_test_apps_slow budvln)

@@ -14,7 +14,6 @@ budvln_test(transport
 budvln_test(transport_concurrent
   SRCS conformance_test.cc profiles_test.cc
   DEPS budvln::transport budvln_transport_testkit
-  LABELS concurrent
   TIMEOUT 120)
 
 add_executable(budvln_transport_peer peer_main.cc)
@@ -24,7 +23,6 @@ budvln_apply_flags(budvln_transport_peer)
 budvln_test(transport_multiprocess
   SRCS multiprocess_test.cc
   DEPS budvln::transport budvln_transport_testkit
-  LABELS concurrent
   TIMEOUT 120)
 target_compile_definitions(budvln_test_transport_multiprocess PRIVATE
   BUDVLN_TRANSPORT_PEER="$<TARGET_FILE:budvln_transport_peer>")
@@ -34,6 +32,5 @@ add_dependencies(budvln_test_transport_multiprocess budvln_transport_peer)
 budvln_test(transport_probe
   SRCS probe_test.cc
   DEPS budvln::transport budvln_transport_testkit
-  LABELS concurrent
   TIMEOUT 60)
 add_dependencies(budvln_test_transport_probe budvln)

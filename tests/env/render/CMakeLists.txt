@@ -10,5 +10,4 @@ budvln_test(env_render
   DEPS budvln::env budvln_render_testing)
 budvln_test(env_render_concurrent
   SRCS thread_test.cc
-  DEPS budvln::env budvln_render_testing
-  LABELS concurrent)
+  DEPS budvln::env budvln_render_testing)

@@ -1,0 +1,115 @@
+// `budvln actor --config X [--envs M] [--threads T]`: one actor process. It
+// joins the learner's domain (transport.*), announces itself with a fresh
+// random run id, heartbeats, and serves the tasks addressed to it until the
+// learner says stop or Ctrl-C. Start any number of them, on any host that
+// reaches the learner, before or after it.
+//
+// The datasets and scenes are read from data.dir / env.scenes_dir when a task
+// first names a split, so an actor can start before the learner has
+// generated the data; on another host they must be the same files (a shared
+// directory, or `budvln generate` with the same preset and seed, which is
+// byte-identical).
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <random>
+#include <thread>
+
+#include "actors/actor_config.h"
+#include "actors/actor_core.h"
+#include "actors/actor_loop.h"
+#include "actors/probe_monitor.h"
+#include "apps/cli.h"
+#include "apps/signals.h"
+#include "core/log.h"
+#include "core/run_dir.h"
+#include "env/dataset.h"
+#include "env/render/render_config.h"
+#include "env/scene_cache.h"
+#include "learner/session.h"
+#include "model/model_config.h"
+#include "transport/transport.h"
+
+namespace budvln::apps {
+
+namespace {
+
+struct ActorArgs {
+  ConfigArgs config;
+  int envs = 0;     // 0: actors.envs
+  int threads = 0;  // 0: actors.threads
+};
+
+void RunActor(const ActorArgs& a) {
+  const config::Config cfg = LoadConfig(a.config);
+  InitLogging(RunConfigSection().Read(cfg).log_level);
+  auto actor_config = actors::ActorConfigSection().Read(cfg);
+  if (a.envs > 0) actor_config.envs = a.envs;
+  if (a.threads > 0) actor_config.threads = a.threads;
+  const auto data = learner::DataConfigSection().Read(cfg);
+  const auto env_config = env::EnvConfigSection().Read(cfg);
+  const auto transport_config = transport::TransportConfigSection().Read(cfg);
+
+  // Splits, read on first use. Only the actor's thread looks episodes up.
+  std::map<std::string, env::Dataset> datasets;
+  actors::EpisodeLookup lookup = [&](const std::string& split, int64_t id) -> const Episode& {
+    auto it = datasets.find(split);
+    if (it == datasets.end()) it = datasets.emplace(split, env::ReadDataset(data.dir, split)).first;
+    const Episode* e = it->second.Find(id);
+    if (e == nullptr) Fail("{}: split '{}' has no episode {}", data.dir, split, id);
+    return *e;
+  };
+  env::SceneCache scenes(env_config.scenes_dir, env::NavMeshConfigSection().Read(cfg));
+  const std::atomic<bool>& stop = InstallStopSignals();
+  auto transport = transport::Transport::Create(transport_config, "actor");
+  model::Threads threads(actor_config.threads);
+  actors::ActorCore core(actor_config, model::ModelConfigSection().Read(cfg), env_config,
+                         env::RenderConfigSection().Read(cfg),
+                         actors::TriggerConfigSection().Read(cfg), lookup, &scenes, &threads);
+  const uint64_t run_id = std::random_device{}() * 0x9e3779b97f4a7c15ull ^ std::random_device{}();
+  actors::ActorLoop loop(actor_config, &core, transport.get(), run_id | 1);
+  spdlog::info("actor {:016x} (pid {}): {} envs, {} threads, {} transport on domain {}",
+               loop.run_id(), ::getpid(), actor_config.envs, actor_config.threads,
+               transport_config.backend, transport_config.domain_id);
+
+  std::atomic<bool> done{false};
+  std::thread watcher([&] {
+    while (!done.load()) {
+      if (stop.load()) {
+        loop.Stop();
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  uint64_t sent = 0;
+  try {
+    sent = loop.Run();
+  } catch (...) {
+    done.store(true);
+    watcher.join();
+    throw;
+  }
+  done.store(true);
+  watcher.join();
+  spdlog::info("actor {:016x} leaves after {} rollouts", loop.run_id(), sent);
+  if (stop.load()) throw ExitStatus{130};
+}
+
+}  // namespace
+
+void RegisterActorCommand(CLI::App* app) {
+  static ActorArgs args;
+  auto* cmd = app->add_subcommand(
+      "actor", "One actor process: joins the learner's domain and rolls out the tasks it is given");
+  AddConfigOptions(cmd, &args.config);
+  cmd->add_option("--envs", args.envs, "Env copies stepped together (default actors.envs)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--threads", args.threads, "Threads of this actor (default actors.threads)")
+      ->check(CLI::Range(1, 256));
+  cmd->callback([] { RunActor(args); });
+}
+
+}  // namespace budvln::apps
