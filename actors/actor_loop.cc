@@ -71,9 +71,11 @@ void ActorLoop::DrainWeights() {
       next_weights_ = std::make_unique<Weights>(std::move(w));
     }
   }
-  if (next_weights_ && core_->Idle() && next_weights_->version > core_->weights_version()) {
+  if (next_weights_ && core_->Idle() &&
+      (weights_stale_ || next_weights_->version > core_->weights_version())) {
     try {
       core_->SetWeights(*next_weights_);
+      weights_stale_ = false;
     } catch (const Error& e) {
       spdlog::error("actor {:016x}: {}", run_id_, e.what());
     }
@@ -99,6 +101,15 @@ void ActorLoop::DrainControl() {
     if (c.command == ControlCommand::kRun && !c.argument.empty() && c.argument != learner_) {
       spdlog::info("actor {:016x}: {} learner {}", run_id_,
                    learner_.empty() ? "joined" : "the learner restarted:", c.argument);
+      if (!learner_.empty()) {
+        // A restarted learner resumes from a checkpoint: its versions may be
+        // below ours and its tasks are new. Drop the old learner's queue and
+        // start nothing until its weights have arrived.
+        weights_->ForgetVersion();
+        next_weights_.reset();
+        pending_.clear();
+        weights_stale_ = true;
+      }
       learner_ = c.argument;
     }
   }
@@ -138,7 +149,7 @@ uint64_t ActorLoop::Run() {
     DrainTasks(idle ? wait : kPoll);
     if (draining_) pending_.clear();
     // Start the tasks whose weights are here, in arrival order.
-    while (!pending_.empty() && core_->free_slots() > 0 &&
+    while (!weights_stale_ && !pending_.empty() && core_->free_slots() > 0 &&
            pending_.front().policy_version <= core_->weights_version()) {
       core_->Offer(pending_.front());
       pending_.pop_front();

@@ -5,7 +5,9 @@
 //   tasks    -> those addressed to this actor (or to anyone) wait in a queue
 //               until the weights they name have arrived, then fill free slots
 //   control  -> kStop: finish the running tasks, send their rollouts, return;
-//               kRun: the learner announcing itself (logged: whom we joined)
+//               kRun: the learner announcing itself (logged: whom we joined);
+//               a different learner than before is a restart: the queue is
+//               dropped and tasks wait for the new learner's weights
 //   Tick()   -> rollouts written (retried while the topic applies back-pressure)
 //   status   <- heartbeat every actors.heartbeat_seconds: run id, slots,
 //               weights version, counters; the last one, on leaving, has
@@ -61,7 +63,8 @@ class ActorLoop {
   std::atomic<bool> stop_{false};
   bool draining_ = false;  // a kStop arrived: no new tasks
   uint64_t control_sequence_ = 0;
-  std::string learner_;  // who the learner said it is (kRun control)
+  std::string learner_;         // who the learner said it is (kRun control)
+  bool weights_stale_ = false;  // the core's weights are a previous learner's
   uint64_t sent_ = 0;
   transport::Clock::time_point last_heartbeat_{};
   transport::Clock::time_point started_;

@@ -301,10 +301,12 @@ learner:
   publish_every: 1
   # Updates between evaluations (0: evaluate only at the end)
   eval_every: 0
-  # Updates between run checkpoints
+  # Updates between run checkpoints (the run state --resume continues from)
   checkpoint_every: 25
   # A task not answered within this is re-issued
   lease_seconds: 120.0
+  # An actor silent this long is gone: its tasks are re-issued at once (keep above actors.heartbeat_seconds)
+  actor_timeout_seconds: 10.0
 pretrain:
   # IL optimizer steps of the pretraining phase
   updates: 150

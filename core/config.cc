@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace budvln::config {
@@ -211,9 +212,16 @@ class Loader {
       Fail("{}: expected a mapping of keys{}", Where(source_, node),
            prefix.empty() ? "" : " under '" + prefix + "'");
     }
+    std::set<std::string> seen;
     for (const auto& kv : node) {
       const std::string name = kv.first.as<std::string>();
       const std::string key = prefix.empty() ? name : prefix + "." + name;
+      // YAML parsers keep both entries of a repeated key; silently taking
+      // one would drop settings the user wrote.
+      if (!seen.insert(name).second) {
+        Fail("{}: duplicate key '{}' (each key may appear once in a mapping)",
+             Where(source_, kv.first), key);
+      }
       const KeySpec* spec = config_->schema_->Find(key);
       if (spec != nullptr) {
         Leaf(*spec, kv.second, Where(source_, kv.first));

@@ -82,9 +82,14 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
            .Key("publish_every", &C::publish_every, "Updates between weight broadcasts", {.min = 1})
            .Key("eval_every", &C::eval_every,
                 "Updates between evaluations (0: evaluate only at the end)", {.min = 0})
-           .Key("checkpoint_every", &C::checkpoint_every, "Updates between run checkpoints",
+           .Key("checkpoint_every", &C::checkpoint_every,
+                "Updates between run checkpoints (the run state --resume continues from)",
                 {.min = 1})
            .Key("lease_seconds", &C::lease_seconds, "A task not answered within this is re-issued",
+                {.min = 0.1})
+           .Key("actor_timeout_seconds", &C::actor_timeout_seconds,
+                "An actor silent this long is gone: its tasks are re-issued at once "
+                "(keep above actors.heartbeat_seconds)",
                 {.min = 0.1});
   return *section;
 }

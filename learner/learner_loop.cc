@@ -40,6 +40,7 @@ void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
   model::PackCanonical(policy.params(), &w.parameters);
   const auto r = weights_->Write(w, kWriteTimeout);
   if (r != transport::WriteResult::kOk) Fail("cannot publish weights version {}", version);
+  last_weights_ = std::move(w);
   published_ = version;
   rollouts_->set_max_policy_version(version);
 }
@@ -155,6 +156,7 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
   std::deque<Task> unsent(tasks.begin(), tasks.end());
   size_t done = 0;
   auto last_alive = Clock::now();
+  auto last_progress = Clock::now();
   Rollout r;
   while (done < tasks.size()) {
     if (options_.stop_requested && options_.stop_requested->load()) throw Interrupted();
@@ -198,6 +200,12 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
       ++resent_;
     }
     while (!unsent.empty() && Dispatch(&unsent.front())) unsent.pop_front();
+    // A round that makes no progress re-sends the weights: an actor that
+    // missed them (it joined during a learner restart) can then start.
+    if (now - last_progress > Seconds(options_.republish_seconds) && published_ > 0) {
+      weights_->Write(last_weights_, kWriteTimeout);
+      last_progress = now;
+    }
     if (rollouts_->Take(&r, transport::After(kTake)) != transport::ReadResult::kOk) continue;
     std::string why;
     const Verdict v = inbox->Offer(r, published_, &why);
@@ -214,6 +222,7 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
     have[it->second] = true;
     out[it->second] = std::move(r);
     ++done;
+    last_progress = Clock::now();
     if (on_progress) on_progress(done, tasks.size());
   }
   return out;
@@ -242,6 +251,10 @@ void LearnerLoop::StopActors() {
   c.sequence = NextControlSequence();
   c.command = ControlCommand::kStop;
   control_->Write(c, kWriteTimeout);
+  // The learner usually exits next: make sure the command has left.
+  if (!control_->Flush(transport::After(kWriteTimeout))) {
+    spdlog::warn("the stop command may not have reached every actor");
+  }
 }
 
 }  // namespace budvln::learner

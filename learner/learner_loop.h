@@ -55,6 +55,7 @@ struct LoopOptions {
   double actor_timeout_seconds = 10;    // no heartbeat for this long: the actor is gone
   double wait_for_actors_seconds = 60;  // a round with no live actor fails after this (0: never)
   double log_actors_seconds = 30;       // LogActors() this often during rounds (0: never)
+  double republish_seconds = 5;         // a round without progress re-sends the weights
   // When set and true, Round() throws Interrupted (Ctrl-C). Not owned.
   const std::atomic<bool>* stop_requested = nullptr;
 };
@@ -70,7 +71,8 @@ class LearnerLoop {
  public:
   LearnerLoop(transport::Transport* transport, const LoopOptions& options);
 
-  // Broadcasts the policy's weights as `version`.
+  // Broadcasts the policy's weights as `version` (and keeps a copy, re-sent
+  // while a round makes no progress).
   void Publish(const model::Policy& policy, uint64_t version);
   uint64_t published_version() const { return published_; }
 
@@ -116,6 +118,7 @@ class LearnerLoop {
   ActorTotals totals_;
   std::map<uint64_t, uint64_t> assigned_;  // task id -> actor run id
   uint64_t published_ = 0;
+  Weights last_weights_;  // what Publish() sent last
   uint64_t resent_ = 0;
   uint64_t control_sequence_ = 0;
   std::chrono::steady_clock::time_point last_log_ = std::chrono::steady_clock::now();

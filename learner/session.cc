@@ -44,6 +44,23 @@ class ProgressLine {
   bool open_ = false;
 };
 
+std::array<uint64_t, kNumVerdicts> InboxCounts(const RolloutInbox& inbox) {
+  std::array<uint64_t, kNumVerdicts> c{};
+  for (int v = 0; v < kNumVerdicts; ++v) c[v] = inbox.count(static_cast<Verdict>(v));
+  return c;
+}
+
+// What the inbox decided about the rollouts that arrived during one round
+// (accepted, unknown_task, duplicate, stale, malformed).
+nlohmann::json InboxDelta(const std::array<uint64_t, kNumVerdicts>& before,
+                          const RolloutInbox& inbox) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int v = 0; v < kNumVerdicts; ++v) {
+    j[VerdictName(static_cast<Verdict>(v))] = inbox.count(static_cast<Verdict>(v)) - before[v];
+  }
+  return j;
+}
+
 GroRoute RouteOf(Method m) {
   switch (m) {
     case Method::kRectOnly:
@@ -250,6 +267,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
       t.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
       t.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
     }
+    const auto inbox_before = InboxCounts(inbox);
     std::vector<Rollout> rollouts;
     try {
       rollouts = loop_->Round(std::move(tasks), &scheduler, &inbox, {});
@@ -267,7 +285,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
       loop_->Publish(trainer.policy(), ++version_);
       unpublished = false;
     }
-    LogUpdate(phase, u, s, rollouts);
+    LogUpdate(phase, u, s, rollouts, InboxDelta(inbox_before, inbox));
     progress.Show(fmt::format("[{}] update {}/{}  loss {:.4f}  groups {} rect {}  |g| {:.3g}  {}",
                               phase, u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
                               s.applied ? "" : s.rejected_reason),
@@ -285,7 +303,8 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
 }
 
 void TrainingSession::LogUpdate(const std::string& phase, int update, const UpdateStats& s,
-                                const std::vector<Rollout>& rollouts) {
+                                const std::vector<Rollout>& rollouts,
+                                const nlohmann::json& inbox) {
   nlohmann::json triggers = nlohmann::json::object();
   uint64_t steps = 0;
   int probe_success = 0, probes = 0;
@@ -327,6 +346,8 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"policy_lag", 0},
       {"learner_seconds", learner_seconds_},
       {"actors", ActorTotalsJson(loop_->totals())},
+      {"inbox", inbox},
+      {"resent_tasks", loop_->resent_tasks()},
       {"wall_seconds", NowSeconds() - started_}};
   if (!s.applied) j["rejected"] = s.rejected_reason;
   run_->AppendMetrics(j.dump());
@@ -356,6 +377,7 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
   if (version_ == 0) ++version_;
   if (loop_->published_version() != version_) loop_->Publish(*current_, version_);
   ProgressLine progress;
+  const auto inbox_before = InboxCounts(inbox);
   auto tasks = scheduler.IssueEach(Protocol::kEval, ids, TaskScheduler::Clock::now());
   for (Task& t : tasks) t.temperature = 0.f;
   const auto rollouts =
@@ -411,7 +433,9 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
                       {"version", version_},
                       {"env_steps", env_steps_},
                       {"wall_seconds", NowSeconds() - started_},
-                      {"metrics", MeanMetricsJson(summary.mean)}};
+                      {"metrics", MeanMetricsJson(summary.mean)},
+                      {"inbox", InboxDelta(inbox_before, inbox)},
+                      {"resent_tasks", loop_->resent_tasks()}};
   run_->AppendMetrics(j.dump());
   state_.evaluations[stage] = summary.mean;
   Finish(stage);

@@ -94,7 +94,7 @@ class TrainingSession {
  private:
   void RunPhase(Method method, int updates, int per_update, const std::string& phase);
   void LogUpdate(const std::string& phase, int update, const UpdateStats& s,
-                 const std::vector<Rollout>& rollouts);
+                 const std::vector<Rollout>& rollouts, const nlohmann::json& inbox);
   std::unique_ptr<model::Policy> MakePolicy(bool freeze_visual) const;
   TokenLookup Tokens();
   // Commits the run state: between stages (trainer == nullptr) or inside a

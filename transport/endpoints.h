@@ -78,6 +78,10 @@ class Reader {
   void Close() { bytes_->Close(); }
   // Rollouts only: drop rollouts claiming a policy version above `v`.
   void set_max_policy_version(uint64_t v) { max_policy_version_.store(v); }
+  // Weights only: accept any version next (the learner restarted from a
+  // checkpoint, so versions start again below the last delivered). Call
+  // from the thread that calls Take().
+  void ForgetVersion() { have_version_ = false; }
 
  private:
   // Why a decoded record fails the stateful checks, if it does.

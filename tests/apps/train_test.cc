@@ -15,6 +15,7 @@
 
 #include "core/rng.h"
 #include "core/run_dir.h"
+#include "run_fixture.h"
 #include "testing.h"
 
 namespace budvln {
@@ -24,57 +25,14 @@ namespace fs = std::filesystem;
 using testing::RunBudvln;
 using testing::RunShell;
 
-// The tiny dataset, generated once for the whole binary.
-class TrainTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    data_ = new testing::TempDir();
-    const auto r = RunBudvln("generate --preset tiny --quiet --out " + data_->path().string());
-    ASSERT_EQ(r.code, 0) << r.err;
-  }
-  static void TearDownTestSuite() {
-    delete data_;
-    data_ = nullptr;
-  }
-
-  // A config for a small run in `root`; `extra` is appended YAML.
-  fs::path WriteConfig(const std::string& extra) {
-    const fs::path file = runs_.path() / "config.yaml";
-    testing::WriteText(file, "run: {root: " + runs_.path().string() +
-                                 ", name: r, seed: 5, threads: 1, log_level: warn}\n"
-                                 "data: {dir: " + data_->path().string() +
-                                 ", generate_preset: ''}\n"
-                                 "env: {scenes_dir: " + (data_->path() / "scenes").string() +
-                                 "}\n"
-                                 "transport: {backend: memory}\n" + extra);
-    return file;
-  }
-
-  std::vector<nlohmann::json> Metrics(const std::string& name = "r") const {
-    std::ifstream in(runs_.path() / name / "metrics.jsonl");
-    std::vector<nlohmann::json> lines;
-    for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
-    return lines;
-  }
-
-  static testing::TempDir* data_;
-  testing::TempDir runs_;
-};
-testing::TempDir* TrainTest::data_ = nullptr;
-
-double EvalSuccess(const std::vector<nlohmann::json>& metrics, const std::string& tag) {
-  for (const auto& j : metrics) {
-    if (j["phase"] == "eval" && j["tag"] == tag) return j["metrics"]["sr"].get<double>();
-  }
-  ADD_FAILURE() << "no evaluation tagged " << tag;
-  return -1;
-}
+class TrainTest : public RunTest {};
 
 TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   // Evaluation on the training split: the claim is that imitation learns the
   // task at all, measured on every one of the 30 episodes.
   const fs::path config = WriteConfig(
-      "data: {eval_splits: [train], eval_untrained: true}\n"
+      "eval_splits: [train], eval_untrained: true",
+      "transport: {backend: memory}\n"
       "actors: {in_process: 1, envs: 8}\n"
       "pretrain: {updates: 120, instructions_per_update: 8, lr: 0.002}\n"
       "learner: {updates: 12, instructions_per_update: 8, group_size: 4}\n");
@@ -104,32 +62,13 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   EXPECT_TRUE(fs::exists(runs_.path() / "r" / "predictions_budvln_train.json"));
 }
 
-// metrics.jsonl without the fields that measure time (the actors' counters
-// arrive with heartbeats, so when they are sampled is timing too).
-std::vector<std::string> Timeless(const std::vector<nlohmann::json>& metrics) {
-  std::vector<std::string> out;
-  for (nlohmann::json j : metrics) {
-    for (const char* key : {"wall_seconds", "learner_seconds", "actors"}) j.erase(key);
-    out.push_back(j.dump());
-  }
-  return out;
-}
-
-int Sequence(const fs::path& run) {
-  try {
-    return nlohmann::json::parse(ReadFile(run / "state" / "state.json"))["sequence"].get<int>();
-  } catch (const std::exception&) {
-    return 0;  // not written yet (or being replaced)
-  }
-}
-
 TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
   const std::string body =
-      "data: {eval_splits: [val_unseen]}\n"
+      "transport: {backend: memory}\n"
       "actors: {in_process: 2, envs: 3}\n"
       "pretrain: {updates: 16, instructions_per_update: 4}\n"
       "learner: {updates: 12, instructions_per_update: 4, group_size: 3, checkpoint_every: 2}\n";
-  const fs::path config = WriteConfig(body);
+  const fs::path config = WriteConfig("eval_splits: [val_unseen]", body);
   const std::string bin = (testing::BinaryDir() / "budvln").string();
   auto r = RunBudvln("train --config " + config.string() + " --set run.name=whole");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -120,6 +120,15 @@ TEST_F(ConfigTest, UnknownSectionIsNamed) {
   EXPECT_EQ(msg, path + ":1: unknown key 'trian' (did you mean 'train'?)");
 }
 
+TEST_F(ConfigTest, ARepeatedKeyIsAnErrorNotASilentChoice) {
+  const auto path = Write("train:\n  lr: 0.5\ntrain: {updates: 3}\n");
+  EXPECT_EQ(ErrorOf([&] { Config::Load(schema_, path, {}); }),
+            path + ":3: duplicate key 'train' (each key may appear once in a mapping)");
+  const auto inner = Write("train: {lr: 0.5, lr: 0.25}\n");
+  EXPECT_EQ(ErrorOf([&] { Config::Load(schema_, inner, {}); }),
+            inner + ":1: duplicate key 'train.lr' (each key may appear once in a mapping)");
+}
+
 TEST_F(ConfigTest, FarFetchedKeyGetsNoSuggestion) {
   const auto path = Write("completely_different_thing: 1\n");
   EXPECT_EQ(ErrorOf([&] { Config::Load(schema_, path, {}); }),
