@@ -20,6 +20,10 @@ transport:
   profiles_file: ""
   # IPv4 addresses DDS may use for UDP (empty: the profile's choice)
   interfaces: []
+  # IP:port of Fast DDS discovery servers (`fastdds discovery -i K`, K = position in this list); empty: the profile's discovery (multicast by default)
+  discovery_servers: []
+  # Hosts to discover by unicast: IP (all participant slots) or IP:port
+  initial_peers: []
 model:
   # Frame height in pixels
   image_height: 64

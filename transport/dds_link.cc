@@ -183,6 +183,8 @@ class DdsLink final : public Link {
     po.profile = o.profile;
     po.name = o.participant_name;
     po.interfaces = o.interfaces;
+    po.discovery_servers = o.discovery_servers;
+    po.initial_peers = o.initial_peers;
     po.profiles_file = o.profiles_file;
     participant_ = internal::CreateParticipant(po);
   }

@@ -21,6 +21,8 @@ ProbeResult ProbeDomain(const TransportConfig& config, std::chrono::milliseconds
   o.name = "budvln-probe";
   o.interfaces = config.interfaces;
   o.profiles_file = config.profiles_file;
+  o.discovery_servers = config.discovery_servers;
+  o.initial_peers = config.initial_peers;
   const internal::ProbeReport report = internal::Probe(o, listen);
 
   ProbeResult r;

@@ -22,7 +22,12 @@ const config::Section<TransportConfig>& TransportConfigSection() {
                 "DDS XML profiles replacing the built-in configs/dds/budvln.xml (empty: built-in "
                 "or FASTRTPS_DEFAULT_PROFILES_FILE)")
            .Key("interfaces", &TransportConfig::interfaces,
-                "IPv4 addresses DDS may use for UDP (empty: the profile's choice)");
+                "IPv4 addresses DDS may use for UDP (empty: the profile's choice)")
+           .Key("discovery_servers", &TransportConfig::discovery_servers,
+                "IP:port of Fast DDS discovery servers (`fastdds discovery -i K`, K = position in "
+                "this list); empty: the profile's discovery (multicast by default)")
+           .Key("initial_peers", &TransportConfig::initial_peers,
+                "Hosts to discover by unicast: IP (all participant slots) or IP:port");
   return *section;
 }
 
@@ -46,6 +51,8 @@ std::unique_ptr<Transport> Transport::Create(const TransportConfig& config,
   o.participant_name = std::string(participant_name);
   o.interfaces = config.interfaces;
   o.profiles_file = config.profiles_file;
+  o.discovery_servers = config.discovery_servers;
+  o.initial_peers = config.initial_peers;
   return std::make_unique<Transport>(MakeDdsLink(o));
 }
 

@@ -45,6 +45,12 @@ struct TransportConfig {
   std::string profile = "default";
   std::string profiles_file;            // DDS XML profiles replacing the built-in ones
   std::vector<std::string> interfaces;  // IPv4 addresses UDP may use; empty: all
+  // Discovery without multicast. Servers: "IP:port" of `fastdds discovery -i K
+  // -l IP -p port`, K being the entry's position; participants become their
+  // clients. Initial peers: "IP" (every participant slot on the domain) or
+  // "IP:port" (one metatraffic unicast port) to discover by unicast.
+  std::vector<std::string> discovery_servers;
+  std::vector<std::string> initial_peers;
 };
 
 const config::Section<TransportConfig>& TransportConfigSection();

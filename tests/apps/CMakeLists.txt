@@ -5,7 +5,7 @@ add_dependencies(budvln_test_apps budvln)
 
 # Whole training runs (tens of seconds each): *_slow, so not under ASan.
 budvln_test(apps_slow
-  SRCS train_test.cc
+  SRCS train_test.cc distributed_test.cc
   DEPS budvln::core
   TIMEOUT 900)
 add_dependencies(budvln_test_apps_slow budvln)

@@ -27,6 +27,9 @@ TempDir::TempDir() {
 }
 
 TempDir::~TempDir() {
+  // BUDVLN_KEEP_TEST_DIRS=1 keeps them, to look at what a failed test wrote.
+  const char* keep = std::getenv("BUDVLN_KEEP_TEST_DIRS");
+  if (keep != nullptr && std::string(keep) == "1") return;
   std::error_code ec;
   fs::remove_all(path_, ec);
 }

@@ -5,7 +5,9 @@
 // fastddsgen 3 generates different type-support names.
 #include "transport/internal/dds_adapter.h"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <cstdlib>
@@ -78,6 +80,37 @@ std::string GuidString(const eprosima::fastrtps::rtps::GUID_t& guid) {
   return s.str();
 }
 
+// Adds "IP" (the metatraffic unicast ports of participant slots 0-7 on the
+// domain, RTPS default port mapping) or "IP:port" to the initial peers.
+void AddInitialPeer(const std::string& peer, int domain_id, dds::DomainParticipantQos* qos) {
+  using eprosima::fastrtps::rtps::IPLocator;
+  using eprosima::fastrtps::rtps::Locator_t;
+  const size_t colon = peer.find(':');
+  const std::string ip = peer.substr(0, colon);
+  std::vector<uint32_t> ports;
+  if (colon != std::string::npos) {
+    char* end = nullptr;
+    const unsigned long port = std::strtoul(peer.c_str() + colon + 1, &end, 10);
+    if (*end != '\0' || port == 0 || port > 65535) {
+      Fail("transport.initial_peers: bad port in '{}' (expected IP or IP:port)", peer);
+    }
+    ports.push_back(static_cast<uint32_t>(port));
+  } else {
+    // Port base 7400, domain gain 250, unicast offset 10, participant gain 2.
+    for (uint32_t slot = 0; slot < 8; ++slot) {
+      ports.push_back(7400 + 250 * static_cast<uint32_t>(domain_id) + 10 + 2 * slot);
+    }
+  }
+  for (uint32_t port : ports) {
+    Locator_t locator;
+    if (!IPLocator::setIPv4(locator, ip)) {
+      Fail("transport.initial_peers: '{}' is not an IPv4 address", ip);
+    }
+    locator.port = port;
+    qos->wire_protocol().builtin.initialPeersList.push_back(locator);
+  }
+}
+
 dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
                                        dds::DomainParticipantListener* listener) {
   const std::string& source = LoadProfiles(o.profiles_file);
@@ -96,6 +129,18 @@ dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
         std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     qos.transport().use_builtin_transports = false;
   }
+  if (!o.discovery_servers.empty()) {
+    auto& discovery = qos.wire_protocol().builtin.discovery_config;
+    discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    discovery.m_DiscoveryServers.clear();
+    // The ROS_DISCOVERY_SERVER syntax: position K is server id K.
+    const std::string list = fmt::format("{}", fmt::join(o.discovery_servers, ";"));
+    if (!eprosima::fastdds::rtps::load_environment_server_info(list,
+                                                               discovery.m_DiscoveryServers)) {
+      Fail("transport.discovery_servers: cannot use '{}' (expected IP:port entries)", list);
+    }
+  }
+  for (const std::string& peer : o.initial_peers) AddInitialPeer(peer, o.domain_id, &qos);
   dds::DomainParticipant* p =
       factory->create_participant(o.domain_id, qos, listener, dds::StatusMask::all());
   if (p == nullptr) {

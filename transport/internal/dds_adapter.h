@@ -32,6 +32,8 @@ struct ParticipantOptions {
   std::string name = "budvln";                 // participant name shown by probe
   std::vector<std::string> interfaces;         // IPv4 addresses for UDP; empty: profile's choice
   std::string profiles_file;                   // empty: FASTRTPS_DEFAULT_PROFILES_FILE or built-in
+  std::vector<std::string> discovery_servers;  // "IP:port"; non-empty: discovery-server client
+  std::vector<std::string> initial_peers;      // "IP" or "IP:port" unicast discovery peers
 };
 
 // One DDS chunk of a message (the IDL's BigChunk / SmallChunk minus payload).
