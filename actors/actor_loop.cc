@@ -87,7 +87,10 @@ void ActorLoop::DrainTasks(milliseconds wait) {
   Task t;
   auto deadline = transport::After(wait);
   while (tasks_->Take(&t, deadline) == transport::ReadResult::kOk) {
-    if (t.actor_run_id == 0 || t.actor_run_id == run_id_) pending_.push_back(t);
+    if (t.actor_run_id == 0 || t.actor_run_id == run_id_) {
+      spdlog::debug("actor {:016x}: task {} (version {})", run_id_, t.task_id, t.policy_version);
+      pending_.push_back(t);
+    }
     deadline = transport::After(kPoll);
   }
 }

@@ -140,7 +140,11 @@ bool LearnerLoop::Dispatch(Task* task) {
   if (best == nullptr) return false;
   task->actor_run_id = best_id;
   task->policy_version = published_;
-  if (tasks_->Write(*task, kWriteTimeout) != transport::WriteResult::kOk) return false;
+  if (tasks_->Write(*task, kWriteTimeout) != transport::WriteResult::kOk) {
+    spdlog::debug("task {} not written (back-pressure)", task->task_id);
+    return false;
+  }
+  spdlog::debug("task {} (attempt {}) -> actor {:016x}", task->task_id, task->attempt, best_id);
   ++best->outstanding;
   assigned_[task->task_id] = best_id;
   return true;
@@ -216,6 +220,8 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
       assigned_.erase(a);
     }
     if (v == Verdict::kMalformed) spdlog::warn("rollout of task {} rejected: {}", r.task_id, why);
+    spdlog::debug("rollout of task {} from actor {:016x}: {}", r.task_id, r.actor_run_id,
+                  VerdictName(v));
     if (v != Verdict::kAccepted) continue;
     auto it = index.find(r.task_id);
     if (it == index.end() || have[it->second]) continue;  // accepted but from another round

@@ -259,14 +259,14 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
     const int iteration = (u - 1) * learner_.dagger_epochs / std::max(1, updates);
     const float beta = static_cast<float>(std::pow(learner_.dagger_p, iteration + 1));
     const TaskScheduler::Position before = scheduler.position();
-    std::vector<Task> tasks =
-        scheduler.Issue(protocol, per_update, TaskScheduler::Clock::now(), beta);
-    for (Task& t : tasks) {
-      t.group_size = learner_.group_size;
-      t.route = RouteOf(method);
-      t.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
-      t.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
-    }
+    Task how;
+    how.protocol = protocol;
+    how.dagger_beta = beta;
+    how.group_size = learner_.group_size;
+    how.route = RouteOf(method);
+    how.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
+    how.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
+    std::vector<Task> tasks = scheduler.Issue(how, per_update, TaskScheduler::Clock::now());
     const auto inbox_before = InboxCounts(inbox);
     std::vector<Rollout> rollouts;
     try {
@@ -378,8 +378,10 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
   if (loop_->published_version() != version_) loop_->Publish(*current_, version_);
   ProgressLine progress;
   const auto inbox_before = InboxCounts(inbox);
-  auto tasks = scheduler.IssueEach(Protocol::kEval, ids, TaskScheduler::Clock::now());
-  for (Task& t : tasks) t.temperature = 0.f;
+  Task how;
+  how.protocol = Protocol::kEval;
+  how.temperature = 0.f;  // greedy
+  auto tasks = scheduler.IssueEach(how, ids, TaskScheduler::Clock::now());
   const auto rollouts =
       loop_->Round(std::move(tasks), &scheduler, &inbox, [&](size_t done, size_t total) {
         progress.Show(fmt::format("[eval {} {}] {}/{} episodes", tag, split, done, total),

@@ -27,20 +27,35 @@ void TaskScheduler::set_position(const Position& p) {
   BUDVLN_CHECK_LE(index_, order_.size());
 }
 
-Task TaskScheduler::Make(Protocol protocol, int64_t episode_id, float dagger_beta) {
-  Task t;
+Task TaskScheduler::Make(const Task& how, int64_t episode_id) {
+  Task t = how;
   t.task_id = next_task_id_++;
   t.split = split_;
   t.episode_id = episode_id;
-  t.protocol = protocol;
   t.seed = MixSeed(seed_, t.task_id);
   t.attempt = 0;
-  t.dagger_beta = dagger_beta;
+  t.policy_version = 0;
+  t.actor_run_id = 0;
   return t;
 }
 
 std::vector<Task> TaskScheduler::Issue(Protocol protocol, int count, Clock::time_point now,
                                        float dagger_beta) {
+  Task how;
+  how.protocol = protocol;
+  how.dagger_beta = dagger_beta;
+  return Issue(how, count, now);
+}
+
+std::vector<Task> TaskScheduler::IssueEach(Protocol protocol,
+                                           const std::vector<int64_t>& episode_ids,
+                                           Clock::time_point now) {
+  Task how;
+  how.protocol = protocol;
+  return IssueEach(how, episode_ids, now);
+}
+
+std::vector<Task> TaskScheduler::Issue(const Task& how, int count, Clock::time_point now) {
   std::vector<Task> out;
   out.reserve(static_cast<size_t>(count));
   for (int i = 0; i < count; ++i) {
@@ -49,19 +64,19 @@ std::vector<Task> TaskScheduler::Issue(Protocol protocol, int count, Clock::time
       index_ = 0;
       Shuffle();
     }
-    out.push_back(Make(protocol, order_[index_++], dagger_beta));
+    out.push_back(Make(how, order_[index_++]));
     leased_[out.back().task_id] = Lease{out.back(), now + lease_};
   }
   return out;
 }
 
-std::vector<Task> TaskScheduler::IssueEach(Protocol protocol,
+std::vector<Task> TaskScheduler::IssueEach(const Task& how,
                                            const std::vector<int64_t>& episode_ids,
                                            Clock::time_point now) {
   std::vector<Task> out;
   out.reserve(episode_ids.size());
   for (int64_t id : episode_ids) {
-    out.push_back(Make(protocol, id, 0.f));
+    out.push_back(Make(how, id));
     leased_[out.back().task_id] = Lease{out.back(), now + lease_};
   }
   return out;

@@ -37,11 +37,19 @@ class TaskScheduler {
   TaskScheduler(std::string split, std::vector<int64_t> episode_ids, uint64_t seed,
                 Clock::duration lease);
 
-  // The next `count` training tasks (epochs without replacement).
+  // The next `count` training tasks (epochs without replacement). `how`
+  // says how they run (protocol, temperature, group size, route,
+  // observations, DAgger beta); the scheduler fills in the identity (task id,
+  // split, episode, seed, attempt) and leases exactly that task, so a
+  // re-issued task runs the same way.
+  std::vector<Task> Issue(const Task& how, int count, Clock::time_point now);
+  // The same with the record's default settings for `protocol`.
   std::vector<Task> Issue(Protocol protocol, int count, Clock::time_point now,
                           float dagger_beta = 0.f);
 
   // One task for each of the given episodes, in order (evaluation).
+  std::vector<Task> IssueEach(const Task& how, const std::vector<int64_t>& episode_ids,
+                              Clock::time_point now);
   std::vector<Task> IssueEach(Protocol protocol, const std::vector<int64_t>& episode_ids,
                               Clock::time_point now);
 
@@ -74,7 +82,7 @@ class TaskScheduler {
 
  private:
   void Shuffle();
-  Task Make(Protocol protocol, int64_t episode_id, float dagger_beta);
+  Task Make(const Task& how, int64_t episode_id);
 
   std::string split_;
   std::vector<int64_t> episodes_;

@@ -152,11 +152,7 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
 }
 
-// DISABLED: fails (2026-12-13): the run completes and every task is counted
-// once, but the pretrained evaluation differs from the threaded run's when
-// actors die during it; under investigation (issue 10 notes). Run with
-// --gtest_also_run_disabled_tests.
-TEST_F(DistributedTest, DISABLED_ActorsKilledAtRandomMomentsAndReplaced) {
+TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
   Reference();
   const fs::path config = Config(Dds());
   const std::string common =

@@ -76,6 +76,42 @@ TEST(TaskSchedulerTest, ExpiredLeasesAreReissuedWithTheSameSeed) {
   EXPECT_TRUE(s.Expired(t0 + seconds(100)).empty());
 }
 
+TEST(TaskSchedulerTest, AReissuedTaskRunsExactlyAsFirstIssued) {
+  // The settings of how a task runs are part of its lease: an expired or
+  // re-issued task keeps them (a greedy evaluation stays greedy).
+  TaskScheduler s("val_unseen", Ids(4), 1, seconds(10));
+  Task how;
+  how.protocol = Protocol::kGro;
+  how.temperature = 0.f;
+  how.group_size = 3;
+  how.route = GroRoute::kNeverGroup;
+  how.observations = ObsKind::kFeatures;
+  how.dagger_beta = 0.25f;
+  how.actor_run_id = 99;  // identity fields of the prototype are ignored
+  const auto t0 = Clock::now();
+  const auto tasks = s.Issue(how, 2, t0);
+  const auto each = s.IssueEach(how, {Ids(4)[3]}, t0);
+  const auto expired = s.Expired(t0 + seconds(11));
+  const auto reissued = s.Reissue(tasks[0].task_id, t0 + seconds(11));
+  ASSERT_EQ(expired.size(), 3u);
+  ASSERT_TRUE(reissued.has_value());
+  std::vector<Task> all = expired;
+  all.push_back(*reissued);
+  all.insert(all.end(), tasks.begin(), tasks.end());
+  all.push_back(each[0]);
+  for (const Task& t : all) {
+    EXPECT_EQ(t.protocol, Protocol::kGro);
+    EXPECT_EQ(t.temperature, 0.f);
+    EXPECT_EQ(t.group_size, 3);
+    EXPECT_EQ(t.route, GroRoute::kNeverGroup);
+    EXPECT_EQ(t.observations, ObsKind::kFeatures);
+    EXPECT_EQ(t.dagger_beta, 0.25f);
+    EXPECT_EQ(t.actor_run_id, 0u);
+    EXPECT_EQ(t.split, "val_unseen");
+  }
+  EXPECT_EQ(reissued->attempt, 2u);  // expired once, then re-issued
+}
+
 TEST(TaskSchedulerTest, IssueEachCoversEveryEpisodeOnce) {
   TaskScheduler s("val_unseen", Ids(5), 3, seconds(10));
   const auto ids = Ids(5);
