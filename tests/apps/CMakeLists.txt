@@ -6,6 +6,6 @@ add_dependencies(budvln_test_apps budvln)
 # Whole training runs (tens of seconds each): *_slow, so not under ASan.
 budvln_test(apps_slow
   SRCS train_test.cc distributed_test.cc
-  DEPS budvln::core
+  DEPS budvln::core budvln_transport_testkit
   TIMEOUT 900)
 add_dependencies(budvln_test_apps_slow budvln)

@@ -16,6 +16,7 @@
 #include "core/rng.h"
 #include "core/run_dir.h"
 #include "run_fixture.h"
+#include "shm_guard.h"
 #include "testing.h"
 
 namespace budvln {
@@ -134,6 +135,7 @@ class DistributedTest : public RunTest {
 
 TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   Reference();
+  const std::set<std::string> shm_before = transport::testing::ShmGuard::List();
   const fs::path config = Config(Dds());
   const std::string common =
       " --config " + config.string() + " --set run.name=processes --set run.log_level=info";
@@ -150,6 +152,10 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   ExpectEachTaskCountedOnce("processes");
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
+  // Processes that ended cleanly leave no Fast DDS shared-memory files.
+  for (const std::string& f : transport::testing::ShmGuard::List()) {
+    EXPECT_TRUE(shm_before.count(f) != 0) << "left behind: " << f;
+  }
 }
 
 TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -122,6 +124,48 @@ TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
     return from == std::string::npos ? out : out.substr(from, to - from);
   };
   EXPECT_EQ(table(whole_out), table(r.out));
+}
+
+TEST_F(TrainTest, CtrlCCheckpointsStopsCleanlyAndResumeFinishesTheSameRun) {
+  const std::string body =
+      "transport: {backend: memory}\n"
+      "actors: {in_process: 2, envs: 3}\n"
+      "pretrain: {updates: 12, instructions_per_update: 4}\n"
+      "learner: {updates: 6, instructions_per_update: 4, group_size: 3, checkpoint_every: 50}\n";
+  const fs::path config = WriteConfig("eval_splits: [val_unseen]", body);
+  auto r = RunBudvln("train --config " + config.string() + " --set run.name=whole");
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  // checkpoint_every is larger than the run: only stage ends and the Ctrl-C
+  // commit write state, so a resumed run that ends right proves the latter.
+  const std::string bin = (testing::BinaryDir() / "budvln").string();
+  const fs::path log = runs_.path() / "cut.err";
+  const pid_t pid = static_cast<pid_t>(std::stol(
+      RunShell(bin + " train --config " + config.string() + " --set run.name=cut >/dev/null 2>" +
+               log.string() + " & echo $!")
+          .out));
+  const fs::path metrics = runs_.path() / "cut" / "metrics.jsonl";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (testing::CountLines(fs::exists(metrics) ? ReadFile(metrics) : "") < 4 &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  const auto waited = RunShell("for i in $(seq 1 600); do kill -0 " + std::to_string(pid) +
+                               " 2>/dev/null || exit 0; sleep 0.05; done; exit 1");
+  ASSERT_EQ(waited.code, 0) << "no exit within 30 s of Ctrl-C";
+  const std::string err = ReadFile(log);
+  EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
+  const int committed = Sequence(runs_.path() / "cut");
+  EXPECT_GE(committed, 1) << "Ctrl-C committed nothing";
+
+  r = RunBudvln("train --config " + config.string() + " --set run.name=cut --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path whole = runs_.path() / "whole", cut = runs_.path() / "cut";
+  for (const char* file : {"pretrained.ckpt", "finetuned.ckpt", "eval_budvln_val_unseen.jsonl"}) {
+    EXPECT_TRUE(ReadFile(whole / file) == ReadFile(cut / file)) << file << " differs";
+  }
+  EXPECT_EQ(Timeless(Metrics("whole")), Timeless(Metrics("cut")));
 }
 
 }  // namespace
