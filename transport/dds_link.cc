@@ -62,18 +62,26 @@ class DdsWriter final : public ByteWriter {
           return WriteResult::kClosed;
       }
     }
-    ++message_id_;
     for (h.index = 0; h.index < h.count; ++h.index) {
       const size_t at = size_t{h.index} * cap;
       const auto chunk = message.subspan(at, std::min(cap, message.size() - at));
       for (;;) {
         if (closed_.load(std::memory_order_acquire)) return WriteResult::kClosed;
         if (w_->Write(h, chunk) == DdsChunkWriter::Result::kOk) break;
-        // Writer history full: Fast DDS blocked max_blocking_time; retry.
-        // Giving up mid-message leaves a prefix that readers discard.
-        if (Clock::now() >= deadline) return WriteResult::kTimeout;
+        // Writer history full (Fast DDS blocked max_blocking_time), e.g.
+        // while a reader that died is still matched and never acknowledges:
+        // retry until the deadline. Nothing sent yet: the next attempt reuses
+        // this message id, so the ids readers credit stay contiguous (burning
+        // an id per failed attempt starved the credit window: after `depth`
+        // of them no reader could ever consume enough). A prefix sent: the id
+        // is spent and readers discard the prefix.
+        if (Clock::now() >= deadline) {
+          if (h.index > 0) message_id_ = h.message_id;
+          return WriteResult::kTimeout;
+        }
       }
     }
+    message_id_ = h.message_id;
     return WriteResult::kOk;
   }
   int MatchedReaders() const override { return w_->Matched(); }

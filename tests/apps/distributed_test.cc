@@ -186,10 +186,10 @@ TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
   ExpectEachTaskCountedOnce("faults");
 }
 
-// DISABLED: fails (2026-12-13): after the resumed learner's first fine-tuning
-// update the surviving actors stop taking tasks and the run stalls; under
-// investigation (issue 10 notes). Run with --gtest_also_run_disabled_tests.
-TEST_F(DistributedTest, DISABLED_LearnerKilledAndResumedWhileItsActorsKeepRunning) {
+// Regression: while the killed learner's reader was still matched, every
+// timed-out rollout write burned a message id, and once `depth` ids were
+// burned the credit window could never open again (the run stalled).
+TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
   Reference();
   const fs::path config = Config(Dds());
   const std::string common =

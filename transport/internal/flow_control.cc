@@ -1,5 +1,7 @@
 #include "transport/internal/flow_control.h"
 
+#include "core/log.h"
+
 #include <cstring>
 
 #include "core/rng.h"
@@ -129,6 +131,16 @@ FlowGate::Wait FlowGate::WaitOpen(uint64_t message_id, int matched_readers, Dead
     Poll();  // DDS calls: signal_mu_ not held
     if (Open(message_id, matched_readers)) return Wait::kOpen;
     const auto now = Clock::now();
+    if (now - last_report_ > std::chrono::seconds(5)) {
+      last_report_ = now;
+      for (const auto& [id, c] : readers_) {
+        spdlog::debug("flow: message {} waits on reader {:016x}: base {} consumed {} ({}), {} ms ago; "
+                      "{} matched",
+                      message_id, id, c.base, c.consumed, c.has_stream ? "stream" : "none",
+                      std::chrono::duration_cast<std::chrono::milliseconds>(now - c.seen).count(),
+                      matched_readers);
+      }
+    }
     if (now >= deadline) return Wait::kTimeout;
     // Credits notify; the slice bounds how late a stale reader is noticed.
     std::unique_lock<std::mutex> lock(signal_mu_);

@@ -102,6 +102,7 @@ class FlowGate {
   uint64_t last_requested_ = 0;
   int last_matched_ = 0;
   Clock::time_point matched_changed_;
+  Clock::time_point last_report_{};  // debug log of a long wait
   ChunkHeader header_;
   std::vector<uint8_t> payload_;
   std::unique_ptr<DdsChunkReader> reader_;  // last: destroyed first
