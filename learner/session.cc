@@ -348,6 +348,7 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"actors", ActorTotalsJson(loop_->totals())},
       {"inbox", inbox},
       {"resent_tasks", loop_->resent_tasks()},
+      {"rejected_samples", loop_->bad_samples()},
       {"wall_seconds", NowSeconds() - started_}};
   if (!s.applied) j["rejected"] = s.rejected_reason;
   run_->AppendMetrics(j.dump());

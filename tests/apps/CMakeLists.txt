@@ -8,4 +8,7 @@ budvln_test(apps_slow
   SRCS train_test.cc distributed_test.cc
   DEPS budvln::core budvln_transport_testkit
   TIMEOUT 900)
-add_dependencies(budvln_test_apps_slow budvln)
+add_dependencies(budvln_test_apps_slow budvln budvln_transport_peer)
+# A bad peer for the distributed tests: publishes rollouts of unknown tasks.
+target_compile_definitions(budvln_test_apps_slow PRIVATE
+  BUDVLN_TRANSPORT_PEER="$<TARGET_FILE:budvln_transport_peer>")

@@ -216,6 +216,31 @@ TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
   EXPECT_NE(actor_log.find("the learner restarted"), std::string::npos) << actor_log;
 }
 
+TEST_F(DistributedTest, ABadPeerOnTheDomainIsCountedAndChangesNothing) {
+  Reference();
+  const std::string dds = Dds();
+  const fs::path config = Config(dds);
+  const std::string domain = dds.substr(dds.find("domain_id: ") + 11);
+  const std::string common =
+      " --config " + config.string() + " --set run.name=peer --set run.log_level=info";
+  Process learner = Start("learner" + common, "learner");
+  Process actor = Start("actor" + common, "actor1");
+  // Rollouts of tasks nobody issued, many claiming future policy versions,
+  // from two writers, while the run goes on.
+  const auto r = RunShell(std::string(BUDVLN_TRANSPORT_PEER) + " " +
+                          std::to_string(std::stoi(domain)) + " 2 150 1000000000");
+  EXPECT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
+  EXPECT_TRUE(actor.Wait(std::chrono::seconds(30))) << Tail("actor1");
+  ExpectSameAsReference("peer");
+  uint64_t rejected = 0, unknown = 0;
+  for (const auto& j : Metrics("peer")) {
+    if (j.contains("rejected_samples")) rejected = j["rejected_samples"].get<uint64_t>();
+    unknown += j["inbox"]["unknown_task"].get<uint64_t>();
+  }
+  EXPECT_GT(rejected + unknown, 0u) << "the peer's samples were not counted";
+}
+
 TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
   if (RunShell("command -v fastdds").code != 0) GTEST_SKIP() << "fastdds (fastdds-tools) missing";
   const int port = 20000 + ::getpid() % 20000;

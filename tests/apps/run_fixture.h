@@ -70,7 +70,8 @@ inline double EvalSuccess(const std::vector<nlohmann::json>& metrics, const std:
 inline std::vector<std::string> Timeless(const std::vector<nlohmann::json>& metrics) {
   std::vector<std::string> out;
   for (nlohmann::json j : metrics) {
-    for (const char* key : {"wall_seconds", "learner_seconds", "actors", "inbox", "resent_tasks"}) {
+    for (const char* key : {"wall_seconds", "learner_seconds", "actors", "inbox", "resent_tasks",
+                            "rejected_samples"}) {
       j.erase(key);
     }
     out.push_back(j.dump());
