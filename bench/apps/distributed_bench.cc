@@ -9,9 +9,9 @@
 //   ./build/release/bench/apps/budvln_bench_apps --benchmark_repetitions=3
 //       --benchmark_report_aggregates_only=true      (one command line)
 //
-// Known problem (2026-12-13, issue 10): the first run hung in the N = 2
+// Known problem (2026-12-13, issue 10): one of two runs hung in the N = 2
 // processes case (the learner's task writer never got credits while both
-// actors idled); no figures are published from it yet.
+// actors idled); the other completed (docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
