@@ -59,7 +59,7 @@ class RunDir {
   explicit RunDir(std::filesystem::path path);
   std::filesystem::path path_;
   std::unique_ptr<std::mutex> metrics_mu_;
-  std::ofstream metrics_;    // guarded by *metrics_mu_
+  std::ofstream metrics_;     // guarded by *metrics_mu_
   size_t metrics_lines_ = 0;  // guarded by *metrics_mu_
 };
 

@@ -88,10 +88,7 @@ void LearnerLoop::Accumulate(const Status& s) {
   Status& prev = last_status_[s.actor_run_id];
   // Heartbeats of one actor carry non-decreasing counters; an older sample
   // arriving late adds nothing.
-  auto add = [](uint64_t now, uint64_t before, uint64_t* total) {
-    if (now > before) *total += now - before;
-  };
-  auto add_seconds = [](double now, double before, double* total) {
+  auto add = [](auto now, auto before, auto* total) {
     if (now > before) *total += now - before;
   };
   add(s.env_steps, prev.env_steps, &totals_.env_steps);
@@ -103,11 +100,11 @@ void LearnerLoop::Accumulate(const Status& s) {
   for (int i = 0; i < kNumEndReasons; ++i) {
     add(s.probe_ends[i], prev.probe_ends[i], &totals_.probe_ends[i]);
   }
-  add_seconds(s.seconds_render, prev.seconds_render, &totals_.seconds_render);
-  add_seconds(s.seconds_env, prev.seconds_env, &totals_.seconds_env);
-  add_seconds(s.seconds_inference, prev.seconds_inference, &totals_.seconds_inference);
-  add_seconds(s.seconds_transport, prev.seconds_transport, &totals_.seconds_transport);
-  add_seconds(s.wall_seconds, prev.wall_seconds, &totals_.wall_seconds);
+  add(s.seconds_render, prev.seconds_render, &totals_.seconds_render);
+  add(s.seconds_env, prev.seconds_env, &totals_.seconds_env);
+  add(s.seconds_inference, prev.seconds_inference, &totals_.seconds_inference);
+  add(s.seconds_transport, prev.seconds_transport, &totals_.seconds_transport);
+  add(s.wall_seconds, prev.wall_seconds, &totals_.wall_seconds);
   if (s.wall_seconds >= prev.wall_seconds) prev = s;
 }
 
@@ -187,8 +184,7 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
     if (options_.log_actors_seconds > 0 && now - last_log_ > Seconds(options_.log_actors_seconds)) {
       last_log_ = now;
       if (actors_.empty()) {
-        spdlog::info("waiting for actors ({} of {} rollouts of this round in)", done,
-                     tasks.size());
+        spdlog::info("waiting for actors ({} of {} rollouts of this round in)", done, tasks.size());
       } else {
         LogActors();
       }

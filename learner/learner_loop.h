@@ -40,9 +40,9 @@ struct LiveActor {
   uint64_t env_steps = 0;
   int outstanding = 0;
   std::chrono::steady_clock::time_point last_seen;
-  Status last;                   // its latest heartbeat (counters since it started)
-  double steps_per_second = 0;   // env steps between its last two heartbeats
-  bool leaving = false;          // announced 0 slots: draining, then gone
+  Status last;                  // its latest heartbeat (counters since it started)
+  double steps_per_second = 0;  // env steps between its last two heartbeats
+  bool leaving = false;         // announced 0 slots: draining, then gone
 };
 
 // What every actor the loop has heard from consumed, summed over their

@@ -90,8 +90,8 @@ Status ActorTotalsFromJson(const nlohmann::json& j, const std::string& source) {
   t.rectifications = Get<uint64_t>(j, "rectifications", source);
   const auto ends = Get<nlohmann::json>(j, "probe_ends", source);
   for (int i = 0; i < kNumEndReasons; ++i) {
-    t.probe_ends[i] = Get<uint64_t>(ends, EndReasonName(static_cast<EndReason>(i)),
-                                    source + ": probe_ends");
+    t.probe_ends[i] =
+        Get<uint64_t>(ends, EndReasonName(static_cast<EndReason>(i)), source + ": probe_ends");
   }
   const auto seconds = Get<nlohmann::json>(j, "seconds", source);
   const std::string ssource = source + ": seconds";
@@ -138,7 +138,8 @@ std::optional<RunState> RunStateStore::Load() const {
   s.wall_seconds = Get<double>(j, "wall_seconds", source);
   s.metrics_lines = Get<size_t>(j, "metrics_lines", source);
   s.learner_seconds = Get<double>(j, "learner_seconds", source);
-  s.actor_totals = ActorTotalsFromJson(Get<nlohmann::json>(j, "actors", source), source + ": actors");
+  s.actor_totals =
+      ActorTotalsFromJson(Get<nlohmann::json>(j, "actors", source), source + ": actors");
   if (j.contains("phase") && !j["phase"].is_null()) {
     const nlohmann::json& p = j["phase"];
     const std::string psource = source + ": phase";
@@ -192,8 +193,7 @@ void RunStateStore::Save(RunState* state, const std::string& base, const std::st
   }
   WriteFileAtomic(dir_ / "state.json", j.dump(2) + "\n");
   // Older sequences are no longer referenced.
-  const std::vector<fs::path> keep = {BaseFile(*state), TrainerFile(*state),
-                                      OptimizerFile(*state)};
+  const std::vector<fs::path> keep = {BaseFile(*state), TrainerFile(*state), OptimizerFile(*state)};
   for (const auto& entry : fs::directory_iterator(dir_, ec)) {
     const fs::path& f = entry.path();
     if (f.filename() == "state.json") continue;

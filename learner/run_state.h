@@ -25,11 +25,10 @@
 
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/records.h"
 #include "env/metrics.h"
@@ -44,11 +43,11 @@ struct PhaseProgress {
 };
 
 struct RunState {
-  uint64_t sequence = 0;                // increments with every save
-  std::vector<std::string> finished;    // stage names, in the order they finished
+  uint64_t sequence = 0;                                // increments with every save
+  std::vector<std::string> finished;                    // stage names, in the order they finished
   std::map<std::string, env::MeanMetrics> evaluations;  // stage name -> means
-  std::optional<PhaseProgress> phase;   // the phase in progress, if any
-  uint64_t version = 0;                 // last published weights version
+  std::optional<PhaseProgress> phase;                   // the phase in progress, if any
+  uint64_t version = 0;                                 // last published weights version
   uint64_t env_steps = 0;
   uint64_t next_task_id = 1;
   double wall_seconds = 0;

@@ -1,11 +1,12 @@
 #include "learner/session.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -164,11 +165,11 @@ bool TrainingSession::Resume() {
   started_ = NowSeconds() - s->wall_seconds;
   learner_seconds_ = s->learner_seconds;
   loop_->set_totals(s->actor_totals);
-  spdlog::info("resuming after {}{} (weights version {})",
-               s->finished.empty() ? "the start" : s->finished.back(),
-               s->phase ? fmt::format(", {} update {}", s->phase->phase, s->phase->updates_done)
-                        : "",
-               version_);
+  spdlog::info(
+      "resuming after {}{} (weights version {})",
+      s->finished.empty() ? "the start" : s->finished.back(),
+      s->phase ? fmt::format(", {} update {}", s->phase->phase, s->phase->updates_done) : "",
+      version_);
   return true;
 }
 
@@ -303,8 +304,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
 }
 
 void TrainingSession::LogUpdate(const std::string& phase, int update, const UpdateStats& s,
-                                const std::vector<Rollout>& rollouts,
-                                const nlohmann::json& inbox) {
+                                const std::vector<Rollout>& rollouts, const nlohmann::json& inbox) {
   nlohmann::json triggers = nlohmann::json::object();
   uint64_t steps = 0;
   int probe_success = 0, probes = 0;

@@ -58,7 +58,7 @@ struct DataConfig {
   std::string dir = "data/quickstart";         // dataset root: <dir>/<split>/<split>.json.gz
   std::string generate_preset = "quickstart";  // `budvln train` generates it when missing
   std::vector<std::string> eval_splits = {"val_unseen"};
-  int eval_max_episodes = 0;  // 0: every episode of the split
+  int eval_max_episodes = 0;    // 0: every episode of the split
   bool eval_untrained = false;  // also evaluate the freshly initialised policy
 };
 const config::Section<DataConfig>& DataConfigSection();

@@ -70,8 +70,7 @@ std::vector<Task> TaskScheduler::Issue(const Task& how, int count, Clock::time_p
   return out;
 }
 
-std::vector<Task> TaskScheduler::IssueEach(const Task& how,
-                                           const std::vector<int64_t>& episode_ids,
+std::vector<Task> TaskScheduler::IssueEach(const Task& how, const std::vector<int64_t>& episode_ids,
                                            Clock::time_point now) {
   std::vector<Task> out;
   out.reserve(episode_ids.size());

@@ -47,10 +47,12 @@ const Data& TinyData() {
     o.out_dir = d->dir.string();
     env::gen::GenerateDataset(o);
     d->train = env::ReadDataset(d->dir.string(), "train");
-    d->scenes = std::make_unique<env::SceneCache>((d->dir / "scenes").string(),
-                                                  env::NavMeshConfig{});
-    std::atexit([] { fs::remove_all(fs::temp_directory_path() /
-                                    ("budvln_actor_bench_" + std::to_string(::getpid()))); });
+    d->scenes =
+        std::make_unique<env::SceneCache>((d->dir / "scenes").string(), env::NavMeshConfig{});
+    std::atexit([] {
+      fs::remove_all(fs::temp_directory_path() /
+                     ("budvln_actor_bench_" + std::to_string(::getpid())));
+    });
     return d;
   }();
   return *data;

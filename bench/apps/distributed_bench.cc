@@ -35,8 +35,10 @@ const fs::path& Root() {
     const std::string cmd = std::string(BUDVLN_BINARY) + " generate --preset tiny --quiet --out " +
                             (*p / "data").string() + " >/dev/null";
     if (std::system(cmd.c_str()) != 0) std::abort();
-    std::atexit([] { fs::remove_all(fs::temp_directory_path() /
-                                    ("budvln_distributed_bench_" + std::to_string(::getpid()))); });
+    std::atexit([] {
+      fs::remove_all(fs::temp_directory_path() /
+                     ("budvln_distributed_bench_" + std::to_string(::getpid())));
+    });
     return p;
   }();
   return *root;
@@ -105,10 +107,24 @@ void Run(benchmark::State& state, bool processes) {
 void BM_ActorThreads(benchmark::State& state) { Run(state, false); }
 void BM_ActorProcesses(benchmark::State& state) { Run(state, true); }
 
-BENCHMARK(BM_ActorThreads)->ArgName("N")->Arg(1)->Arg(2)->Arg(4)->Arg(8)->UseManualTime()
-    ->Iterations(1)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ActorProcesses)->ArgName("N")->Arg(1)->Arg(2)->Arg(4)->Arg(8)->UseManualTime()
-    ->Iterations(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ActorThreads)
+    ->ArgName("N")
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ActorProcesses)
+    ->ArgName("N")
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
+    ->UseManualTime()
+    ->Iterations(1)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
