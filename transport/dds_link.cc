@@ -53,7 +53,7 @@ class DdsWriter final : public ByteWriter {
       return WriteResult::kOk;
     }
     if (gate_) {
-      switch (gate_->WaitOpen(h.message_id, w_->Matched(), deadline, closed_)) {
+      switch (gate_->WaitOpen(h.message_id, *w_, deadline, closed_)) {
         case internal::FlowGate::Wait::kOpen:
           break;
         case internal::FlowGate::Wait::kTimeout:
@@ -106,12 +106,14 @@ class DdsReader final : public ByteReader {
  public:
   DdsReader(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec)
       : spec_(spec), assembler_(spec.max_message_bytes) {
-    if (spec.keep_all) credits_ = std::make_unique<internal::CreditSender>(p, spec);
     r_ = internal::CreateChunkReader(p, internal::DataTopic(spec), [this] {
       std::lock_guard<std::mutex> lock(mu_);
       pending_ = true;
       cv_.notify_all();
     });
+    // After the data reader, so its discovery starts first (the gate copes
+    // with either order: flow_control.h).
+    if (spec.keep_all) credits_ = std::make_unique<internal::CreditSender>(p, spec);
   }
   ~DdsReader() override { r_.reset(); }  // no callback runs after this
 

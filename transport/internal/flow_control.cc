@@ -103,6 +103,16 @@ void FlowGate::Poll() {
 bool FlowGate::Open(uint64_t message_id, int matched) {
   const auto now = Clock::now();
   if (matched != last_matched_) {
+    // A reader's first credit may arrive before its data reader is matched
+    // (the two topics are discovered independently); the messages sent
+    // meanwhile never reach it, so a base taken then would shut the gate for
+    // good once `depth` of them were sent. A reader that has taken nothing
+    // yet therefore counts from the first message sent after a new match.
+    if (matched > last_matched_) {
+      for (auto& [id, c] : readers_) {
+        if (!c.has_stream) c.base = std::max(c.base, message_id - 1);
+      }
+    }
     last_matched_ = matched;
     matched_changed_ = now;
   }
@@ -119,8 +129,8 @@ bool FlowGate::Open(uint64_t message_id, int matched) {
   return true;
 }
 
-FlowGate::Wait FlowGate::WaitOpen(uint64_t message_id, int matched_readers, Deadline deadline,
-                                  const std::atomic<bool>& closed) {
+FlowGate::Wait FlowGate::WaitOpen(uint64_t message_id, const DdsChunkWriter& data_writer,
+                                  Deadline deadline, const std::atomic<bool>& closed) {
   last_requested_ = message_id;
   for (;;) {
     if (closed.load(std::memory_order_acquire)) return Wait::kClosed;
@@ -129,6 +139,7 @@ FlowGate::Wait FlowGate::WaitOpen(uint64_t message_id, int matched_readers, Dead
       pending_ = false;
     }
     Poll();  // DDS calls: signal_mu_ not held
+    const int matched_readers = data_writer.Matched();
     if (Open(message_id, matched_readers)) return Wait::kOpen;
     const auto now = Clock::now();
     if (now - last_report_ > std::chrono::seconds(5)) {

@@ -18,7 +18,8 @@
 //
 // A reader the writer has heard from but that has taken nothing of its
 // stream counts as having consumed up to the writer's position when it was
-// first heard. A writer waits (up to kHelloGrace) for a credit from every
+// first heard, or when the number of matched data readers last grew (its
+// credit may come before its data reader matches). A writer waits (up to kHelloGrace) for a credit from every
 // DDS-matched reader before it sends, so a new reader is never flooded.
 //
 // Thread safety: CreditSender is internally synchronized. FlowGate serves
@@ -73,8 +74,9 @@ class FlowGate {
 
   enum class Wait { kOpen, kTimeout, kClosed };
   // Blocks until message `message_id` of this writer's stream may be sent
-  // to `matched_readers` DDS-matched readers, the deadline, or *closed.
-  Wait WaitOpen(uint64_t message_id, int matched_readers, Deadline deadline,
+  // to the readers `data_writer` is matched with (asked again on every
+  // wake-up, so a reader matching meanwhile counts), the deadline, or *closed.
+  Wait WaitOpen(uint64_t message_id, const DdsChunkWriter& data_writer, Deadline deadline,
                 const std::atomic<bool>& closed);
   // Wakes a WaitOpen (after Close()).
   void Wake();
