@@ -291,13 +291,15 @@ learner:
   rect_decay: 0.95
   # IL/DAgger: weight of steps where the expert action changes
   inflection_weight: 3.2
-  # DAgger: beta = p^iteration
+  # DAgger: beta = p^(i+1) at iteration i = 0, 1, ... (the oracle acts with probability beta)
   dagger_p: 0.75
+  # DAgger: iterations (collect, aggregate, retrain); learner.updates is not used
+  dagger_iterations: 4
   # DAgger: episodes collected per iteration
   dagger_episodes_per_iteration: 64
-  # DAgger: training epochs over the aggregate after each iteration
+  # DAgger: training epochs over the aggregate after each iteration (batches of learner.instructions_per_update trajectories)
   dagger_epochs: 2
-  # DAgger: memory budget of the aggregated dataset (MB)
+  # DAgger: memory budget of the aggregated dataset (MB, encoded rollouts; the oldest are evicted beyond it)
   dagger_memory_mb: 2048
   # Optimizer steps of the fine-tuning run
   updates: 100

@@ -71,13 +71,23 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
                 "Rectification weight decay per step from the rollback point", {.min = 0, .max = 1})
            .Key("inflection_weight", &C::inflection_weight,
                 "IL/DAgger: weight of steps where the expert action changes", {.min = 0})
-           .Key("dagger_p", &C::dagger_p, "DAgger: beta = p^iteration", {.min = 0, .max = 1})
+           .Key("dagger_p", &C::dagger_p,
+                "DAgger: beta = p^(i+1) at iteration i = 0, 1, ... (the oracle acts with "
+                "probability beta)",
+                {.min = 0, .max = 1})
+           .Key("dagger_iterations", &C::dagger_iterations,
+                "DAgger: iterations (collect, aggregate, retrain); learner.updates is not used",
+                {.min = 0})
            .Key("dagger_episodes_per_iteration", &C::dagger_episodes_per_iteration,
                 "DAgger: episodes collected per iteration", {.min = 1})
            .Key("dagger_epochs", &C::dagger_epochs,
-                "DAgger: training epochs over the aggregate after each iteration", {.min = 1})
+                "DAgger: training epochs over the aggregate after each iteration (batches of "
+                "learner.instructions_per_update trajectories)",
+                {.min = 1})
            .Key("dagger_memory_mb", &C::dagger_memory_mb,
-                "DAgger: memory budget of the aggregated dataset (MB)", {.min = 1})
+                "DAgger: memory budget of the aggregated dataset (MB, encoded rollouts; the "
+                "oldest are evicted beyond it)",
+                {.min = 1})
            .Key("updates", &C::updates, "Optimizer steps of the fine-tuning run", {.min = 0})
            .Key("publish_every", &C::publish_every, "Updates between weight broadcasts", {.min = 1})
            .Key("eval_every", &C::eval_every,

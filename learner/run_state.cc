@@ -114,6 +114,9 @@ fs::path RunStateStore::TrainerFile(const RunState& s) const {
 fs::path RunStateStore::OptimizerFile(const RunState& s) const {
   return dir_ / Numbered("optimizer", s.sequence, ".bin");
 }
+fs::path RunStateStore::AggregateFile(const RunState& s) const {
+  return dir_ / Numbered("aggregate", s.sequence, ".bin");
+}
 
 std::optional<RunState> RunStateStore::Load() const {
   const fs::path file = dir_ / "state.json";
@@ -146,6 +149,8 @@ std::optional<RunState> RunStateStore::Load() const {
     PhaseProgress progress;
     progress.phase = Get<std::string>(p, "name", psource);
     progress.updates_done = Get<int>(p, "updates_done", psource);
+    progress.iterations_done = Get<int>(p, "iterations_done", psource);
+    progress.has_aggregate = Get<bool>(p, "has_aggregate", psource);
     progress.position.epoch = Get<uint64_t>(p, "epoch", psource);
     progress.position.index = Get<uint64_t>(p, "index", psource);
     progress.position.next_task_id = Get<uint64_t>(p, "next_task_id", psource);
@@ -153,6 +158,7 @@ std::optional<RunState> RunStateStore::Load() const {
   }
   std::vector<fs::path> needed = {BaseFile(s)};
   if (s.phase) needed.insert(needed.end(), {TrainerFile(s), OptimizerFile(s)});
+  if (s.phase && s.phase->has_aggregate) needed.push_back(AggregateFile(s));
   for (const fs::path& f : needed) {
     if (!fs::exists(f)) Fail("{}: names '{}', which is missing", source, f.string());
   }
@@ -160,7 +166,7 @@ std::optional<RunState> RunStateStore::Load() const {
 }
 
 void RunStateStore::Save(RunState* state, const std::string& base, const std::string& trainer,
-                         const std::string& optimizer) {
+                         const std::string& optimizer, const std::string& aggregate) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) Fail("cannot create '{}': {}", dir_.string(), ec.message());
@@ -169,6 +175,7 @@ void RunStateStore::Save(RunState* state, const std::string& base, const std::st
   if (state->phase) {
     WriteFileAtomic(TrainerFile(*state), trainer);
     WriteFileAtomic(OptimizerFile(*state), optimizer);
+    if (state->phase->has_aggregate) WriteFileAtomic(AggregateFile(*state), aggregate);
   }
   nlohmann::json evaluations = nlohmann::json::object();
   for (const auto& [stage, means] : state->evaluations) evaluations[stage] = MeanMetricsJson(means);
@@ -187,13 +194,16 @@ void RunStateStore::Save(RunState* state, const std::string& base, const std::st
     const PhaseProgress& p = *state->phase;
     j["phase"] = {{"name", p.phase},
                   {"updates_done", p.updates_done},
+                  {"iterations_done", p.iterations_done},
+                  {"has_aggregate", p.has_aggregate},
                   {"epoch", p.position.epoch},
                   {"index", p.position.index},
                   {"next_task_id", p.position.next_task_id}};
   }
   WriteFileAtomic(dir_ / "state.json", j.dump(2) + "\n");
   // Older sequences are no longer referenced.
-  const std::vector<fs::path> keep = {BaseFile(*state), TrainerFile(*state), OptimizerFile(*state)};
+  const std::vector<fs::path> keep = {BaseFile(*state), TrainerFile(*state), OptimizerFile(*state),
+                                      AggregateFile(*state)};
   for (const auto& entry : fs::directory_iterator(dir_, ec)) {
     const fs::path& f = entry.path();
     if (f.filename() == "state.json") continue;

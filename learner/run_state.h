@@ -7,6 +7,8 @@
 //                         weights the phase started from)
 //   trainer-<seq>.ckpt    during a phase: the weights being trained
 //   optimizer-<seq>.bin   during a phase: AdamW's step and moments
+//   aggregate-<seq>.bin   during a DAgger phase: the aggregated dataset
+//                         (learner/dagger.h)
 // A save writes the <seq> files first, then state.json naming them, then
 // removes the files of older sequences; a crash at any point leaves the last
 // committed state whole.
@@ -40,6 +42,8 @@ struct PhaseProgress {
   std::string phase;  // "pretrain" or "finetune"
   int updates_done = 0;
   TaskScheduler::Position position;
+  int iterations_done = 0;     // DAgger: iterations (collection + retraining) done
+  bool has_aggregate = false;  // DAgger: aggregate-<seq>.bin belongs to the state
 };
 
 struct RunState {
@@ -79,13 +83,15 @@ class RunStateStore {
   std::optional<RunState> Load() const;
 
   // Commits `state` (its sequence is incremented first) with the serialized
-  // files: `base` and, when state->phase is set, `trainer` and `optimizer`.
+  // files: `base` and, when state->phase is set, `trainer` and `optimizer`,
+  // and `aggregate` when state->phase->has_aggregate.
   void Save(RunState* state, const std::string& base, const std::string& trainer,
-            const std::string& optimizer);
+            const std::string& optimizer, const std::string& aggregate = {});
 
   std::filesystem::path BaseFile(const RunState& s) const;
   std::filesystem::path TrainerFile(const RunState& s) const;
   std::filesystem::path OptimizerFile(const RunState& s) const;
+  std::filesystem::path AggregateFile(const RunState& s) const;
 
  private:
   std::filesystem::path dir_;

@@ -174,7 +174,8 @@ bool TrainingSession::Resume() {
 }
 
 void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, int updates_done,
-                             const TaskScheduler::Position& position) {
+                             const TaskScheduler::Position& position,
+                             const DaggerAggregate* aggregate, int iterations_done) {
   state_.version = version_;
   state_.env_steps = env_steps_;
   state_.next_task_id = next_task_id_;
@@ -182,15 +183,18 @@ void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, i
   state_.metrics_lines = run_->metrics_lines();
   state_.learner_seconds = learner_seconds_;
   state_.actor_totals = loop_->totals();
-  std::string trained, optimizer;
+  std::string trained, optimizer, aggregated;
   if (trainer) {
-    state_.phase = PhaseProgress{phase, updates_done, position};
+    state_.phase = PhaseProgress{phase, updates_done, position, iterations_done,
+                                 aggregate != nullptr};
     trained = model::SerializeCheckpoint(trainer->policy().params());
     optimizer = trainer->optimizer().SerializeState();
+    if (aggregate) aggregated = aggregate->Serialize();
   } else {
     state_.phase.reset();
   }
-  store_.Save(&state_, model::SerializeCheckpoint(current_->params()), trained, optimizer);
+  store_.Save(&state_, model::SerializeCheckpoint(current_->params()), trained, optimizer,
+              aggregated);
 }
 
 void TrainingSession::Finish(const std::string& stage) {
@@ -208,7 +212,11 @@ void TrainingSession::Pretrain() {
 void TrainingSession::FineTune() {
   if (state_.Finished("finetune")) return;
   const Method m = MethodFromName(learner_.method);
-  RunPhase(m, learner_.updates, learner_.instructions_per_update, "finetune");
+  if (m == Method::kDagger) {
+    RunDagger("finetune");
+  } else {
+    RunPhase(m, learner_.updates, learner_.instructions_per_update, "finetune");
+  }
   model::SaveCheckpoint(run_->File("finetuned.ckpt").string(), current_->params());
   Finish("finetune");
 }
@@ -291,7 +299,13 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
                               phase, u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
                               s.applied ? "" : s.rejected_reason),
                   true);
-    if (u % learner_.checkpoint_every == 0) {
+    if (finetune && learner_.eval_every > 0 && u % learner_.eval_every == 0 && u < updates) {
+      progress.End();
+      if (unpublished) loop_->Publish(trainer.policy(), ++version_);
+      unpublished = false;
+      EvaluateDuring(phase, u, trainer.policy());
+      Commit(&trainer, phase, u, scheduler.position());
+    } else if (u % learner_.checkpoint_every == 0) {
       model::SaveCheckpoint(run_->File(phase + ".ckpt").string(), trainer.policy().params());
       if (!unpublished) Commit(&trainer, phase, u, scheduler.position());
     }
@@ -303,8 +317,122 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
   if (unpublished) loop_->Publish(*current_, ++version_);
 }
 
+void TrainingSession::RunDagger(const std::string& phase) {
+  const int iterations = learner_.dagger_iterations;
+  if (iterations == 0) return;
+  const int per_iteration = learner_.dagger_episodes_per_iteration;
+  const int per_update = learner_.instructions_per_update;
+  const bool freeze = pretrain_.freeze_visual_in_finetune;
+  // The learning-rate schedule needs the number of updates ahead: that of an
+  // aggregate that never reaches its budget (an upper bound).
+  int planned = 0;
+  for (int i = 0; i < iterations; ++i) {
+    planned += learner_.dagger_epochs * ((per_iteration * (i + 1) + per_update - 1) / per_update);
+  }
+  model::AdamWOptions optim = model::AdamWOptionsFrom(model_);
+  optim.lr = pretrain_.finetune_lr;
+  optim.total_steps = planned;
+  optim.warmup_steps = std::min(optim.warmup_steps, std::max(1, planned / 10));
+  Trainer trainer(learner_, optim, MakePolicy(freeze), nullptr, threads_);
+  DaggerAggregate aggregate(static_cast<size_t>(learner_.dagger_memory_mb) << 20);
+
+  const env::Dataset& train = dataset("train");
+  std::vector<int64_t> ids;
+  for (const auto& e : train.episodes) ids.push_back(e.episode_id);
+  TaskScheduler scheduler("train", ids, MixSeed(seed_, HashName(phase)),
+                          std::chrono::duration_cast<TaskScheduler::Clock::duration>(
+                              std::chrono::duration<double>(learner_.lease_seconds)));
+  InboxConfig icfg;
+  icfg.max_policy_lag = 0;  // every iteration collects with the weights it starts from
+  icfg.max_steps = config_.GetInt("env.max_steps");
+  RolloutInbox inbox(icfg, &scheduler);
+
+  int first = 0, u = 0;
+  if (state_.phase && state_.phase->phase == phase) {
+    model::LoadCheckpoint(store_.TrainerFile(state_).string(), &trainer.policy().params());
+    const std::string optimizer = store_.OptimizerFile(state_).string();
+    trainer.optimizer().RestoreState(ReadFile(optimizer), optimizer);
+    const std::string aggregated = store_.AggregateFile(state_).string();
+    aggregate.Restore(ReadFile(aggregated), aggregated);
+    scheduler.set_position(state_.phase->position);
+    first = state_.phase->iterations_done;
+    u = state_.phase->updates_done;
+    loop_->Publish(trainer.policy(), version_);
+  } else {
+    scheduler.set_position({0, 0, next_task_id_});
+    loop_->Publish(trainer.policy(), ++version_);
+  }
+  ProgressLine progress;
+  for (int it = first; it < iterations; ++it) {
+    const TaskScheduler::Position before = scheduler.position();
+    const int updates_before = u;
+    Task how;
+    how.protocol = Protocol::kDagger;
+    how.dagger_beta = static_cast<float>(std::pow(learner_.dagger_p, it + 1));
+    how.temperature = 1.f;  // the policy's own actions are sampled
+    how.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
+    std::vector<Task> tasks = scheduler.Issue(how, per_iteration, TaskScheduler::Clock::now());
+    const auto inbox_before = InboxCounts(inbox);
+    std::vector<Rollout> collected;
+    try {
+      collected = loop_->Round(std::move(tasks), &scheduler, &inbox,
+                               [&](size_t done, size_t total) {
+                                 progress.Show(fmt::format("[{}] dagger iteration {}/{}: "
+                                                           "collecting {}/{} episodes",
+                                                           phase, it + 1, iterations, done, total),
+                                               done == total);
+                               });
+    } catch (const Interrupted&) {
+      // Every finished iteration is kept; this one is redone on resume.
+      progress.End();
+      Commit(&trainer, phase, u, before, &aggregate, it);
+      throw;
+    }
+    aggregate.Add(collected);
+    nlohmann::json inbox_delta = InboxDelta(inbox_before, inbox);
+    bool applied = false;
+    for (int epoch = 0; epoch < learner_.dagger_epochs; ++epoch) {
+      const uint64_t order = MixSeed(MixSeed(seed_, HashName(phase)), (uint64_t(it) << 32) | epoch);
+      for (const std::vector<Rollout>& batch : aggregate.Epoch(order, per_update)) {
+        const double update_started = NowSeconds();
+        const UpdateStats s = trainer.Update(batch, Tokens());
+        learner_seconds_ += NowSeconds() - update_started;
+        applied = applied || s.applied;
+        ++u;
+        // The iteration's collection is booked on its first update.
+        LogUpdate(phase, u, s, collected, inbox_delta,
+                  {{"dagger",
+                    {{"iteration", it + 1},
+                     {"epoch", epoch + 1},
+                     {"beta", how.dagger_beta},
+                     {"aggregate_trajectories", aggregate.size()},
+                     {"aggregate_mb", aggregate.bytes() / double(1 << 20)},
+                     {"evicted", aggregate.evicted()}}}});
+        collected.clear();
+        inbox_delta = InboxDelta(InboxCounts(inbox), inbox);  // all zero: nothing arrives now
+        progress.Show(fmt::format("[{}] dagger iteration {}/{} epoch {}/{}  update {}  loss {:.4f}"
+                                  "  aggregate {}  {}",
+                                  phase, it + 1, iterations, epoch + 1, learner_.dagger_epochs, u,
+                                  s.loss, aggregate.size(), s.applied ? "" : s.rejected_reason),
+                      false);
+      }
+    }
+    progress.End();
+    if (applied) loop_->Publish(trainer.policy(), ++version_);
+    const int every = learner_.eval_every;
+    if (every > 0 && u / every > updates_before / every && it + 1 < iterations) {
+      EvaluateDuring(phase, u, trainer.policy());
+    }
+    Commit(&trainer, phase, u, scheduler.position(), &aggregate, it + 1);
+  }
+  next_task_id_ = scheduler.position().next_task_id;
+  current_ = MakePolicy(false);
+  current_->params().CopyValuesFrom(trainer.policy().params());
+}
+
 void TrainingSession::LogUpdate(const std::string& phase, int update, const UpdateStats& s,
-                                const std::vector<Rollout>& rollouts, const nlohmann::json& inbox) {
+                                const std::vector<Rollout>& rollouts, const nlohmann::json& inbox,
+                                const nlohmann::json& extra) {
   nlohmann::json triggers = nlohmann::json::object();
   uint64_t steps = 0;
   int probe_success = 0, probes = 0;
@@ -351,12 +479,35 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"rejected_samples", loop_->bad_samples()},
       {"wall_seconds", NowSeconds() - started_}};
   if (!s.applied) j["rejected"] = s.rejected_reason;
+  j.update(extra);
   run_->AppendMetrics(j.dump());
 }
 
 EvalSummary TrainingSession::Evaluate(const std::string& split, const std::string& tag) {
   const std::string stage = "eval/" + tag + "/" + split;
   if (state_.Finished(stage)) return {split, tag, state_.evaluations.at(stage)};
+  EvalSummary summary = RunEvaluation(split, tag, *current_);
+  state_.evaluations[stage] = summary.mean;
+  Finish(stage);
+  return summary;
+}
+
+void TrainingSession::EvaluateDuring(const std::string& phase, int update,
+                                     const model::Policy& weights) {
+  const std::string tag = fmt::format("{}-{}", phase, update);
+  for (const std::string& split : data_.eval_splits) {
+    const std::string stage = "eval/" + tag + "/" + split;
+    if (state_.Finished(stage)) continue;
+    const EvalSummary e = RunEvaluation(split, tag, weights);
+    spdlog::info("[{}] {} SR {:.1f} SPL {:.1f} NE {:.2f} ({} episodes)", tag, split,
+                 100 * e.mean.success, 100 * e.mean.spl, e.mean.distance_to_goal, e.mean.episodes);
+    state_.evaluations[stage] = e.mean;
+    state_.finished.push_back(stage);
+  }
+}
+
+EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::string& tag,
+                                           const model::Policy& weights) {
   const env::Dataset& ds = dataset(split);
   std::vector<int64_t> ids;
   for (const auto& e : ds.episodes) {
@@ -373,10 +524,10 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
   icfg.max_policy_lag = 0;
   icfg.max_steps = config_.GetInt("env.max_steps");
   RolloutInbox inbox(icfg, &scheduler);
-  // current_ is the weights of version_ (a resumed run publishes them again
+  // `weights` are those of version_ (a resumed run publishes them again
   // under the same version).
   if (version_ == 0) ++version_;
-  if (loop_->published_version() != version_) loop_->Publish(*current_, version_);
+  if (loop_->published_version() != version_) loop_->Publish(weights, version_);
   ProgressLine progress;
   const auto inbox_before = InboxCounts(inbox);
   Task how;
@@ -440,8 +591,6 @@ EvalSummary TrainingSession::Evaluate(const std::string& split, const std::strin
                       {"inbox", InboxDelta(inbox_before, inbox)},
                       {"resent_tasks", loop_->resent_tasks()}};
   run_->AppendMetrics(j.dump());
-  state_.evaluations[stage] = summary.mean;
-  Finish(stage);
   return summary;
 }
 

@@ -5,14 +5,23 @@
 //                policy of the KL term)
 //   FineTune()   learner.method from the pretrained weights: BudVLN (GRO
 //                tasks: GRPO groups | rectifications), rect_only, grpo_only,
-//                dagger or il; with pretrain.freeze_visual_in_finetune the
-//                visual encoder is frozen and the tasks ask for features
+//                dagger (learner/dagger.h: iterations of collection with
+//                beta = p^(i+1), aggregation, retraining epochs) or il; with
+//                pretrain.freeze_visual_in_finetune the visual encoder is
+//                frozen and the tasks ask for features
 //   Evaluate()   every episode of a split exactly once with the current
 //                weights -> per-episode JSONL, means, leaderboard file
 //
 // Every update appends one line to metrics.jsonl (losses by kind, routes,
 // triggers, rewards, KL, clip fraction, gradient norm, lr, env steps, wall
 // time). Each phase ends with a checkpoint.
+//
+// learner.eval_every = E > 0: the fine-tuning phase evaluates every split of
+// data.eval_splits after every E-th update (tag "finetune-<update>"; DAgger:
+// at the end of the first iteration that reaches each multiple of E, since
+// its state is committed between iterations). An evaluation publishes the
+// weights it evaluates first, so with publish_every > 1 it can change which
+// weights later rounds use.
 //
 // Run state (learner/run_state.h): every learner.checkpoint_every updates and
 // at the end of every stage (a phase, an evaluation) the session commits its
@@ -36,6 +45,7 @@
 #include "core/run_dir.h"
 #include "env/dataset.h"
 #include "env/metrics.h"
+#include "learner/dagger.h"
 #include "learner/learner_config.h"
 #include "learner/learner_loop.h"
 #include "learner/run_state.h"
@@ -93,14 +103,27 @@ class TrainingSession {
 
  private:
   void RunPhase(Method method, int updates, int per_update, const std::string& phase);
+  void RunDagger(const std::string& phase);
+  // Evaluates `weights` (published as version_) on every eval split inside
+  // `phase` after `update`, recording each as a finished stage; the caller
+  // commits.
+  void EvaluateDuring(const std::string& phase, int update, const model::Policy& weights);
+  // The work of an evaluation; records nothing in the run state.
+  EvalSummary RunEvaluation(const std::string& split, const std::string& tag,
+                            const model::Policy& weights);
+  // `rollouts`: those collected for this update (their env steps are added);
+  // `extra`: keys merged into the line.
   void LogUpdate(const std::string& phase, int update, const UpdateStats& s,
-                 const std::vector<Rollout>& rollouts, const nlohmann::json& inbox);
+                 const std::vector<Rollout>& rollouts, const nlohmann::json& inbox,
+                 const nlohmann::json& extra = nlohmann::json::object());
   std::unique_ptr<model::Policy> MakePolicy(bool freeze_visual) const;
   TokenLookup Tokens();
   // Commits the run state: between stages (trainer == nullptr) or inside a
-  // phase after `updates_done` updates.
+  // phase after `updates_done` updates (DAgger: and `iterations_done`
+  // iterations, with its aggregate).
   void Commit(const Trainer* trainer, const std::string& phase, int updates_done,
-              const TaskScheduler::Position& position);
+              const TaskScheduler::Position& position, const DaggerAggregate* aggregate = nullptr,
+              int iterations_done = 0);
   void Finish(const std::string& stage);
 
   const config::Config& config_;

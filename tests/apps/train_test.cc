@@ -7,7 +7,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -27,7 +29,11 @@ namespace fs = std::filesystem;
 using testing::RunBudvln;
 using testing::RunShell;
 
-class TrainTest : public RunTest {};
+class TrainTest : public RunTest {
+ protected:
+  void ExpectKilledRunEndsLikeTheWholeOne(const std::string& body,
+                                          const std::vector<std::string>& files);
+};
 
 TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   // Evaluation on the training split: the claim is that imitation learns the
@@ -64,19 +70,17 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   EXPECT_TRUE(fs::exists(runs_.path() / "r" / "predictions_budvln_train.json"));
 }
 
-TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
-  const std::string body =
-      "transport: {backend: memory}\n"
-      "actors: {in_process: 2, envs: 3}\n"
-      "pretrain: {updates: 16, instructions_per_update: 4}\n"
-      "learner: {updates: 12, instructions_per_update: 4, group_size: 3, checkpoint_every: 2}\n";
+// Runs `body` whole (run "whole") and again killed with SIGKILL a few commits
+// after each (re)start and resumed (run "cut"); the two must end with the same
+// `files`, metrics and printed table.
+void TrainTest::ExpectKilledRunEndsLikeTheWholeOne(const std::string& body,
+                                                   const std::vector<std::string>& files) {
   const fs::path config = WriteConfig("eval_splits: [val_unseen]", body);
   const std::string bin = (testing::BinaryDir() / "budvln").string();
   auto r = RunBudvln("train --config " + config.string() + " --set run.name=whole");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string whole_out = r.out;
 
-  // The same run, killed with SIGKILL a few commits after each (re)start.
   Rng rng = Rng::Stream(7, "kills", 0);
   const fs::path run = runs_.path() / "cut";
   int kills = 0;
@@ -113,8 +117,7 @@ TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
   ASSERT_EQ(r.code, 0) << r.err;
 
   const fs::path whole = runs_.path() / "whole";
-  for (const char* file : {"pretrained.ckpt", "finetuned.ckpt", "eval_pretrained_val_unseen.jsonl",
-                           "eval_budvln_val_unseen.jsonl", "predictions_budvln_val_unseen.json"}) {
+  for (const std::string& file : files) {
     EXPECT_TRUE(ReadFile(whole / file) == ReadFile(run / file)) << file << " differs";
   }
   EXPECT_EQ(Timeless(Metrics("whole")), Timeless(Metrics("cut")));
@@ -124,6 +127,76 @@ TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
     return from == std::string::npos ? out : out.substr(from, to - from);
   };
   EXPECT_EQ(table(whole_out), table(r.out));
+}
+
+TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
+  // eval_every: the evaluations inside the phase are resumed stages too.
+  ExpectKilledRunEndsLikeTheWholeOne(
+      "transport: {backend: memory}\n"
+      "actors: {in_process: 2, envs: 3}\n"
+      "pretrain: {updates: 16, instructions_per_update: 4}\n"
+      "learner: {updates: 12, instructions_per_update: 4, group_size: 3, checkpoint_every: 2, "
+      "eval_every: 5}\n",
+      {"pretrained.ckpt", "finetuned.ckpt", "eval_pretrained_val_unseen.jsonl",
+       "eval_finetune-5_val_unseen.jsonl", "eval_finetune-10_val_unseen.jsonl",
+       "eval_budvln_val_unseen.jsonl", "predictions_budvln_val_unseen.json"});
+}
+
+TEST_F(TrainTest, KilledAndResumedDaggerRunsEndExactlyLikeTheUninterruptedOne) {
+  // DAgger commits after every iteration, with its aggregated dataset.
+  ExpectKilledRunEndsLikeTheWholeOne(
+      "transport: {backend: memory}\n"
+      "actors: {in_process: 2, envs: 3}\n"
+      "pretrain: {updates: 8, instructions_per_update: 4}\n"
+      "learner: {method: dagger, instructions_per_update: 4, dagger_iterations: 5, "
+      "dagger_episodes_per_iteration: 4, dagger_epochs: 1}\n",
+      {"pretrained.ckpt", "finetuned.ckpt", "eval_dagger_val_unseen.jsonl"});
+}
+
+TEST_F(TrainTest, DaggerAggregatesItsIterationsWithinTheMemoryBudget) {
+  // Pixels (the encoder is not frozen): 1 MB holds only a few trajectories.
+  const fs::path config = WriteConfig(
+      "eval_splits: [val_unseen], eval_max_episodes: 4",
+      "transport: {backend: memory}\n"
+      "actors: {in_process: 1, envs: 4}\n"
+      "pretrain: {updates: 4, instructions_per_update: 4, freeze_visual_in_finetune: false}\n"
+      "learner: {method: dagger, instructions_per_update: 3, dagger_iterations: 3, "
+      "dagger_episodes_per_iteration: 4, dagger_epochs: 2, dagger_memory_mb: 1, eval_every: 3}\n");
+  const auto r = RunBudvln("train --config " + config.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  int iteration = 0, updates = 0;
+  std::vector<int> sizes;  // aggregate trajectories at each iteration's first update
+  double last_mb = 0;
+  uint64_t evicted = 0;
+  std::vector<std::string> evals;
+  for (const auto& j : Metrics()) {
+    if (j["phase"] == "eval") evals.push_back(j["tag"].get<std::string>());
+    if (j["phase"] != "finetune") continue;
+    ++updates;
+    const auto& d = j["dagger"];
+    EXPECT_EQ(j["routes"]["dagger"].get<int>() > 0, true) << j.dump();
+    if (d["iteration"].get<int>() != iteration) {
+      iteration = d["iteration"].get<int>();
+      sizes.push_back(d["aggregate_trajectories"].get<int>());
+      EXPECT_FLOAT_EQ(d["beta"].get<float>(), static_cast<float>(std::pow(0.75, iteration)));
+      EXPECT_GT(j["env_steps"].get<uint64_t>(), 0u);
+    }
+    last_mb = d["aggregate_mb"].get<double>();
+    evicted = d["evicted"].get<uint64_t>();
+  }
+  EXPECT_EQ(iteration, 3);
+  ASSERT_EQ(sizes.size(), 3u);
+  EXPECT_LE(last_mb, 1.0);
+  EXPECT_GT(evicted, 0u) << "the budget never evicted: make the test's budget smaller";
+  // Each iteration's epochs cover the aggregate of that iteration.
+  int expected_updates = 0;
+  for (int n : sizes) expected_updates += 2 * ((n + 2) / 3);
+  EXPECT_EQ(updates, expected_updates);
+  // eval_every 3: after the first iteration reaching 3, 6, ... updates (not the last).
+  EXPECT_FALSE(evals.empty());
+  EXPECT_EQ(std::count_if(evals.begin(), evals.end(),
+                          [](const std::string& t) { return t.rfind("finetune-", 0) == 0; }) >= 1,
+            true);
 }
 
 TEST_F(TrainTest, CtrlCCheckpointsStopsCleanlyAndResumeFinishesTheSameRun) {

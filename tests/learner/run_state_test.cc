@@ -22,7 +22,7 @@ RunState Sample() {
   m.spl = 0.4375, m.ndtw = 0.6, m.sdtw = 0.3, m.path_length = 7.125, m.steps_taken = 41.5;
   m.oracle_navigation_error = 1.0 / 3.0;  // not exactly representable in decimal
   s.evaluations["eval/pretrained/val_unseen"] = m;
-  s.phase = PhaseProgress{"finetune", 25, {2, 17, 901}};
+  s.phase = PhaseProgress{"finetune", 25, {2, 17, 901}, 3, true};
   s.version = 177, s.env_steps = 123456789, s.next_task_id = 901;
   s.wall_seconds = 61.5, s.metrics_lines = 177, s.learner_seconds = 12.25;
   s.actor_totals.env_steps = 999, s.actor_totals.oracle_steps = 77, s.actor_totals.groups = 5;
@@ -36,7 +36,7 @@ TEST(RunStateTest, SaveThenLoadGivesBackEveryField) {
   RunStateStore store(dir.path() / "state");
   EXPECT_FALSE(store.Load().has_value());
   RunState s = Sample();
-  store.Save(&s, "base", "trainer", "optimizer");
+  store.Save(&s, "base", "trainer", "optimizer", "aggregate");
   EXPECT_EQ(s.sequence, 1u);
   const std::optional<RunState> back = store.Load();
   ASSERT_TRUE(back.has_value());
@@ -56,6 +56,9 @@ TEST(RunStateTest, SaveThenLoadGivesBackEveryField) {
   ASSERT_TRUE(back->phase.has_value());
   EXPECT_EQ(back->phase->phase, "finetune");
   EXPECT_EQ(back->phase->updates_done, 25);
+  EXPECT_EQ(back->phase->iterations_done, 3);
+  EXPECT_TRUE(back->phase->has_aggregate);
+  EXPECT_EQ(ReadFile(store.AggregateFile(*back)), "aggregate");
   EXPECT_EQ(back->phase->position.epoch, 2u);
   EXPECT_EQ(back->phase->position.index, 17u);
   EXPECT_EQ(back->phase->position.next_task_id, 901u);
