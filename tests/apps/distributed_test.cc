@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <thread>
@@ -90,11 +92,13 @@ class DistributedTest : public RunTest {
     return text.size() > 3000 ? text.substr(text.size() - 3000) : text;
   }
 
-  Process Start(const std::string& args, const std::string& log) {
+  // `prefix` runs before the binary (e.g. "ip netns exec NS", which execs it:
+  // the pid is the binary's).
+  Process Start(const std::string& args, const std::string& log, const std::string& prefix = "") {
     const std::string bin = (testing::BinaryDir() / "budvln").string();
     const fs::path out = runs_.path() / log;
-    const auto r = RunShell(bin + " " + args + " >" + out.string() + ".out 2>" + out.string() +
-                            ".err & echo $!");
+    const auto r = RunShell(prefix + " " + bin + " " + args + " >" + out.string() + ".out 2>" +
+                            out.string() + ".err & echo $!");
     return Process(static_cast<pid_t>(std::stol(r.out)));
   }
 
@@ -260,6 +264,88 @@ TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
   ASSERT_TRUE(learner.Wait(std::chrono::seconds(300))) << Tail("learner");
   EXPECT_TRUE(actor.Wait(std::chrono::seconds(30))) << Tail("actor1");
   EXPECT_TRUE(fs::exists(runs_.path() / "server" / "finetuned.ckpt")) << Tail("learner");
+  const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
+  EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
+}
+
+
+// Two network namespaces joined by a veth pair stand for two hosts: the
+// learner in one, two actors in the other, each namespace with loopback and
+// its end of the veth only, unicast discovery through transport.initial_peers
+// and UDP bound to the veth address. The run completes, and the learner's
+// end of the veth received at least the bytes of the pixels its actors
+// recorded for it (the pretraining demonstrations), so the rollouts crossed
+// the veth.
+class NetnsPair {
+ public:
+  NetnsPair() {
+    const std::string id = std::to_string(::getpid() % 100000);
+    a_ = "budvln_l" + id, b_ = "budvln_a" + id;
+    const int net = ::getpid() % 200 + 20;
+    ip_a_ = "10.213." + std::to_string(net) + ".1";
+    ip_b_ = "10.213." + std::to_string(net) + ".2";
+    dev_a_ = "bvl" + id, dev_b_ = "bva" + id;
+    const std::string script =
+        "set -e; ip netns add " + a_ + "; ip netns add " + b_ + "; ip link add " + dev_a_ +
+        " type veth peer name " + dev_b_ + "; ip link set " + dev_a_ + " netns " + a_ +
+        "; ip link set " + dev_b_ + " netns " + b_ + "; ip -n " + a_ + " addr add " + ip_a_ +
+        "/24 dev " + dev_a_ + "; ip -n " + b_ + " addr add " + ip_b_ + "/24 dev " + dev_b_ +
+        "; for ns in " + a_ + " " + b_ + "; do ip -n $ns link set lo up; done; ip -n " + a_ +
+        " link set " + dev_a_ + " up; ip -n " + b_ + " link set " + dev_b_ + " up";
+    const auto r = RunShell(script + " 2>&1");
+    error_ = r.code == 0 ? "" : r.out;
+  }
+  ~NetnsPair() { RunShell("ip netns del " + a_ + " 2>/dev/null; ip netns del " + b_ + " 2>/dev/null"); }
+  // Empty when the namespaces are up; else why not (e.g. not root).
+  const std::string& error() const { return error_; }
+  std::string ExecA() const { return "ip netns exec " + a_; }
+  std::string ExecB() const { return "ip netns exec " + b_; }
+  const std::string& ip_a() const { return ip_a_; }
+  const std::string& ip_b() const { return ip_b_; }
+  uint64_t ReceivedBytesA() const {
+    const auto r = RunShell("ip -n " + a_ + " -s -j link show " + dev_a_);
+    return nlohmann::json::parse(r.out)[0]["stats64"]["rx"]["bytes"].get<uint64_t>();
+  }
+
+ private:
+  std::string a_, b_, ip_a_, ip_b_, dev_a_, dev_b_, error_;
+};
+
+TEST_F(DistributedTest, LearnerAndActorsOnTwoHostsJoinedByAVeth) {
+  if (::geteuid() != 0) GTEST_SKIP() << "network namespaces need root (CAP_NET_ADMIN)";
+  NetnsPair net;
+  if (!net.error().empty()) GTEST_SKIP() << "cannot create network namespaces: " << net.error();
+  const std::string transport = "transport: {backend: dds, profile: default, domain_id: " +
+                                std::to_string(201 + (::getpid() * 3 + 23) % 30) + "}\n";
+  const std::string common = " --config " + Config(transport).string() +
+                             " --set run.name=hosts --set run.log_level=info";
+  const std::string learner_net = " --set transport.interfaces=[" + net.ip_a() +
+                                  "] --set transport.initial_peers=[" + net.ip_b() + "]";
+  const std::string actor_net = " --set transport.interfaces=[" + net.ip_b() +
+                                "] --set transport.initial_peers=[" + net.ip_a() + "]";
+  const uint64_t before = net.ReceivedBytesA();
+  Process learner = Start("learner" + common + learner_net, "learner", net.ExecA());
+  Process a1 = Start("actor" + common + actor_net, "actor1", net.ExecB());
+  Process a2 = Start("actor" + common + actor_net, "actor2", net.ExecB());
+  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
+  EXPECT_TRUE(a1.Wait(std::chrono::seconds(30))) << Tail("actor1");
+  EXPECT_TRUE(a2.Wait(std::chrono::seconds(30))) << Tail("actor2");
+  const fs::path run = runs_.path() / "hosts";
+  ASSERT_TRUE(fs::exists(run / "finetuned.ckpt")) << Tail("learner");
+  ExpectEachTaskCountedOnce("hosts");
+  const uint64_t received = net.ReceivedBytesA() - before;
+  // Pretraining ships pixels (64 x 64 x 3 bytes per step) of every step.
+  uint64_t pretrain_steps = 0;
+  for (const auto& j : Metrics("hosts")) {
+    if (j["phase"] == "pretrain") pretrain_steps = j["env_steps"].get<uint64_t>();
+  }
+  ASSERT_GT(pretrain_steps, 0u);
+  std::printf("learner's veth received %llu bytes; %llu pixel steps of pretraining\n",
+              static_cast<unsigned long long>(received),
+              static_cast<unsigned long long>(pretrain_steps));
+  EXPECT_GE(received, pretrain_steps * 64 * 64 * 3)
+      << "the learner's veth received " << received << " bytes for " << pretrain_steps
+      << " pixel steps: the rollouts did not cross it";
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
 }
