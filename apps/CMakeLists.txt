@@ -13,6 +13,7 @@ add_library(budvln_apps STATIC
   cmd_render.cc
   cmd_train.cc
   cmd_actor.cc
+  cmd_security.cc
   signals.cc
   local_actors.cc
   cmd_version.cc

@@ -27,6 +27,7 @@ void RegisterAllCommands(CLI::App* app) {
   RegisterRenderCommand(app);
   RegisterTrainCommands(app);
   RegisterActorCommand(app);
+  RegisterSecurityCommand(app);
   RegisterDatasetStatsCommands(app);  // after any other `dataset` subcommands
 }
 

@@ -33,6 +33,7 @@ void RegisterDatasetCommand(CLI::App* app);
 void RegisterRenderCommand(CLI::App* app);
 void RegisterTrainCommands(CLI::App* app);
 void RegisterActorCommand(CLI::App* app);
+void RegisterSecurityCommand(CLI::App* app);
 // `dataset stats` and `dataset baselines`; joins an existing `dataset` command.
 void RegisterDatasetStatsCommands(CLI::App* app);
 

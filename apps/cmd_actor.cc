@@ -50,7 +50,7 @@ void RunActor(const ActorArgs& a) {
   if (a.threads > 0) actor_config.threads = a.threads;
   const auto data = learner::DataConfigSection().Read(cfg);
   const auto env_config = env::EnvConfigSection().Read(cfg);
-  const auto transport_config = transport::TransportConfigSection().Read(cfg);
+  const auto transport_config = transport::TransportConfigFor(cfg, "actor");
 
   // Splits, read on first use. Only the actor's thread looks episodes up.
   std::map<std::string, env::Dataset> datasets;

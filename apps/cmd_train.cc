@@ -140,7 +140,7 @@ void Run(Job job, const TrainArgs& a) {
   for (const auto& s : splits) datasets.emplace(s, env::ReadDataset(data.dir, s));
 
   const std::atomic<bool>& stop = InstallStopSignals();
-  const auto transport_config = transport::TransportConfigSection().Read(cfg);
+  const auto transport_config = transport::TransportConfigFor(cfg, "learner");
   auto learner_transport = transport::Transport::Create(transport_config, "learner");
   learner::LoopOptions loop_options;
   loop_options.stop_requested = &stop;

@@ -25,7 +25,7 @@ void RegisterTransportCommand(CLI::App* app) {
       ->check(CLI::Range(1, 600000));
   probe->callback([args, listen_ms] {
     const config::Config config = LoadConfig(*args);
-    const transport::TransportConfig t = transport::TransportConfigSection().Read(config);
+    const transport::TransportConfig t = transport::TransportConfigFor(config, "actor");
     const transport::ProbeResult r =
         transport::ProbeDomain(t, std::chrono::milliseconds(*listen_ms));
     std::fputs(transport::FormatProbe(r, t.domain_id).c_str(), stdout);

@@ -36,7 +36,7 @@ void LocalActors::Start() {
   const auto env_config = env::EnvConfigSection().Read(config_);
   const auto render_config = env::RenderConfigSection().Read(config_);
   const auto triggers = actors::TriggerConfigSection().Read(config_);
-  const auto transport_config = transport::TransportConfigSection().Read(config_);
+  const auto transport_config = transport::TransportConfigFor(config_, "actor");
   actors::EpisodeLookup lookup = [this](const std::string& split, int64_t id) -> const Episode& {
     auto it = datasets_->find(split);
     if (it == datasets_->end()) Fail("no split '{}' loaded", split);

@@ -17,6 +17,7 @@ const config::Schema& FullSchema() {
     auto* s = new config::Schema;
     RunConfigSection().Declare(s);
     transport::TransportConfigSection().Declare(s);
+    transport::SecurityConfigSection().Declare(s);
     model::ModelConfigSection().Declare(s);
     env::EnvConfigSection().Declare(s);
     env::NavMeshConfigSection().Declare(s);

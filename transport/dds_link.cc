@@ -195,6 +195,7 @@ class DdsLink final : public Link {
     po.interfaces = o.interfaces;
     po.discovery_servers = o.discovery_servers;
     po.initial_peers = o.initial_peers;
+    po.security = o.security;
     po.profiles_file = o.profiles_file;
     participant_ = internal::CreateParticipant(po);
   }

@@ -16,10 +16,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "transport/link.h"
+#include "transport/security.h"
 
 namespace budvln::transport {
 
@@ -31,6 +33,7 @@ struct DdsOptions {
   std::string profiles_file;            // empty: FASTRTPS_DEFAULT_PROFILES_FILE or built-in
   std::vector<std::string> discovery_servers;  // TransportConfig::discovery_servers
   std::vector<std::string> initial_peers;      // TransportConfig::initial_peers
+  std::optional<SecurityFiles> security;       // TransportConfig::security
 };
 
 // Creates the participant. Throws Error (unknown profile, bad interface,

@@ -23,6 +23,7 @@ ProbeResult ProbeDomain(const TransportConfig& config, std::chrono::milliseconds
   o.profiles_file = config.profiles_file;
   o.discovery_servers = config.discovery_servers;
   o.initial_peers = config.initial_peers;
+  o.security = config.security;
   const internal::ProbeReport report = internal::Probe(o, listen);
 
   ProbeResult r;

@@ -1,6 +1,10 @@
 #include "transport/transport.h"
 
+#include <algorithm>
+#include <mutex>
+
 #include "core/error.h"
+#include "core/log.h"
 #include "transport/dds_link.h"
 #include "transport/memory_link.h"
 
@@ -37,6 +41,30 @@ std::string ParticipantProfileName(const std::string& profile) {
   Fail("transport.profile: unknown profile '{}' (expected default or loopback)", profile);
 }
 
+TransportConfig TransportConfigFor(const config::Config& config, std::string_view role) {
+  TransportConfig t = TransportConfigSection().Read(config);
+  if (t.backend == "dds") t.security = SecurityFor(config, role);
+  return t;
+}
+
+namespace {
+// Once per process: a domain that any host of the network may join.
+void WarnOpenDomain(const TransportConfig& config) {
+  static std::once_flag once;
+  std::call_once(once, [&] {
+    const bool loopback_only =
+        !config.interfaces.empty() &&
+        std::all_of(config.interfaces.begin(), config.interfaces.end(),
+                    [](const std::string& a) { return a.rfind("127.", 0) == 0; });
+    if (loopback_only) return;
+    spdlog::warn(
+        "transport: DDS domain {} is open: any host on the network can read the weights and "
+        "publish rollouts (no `security:` section; docs/security.md)",
+        config.domain_id);
+  });
+}
+}  // namespace
+
 std::unique_ptr<Transport> Transport::Create(const TransportConfig& config,
                                              std::string_view participant_name) {
   if (config.backend == "memory") {
@@ -53,6 +81,8 @@ std::unique_ptr<Transport> Transport::Create(const TransportConfig& config,
   o.profiles_file = config.profiles_file;
   o.discovery_servers = config.discovery_servers;
   o.initial_peers = config.initial_peers;
+  o.security = config.security;
+  if (!config.security && config.profile != "loopback") WarnOpenDomain(config);
   return std::make_unique<Transport>(MakeDdsLink(o));
 }
 

@@ -33,6 +33,7 @@
 #include "core/config.h"
 #include "transport/endpoints.h"
 #include "transport/link.h"
+#include "transport/security.h"
 #include "transport/topics.h"
 
 namespace budvln::transport {
@@ -51,9 +52,17 @@ struct TransportConfig {
   // "IP:port" (one metatraffic unicast port) to discover by unicast.
   std::vector<std::string> discovery_servers;
   std::vector<std::string> initial_peers;
+  // Not a config key: the participant's DDS Security identity, from the
+  // `security` section (SecurityFor(config, role), transport/security.h).
+  std::optional<SecurityFiles> security;
 };
 
 const config::Section<TransportConfig>& TransportConfigSection();
+
+// The `transport` section plus, for the dds backend, the DDS Security
+// identity of a participant of `role` ("learner" or "actor"; the `security`
+// section). Throws Error naming a bad key or a missing security file.
+TransportConfig TransportConfigFor(const config::Config& config, std::string_view role);
 
 class Transport {
  public:

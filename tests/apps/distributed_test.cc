@@ -269,6 +269,27 @@ TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
 }
 
 
+TEST_F(DistributedTest, ASecuredRunGivesTheSameResult) {
+  Reference();
+  const fs::path pki = runs_.path() / "pki";
+  const auto init = RunBudvln("security init " + pki.string() + " --actors 2");
+  ASSERT_EQ(init.code, 0) << init.err;
+  const std::string dds = Dds();
+  const std::string common = " --config " + Config(dds).string() +
+                             " --set run.name=secured --set run.log_level=info"
+                             " --set security.enabled=true --set security.dir=" + pki.string();
+  Process learner = Start("learner" + common, "learner");
+  Process a1 = Start("actor" + common + " --set security.identity=actor-1", "actor1");
+  Process a2 = Start("actor" + common + " --set security.identity=actor-2", "actor2");
+  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
+  EXPECT_TRUE(a1.Wait(std::chrono::seconds(30))) << Tail("actor1");
+  EXPECT_TRUE(a2.Wait(std::chrono::seconds(30))) << Tail("actor2");
+  ASSERT_TRUE(fs::exists(runs_.path() / "secured" / "finetuned.ckpt")) << Tail("learner");
+  ExpectSameAsReference("secured");
+  // With security there is no open-domain warning.
+  EXPECT_EQ(ReadFile(runs_.path() / "learner.err").find("is open"), std::string::npos);
+}
+
 // Two network namespaces joined by a veth pair stand for two hosts: the
 // learner in one, two actors in the other, each namespace with loopback and
 // its end of the veth only, unicast discovery through transport.initial_peers

@@ -12,7 +12,7 @@ budvln_test(transport
   TIMEOUT 60)
 
 budvln_test(transport_concurrent
-  SRCS conformance_test.cc flow_control_test.cc profiles_test.cc
+  SRCS conformance_test.cc flow_control_test.cc profiles_test.cc security_test.cc
   DEPS budvln::transport budvln_transport_testkit
   TIMEOUT 120)
 

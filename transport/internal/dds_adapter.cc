@@ -111,6 +111,27 @@ void AddInitialPeer(const std::string& peer, int domain_id, dds::DomainParticipa
   }
 }
 
+// The DDS Security plugins (PKI-DH authentication, permissions access
+// control, AES-GCM-GMAC crypto) with one identity's files.
+void AddSecurity(const SecurityFiles& f, dds::DomainParticipantQos* qos) {
+  auto& props = qos->properties().properties();
+  auto set = [&](const std::string& name, const std::string& value) {
+    props.emplace_back(name, value);
+  };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set(auth + "identity_ca", "file://" + f.ca);
+  set(auth + "identity_certificate", "file://" + f.certificate);
+  set(auth + "private_key", "file://" + f.private_key);
+  set(auth + "identity_crl", "file://" + f.crl);
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set(access + "permissions_ca", "file://" + f.ca);
+  set(access + "governance", "file://" + f.governance);
+  set(access + "permissions", "file://" + f.permissions);
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
                                        dds::DomainParticipantListener* listener) {
   const std::string& source = LoadProfiles(o.profiles_file);
@@ -120,6 +141,7 @@ dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
     Fail("transport.profile: no DDS participant profile '{}' in {}", o.profile, source);
   }
   qos.name(o.name);
+  if (o.security) AddSecurity(*o.security, &qos);
   if (!o.interfaces.empty()) {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     for (const std::string& a : o.interfaces) udp->interfaceWhiteList.push_back(a);
@@ -146,9 +168,13 @@ dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
   if (p == nullptr) {
     Fail(
         "transport: cannot create a DDS participant on domain {} with profile '{}' (interfaces: "
-        "{})",
+        "{}){}",
         o.domain_id, o.profile,
-        o.interfaces.empty() ? "profile's" : fmt::to_string(o.interfaces.size()));
+        o.interfaces.empty() ? "profile's" : fmt::to_string(o.interfaces.size()),
+        o.security ? fmt::format("; security identity {} rejected (a certificate not signed by "
+                                 "its CA, a wrong key, or unsigned governance/permissions?)",
+                                 o.security->certificate)
+                   : "");
   }
   return p;
 }
@@ -168,7 +194,8 @@ const char* TypeName<wire::SmallChunk>() {
 
 class DdsParticipant {
  public:
-  explicit DdsParticipant(const ParticipantOptions& o) : p_(NewParticipant(o, nullptr)) {
+  explicit DdsParticipant(const ParticipantOptions& o)
+      : p_(NewParticipant(o, nullptr)), secured_(o.security.has_value()) {
     dds::TypeSupport big(new wire::BigChunkPubSubType());
     dds::TypeSupport small(new wire::SmallChunkPubSubType());
     big.register_type(p_, TypeName<wire::BigChunk>());
@@ -189,15 +216,20 @@ class DdsParticipant {
       t = p_->create_topic(
           topic.name, topic.big_chunks ? TypeName<wire::BigChunk>() : TypeName<wire::SmallChunk>(),
           dds::TOPIC_QOS_DEFAULT);
-      if (t == nullptr) Fail("transport: cannot create DDS topic '{}'", topic.name);
+      if (t == nullptr) Fail("transport: cannot create DDS topic '{}'{}", topic.name, DenialHint());
     }
     return t;
   }
   dds::Publisher* publisher() { return pub_; }
+  // Why an entity could not be created, when security may be the reason.
+  const char* DenialHint() const {
+    return secured_ ? " (security: not granted to this identity by the run's permissions?)" : "";
+  }
   dds::Subscriber* subscriber() { return sub_; }
 
  private:
   dds::DomainParticipant* p_;
+  bool secured_;
   dds::Publisher* pub_ = nullptr;
   dds::Subscriber* sub_ = nullptr;
   std::mutex mu_;
@@ -225,7 +257,9 @@ class ChunkWriter final : public DdsChunkWriter {
       Fail("transport: no DDS data_writer profile '{}' in the loaded profiles", profile);
     }
     w_ = p_->publisher()->create_datawriter(p_->TopicFor(topic), qos);
-    if (w_ == nullptr) Fail("transport: cannot create the DDS writer of '{}'", topic.name);
+    if (w_ == nullptr) {
+      Fail("transport: cannot create the DDS writer of '{}'{}", topic.name, p_->DenialHint());
+    }
   }
   ~ChunkWriter() override { p_->publisher()->delete_datawriter(w_); }
 
@@ -283,7 +317,9 @@ class ChunkReader final : public DdsChunkReader {
     }
     r_ = p_->subscriber()->create_datareader(p_->TopicFor(topic), qos, &listener_,
                                              dds::StatusMask::data_available());
-    if (r_ == nullptr) Fail("transport: cannot create the DDS reader of '{}'", topic.name);
+    if (r_ == nullptr) {
+      Fail("transport: cannot create the DDS reader of '{}'{}", topic.name, p_->DenialHint());
+    }
   }
   ~ChunkReader() override {
     r_->set_listener(nullptr);

@@ -18,10 +18,12 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "transport/security.h"
 #include "transport/topics.h"
 
 namespace budvln::transport::internal {
@@ -34,6 +36,7 @@ struct ParticipantOptions {
   std::string profiles_file;                   // empty: FASTRTPS_DEFAULT_PROFILES_FILE or built-in
   std::vector<std::string> discovery_servers;  // "IP:port"; non-empty: discovery-server client
   std::vector<std::string> initial_peers;      // "IP" or "IP:port" unicast discovery peers
+  std::optional<SecurityFiles> security;       // DDS Security plugins on (transport/security.h)
 };
 
 // One DDS chunk of a message (the IDL's BigChunk / SmallChunk minus payload).
