@@ -19,14 +19,21 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace budvln {
 
-// An expected failure with a one-line, user-facing message. Thread-compatible.
+// `text` with control characters (newlines, NUL, escape sequences of a
+// malicious or corrupt file echoed back in a message) written as \n, \xNN,
+// so that a message stays one line and cannot drive the terminal.
+std::string OneLine(std::string_view text);
+
+// An expected failure with a one-line, user-facing message (control
+// characters in it are escaped: OneLine). Thread-compatible.
 class Error : public std::runtime_error {
  public:
-  explicit Error(const std::string& message) : std::runtime_error(message) {}
+  explicit Error(const std::string& message) : std::runtime_error(OneLine(message)) {}
 };
 
 // Throws Error with a fmt-formatted message.

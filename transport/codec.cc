@@ -28,7 +28,7 @@ void GetHeader(Topic topic, ByteSource* s) {
   if (s->Get<uint8_t>("topic") != static_cast<uint8_t>(topic)) {
     Reject(RejectReason::kBadHeader, "topic");
   }
-  s->Get<uint8_t>("reserved");
+  if (s->Get<uint8_t>("reserved") != 0) Reject(RejectReason::kBadHeader, "reserved");
 }
 
 template <typename E>

@@ -1,7 +1,7 @@
 // The wire format of records: compact, little-endian, one contiguous buffer
 // per record, the same bytes over Fast DDS and the in-memory twin.
 //
-//   header  u32 magic "BVLN" | u16 schema version | u8 topic | u8 reserved
+//   header  u32 magic "BVLN" | u16 schema version | u8 topic | u8 reserved (0)
 //   body    the record's fields in declaration order; strings and arrays as a
 //           u32 count and the raw elements; a trajectory's steps as columns
 //           (actions, labels, collisions, log-probabilities, poses) and its

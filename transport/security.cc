@@ -177,7 +177,7 @@ const char* kGovernance = R"(<?xml version="1.0" encoding="UTF-8"?>
           <enable_liveliness_protection>false</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <metadata_protection_kind>SIGN</metadata_protection_kind>
           <data_protection_kind>ENCRYPT</data_protection_kind>
         </topic_rule>
       </topic_access_rules>

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -21,6 +22,7 @@
 
 #include "sample_records.h"
 #include "transport/codec.h"
+#include "transport/security.h"
 #include "transport/transport.h"
 
 extern char** environ;
@@ -151,6 +153,60 @@ void BM_RolloutThroughput(benchmark::State& state) {
   state.SetLabel(backend + "/" + (process ? "process" : "thread") + "/" + PayloadName(payload));
 }
 
+// --- the cost of DDS Security: the same thread-to-thread rollout stream with
+// and without authentication, access control and AES-GCM encryption ----------
+
+// The run's security material, made once per process in a temp dir.
+const std::string& SecurityDir() {
+  static const std::string* dir = [] {
+    auto* d = new std::string("/tmp/budvln_bench_security_" + std::to_string(getpid()));
+    InitSecurity({.dir = *d, .actors = 1, .force = true});
+    std::atexit([] {
+      std::system(("rm -rf /tmp/budvln_bench_security_" + std::to_string(getpid())).c_str());
+    });
+    return d;
+  }();
+  return *dir;
+}
+
+// range(0): 0 plain / 1 secured; range(1): payload
+void BM_SecuredRollouts(benchmark::State& state) {
+  const bool secured = state.range(0) == 1;
+  const int payload = static_cast<int>(state.range(1));
+  const int domain = BenchDomain();
+  TransportConfig lc = Config("dds", domain), ac = Config("dds", domain);
+  if (secured) {
+    lc.security = IdentityFiles({.enabled = true, .dir = SecurityDir()}, "learner");
+    ac.security = IdentityFiles({.enabled = true, .dir = SecurityDir()}, "actor-1");
+  }
+  auto learner = Transport::Create(lc, "bench-learner");
+  auto reader = learner->MakeReader<Rollout>();
+  auto actor = Transport::Create(ac, "bench-actor");
+  std::atomic<bool> stop{false};
+  std::thread writer(WriteForever, actor.get(), payload, &stop);
+  Rollout r;
+  std::vector<uint8_t> bytes;
+  for (int i = 0; i < 20; ++i) {  // warm-up, includes discovery and the handshake
+    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
+      state.SkipWithError("no rollouts arrived");
+      break;
+    }
+  }
+  Encode(r, &bytes);
+  for (auto _ : state) {
+    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
+      state.SkipWithError("stalled");
+      break;
+    }
+  }
+  stop = true;
+  reader->Close();
+  writer.join();
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+  state.SetLabel(std::string(secured ? "secured" : "plain") + "/" + PayloadName(payload));
+}
+
 // --- weights: one learner to N readers; latency until all have version v --
 
 // range(0): readers; range(1): 0 thread / 1 process
@@ -251,6 +307,10 @@ BENCHMARK(budvln::transport::BM_Codec)->Arg(0)->Arg(1)->Arg(2)->UseRealTime();
 BENCHMARK(budvln::transport::BM_RolloutThroughput)
     ->ArgsProduct({{0}, {0}, {0, 1, 2}})
     ->ArgsProduct({{1}, {0, 1}, {0, 1, 2}})
+    ->MinTime(1.0)
+    ->UseRealTime();
+BENCHMARK(budvln::transport::BM_SecuredRollouts)
+    ->ArgsProduct({{0, 1}, {0, 2}})
     ->MinTime(1.0)
     ->UseRealTime();
 BENCHMARK(budvln::transport::BM_WeightBroadcast)

@@ -18,7 +18,7 @@ const NamedColor kRed{"red", {178, 34, 34}}, kBlue{"blue", {40, 70, 170}},
     kBeige{"beige", {215, 195, 160}};
 
 const Rgb kDarkWood{80, 55, 35}, kMetal{150, 150, 155}, kFoliage{50, 140, 60}, kScreen{15, 15, 20},
-    kCeramic{240, 240, 240}, kLinen{240, 236, 225}, kSteel{190, 190, 195};
+    kLinen{240, 236, 225}, kSteel{190, 190, 195};
 
 struct Dim {
   float lo, hi;

@@ -369,6 +369,10 @@ TEST_F(DistributedTest, LearnerAndActorsOnTwoHostsJoinedByAVeth) {
       << " pixel steps: the rollouts did not cross it";
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
+  // Bound to a non-loopback interface without security: each process warns once.
+  const std::string learner_log = ReadFile(runs_.path() / "learner.err");
+  EXPECT_NE(learner_log.find("DDS domain"), std::string::npos) << learner_log;
+  EXPECT_NE(learner_log.find("is open"), std::string::npos) << learner_log;
 }
 
 }  // namespace

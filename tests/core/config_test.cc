@@ -114,6 +114,18 @@ TEST_F(ConfigTest, UnknownKeySuggestsTheClosest) {
   EXPECT_EQ(msg, path + ":3: unknown key 'train.updatse' (did you mean 'train.updates'?)");
 }
 
+// Found by fuzz/config_fuzz.cc: a key with a NUL and a quoted newline made a
+// two-line message.
+TEST_F(ConfigTest, AKeyWithControlCharactersGivesAOneLineError) {
+  for (const std::string& text : {std::string("train:\n  \"up\\nx\": 3\n"),
+                                  std::string("train:\n  up") + '\0' + "x: 3\n"}) {
+    const auto path = Write(text);
+    const std::string msg = ErrorOf([&] { Config::Load(schema_, path, {}); });
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    EXPECT_NE(msg.find(":2: "), std::string::npos) << msg;
+  }
+}
+
 TEST_F(ConfigTest, UnknownSectionIsNamed) {
   const auto path = Write("trian:\n  lr: 0.5\n");
   const std::string msg = ErrorOf([&] { Config::Load(schema_, path, {}); });

@@ -28,3 +28,20 @@ TEST(ErrorTest, PassingCheckHasNoEffect) {
 
 }  // namespace
 }  // namespace budvln
+
+namespace budvln {
+namespace {
+
+TEST(ErrorTest, MessagesStayOneLineWhateverTheInputEchoedInThem) {
+  // A key read from a corrupt file, with a newline, a NUL and an escape.
+  const std::string key = std::string("up\nkey") + '\0' + "x\x1b[2J";
+  try {
+    Fail("config.yaml:2: unknown key '{}'", key);
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "config.yaml:2: unknown key 'up\\nkey\\x00x\\x1b[2J'");
+  }
+  EXPECT_EQ(OneLine("plain text, 'quoted' & UTF-8: é"), "plain text, 'quoted' & UTF-8: é");
+}
+
+}  // namespace
+}  // namespace budvln

@@ -78,6 +78,9 @@ TEST(Codec, RejectsWithTheRightReason) {
   bad[6] = static_cast<uint8_t>(Topic::kTasks);  // another topic's record
   EXPECT_EQ(Decode(bad, &w), RejectReason::kBadHeader);
   bad = good;
+  bad[7] = 0xFF;  // the reserved byte (found by fuzz/records_fuzz.cc: it was ignored,
+  EXPECT_EQ(Decode(bad, &w), RejectReason::kBadHeader);  // so two encodings decoded alike)
+  bad = good;
   bad.push_back(0);
   EXPECT_EQ(Decode(bad, &w), RejectReason::kOversized);
   bad = good;

@@ -1,0 +1,41 @@
+// Dataset files (env/dataset.h) on arbitrary JSON text: the episodes file,
+// the ground-truth file and the R2R prediction file. The first byte picks
+// which; the rest is the (uncompressed) text. Either an Error or a dataset.
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "core/error.h"
+#include "env/dataset.h"
+#include "env/gzip.h"
+#include "fuzz_io.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  static const std::string episodes = budvln::fuzz::ScratchPath("train.json.gz");
+  static const std::string gt = budvln::fuzz::ScratchPath("train_gt.json.gz");
+  static const std::string good = budvln::fuzz::ScratchPath("good.json.gz");
+  static const std::string predictions = budvln::fuzz::ScratchPath("predictions.json");
+  const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  try {
+    switch (data[0] % 3) {
+      case 0:
+        budvln::env::WriteGzipFile(episodes, text);
+        budvln::env::ReadDatasetFiles(episodes, "", "train");
+        break;
+      case 1: {
+        // A fixed, valid episodes file with the fuzzed ground truth.
+        budvln::env::WriteGzipFile(good, R"({"episodes": [], "instruction_vocab": {"word_list": []}})");
+        budvln::env::WriteGzipFile(gt, text);
+        budvln::env::ReadDatasetFiles(good, gt, "train");
+        break;
+      }
+      default:
+        budvln::fuzz::WriteScratch(predictions, data + 1, size - 1);
+        budvln::env::ReadPredictions(predictions);
+    }
+  } catch (const budvln::Error& e) {
+    if (std::string(e.what()).find('\n') != std::string::npos) std::abort();
+  }
+  return 0;
+}
