@@ -9,7 +9,8 @@
 namespace budvln::apps {
 
 void RegisterSecurityCommand(CLI::App* app) {
-  auto* cmd = app->add_subcommand("security", "DDS Security: the run's CA, identities, permissions");
+  auto* cmd =
+      app->add_subcommand("security", "DDS Security: the run's CA, identities, permissions");
   cmd->require_subcommand(1);
 
   // CLI11 keeps references to option storage: give it static lifetime.

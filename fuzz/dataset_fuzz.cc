@@ -25,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       case 1: {
         // A fixed, valid episodes file with the fuzzed ground truth.
-        budvln::env::WriteGzipFile(good, R"({"episodes": [], "instruction_vocab": {"word_list": []}})");
+        budvln::env::WriteGzipFile(good,
+                                   R"({"episodes": [], "instruction_vocab": {"word_list": []}})");
         budvln::env::WriteGzipFile(gt, text);
         budvln::env::ReadDatasetFiles(good, gt, "train");
         break;

@@ -20,8 +20,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } else {
       static const budvln::env::Scene base = budvln::env::TwoRooms(4.f, 1.f);
       budvln::env::Scene scene = base;
-      budvln::env::ApplySemanticsJson(std::string(reinterpret_cast<const char*>(data) + 1, size - 1),
-                                      "fuzz.semantic.json", &scene);
+      budvln::env::ApplySemanticsJson(
+          std::string(reinterpret_cast<const char*>(data) + 1, size - 1), "fuzz.semantic.json",
+          &scene);
     }
   } catch (const budvln::Error& e) {
     if (std::string(e.what()).find('\n') != std::string::npos) std::abort();

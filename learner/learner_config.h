@@ -42,7 +42,7 @@ struct LearnerConfig {
   double rect_decay = 0.95;
   // IL / DAgger
   double inflection_weight = 3.2;
-  double dagger_p = 0.75;  // beta = p^iteration
+  double dagger_p = 0.75;     // beta = p^iteration
   int dagger_iterations = 4;  // collection + retraining rounds (learner.updates unused)
   int dagger_episodes_per_iteration = 64;
   int dagger_epochs = 2;        // retraining epochs over the aggregate after each iteration

@@ -185,8 +185,8 @@ void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, i
   state_.actor_totals = loop_->totals();
   std::string trained, optimizer, aggregated;
   if (trainer) {
-    state_.phase = PhaseProgress{phase, updates_done, position, iterations_done,
-                                 aggregate != nullptr};
+    state_.phase =
+        PhaseProgress{phase, updates_done, position, iterations_done, aggregate != nullptr};
     trained = model::SerializeCheckpoint(trainer->policy().params());
     optimizer = trainer->optimizer().SerializeState();
     if (aggregate) aggregated = aggregate->Serialize();
@@ -375,13 +375,13 @@ void TrainingSession::RunDagger(const std::string& phase) {
     const auto inbox_before = InboxCounts(inbox);
     std::vector<Rollout> collected;
     try {
-      collected = loop_->Round(std::move(tasks), &scheduler, &inbox,
-                               [&](size_t done, size_t total) {
-                                 progress.Show(fmt::format("[{}] dagger iteration {}/{}: "
-                                                           "collecting {}/{} episodes",
-                                                           phase, it + 1, iterations, done, total),
-                                               done == total);
-                               });
+      collected =
+          loop_->Round(std::move(tasks), &scheduler, &inbox, [&](size_t done, size_t total) {
+            progress.Show(fmt::format("[{}] dagger iteration {}/{}: "
+                                      "collecting {}/{} episodes",
+                                      phase, it + 1, iterations, done, total),
+                          done == total);
+          });
     } catch (const Interrupted&) {
       // Every finished iteration is kept; this one is redone on resume.
       progress.End();

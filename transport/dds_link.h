@@ -29,8 +29,8 @@ struct DdsOptions {
   int domain_id = 0;
   std::string profile = "budvln_participant";  // XML participant profile
   std::string participant_name = "budvln";
-  std::vector<std::string> interfaces;  // IPv4 addresses for UDP; empty: the profile's
-  std::string profiles_file;            // empty: FASTRTPS_DEFAULT_PROFILES_FILE or built-in
+  std::vector<std::string> interfaces;         // IPv4 addresses for UDP; empty: the profile's
+  std::string profiles_file;                   // empty: FASTRTPS_DEFAULT_PROFILES_FILE or built-in
   std::vector<std::string> discovery_servers;  // TransportConfig::discovery_servers
   std::vector<std::string> initial_peers;      // TransportConfig::initial_peers
   std::optional<SecurityFiles> security;       // TransportConfig::security

@@ -140,17 +140,26 @@ std::string Grant(const std::string& identity, int valid_days) {
       learner ? std::vector<std::string>{rollouts, status, tasks + "/flow"}
               : std::vector<std::string>{tasks, weights, control, rollouts + "/flow"};
   const std::time_t now = std::time(nullptr);
-  return "    <grant name=\"" + identity + "\">\n"
-         "      <subject_name>" + Subject(identity) + "</subject_name>\n"
+  return "    <grant name=\"" + identity +
+         "\">\n"
+         "      <subject_name>" +
+         Subject(identity) +
+         "</subject_name>\n"
          "      <validity>\n"
-         "        <not_before>" + Iso(now - 3600) + "</not_before>\n"
-         "        <not_after>" + Iso(now + std::time_t{86400} * valid_days) + "</not_after>\n"
+         "        <not_before>" +
+         Iso(now - 3600) +
+         "</not_before>\n"
+         "        <not_after>" +
+         Iso(now + std::time_t{86400} * valid_days) +
+         "</not_after>\n"
          "      </validity>\n"
          "      <allow_rule>\n"
          "        <domains><id_range><min>0</min><max>232</max></id_range></domains>\n"
-         "        <publish>\n          <topics>\n" + TopicList(publish) +
+         "        <publish>\n          <topics>\n" +
+         TopicList(publish) +
          "          </topics>\n        </publish>\n"
-         "        <subscribe>\n          <topics>\n" + TopicList(subscribe) +
+         "        <subscribe>\n          <topics>\n" +
+         TopicList(subscribe) +
          "          </topics>\n        </subscribe>\n"
          "      </allow_rule>\n"
          "      <default>DENY</default>\n"
@@ -258,15 +267,27 @@ void InitSecurity(const SecurityInitOptions& o) {
                   "# openssl ca settings of this run's CA (budvln security init)\n"
                   "[ca]\ndefault_ca = budvln_ca\n"
                   "[budvln_ca]\n"
-                  "database = " + (priv / "index.txt").string() + "\n"
-                  "new_certs_dir = " + (priv / "issued").string() + "\n"
-                  "certificate = " + (dir / "ca.pem").string() + "\n"
-                  "private_key = " + (priv / "ca.key").string() + "\n"
-                  "serial = " + (priv / "serial").string() + "\n"
-                  "crlnumber = " + (priv / "crlnumber").string() + "\n"
-                  "default_md = sha256\ndefault_days = 365\ndefault_crl_days = 3650\n"
-                  "unique_subject = no\npolicy = budvln_policy\n"
-                  "[budvln_policy]\norganizationName = supplied\ncommonName = supplied\n");
+                  "database = " +
+                      (priv / "index.txt").string() +
+                      "\n"
+                      "new_certs_dir = " +
+                      (priv / "issued").string() +
+                      "\n"
+                      "certificate = " +
+                      (dir / "ca.pem").string() +
+                      "\n"
+                      "private_key = " +
+                      (priv / "ca.key").string() +
+                      "\n"
+                      "serial = " +
+                      (priv / "serial").string() +
+                      "\n"
+                      "crlnumber = " +
+                      (priv / "crlnumber").string() +
+                      "\n"
+                      "default_md = sha256\ndefault_days = 365\ndefault_crl_days = 3650\n"
+                      "unique_subject = no\npolicy = budvln_policy\n"
+                      "[budvln_policy]\norganizationName = supplied\ncommonName = supplied\n");
   const std::string ca_key = (priv / "ca.key").string();
   Run({"openssl", "ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", ca_key});
   fs::permissions(ca_key, fs::perms::owner_read | fs::perms::owner_write,

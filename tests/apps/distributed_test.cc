@@ -249,10 +249,10 @@ TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
   if (RunShell("command -v fastdds").code != 0) GTEST_SKIP() << "fastdds (fastdds-tools) missing";
   const int port = 20000 + ::getpid() % 20000;
   const std::string server_address = "127.0.0.1:" + std::to_string(port);
-  Process server(static_cast<pid_t>(std::stol(
-      RunShell("fastdds discovery -i 0 -l 127.0.0.1 -p " + std::to_string(port) + " >" +
-               (runs_.path() / "server.out").string() + " 2>&1 & echo $!")
-          .out)));
+  Process server(static_cast<pid_t>(
+      std::stol(RunShell("fastdds discovery -i 0 -l 127.0.0.1 -p " + std::to_string(port) + " >" +
+                         (runs_.path() / "server.out").string() + " 2>&1 & echo $!")
+                    .out)));
   const std::string transport = "transport: {backend: dds, profile: loopback, domain_id: " +
                                 std::to_string(201 + (::getpid() * 3 + 17) % 30) +
                                 ", discovery_servers: [" + server_address + "]}\n";
@@ -268,7 +268,6 @@ TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
 }
 
-
 TEST_F(DistributedTest, ASecuredRunGivesTheSameResult) {
   Reference();
   const fs::path pki = runs_.path() / "pki";
@@ -277,7 +276,8 @@ TEST_F(DistributedTest, ASecuredRunGivesTheSameResult) {
   const std::string dds = Dds();
   const std::string common = " --config " + Config(dds).string() +
                              " --set run.name=secured --set run.log_level=info"
-                             " --set security.enabled=true --set security.dir=" + pki.string();
+                             " --set security.enabled=true --set security.dir=" +
+                             pki.string();
   Process learner = Start("learner" + common, "learner");
   Process a1 = Start("actor" + common + " --set security.identity=actor-1", "actor1");
   Process a2 = Start("actor" + common + " --set security.identity=actor-2", "actor2");
@@ -316,7 +316,9 @@ class NetnsPair {
     const auto r = RunShell(script + " 2>&1");
     error_ = r.code == 0 ? "" : r.out;
   }
-  ~NetnsPair() { RunShell("ip netns del " + a_ + " 2>/dev/null; ip netns del " + b_ + " 2>/dev/null"); }
+  ~NetnsPair() {
+    RunShell("ip netns del " + a_ + " 2>/dev/null; ip netns del " + b_ + " 2>/dev/null");
+  }
   // Empty when the namespaces are up; else why not (e.g. not root).
   const std::string& error() const { return error_; }
   std::string ExecA() const { return "ip netns exec " + a_; }
@@ -338,8 +340,8 @@ TEST_F(DistributedTest, LearnerAndActorsOnTwoHostsJoinedByAVeth) {
   if (!net.error().empty()) GTEST_SKIP() << "cannot create network namespaces: " << net.error();
   const std::string transport = "transport: {backend: dds, profile: default, domain_id: " +
                                 std::to_string(201 + (::getpid() * 3 + 23) % 30) + "}\n";
-  const std::string common = " --config " + Config(transport).string() +
-                             " --set run.name=hosts --set run.log_level=info";
+  const std::string common =
+      " --config " + Config(transport).string() + " --set run.name=hosts --set run.log_level=info";
   const std::string learner_net = " --set transport.interfaces=[" + net.ip_a() +
                                   "] --set transport.initial_peers=[" + net.ip_b() + "]";
   const std::string actor_net = " --set transport.interfaces=[" + net.ip_b() +

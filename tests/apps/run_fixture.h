@@ -22,7 +22,8 @@ class RunTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     data_ = new testing::TempDir();
-    const auto r = testing::RunBudvln("generate --preset tiny --quiet --out " + data_->path().string());
+    const auto r =
+        testing::RunBudvln("generate --preset tiny --quiet --out " + data_->path().string());
     ASSERT_EQ(r.code, 0) << r.err;
   }
   static void TearDownTestSuite() {
@@ -37,12 +38,12 @@ class RunTest : public ::testing::Test {
     const fs::path file = runs_.path() / "config.yaml";
     testing::WriteText(file, "run: {root: " + runs_.path().string() +
                                  ", name: r, seed: 5, threads: 1, log_level: warn}\n"
-                                 "data: {dir: " + data_->path().string() +
-                                 ", generate_preset: ''" +
+                                 "data: {dir: " +
+                                 data_->path().string() + ", generate_preset: ''" +
                                  (data_fields.empty() ? "" : ", " + data_fields) +
                                  "}\n"
-                                 "env: {scenes_dir: " + (data_->path() / "scenes").string() +
-                                 "}\n" + extra);
+                                 "env: {scenes_dir: " +
+                                 (data_->path() / "scenes").string() + "}\n" + extra);
     return file;
   }
 

@@ -4,7 +4,6 @@
 // exactly where the uninterrupted run ends.
 #include <gtest/gtest.h>
 #include <signal.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -38,20 +37,20 @@ class TrainTest : public RunTest {
 TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   // Evaluation on the training split: the claim is that imitation learns the
   // task at all, measured on every one of the 30 episodes.
-  const fs::path config = WriteConfig(
-      "eval_splits: [train], eval_untrained: true",
-      "transport: {backend: memory}\n"
-      "actors: {in_process: 1, envs: 8}\n"
-      "pretrain: {updates: 120, instructions_per_update: 8, lr: 0.002}\n"
-      "learner: {updates: 12, instructions_per_update: 8, group_size: 4}\n");
+  const fs::path config =
+      WriteConfig("eval_splits: [train], eval_untrained: true",
+                  "transport: {backend: memory}\n"
+                  "actors: {in_process: 1, envs: 8}\n"
+                  "pretrain: {updates: 120, instructions_per_update: 8, lr: 0.002}\n"
+                  "learner: {updates: 12, instructions_per_update: 8, group_size: 4}\n");
   const auto r = RunBudvln("train --config " + config.string());
   ASSERT_EQ(r.code, 0) << r.err;
   std::printf("%s\n", r.out.c_str());  // the table, for the test log
   const auto metrics = Metrics();
   const double untrained = EvalSuccess(metrics, "untrained");
   const double pretrained = EvalSuccess(metrics, "pretrained");
-  EXPECT_GE(pretrained, untrained + 0.2) << "untrained " << untrained << " pretrained "
-                                         << pretrained;
+  EXPECT_GE(pretrained, untrained + 0.2)
+      << "untrained " << untrained << " pretrained " << pretrained;
   int groups = 0, rects = 0, finetune_updates = 0;
   for (const auto& j : metrics) {
     if (j["phase"] != "finetune") continue;
@@ -87,9 +86,9 @@ void TrainTest::ExpectKilledRunEndsLikeTheWholeOne(const std::string& body,
   for (int attempt = 0; attempt < 12; ++attempt) {
     const std::string flag = attempt == 0 ? "" : " --resume";
     const std::string log = (runs_.path() / ("attempt" + std::to_string(attempt))).string();
-    const auto started = RunShell(bin + " train --config " + config.string() +
-                                  " --set run.name=cut" + flag + " >" + log + ".out 2>" + log +
-                                  ".err & echo $!");
+    const auto started =
+        RunShell(bin + " train --config " + config.string() + " --set run.name=cut" + flag + " >" +
+                 log + ".out 2>" + log + ".err & echo $!");
     const pid_t pid = std::stoi(started.out);
     const int start_sequence = Sequence(run);
     const int wait_for = 1 + static_cast<int>(rng.UniformInt(3));
@@ -213,10 +212,10 @@ TEST_F(TrainTest, CtrlCCheckpointsStopsCleanlyAndResumeFinishesTheSameRun) {
   // commit write state, so a resumed run that ends right proves the latter.
   const std::string bin = (testing::BinaryDir() / "budvln").string();
   const fs::path log = runs_.path() / "cut.err";
-  const pid_t pid = static_cast<pid_t>(std::stol(
-      RunShell(bin + " train --config " + config.string() + " --set run.name=cut >/dev/null 2>" +
-               log.string() + " & echo $!")
-          .out));
+  const pid_t pid = static_cast<pid_t>(
+      std::stol(RunShell(bin + " train --config " + config.string() +
+                         " --set run.name=cut >/dev/null 2>" + log.string() + " & echo $!")
+                    .out));
   const fs::path metrics = runs_.path() / "cut" / "metrics.jsonl";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
   while (testing::CountLines(fs::exists(metrics) ? ReadFile(metrics) : "") < 4 &&

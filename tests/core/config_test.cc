@@ -117,8 +117,8 @@ TEST_F(ConfigTest, UnknownKeySuggestsTheClosest) {
 // Found by fuzz/config_fuzz.cc: a key with a NUL and a quoted newline made a
 // two-line message.
 TEST_F(ConfigTest, AKeyWithControlCharactersGivesAOneLineError) {
-  for (const std::string& text : {std::string("train:\n  \"up\\nx\": 3\n"),
-                                  std::string("train:\n  up") + '\0' + "x: 3\n"}) {
+  for (const std::string& text :
+       {std::string("train:\n  \"up\\nx\": 3\n"), std::string("train:\n  up") + '\0' + "x: 3\n"}) {
     const auto path = Write(text);
     const std::string msg = ErrorOf([&] { Config::Load(schema_, path, {}); });
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;

@@ -107,16 +107,14 @@ TEST(RunStateTest, BrokenStateFilesAreOneLineErrorsNamingTheFileAndKey) {
     return std::string();
   };
   fs::remove(store.OptimizerFile(s));
-  EXPECT_NE(error_of().find("optimizer-1.bin', which is missing"), std::string::npos)
-      << error_of();
+  EXPECT_NE(error_of().find("optimizer-1.bin', which is missing"), std::string::npos) << error_of();
   std::string text = ReadFile(json);
   testing::WriteText(json, text.substr(0, text.size() / 2));
   EXPECT_NE(error_of().find("state.json: not valid JSON"), std::string::npos) << error_of();
   const size_t at = text.find("\"version\"");
   ASSERT_NE(at, std::string::npos);
   testing::WriteText(json, text.substr(0, at) + "\"versio\"" + text.substr(at + 9));
-  EXPECT_NE(error_of().find("state.json: missing key 'version'"), std::string::npos)
-      << error_of();
+  EXPECT_NE(error_of().find("state.json: missing key 'version'"), std::string::npos) << error_of();
   EXPECT_EQ(error_of().find('\n'), std::string::npos);
 }
 

@@ -1,6 +1,8 @@
 // The credit gate of keep-all topics (transport/internal/flow_control.h)
 // driven directly over Fast DDS, for the orderings the whole-link tests
 // cannot force.
+#include "transport/internal/flow_control.h"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,7 +11,6 @@
 #include "sample_records.h"
 #include "shm_guard.h"
 #include "transport/internal/dds_adapter.h"
-#include "transport/internal/flow_control.h"
 #include "transport/topics.h"
 
 namespace budvln::transport::internal {

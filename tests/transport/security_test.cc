@@ -55,9 +55,9 @@ class SecurityTest : public ::testing::Test {
 };
 
 TEST_F(SecurityTest, InitKeepsPrivateKeysPrivate) {
-  for (const fs::path& key : {Run() / "private" / "ca.key",
-                              Run() / "identities" / "actor-1" / "key.pem",
-                              Run() / "identities" / "learner" / "key.pem"}) {
+  for (const fs::path& key :
+       {Run() / "private" / "ca.key", Run() / "identities" / "actor-1" / "key.pem",
+        Run() / "identities" / "learner" / "key.pem"}) {
     struct stat st {};
     ASSERT_EQ(::stat(key.c_str(), &st), 0) << key;
     EXPECT_EQ(st.st_mode & 0777, 0600u) << key;

@@ -1,9 +1,8 @@
 #include "transport/internal/flow_control.h"
 
-#include "core/log.h"
-
 #include <cstring>
 
+#include "core/log.h"
 #include "core/rng.h"
 
 namespace budvln::transport::internal {
@@ -145,11 +144,12 @@ FlowGate::Wait FlowGate::WaitOpen(uint64_t message_id, const DdsChunkWriter& dat
     if (now - last_report_ > std::chrono::seconds(5)) {
       last_report_ = now;
       for (const auto& [id, c] : readers_) {
-        spdlog::debug("flow: message {} waits on reader {:016x}: base {} consumed {} ({}), {} ms ago; "
-                      "{} matched",
-                      message_id, id, c.base, c.consumed, c.has_stream ? "stream" : "none",
-                      std::chrono::duration_cast<std::chrono::milliseconds>(now - c.seen).count(),
-                      matched_readers);
+        spdlog::debug(
+            "flow: message {} waits on reader {:016x}: base {} consumed {} ({}), {} ms ago; "
+            "{} matched",
+            message_id, id, c.base, c.consumed, c.has_stream ? "stream" : "none",
+            std::chrono::duration_cast<std::chrono::milliseconds>(now - c.seen).count(),
+            matched_readers);
       }
     }
     if (now >= deadline) return Wait::kTimeout;

@@ -19,8 +19,8 @@
 // A reader the writer has heard from but that has taken nothing of its
 // stream counts as having consumed up to the writer's position when it was
 // first heard, or when the number of matched data readers last grew (its
-// credit may come before its data reader matches). A writer waits (up to kHelloGrace) for a credit from every
-// DDS-matched reader before it sends, so a new reader is never flooded.
+// credit may come before its data reader matches). A writer waits (up to kHelloGrace) for a credit
+// from every DDS-matched reader before it sends, so a new reader is never flooded.
 //
 // Thread safety: CreditSender is internally synchronized. FlowGate serves
 // one writer: one WaitOpen at a time; Wake may be called from any thread.
