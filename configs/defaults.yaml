@@ -24,6 +24,13 @@ transport:
   discovery_servers: []
   # Hosts to discover by unicast: IP (all participant slots) or IP:port
   initial_peers: []
+security:
+  # DDS Security: authenticated participants, encrypted topics, access control
+  enabled: false
+  # Directory made by `budvln security init DIR`
+  dir: ""
+  # Identity of actor participants (DIR/identities/<identity>); the learner's is 'learner'
+  identity: actor-1
 model:
   # Frame height in pixels
   image_height: 64

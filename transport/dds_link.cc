@@ -1,5 +1,9 @@
 #include "transport/dds_link.h"
 
+#include <thread>
+
+#include "core/log.h"
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -79,6 +83,14 @@ class DdsWriter final : public ByteWriter {
           if (h.index > 0) message_id_ = h.message_id;
           return WriteResult::kTimeout;
         }
+        // Fast DDS 2.9 can return at once rather than block: do not spin.
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        if (Clock::now() - last_full_report_ > std::chrono::seconds(5)) {
+          last_full_report_ = Clock::now();
+          spdlog::debug("{}: DDS history full (message {}, {} matched readers): a matched reader "
+                        "is not acknowledging",
+                        spec_.name, h.message_id, w_->Matched());
+        }
       }
     }
     message_id_ = h.message_id;
@@ -99,6 +111,7 @@ class DdsWriter final : public ByteWriter {
   std::unique_ptr<DdsChunkWriter> w_;
   std::unique_ptr<internal::FlowGate> gate_;  // keep-all topics only
   uint64_t message_id_ = 0;                   // the last message started
+  Clock::time_point last_full_report_{};      // debug log of a full history
   std::atomic<bool> closed_{false};
 };
 

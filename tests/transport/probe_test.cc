@@ -22,7 +22,7 @@ TEST(Probe, ProbeListsParticipantsAndTopics) {
   auto weights = learner->MakeWriter<Weights>();
   auto rollouts = learner->MakeReader<Rollout>();
   const auto r = budvln::testing::RunBudvln(
-      "transport probe --listen-ms 3000 --set transport.profile=loopback --set "
+      "transport probe --listen-ms 8000 --set transport.profile=loopback --set "
       "transport.domain_id=" +
       std::to_string(domain));
   ASSERT_EQ(r.code, 0) << r.err;

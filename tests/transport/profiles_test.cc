@@ -19,7 +19,11 @@ TEST(Profiles, AgreeWithTheTopicTable) {
       EXPECT_EQ(q.reliable, spec.reliable);
       EXPECT_EQ(q.keep_all, spec.keep_all);
       EXPECT_EQ(q.transient_local, spec.transient_local);
-      EXPECT_TRUE(q.data_sharing);
+      // Data-sharing everywhere but on the tasks topic: small samples gain
+      // nothing from it, and a data-sharing reader that matches while its
+      // writer is writing can be left with nothing, never acknowledging, so
+      // the keep-all history fills (the learner hung on the tasks topic).
+      EXPECT_EQ(q.data_sharing, spec.topic != Topic::kTasks);
       const int chunk = spec.big_chunks ? (1 << 20) : (16 << 10);
       if (spec.keep_all) {
         // A reader history never fills (flow_control.h): room for 64 writers'
