@@ -86,7 +86,10 @@ const config::Section<PretrainConfig>& PretrainConfigSection() {
            .Key("finetune_lr", &C::finetune_lr, "Learning rate of the fine-tuning phase",
                 {.min = 0})
            .Key("freeze_visual_in_finetune", &C::freeze_visual_in_finetune,
-                "Freeze the visual encoder when fine-tuning (actors then ship features)");
+                "Freeze the visual encoder when fine-tuning (actors then ship features)")
+           .Key("checkpoint", &C::checkpoint,
+                "Start from this checkpoint (e.g. another run's pretrained.ckpt) instead of "
+                "pretraining ('' = pretrain)");
   return *section;
 }
 
@@ -204,7 +207,12 @@ void TrainingSession::Finish(const std::string& stage) {
 
 void TrainingSession::Pretrain() {
   if (state_.Finished("pretrain")) return;
-  RunPhase(Method::kIl, pretrain_.updates, pretrain_.instructions_per_update, "pretrain");
+  if (!pretrain_.checkpoint.empty()) {
+    // A shared start (experiments compare methods from one pretrained policy).
+    LoadWeights(pretrain_.checkpoint);
+  } else {
+    RunPhase(Method::kIl, pretrain_.updates, pretrain_.instructions_per_update, "pretrain");
+  }
   model::SaveCheckpoint(run_->File("pretrained.ckpt").string(), current_->params());
   Finish("pretrain");
 }

@@ -61,6 +61,7 @@ struct PretrainConfig {
   double lr = 1e-3;
   double finetune_lr = 1e-4;  // learning rate of the fine-tuning phase
   bool freeze_visual_in_finetune = true;
+  std::string checkpoint;  // start from these weights instead of pretraining
 };
 const config::Section<PretrainConfig>& PretrainConfigSection();
 

@@ -198,6 +198,28 @@ TEST_F(TrainTest, DaggerAggregatesItsIterationsWithinTheMemoryBudget) {
             true);
 }
 
+TEST_F(TrainTest, APretrainedCheckpointIsASharedStart) {
+  const fs::path config = WriteConfig("eval_splits: [val_unseen], eval_max_episodes: 4",
+                                      "transport: {backend: memory}\n"
+                                      "actors: {in_process: 1, envs: 4}\n"
+                                      "pretrain: {updates: 6, instructions_per_update: 4}\n"
+                                      "learner: {updates: 0}\n");
+  auto r = RunBudvln("train --config " + config.string() + " --set run.name=a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path a = runs_.path() / "a", b = runs_.path() / "b";
+  r = RunBudvln("train --config " + config.string() + " --set run.name=b --set pretrain.checkpoint=" +
+                (a / "pretrained.ckpt").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(ReadFile(a / "pretrained.ckpt") == ReadFile(b / "pretrained.ckpt"));
+  EXPECT_EQ(ReadFile(a / "eval_pretrained_val_unseen.jsonl"),
+            ReadFile(b / "eval_pretrained_val_unseen.jsonl"));
+  for (const auto& j : Metrics("b")) EXPECT_NE(j["phase"], "pretrain") << "b pretrained again";
+  r = RunBudvln("train --config " + config.string() +
+                " --set run.name=c --set pretrain.checkpoint=/nonexistent/x.ckpt");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("/nonexistent/x.ckpt"), std::string::npos) << r.err;
+}
+
 TEST_F(TrainTest, CtrlCCheckpointsStopsCleanlyAndResumeFinishesTheSameRun) {
   const std::string body =
       "transport: {backend: memory}\n"
