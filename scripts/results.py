@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes docs/results.md from the runs of scripts/experiments.
 
 Every number comes from the runs' metrics.jsonl: the final evaluations
