@@ -5,13 +5,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -238,9 +238,11 @@ void Issue(const fs::path& dir, const std::string& identity, int valid_days) {
 }
 
 void CheckName(const std::string& identity) {
-  if (!std::regex_match(identity, std::regex("[A-Za-z0-9_-]{1,64}"))) {
-    Fail("security: identity '{}' must be 1-64 letters, digits, '-' or '_'", identity);
-  }
+  const bool ok = !identity.empty() && identity.size() <= 64 &&
+                  std::all_of(identity.begin(), identity.end(), [](char c) {
+                    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+                  });
+  if (!ok) Fail("security: identity '{}' must be 1-64 letters, digits, '-' or '_'", identity);
 }
 
 }  // namespace
