@@ -331,6 +331,8 @@ pretrain:
   finetune_lr: 0.0001
   # Freeze the visual encoder when fine-tuning (actors then ship features)
   freeze_visual_in_finetune: true
+  # Start from this checkpoint (e.g. another run's pretrained.ckpt) instead of pretraining ('' = pretrain)
+  checkpoint: ""
 data:
   # Dataset root (<dir>/<split>/<split>.json.gz)
   dir: data/quickstart
