@@ -9,9 +9,8 @@
 //   ./build/release/bench/apps/budvln_bench_apps --benchmark_repetitions=3
 //       --benchmark_report_aggregates_only=true      (one command line)
 //
-// Known problem (2026-12-13, issue 10): one of two runs hung in the N = 2
-// processes case (the learner's task writer never got credits while both
-// actors idled); the other completed (docs/benchmarks.md).
+// Its early runs hung at times (session 2 and 3): two transport bugs, both
+// fixed (docs/benchmarks.md, "distributed").
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
