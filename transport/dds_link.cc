@@ -1,16 +1,14 @@
 #include "transport/dds_link.h"
 
-#include <thread>
-
-#include "core/log.h"
-
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
+#include <thread>
 
 #include "core/error.h"
+#include "core/log.h"
 #include "core/rng.h"
 #include "transport/internal/dds_adapter.h"
 #include "transport/internal/flow_control.h"
@@ -87,9 +85,10 @@ class DdsWriter final : public ByteWriter {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
         if (Clock::now() - last_full_report_ > std::chrono::seconds(5)) {
           last_full_report_ = Clock::now();
-          spdlog::debug("{}: DDS history full (message {}, {} matched readers): a matched reader "
-                        "is not acknowledging",
-                        spec_.name, h.message_id, w_->Matched());
+          spdlog::debug(
+              "{}: DDS history full (message {}, {} matched readers): a matched reader "
+              "is not acknowledging",
+              spec_.name, h.message_id, w_->Matched());
         }
       }
     }

@@ -140,30 +140,29 @@ std::string Grant(const std::string& identity, int valid_days) {
       learner ? std::vector<std::string>{rollouts, status, tasks + "/flow"}
               : std::vector<std::string>{tasks, weights, control, rollouts + "/flow"};
   const std::time_t now = std::time(nullptr);
-  return "    <grant name=\"" + identity +
-         "\">\n"
-         "      <subject_name>" +
-         Subject(identity) +
-         "</subject_name>\n"
-         "      <validity>\n"
-         "        <not_before>" +
-         Iso(now - 3600) +
-         "</not_before>\n"
-         "        <not_after>" +
-         Iso(now + std::time_t{86400} * valid_days) +
-         "</not_after>\n"
-         "      </validity>\n"
-         "      <allow_rule>\n"
-         "        <domains><id_range><min>0</min><max>232</max></id_range></domains>\n"
-         "        <publish>\n          <topics>\n" +
-         TopicList(publish) +
-         "          </topics>\n        </publish>\n"
-         "        <subscribe>\n          <topics>\n" +
-         TopicList(subscribe) +
-         "          </topics>\n        </subscribe>\n"
-         "      </allow_rule>\n"
-         "      <default>DENY</default>\n"
-         "    </grant>\n";
+  return fmt::format(R"(    <grant name="{0}">
+      <subject_name>{1}</subject_name>
+      <validity>
+        <not_before>{2}</not_before>
+        <not_after>{3}</not_after>
+      </validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        <publish>
+          <topics>
+{4}          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+{5}          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+)",
+                     identity, Subject(identity), Iso(now - 3600),
+                     Iso(now + std::time_t{86400} * valid_days), TopicList(publish),
+                     TopicList(subscribe));
 }
 
 const char* kGovernance = R"(<?xml version="1.0" encoding="UTF-8"?>
@@ -225,12 +224,17 @@ void GenerateCrl(const fs::path& dir) {
        (dir / "crl.pem").string()});
 }
 
+// A P-256 private key at `path` (in a 0700 directory), made 0600.
+void GenerateKey(const std::string& path) {
+  Run({"openssl", "ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", path});
+  fs::permissions(path, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+}
+
 void Issue(const fs::path& dir, const std::string& identity, int valid_days) {
   const fs::path id = dir / "identities" / identity;
   MakePrivateDir(id);
   const std::string key = (id / "key.pem").string(), csr = (id / "request.csr").string();
-  Run({"openssl", "ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", key});
-  fs::permissions(key, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  GenerateKey(key);
   Run({"openssl", "req", "-new", "-key", key, "-subj", "/O=budvln/CN=" + identity, "-out", csr});
   Run({"openssl", "ca", "-batch", "-notext", "-config", CaConfig(dir).string(), "-days",
        std::to_string(valid_days), "-in", csr, "-out", (id / "cert.pem").string()});
@@ -266,34 +270,28 @@ void InitSecurity(const SecurityInitOptions& o) {
   WriteFileAtomic(priv / "crlnumber", "1000\n");
   WriteFileAtomic(priv / "revoked", "\n");
   WriteFileAtomic(CaConfig(dir),
-                  "# openssl ca settings of this run's CA (budvln security init)\n"
-                  "[ca]\ndefault_ca = budvln_ca\n"
-                  "[budvln_ca]\n"
-                  "database = " +
-                      (priv / "index.txt").string() +
-                      "\n"
-                      "new_certs_dir = " +
-                      (priv / "issued").string() +
-                      "\n"
-                      "certificate = " +
-                      (dir / "ca.pem").string() +
-                      "\n"
-                      "private_key = " +
-                      (priv / "ca.key").string() +
-                      "\n"
-                      "serial = " +
-                      (priv / "serial").string() +
-                      "\n"
-                      "crlnumber = " +
-                      (priv / "crlnumber").string() +
-                      "\n"
-                      "default_md = sha256\ndefault_days = 365\ndefault_crl_days = 3650\n"
-                      "unique_subject = no\npolicy = budvln_policy\n"
-                      "[budvln_policy]\norganizationName = supplied\ncommonName = supplied\n");
+                  fmt::format(R"(# openssl ca settings of this run's CA (budvln security init)
+[ca]
+default_ca = budvln_ca
+[budvln_ca]
+database = {0}/index.txt
+new_certs_dir = {0}/issued
+certificate = {1}/ca.pem
+private_key = {0}/ca.key
+serial = {0}/serial
+crlnumber = {0}/crlnumber
+default_md = sha256
+default_days = 365
+default_crl_days = 3650
+unique_subject = no
+policy = budvln_policy
+[budvln_policy]
+organizationName = supplied
+commonName = supplied
+)",
+                              priv.string(), dir.string()));
   const std::string ca_key = (priv / "ca.key").string();
-  Run({"openssl", "ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", ca_key});
-  fs::permissions(ca_key, fs::perms::owner_read | fs::perms::owner_write,
-                  fs::perm_options::replace);
+  GenerateKey(ca_key);
   Run({"openssl", "req", "-x509", "-new", "-key", ca_key, "-sha256", "-days",
        std::to_string(o.valid_days), "-subj", "/O=budvln/CN=budvln run CA", "-out",
        (dir / "ca.pem").string()});

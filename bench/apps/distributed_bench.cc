@@ -106,24 +106,13 @@ void Run(benchmark::State& state, bool processes) {
 void BM_ActorThreads(benchmark::State& state) { Run(state, false); }
 void BM_ActorProcesses(benchmark::State& state) { Run(state, true); }
 
-BENCHMARK(BM_ActorThreads)
-    ->ArgName("N")
-    ->Arg(1)
-    ->Arg(2)
-    ->Arg(4)
-    ->Arg(8)
-    ->UseManualTime()
-    ->Iterations(1)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_ActorProcesses)
-    ->ArgName("N")
-    ->Arg(1)
-    ->Arg(2)
-    ->Arg(4)
-    ->Arg(8)
-    ->UseManualTime()
-    ->Iterations(1)
-    ->Unit(benchmark::kMicrosecond);
+// N = 1, 2, 4, 8, one job per repetition, timed by the job itself.
+void Sweep(benchmark::internal::Benchmark* b) {
+  b->ArgName("N")->Arg(1)->Arg(2)->Arg(4)->Arg(8);
+  b->UseManualTime()->Iterations(1)->Unit(benchmark::kMicrosecond);
+}
+BENCHMARK(BM_ActorThreads)->Apply(Sweep);
+BENCHMARK(BM_ActorProcesses)->Apply(Sweep);
 
 }  // namespace
 

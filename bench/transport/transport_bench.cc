@@ -110,6 +110,28 @@ void WriteForever(Transport* t, int payload, const std::atomic<bool>* stop) {
   }
 }
 
+// The timed loop of a rollout stream: 20 rollouts of warm-up (discovery,
+// and the security handshake when on), then one Take per iteration. Returns
+// the encoded size of a rollout.
+size_t TakeRollouts(benchmark::State& state, Reader<Rollout>* reader) {
+  Rollout r;
+  for (int i = 0; i < 20; ++i) {
+    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
+      state.SkipWithError("no rollouts arrived");
+      break;
+    }
+  }
+  std::vector<uint8_t> bytes;
+  Encode(r, &bytes);
+  for (auto _ : state) {
+    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
+      state.SkipWithError("stalled");
+      break;
+    }
+  }
+  return bytes.size();
+}
+
 // range(0): 0 memory / 1 dds; range(1): 0 thread / 1 process; range(2): payload
 void BM_RolloutThroughput(benchmark::State& state) {
   const std::string backend = state.range(0) ? "dds" : "memory";
@@ -128,28 +150,14 @@ void BM_RolloutThroughput(benchmark::State& state) {
     actor = Transport::Create(Config(backend, domain), "bench-actor");
     writer = std::thread(WriteForever, actor.get(), payload, &stop);
   }
-  Rollout r;
-  std::vector<uint8_t> bytes;
-  for (int i = 0; i < 20; ++i) {  // warm-up, includes discovery
-    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
-      state.SkipWithError("no rollouts arrived");
-      break;
-    }
-  }
-  Encode(r, &bytes);
-  for (auto _ : state) {
-    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
-      state.SkipWithError("stalled");
-      break;
-    }
-  }
+  const size_t bytes = TakeRollouts(state, reader.get());
   stop = true;
   reader->Close();
   if (writer.joinable()) writer.join();
   if (peer > 0) Stop(peer);
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes));
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
-  state.counters["sample_KB"] = static_cast<double>(bytes.size()) / 1024;
+  state.counters["sample_KB"] = static_cast<double>(bytes) / 1024;
   state.SetLabel(backend + "/" + (process ? "process" : "thread") + "/" + PayloadName(payload));
 }
 
@@ -184,25 +192,11 @@ void BM_SecuredRollouts(benchmark::State& state) {
   auto actor = Transport::Create(ac, "bench-actor");
   std::atomic<bool> stop{false};
   std::thread writer(WriteForever, actor.get(), payload, &stop);
-  Rollout r;
-  std::vector<uint8_t> bytes;
-  for (int i = 0; i < 20; ++i) {  // warm-up, includes discovery and the handshake
-    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
-      state.SkipWithError("no rollouts arrived");
-      break;
-    }
-  }
-  Encode(r, &bytes);
-  for (auto _ : state) {
-    if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
-      state.SkipWithError("stalled");
-      break;
-    }
-  }
+  const size_t bytes = TakeRollouts(state, reader.get());
   stop = true;
   reader->Close();
   writer.join();
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes));
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
   state.SetLabel(std::string(secured ? "secured" : "plain") + "/" + PayloadName(payload));
 }

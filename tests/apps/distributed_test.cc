@@ -102,6 +102,25 @@ class DistributedTest : public RunTest {
     return Process(static_cast<pid_t>(std::stol(r.out)));
   }
 
+  // The command-line arguments of every process of run `name` over `transport`.
+  std::string Args(const std::string& name, const std::string& transport) {
+    return " --config " + Config(transport).string() + " --set run.name=" + name +
+           " --set run.log_level=info";
+  }
+
+  // Waits for the learner to end the run (its stop command ends the actors)
+  // and checks the run finished. Use under ASSERT_NO_FATAL_FAILURE.
+  void WaitForTheRun(const Process& learner, const std::string& learner_log,
+                     const std::vector<std::pair<const Process*, std::string>>& actors,
+                     const std::string& name,
+                     std::chrono::seconds timeout = std::chrono::seconds(600)) {
+    ASSERT_TRUE(learner.Wait(timeout)) << Tail(learner_log);
+    for (const auto& [actor, log] : actors) {
+      EXPECT_TRUE(actor->Wait(std::chrono::seconds(30))) << Tail(log);
+    }
+    ASSERT_TRUE(fs::exists(runs_.path() / name / "finetuned.ckpt")) << Tail(learner_log);
+  }
+
   // The same run with actor threads over the in-memory transport.
   void Reference() {
     const auto r = RunBudvln("train --config " + Config("transport: {backend: memory}\n").string() +
@@ -140,18 +159,12 @@ class DistributedTest : public RunTest {
 TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   Reference();
   const std::set<std::string> shm_before = transport::testing::ShmGuard::List();
-  const fs::path config = Config(Dds());
-  const std::string common =
-      " --config " + config.string() + " --set run.name=processes --set run.log_level=info";
+  const std::string common = Args("processes", Dds());
   Process learner = Start("learner" + common, "learner");
   Process a1 = Start("actor" + common, "actor1");
   Process a2 = Start("actor --envs 2" + common, "actor2");
-  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
-  // The learner's stop command ends the actors.
-  EXPECT_TRUE(a1.Wait(std::chrono::seconds(30))) << Tail("actor1");
-  EXPECT_TRUE(a2.Wait(std::chrono::seconds(30))) << Tail("actor2");
-  ASSERT_TRUE(fs::exists(runs_.path() / "processes" / "finetuned.ckpt"))
-      << ReadFile(runs_.path() / "learner.err");
+  ASSERT_NO_FATAL_FAILURE(
+      WaitForTheRun(learner, "learner", {{&a1, "actor1"}, {&a2, "actor2"}}, "processes"));
   ExpectSameAsReference("processes");
   ExpectEachTaskCountedOnce("processes");
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
@@ -164,9 +177,7 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
 
 TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
   Reference();
-  const fs::path config = Config(Dds());
-  const std::string common =
-      " --config " + config.string() + " --set run.name=faults --set run.log_level=info";
+  const std::string common = Args("faults", Dds());
   Process learner = Start("learner" + common, "learner");
   std::vector<Process> actors;
   actors.push_back(Start("actor" + common, "actor0"));
@@ -195,9 +206,7 @@ TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
 // burned the credit window could never open again (the run stalled).
 TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
   Reference();
-  const fs::path config = Config(Dds());
-  const std::string common =
-      " --config " + config.string() + " --set run.name=restart --set run.log_level=info";
+  const std::string common = Args("restart", Dds());
   Process learner = Start("learner" + common, "learner0");
   Process a1 = Start("actor" + common, "actor1");
   Process a2 = Start("actor" + common, "actor2");
@@ -211,10 +220,8 @@ TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
   ASSERT_TRUE(learner.Wait(std::chrono::seconds(10)));
   EXPECT_TRUE(a1.Alive() && a2.Alive()) << "actors must outlive their learner";
   learner = Start("learner --resume" + common, "learner1");
-  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner1");
-  EXPECT_TRUE(a1.Wait(std::chrono::seconds(30))) << Tail("actor1");
-  EXPECT_TRUE(a2.Wait(std::chrono::seconds(30))) << Tail("actor2");
-  ASSERT_TRUE(fs::exists(run / "finetuned.ckpt")) << ReadFile(runs_.path() / "learner1.err");
+  ASSERT_NO_FATAL_FAILURE(
+      WaitForTheRun(learner, "learner1", {{&a1, "actor1"}, {&a2, "actor2"}}, "restart"));
   ExpectSameAsReference("restart");
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
   EXPECT_NE(actor_log.find("the learner restarted"), std::string::npos) << actor_log;
@@ -223,10 +230,8 @@ TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
 TEST_F(DistributedTest, ABadPeerOnTheDomainIsCountedAndChangesNothing) {
   Reference();
   const std::string dds = Dds();
-  const fs::path config = Config(dds);
   const std::string domain = dds.substr(dds.find("domain_id: ") + 11);
-  const std::string common =
-      " --config " + config.string() + " --set run.name=peer --set run.log_level=info";
+  const std::string common = Args("peer", dds);
   Process learner = Start("learner" + common, "learner");
   Process actor = Start("actor" + common, "actor1");
   // Rollouts of tasks nobody issued, many claiming future policy versions,
@@ -256,14 +261,12 @@ TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
   const std::string transport = "transport: {backend: dds, profile: loopback, domain_id: " +
                                 std::to_string(201 + (::getpid() * 3 + 17) % 30) +
                                 ", discovery_servers: [" + server_address + "]}\n";
-  const std::string common = " --config " + Config(transport).string() +
-                             " --set run.name=server --set run.log_level=info"
-                             " --set pretrain.updates=2 --set learner.updates=2";
+  const std::string common =
+      Args("server", transport) + " --set pretrain.updates=2 --set learner.updates=2";
   Process learner = Start("learner" + common, "learner");
   Process actor = Start("actor" + common, "actor1");
-  ASSERT_TRUE(learner.Wait(std::chrono::seconds(300))) << Tail("learner");
-  EXPECT_TRUE(actor.Wait(std::chrono::seconds(30))) << Tail("actor1");
-  EXPECT_TRUE(fs::exists(runs_.path() / "server" / "finetuned.ckpt")) << Tail("learner");
+  ASSERT_NO_FATAL_FAILURE(
+      WaitForTheRun(learner, "learner", {{&actor, "actor1"}}, "server", std::chrono::seconds(300)));
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
 }
@@ -273,18 +276,13 @@ TEST_F(DistributedTest, ASecuredRunGivesTheSameResult) {
   const fs::path pki = runs_.path() / "pki";
   const auto init = RunBudvln("security init " + pki.string() + " --actors 2");
   ASSERT_EQ(init.code, 0) << init.err;
-  const std::string dds = Dds();
-  const std::string common = " --config " + Config(dds).string() +
-                             " --set run.name=secured --set run.log_level=info"
-                             " --set security.enabled=true --set security.dir=" +
-                             pki.string();
+  const std::string common =
+      Args("secured", Dds()) + " --set security.enabled=true --set security.dir=" + pki.string();
   Process learner = Start("learner" + common, "learner");
   Process a1 = Start("actor" + common + " --set security.identity=actor-1", "actor1");
   Process a2 = Start("actor" + common + " --set security.identity=actor-2", "actor2");
-  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
-  EXPECT_TRUE(a1.Wait(std::chrono::seconds(30))) << Tail("actor1");
-  EXPECT_TRUE(a2.Wait(std::chrono::seconds(30))) << Tail("actor2");
-  ASSERT_TRUE(fs::exists(runs_.path() / "secured" / "finetuned.ckpt")) << Tail("learner");
+  ASSERT_NO_FATAL_FAILURE(
+      WaitForTheRun(learner, "learner", {{&a1, "actor1"}, {&a2, "actor2"}}, "secured"));
   ExpectSameAsReference("secured");
   // With security there is no open-domain warning.
   EXPECT_EQ(ReadFile(runs_.path() / "learner.err").find("is open"), std::string::npos);
@@ -340,8 +338,7 @@ TEST_F(DistributedTest, LearnerAndActorsOnTwoHostsJoinedByAVeth) {
   if (!net.error().empty()) GTEST_SKIP() << "cannot create network namespaces: " << net.error();
   const std::string transport = "transport: {backend: dds, profile: default, domain_id: " +
                                 std::to_string(201 + (::getpid() * 3 + 23) % 30) + "}\n";
-  const std::string common =
-      " --config " + Config(transport).string() + " --set run.name=hosts --set run.log_level=info";
+  const std::string common = Args("hosts", transport);
   const std::string learner_net = " --set transport.interfaces=[" + net.ip_a() +
                                   "] --set transport.initial_peers=[" + net.ip_b() + "]";
   const std::string actor_net = " --set transport.interfaces=[" + net.ip_b() +
@@ -350,11 +347,8 @@ TEST_F(DistributedTest, LearnerAndActorsOnTwoHostsJoinedByAVeth) {
   Process learner = Start("learner" + common + learner_net, "learner", net.ExecA());
   Process a1 = Start("actor" + common + actor_net, "actor1", net.ExecB());
   Process a2 = Start("actor" + common + actor_net, "actor2", net.ExecB());
-  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
-  EXPECT_TRUE(a1.Wait(std::chrono::seconds(30))) << Tail("actor1");
-  EXPECT_TRUE(a2.Wait(std::chrono::seconds(30))) << Tail("actor2");
-  const fs::path run = runs_.path() / "hosts";
-  ASSERT_TRUE(fs::exists(run / "finetuned.ckpt")) << Tail("learner");
+  ASSERT_NO_FATAL_FAILURE(
+      WaitForTheRun(learner, "learner", {{&a1, "actor1"}, {&a2, "actor2"}}, "hosts"));
   ExpectEachTaskCountedOnce("hosts");
   const uint64_t received = net.ReceivedBytesA() - before;
   // Pretraining ships pixels (64 x 64 x 3 bytes per step) of every step.

@@ -207,8 +207,8 @@ TEST_F(TrainTest, APretrainedCheckpointIsASharedStart) {
   auto r = RunBudvln("train --config " + config.string() + " --set run.name=a");
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path a = runs_.path() / "a", b = runs_.path() / "b";
-  r = RunBudvln("train --config " + config.string() + " --set run.name=b --set pretrain.checkpoint=" +
-                (a / "pretrained.ckpt").string());
+  r = RunBudvln("train --config " + config.string() +
+                " --set run.name=b --set pretrain.checkpoint=" + (a / "pretrained.ckpt").string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(ReadFile(a / "pretrained.ckpt") == ReadFile(b / "pretrained.ckpt"));
   EXPECT_EQ(ReadFile(a / "eval_pretrained_val_unseen.jsonl"),
