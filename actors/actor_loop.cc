@@ -2,6 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+
 #include "core/error.h"
 #include "core/log.h"
 
@@ -19,6 +22,10 @@ std::string HostName() {
 }
 
 double Seconds(transport::Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+double UnixSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 }  // namespace
 
 ActorLoop::ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
@@ -61,6 +68,7 @@ void ActorLoop::Heartbeat(bool force) {
   s.seconds_env = c.seconds_env;
   s.seconds_inference = c.seconds_inference;
   s.seconds_transport = seconds_transport_;
+  s.weights_latency_seconds = weights_latency_;
   status_->Write(s, kPoll);  // best effort: a missed heartbeat is repaired by the next
 }
 
@@ -68,6 +76,8 @@ void ActorLoop::DrainWeights() {
   Weights w;
   while (weights_->Take(&w, transport::After(kPoll)) == transport::ReadResult::kOk) {
     if (!next_weights_ || w.version > next_weights_->version) {
+      // Clocks of two hosts may disagree by more than the latency.
+      next_weights_latency_ = std::max(0.0, UnixSeconds() - w.published_at);
       next_weights_ = std::make_unique<Weights>(std::move(w));
     }
   }
@@ -76,6 +86,8 @@ void ActorLoop::DrainWeights() {
     try {
       core_->SetWeights(*next_weights_);
       weights_stale_ = false;
+      weights_latency_ = next_weights_latency_;
+      Heartbeat(true);  // the learner learns at once that this actor has them
     } catch (const Error& e) {
       spdlog::error("actor {:016x}: {}", run_id_, e.what());
     }

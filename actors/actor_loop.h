@@ -60,6 +60,8 @@ class ActorLoop {
   std::unique_ptr<transport::Writer<Status>> status_;
   std::deque<Task> pending_;
   std::unique_ptr<Weights> next_weights_;  // newest received, not yet applied
+  double next_weights_latency_ = 0;        // its publish -> take time
+  double weights_latency_ = 0;             // that of the weights the core runs
   std::atomic<bool> stop_{false};
   bool draining_ = false;  // a kStop arrived: no new tasks
   uint64_t control_sequence_ = 0;

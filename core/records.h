@@ -205,6 +205,9 @@ struct Rollout {
 struct Weights {
   uint64_t version = 0;
   uint64_t architecture_hash = 0;  // actors refuse weights of another architecture
+  // When the learner wrote them, seconds since the Unix epoch on its clock:
+  // actors report how long the broadcast took (Status::weights_latency_seconds).
+  double published_at = 0;
   std::vector<float> parameters;   // one flat buffer
 };
 
@@ -245,6 +248,10 @@ struct Status {
   // included), policy inference, and the transport (taking tasks and
   // weights, writing rollouts).
   double seconds_render = 0, seconds_env = 0, seconds_inference = 0, seconds_transport = 0;
+  // From the learner's write of `weights_version` (Weights::published_at) to
+  // this actor's taking it, on the two hosts' clocks (so only as exact as
+  // their agreement; one host: exact). 0 before the first weights.
+  double weights_latency_seconds = 0;
 };
 
 }  // namespace budvln

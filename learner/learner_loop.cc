@@ -38,6 +38,8 @@ void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
   w.version = version;
   w.architecture_hash = policy.params().ArchHash();
   model::PackCanonical(policy.params(), &w.parameters);
+  w.published_at =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const auto r = weights_->Write(w, kWriteTimeout);
   if (r != transport::WriteResult::kOk) Fail("cannot publish weights version {}", version);
   last_weights_ = std::move(w);
@@ -62,8 +64,12 @@ void LearnerLoop::PollStatus() {
       a.steps_per_second =
           double(s.env_steps - a.last.env_steps) / (s.wall_seconds - a.last.wall_seconds);
     }
+    if (s.weights_version > a.weights_version && s.weights_latency_seconds > 0) {
+      latencies_.push_back(s.weights_latency_seconds);
+    }
     a.slots = s.slots;
     a.weights_version = s.weights_version;
+    a.weights_latency_seconds = s.weights_latency_seconds;
     a.env_steps = s.env_steps;
     a.last_seen = now;
     a.leaving = s.slots == 0;

@@ -23,6 +23,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -42,6 +43,7 @@ struct LiveActor {
   std::chrono::steady_clock::time_point last_seen;
   Status last;                  // its latest heartbeat (counters since it started)
   double steps_per_second = 0;  // env steps between its last two heartbeats
+  double weights_latency_seconds = 0;  // how long its current weights took to arrive
   bool leaving = false;         // announced 0 slots: draining, then gone
 };
 
@@ -99,6 +101,10 @@ class LearnerLoop {
   // where its time goes.
   void LogActors() const;
   uint64_t resent_tasks() const { return resent_; }
+  // Broadcast latencies heard since the last call: one per actor and weights
+  // version it installed, from Publish() to that actor's taking them
+  // (Status::weights_latency_seconds).
+  std::vector<double> TakeWeightsLatencies() { return std::exchange(latencies_, {}); }
   uint64_t bad_samples() const;
 
  private:
@@ -120,6 +126,7 @@ class LearnerLoop {
   uint64_t published_ = 0;
   Weights last_weights_;  // what Publish() sent last
   uint64_t resent_ = 0;
+  std::vector<double> latencies_;
   uint64_t control_sequence_ = 0;
   std::chrono::steady_clock::time_point last_log_ = std::chrono::steady_clock::now();
 };

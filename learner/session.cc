@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +18,18 @@
 namespace budvln::learner {
 
 namespace {
+
+// Weight broadcast latencies heard during an update (LearnerLoop).
+nlohmann::json LatencyJson(const std::vector<double>& seconds) {
+  double sum = 0, max = 0;
+  for (double s : seconds) {
+    sum += s;
+    max = std::max(max, s);
+  }
+  return {{"samples", seconds.size()},
+          {"mean_seconds", seconds.empty() ? 0.0 : sum / double(seconds.size())},
+          {"max_seconds", max}};
+}
 
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -270,6 +284,16 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
     loop_->Publish(trainer.policy(), ++version_);
   }
   bool unpublished = false;  // the trained weights differ from the published ones
+  // Policy lag, in optimizer updates: how many updates the trained weights
+  // are ahead of the weights that produced a rollout (0 in every update
+  // with publish_every = 1 and synchronous rounds).
+  int applied_updates = 0;
+  std::map<uint64_t, int> applied_at_publish = {{version_, 0}};
+  auto publish = [&] {
+    loop_->Publish(trainer.policy(), ++version_);
+    applied_at_publish[version_] = applied_updates;
+    unpublished = false;
+  };
   ProgressLine progress;
   const Protocol protocol = ProtocolOf(method);
   for (int u = first; u <= updates; ++u) {
@@ -297,20 +321,24 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
     const double update_started = NowSeconds();
     const UpdateStats s = trainer.Update(rollouts, Tokens());
     learner_seconds_ += NowSeconds() - update_started;
-    unpublished = unpublished || s.applied;
-    if (unpublished && u % learner_.publish_every == 0) {
-      loop_->Publish(trainer.policy(), ++version_);
-      unpublished = false;
+    nlohmann::json lag = nlohmann::json::object();
+    for (const Rollout& r : rollouts) {
+      const auto at = applied_at_publish.find(r.policy_version);
+      const std::string key =
+          at == applied_at_publish.end() ? "unknown" : std::to_string(applied_updates - at->second);
+      lag[key] = lag.value(key, 0) + 1;
     }
-    LogUpdate(phase, u, s, rollouts, InboxDelta(inbox_before, inbox));
+    applied_updates += s.applied ? 1 : 0;
+    unpublished = unpublished || s.applied;
+    if (unpublished && u % learner_.publish_every == 0) publish();
+    LogUpdate(phase, u, s, rollouts, InboxDelta(inbox_before, inbox), {{"policy_lag", lag}});
     progress.Show(fmt::format("[{}] update {}/{}  loss {:.4f}  groups {} rect {}  |g| {:.3g}  {}",
                               phase, u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
                               s.applied ? "" : s.rejected_reason),
                   true);
     if (finetune && learner_.eval_every > 0 && u % learner_.eval_every == 0 && u < updates) {
       progress.End();
-      if (unpublished) loop_->Publish(trainer.policy(), ++version_);
-      unpublished = false;
+      if (unpublished) publish();
       EvaluateDuring(phase, u, trainer.policy());
       Commit(&trainer, phase, u, scheduler.position());
     } else if (u % learner_.checkpoint_every == 0) {
@@ -479,7 +507,7 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"lr", s.lr},
       {"trajectory_steps", s.trajectory_steps},
       {"env_steps", env_steps_},
-      {"policy_lag", 0},
+      {"weights_latency", LatencyJson(loop_->TakeWeightsLatencies())},
       {"learner_seconds", learner_seconds_},
       {"actors", ActorTotalsJson(loop_->totals())},
       {"inbox", inbox},

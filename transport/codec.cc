@@ -283,11 +283,12 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Rollout* out) {
 
 void Encode(const Weights& r, std::vector<uint8_t>* out) {
   out->clear();
-  out->reserve(kWireHeaderBytes + 32 + r.parameters.size() * sizeof(float));
+  out->reserve(kWireHeaderBytes + 40 + r.parameters.size() * sizeof(float));
   ByteSink s(out);
   PutHeader(Topic::kWeights, &s);
   s.Put<uint64_t>(r.version);
   s.Put<uint64_t>(r.architecture_hash);
+  s.Put<double>(r.published_at);
   s.PutArray(r.parameters.data(), r.parameters.size());
 }
 
@@ -295,6 +296,8 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Weights* out) {
   return DecodeWith(in, out, [](ByteSource* s, Weights* r) {
     r->version = s->Get<uint64_t>("version");
     r->architecture_hash = s->Get<uint64_t>("architecture_hash");
+    r->published_at = s->Get<double>("published_at");
+    if (!std::isfinite(r->published_at)) Reject(RejectReason::kNonFinite, "published_at");
     s->GetArray(&r->parameters, SIZE_MAX, "parameters");
     CheckAllFinite(r->parameters, "parameters");
   });
@@ -314,7 +317,8 @@ void Encode(const Status& r, std::vector<uint8_t>* out) {
   s.Put<double>(r.wall_seconds);
   for (uint64_t v : {r.oracle_steps, r.groups, r.rectifications}) s.Put<uint64_t>(v);
   for (uint64_t v : r.probe_ends) s.Put<uint64_t>(v);
-  for (double v : {r.seconds_render, r.seconds_env, r.seconds_inference, r.seconds_transport}) {
+  for (double v : {r.seconds_render, r.seconds_env, r.seconds_inference, r.seconds_transport,
+                   r.weights_latency_seconds}) {
     s.Put<double>(v);
   }
 }
@@ -342,7 +346,9 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
     const std::pair<double*, const char*> times[] = {{&r->seconds_render, "seconds_render"},
                                                      {&r->seconds_env, "seconds_env"},
                                                      {&r->seconds_inference, "seconds_inference"},
-                                                     {&r->seconds_transport, "seconds_transport"}};
+                                                     {&r->seconds_transport, "seconds_transport"},
+                                                     {&r->weights_latency_seconds,
+                                                      "weights_latency_seconds"}};
     for (const auto& [v, name] : times) {
       *v = s->Get<double>(name);
       if (!std::isfinite(*v) || *v < 0) Reject(RejectReason::kNonFinite, name);

@@ -29,7 +29,9 @@
 namespace budvln::transport {
 
 inline constexpr uint32_t kWireMagic = 0x4E4C5642;  // "BVLN" read little-endian
-inline constexpr uint16_t kWireVersion = 2;         // 2: Status carries the actor's counters
+// 2: Status carries the actor's counters; 3: weights carry their publish
+// time and Status the broadcast latency.
+inline constexpr uint16_t kWireVersion = 3;
 inline constexpr size_t kWireHeaderBytes = 8;
 
 // Limits a decoded record must respect (beyond the topic's message size).

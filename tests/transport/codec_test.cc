@@ -89,7 +89,7 @@ TEST(Codec, RejectsWithTheRightReason) {
   EXPECT_EQ(Decode(bad, &w), RejectReason::kNonFinite);
   bad = good;
   const uint32_t huge = 0xFFFFFFF0u;  // parameter count far beyond the bytes present
-  std::memcpy(bad.data() + kWireHeaderBytes + 16, &huge, 4);
+  std::memcpy(bad.data() + kWireHeaderBytes + 24, &huge, 4);  // after version, hash, time
   EXPECT_EQ(Decode(bad, &w), RejectReason::kTruncated);
 }
 

@@ -82,6 +82,7 @@ Weights MakeWeights(Rng* rng, size_t parameters, uint64_t version) {
   Weights w;
   w.version = version;
   w.architecture_hash = 0xC0FFEE;
+  w.published_at = 1.7e9 + rng->Uniform(0, 1e6);
   w.parameters.resize(parameters);
   for (size_t i = 0; i < parameters; ++i) w.parameters[i] = static_cast<float>(i % 977) * 1e-3f;
   if (parameters > 0) w.parameters[0] = static_cast<float>(rng->Normal());
@@ -108,6 +109,7 @@ Status MakeStatus(Rng* rng) {
   s.seconds_env = rng->Uniform(0, 100);
   s.seconds_inference = rng->Uniform(0, 100);
   s.seconds_transport = rng->Uniform(0, 100);
+  s.weights_latency_seconds = rng->Uniform(0, 1);
   return s;
 }
 
@@ -170,7 +172,7 @@ bool Same(const Rollout& a, const Rollout& b) {
 
 bool Same(const Weights& a, const Weights& b) {
   return a.version == b.version && a.architecture_hash == b.architecture_hash &&
-         a.parameters == b.parameters;
+         a.published_at == b.published_at && a.parameters == b.parameters;
 }
 
 bool Same(const Status& a, const Status& b) {
@@ -181,7 +183,8 @@ bool Same(const Status& a, const Status& b) {
          a.oracle_steps == b.oracle_steps && a.groups == b.groups &&
          a.rectifications == b.rectifications && a.probe_ends == b.probe_ends &&
          a.seconds_render == b.seconds_render && a.seconds_env == b.seconds_env &&
-         a.seconds_inference == b.seconds_inference && a.seconds_transport == b.seconds_transport;
+         a.seconds_inference == b.seconds_inference && a.seconds_transport == b.seconds_transport &&
+         a.weights_latency_seconds == b.weights_latency_seconds;
 }
 
 bool Same(const Control& a, const Control& b) {
