@@ -1,13 +1,17 @@
-// `budvln render`: one frame of a scene to a PNG, or an episode's reference
-// path to a video with its instruction overlaid.
+// `budvln render`: one frame of a scene to a PNG, or an episode to a video
+// with its instruction overlaid: along its reference path, or along the path
+// an agent took (--predictions, the VLN-CE predictions file an evaluation
+// writes). --strip also writes K evenly spaced frames side by side.
 //
 //   budvln render --scene S.glb --pose x,y,z,yaw_deg [--backend embree|osmesa]
 //                 [--size WxH] --out F.png [--depth-out D.png]
 //   budvln render --dataset ROOT --split S --episode ID [--scene S.glb]
-//                 [--size WxH] --video F.mp4|F.avi [--fps N]
+//                 [--predictions P.json] [--size WxH] [--fps N]
+//                 [--video F.mp4|F.avi] [--strip F.png [--strip-frames K]]
 //
 // --scene demo draws the renderer's 10-room demo house (env/render/demo_house.h).
 // Without --scene the episode's scene_id is read under env.scenes_dir.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -46,6 +50,9 @@ struct RenderArgs {
   int64_t episode = -1;
   std::string video;
   double fps = kDefaultFps;
+  std::string predictions;
+  std::string strip;
+  int strip_frames = 8;
 };
 
 // "a,b,c,d" -> numbers; throws Error naming the option.
@@ -116,10 +123,49 @@ void RenderStill(const RenderArgs& a, const env::RenderConfig& rc) {
               rc.width, rc.height, rc.backend.c_str(), ms);
 }
 
+// The poses of the agent of `predictions` in `episode`: one per step.
+std::vector<Pose> AgentPoses(const std::string& predictions, const Episode& episode) {
+  const env::Predictions p = env::ReadPredictions(predictions);
+  const auto it = p.find(episode.episode_id);
+  if (it == p.end() || it->second.empty()) {
+    Fail("{}: no path of episode {}", predictions, episode.episode_id);
+  }
+  std::vector<Pose> poses;
+  for (const env::PredictionStep& s : it->second) {
+    Pose pose;
+    pose.position = {static_cast<float>(s.position[0]), static_cast<float>(s.position[1]),
+                     static_cast<float>(s.position[2])};
+    pose.yaw = static_cast<float>(s.heading);
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
+// `count` frames at evenly spaced poses (first and last included), side by
+// side with a 2-pixel white gap, as one PNG.
+void WriteStrip(env::Renderer* renderer, const std::vector<Pose>& poses, int count, int width,
+                int height, const std::string& path) {
+  count = std::min<int>(count, static_cast<int>(poses.size()));
+  const int gap = 2, strip_width = count * width + (count - 1) * gap;
+  std::vector<uint8_t> strip(size_t(strip_width) * height * 3, 255), rgb(renderer->rgb_size());
+  for (int k = 0; k < count; ++k) {
+    const size_t i = count == 1 ? 0 : size_t(k) * (poses.size() - 1) / size_t(count - 1);
+    renderer->Render(poses[i], rgb, {});
+    for (int y = 0; y < height; ++y) {
+      std::copy_n(&rgb[size_t(y) * width * 3], size_t(width) * 3,
+                  &strip[(size_t(y) * strip_width + size_t(k) * (width + gap)) * 3]);
+    }
+  }
+  env::WritePng(path, strip, strip_width, height);
+  std::printf("%s: %d frames of %dx%d (steps 0..%zu)\n", path.c_str(), count, width, height,
+              poses.size() - 1);
+}
+
 void RenderVideo(const RenderArgs& a, const env::RenderConfig& rc, const env::EnvConfig& ec) {
   if (a.dataset.empty() || a.episode < 0) {
-    Fail("render: --video needs --dataset ROOT, --split and --episode ID");
+    Fail("render: --video and --strip need --dataset ROOT, --split and --episode ID");
   }
+  if (a.strip_frames < 1) Fail("render: --strip-frames {}: must be at least 1", a.strip_frames);
   const env::Dataset dataset = env::ReadDataset(a.dataset, a.split);
   const Episode* episode = dataset.Find(a.episode);
   if (episode == nullptr) {
@@ -129,8 +175,15 @@ void RenderVideo(const RenderArgs& a, const env::RenderConfig& rc, const env::En
       a.scene.empty() ? ec.scenes_dir + "/" + episode->scene_id : a.scene;
   auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(scene_path)));
   const std::vector<Pose> poses =
-      env::PosesAlongPath(episode->reference_path, env::YawOfQuaternion(episode->start_rotation),
-                          ec.forward_step_m, ec.turn_deg);
+      a.predictions.empty()
+          ? env::PosesAlongPath(episode->reference_path,
+                                env::YawOfQuaternion(episode->start_rotation), ec.forward_step_m,
+                                ec.turn_deg)
+          : AgentPoses(a.predictions, *episode);
+  if (!a.strip.empty()) {
+    WriteStrip(renderer.get(), poses, a.strip_frames, rc.width, rc.height, a.strip);
+  }
+  if (a.video.empty()) return;
   env::VideoFile video(a.video, rc.width, rc.height, a.fps);
   std::vector<uint8_t> rgb(renderer->rgb_size());
   for (const Pose& pose : poses) {
@@ -139,9 +192,9 @@ void RenderVideo(const RenderArgs& a, const env::RenderConfig& rc, const env::En
     video.Write(rgb);
   }
   video.Close();
-  std::printf("%s: episode %lld, %zu frames of %dx%d at %.1f fps (%s)\n", a.video.c_str(),
+  std::printf("%s: episode %lld, %zu frames of %dx%d at %.1f fps (%s, %s)\n", a.video.c_str(),
               static_cast<long long>(a.episode), poses.size(), rc.width, rc.height, a.fps,
-              rc.backend.c_str());
+              a.predictions.empty() ? "reference path" : "agent path", rc.backend.c_str());
 }
 
 void Run(const RenderArgs& a) {
@@ -151,12 +204,12 @@ void Run(const RenderArgs& a) {
   if (!a.backend.empty()) rc.backend = a.backend;
   ApplySize(a.size, &rc);
   env::ValidateRenderConfig(rc);
-  if (!a.video.empty()) {
+  if (!a.video.empty() || !a.strip.empty()) {
     RenderVideo(a, rc, ec);
   } else if (!a.pose.empty()) {
     RenderStill(a, rc);
   } else {
-    Fail("render: give --pose (a still) or --video (an episode)");
+    Fail("render: give --pose (a still), or --video and/or --strip (an episode)");
   }
 }
 
@@ -164,7 +217,8 @@ void Run(const RenderArgs& a) {
 
 void RegisterRenderCommand(CLI::App* app) {
   auto* cmd = app->add_subcommand(
-      "render", "Render a scene from a pose to PNG, or an episode's reference path to a video");
+      "render", "Render a scene from a pose to PNG, or an episode (reference or agent path) to a "
+                "video and a frame strip");
   static RenderArgs args;
   AddConfigOptions(cmd, &args.config);
   cmd->add_option("--scene", args.scene, "Scene .glb (or 'demo': the 10-room demo house)");
@@ -177,8 +231,15 @@ void RegisterRenderCommand(CLI::App* app) {
   cmd->add_option("--dataset", args.dataset, "Video: dataset root (VLN-CE layout)");
   cmd->add_option("--split", args.split, "Video: split")->capture_default_str();
   cmd->add_option("--episode", args.episode, "Video: episode id");
-  cmd->add_option("--video", args.video, "Video file (.mp4 or .avi) of the reference path");
+  cmd->add_option("--video", args.video,
+                  "Video file (.mp4 or .avi) of the episode (reference path, or --predictions)");
   cmd->add_option("--fps", args.fps, "Video frame rate")->capture_default_str();
+  cmd->add_option("--predictions", args.predictions,
+                  "Follow the agent of this predictions file (an evaluation's "
+                  "predictions_<tag>_<split>.json) instead of the reference path");
+  cmd->add_option("--strip", args.strip, "PNG of --strip-frames evenly spaced frames in a row");
+  cmd->add_option("--strip-frames", args.strip_frames, "Frames in the --strip PNG")
+      ->capture_default_str();
   cmd->callback([] { Run(args); });
 }
 

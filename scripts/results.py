@@ -109,6 +109,152 @@ def curves(root, out_png):
     return True
 
 
+def paired(values, a, b):
+    """Per-seed differences b - a over the seeds both have."""
+    return [values[b][s] - values[a][s] for s in sorted(set(values.get(a, {})) &
+                                                        set(values.get(b, {})))]
+
+
+def verdict(diffs, sign):
+    """Whether per-seed differences have the claimed sign (+1 / -1)."""
+    if not diffs:
+        return "not run"
+    agree = sum(1 for d in diffs if d * sign > 0)
+    if agree == len(diffs):
+        return "reproduced" + (" (one seed)" if len(diffs) == 1 else f" (all {len(diffs)} seeds)")
+    if agree == 0:
+        return "not reproduced" + ("" if len(diffs) == 1 else f" (no seed of {len(diffs)})")
+    return f"mixed ({agree} of {len(diffs)} seeds)"
+
+
+def claims(table, costs):
+    """The paper's claims, each checked on the runs: per-seed paired
+    differences (every method starts from its seed's IL checkpoint)."""
+    def metric(split, key):
+        return {m: table.get((m, split, key), {}) for m, _ in ROWS}
+
+    sr, spl = metric("val_unseen", "sr"), metric("val_unseen", "spl")
+    rows = [
+        ("BudVLN raises SR over IL (Table 1)", paired(sr, "il", "budvln"), +1, 100, "points"),
+        ("BudVLN raises SPL over IL (Table 1)", paired(spl, "il", "budvln"), +1, 100, "points"),
+        ("Rectification alone raises SR over IL (Table 2)", paired(sr, "il", "rect_only"), +1,
+         100, "points"),
+        ("Rectification alone slightly lowers SPL (Table 2)", paired(spl, "il", "rect_only"), -1,
+         100, "points"),
+        ("Adding GRPO to rectification raises SPL (Table 2)", paired(spl, "rect_only", "budvln"),
+         +1, 100, "points"),
+        ("DAgger gains less SR than BudVLN (the paper's DAgger comparison)", paired(sr, "dagger", "budvln"), +1, 100,
+         "points (BudVLN - DAgger)"),
+    ]
+    wall = {m: costs.get((m, "wall"), {}) for m, _ in ROWS}
+    cpu = {m: {s: costs.get((m, "learner_cpu"), {}).get(s, 0) + v
+               for s, v in costs.get((m, "actor_cpu"), {}).items()} for m, _ in ROWS}
+    out = ["\n## The paper's claims, checked\n",
+           "Differences on val_unseen, paired by seed (all methods of a seed start from "
+           "the same IL checkpoint): mean, then each seed. A claim is reproduced when every "
+           "seed shows the claimed sign.\n",
+           "| claim | mean difference | per seed | verdict |", "|---|---|---|---|"]
+    for text, diffs, sign, scale, unit in rows:
+        mean = f"{statistics.mean(diffs) * scale:+.1f} {unit}" if diffs else "-"
+        each = ", ".join(f"{d * scale:+.1f}" for d in diffs) or "-"
+        out.append(f"| {text} | {mean} | {each} | {verdict(diffs, sign)} |")
+    for what, table_ in (("wall time", wall), ("CPU seconds (learner + actors)", cpu)):
+        ratios = [table_["dagger"][s] / table_["budvln"][s]
+                  for s in sorted(set(table_["dagger"]) & set(table_["budvln"]))
+                  if table_["budvln"][s] > 0]
+        if ratios:
+            v = ("reproduced" if all(r > 1 for r in ratios) else
+                 "not reproduced" if all(r <= 1 for r in ratios) else "mixed")
+            out.append(f"| DAgger costs more than BudVLN (paper: 114 vs 27 GPU-hours, 4.2x), "
+                       f"{what} | {statistics.mean(ratios):.2f}x | "
+                       f"{', '.join(f'{r:.2f}x' for r in ratios)} | {v} |")
+    return out
+
+
+# What the paper sets (section 4.1 and REFERENCE.md section 2) against what
+# these runs used (read from the runs' merged config.yaml), and why.
+HYPER = [
+    ("fine-tuning learning rate", "5e-7 (AdamW, LoRA on a 7B model)", "pretrain.finetune_lr",
+     "a small policy trained in full needs far larger steps; 5e-7 would not move it within "
+     "the updates affordable on 2 cores"),
+    ("pretraining learning rate", "StreamVLN's setup", "pretrain.lr",
+     "our own imitation phase on the generated dataset"),
+    ("group size G", "4", "learner.group_size", ""),
+    ("sampling temperature", "0.4 (code: 0.5)", "learner.temperature", ""),
+    ("rectification decay per step", "unspecified ('decay exponentially')",
+     "learner.rect_decay", "the paper gives no rate"),
+    ("KL weight beta", "unspecified", "learner.kl_beta", "the paper gives no value"),
+    ("fine-tuning updates x instructions", "the R2R-CE training set", "learner.updates",
+     "fits the 2-core budget (times learner.instructions_per_update instructions)"),
+    ("DAgger iterations x episodes", "VLN-CE's schedule, p = 0.75", "learner.dagger_iterations",
+     "scaled to the dataset (times learner.dagger_episodes_per_iteration episodes; "
+     "learner.dagger_p as in VLN-CE)"),
+]
+
+
+def hyper_parameters(root):
+    try:
+        import yaml
+    except ImportError:
+        return ["\n(hyper-parameters: python3-yaml is not installed)\n"]
+
+    def value(config, dotted):
+        for part in dotted.split("."):
+            config = config.get(part, {}) if isinstance(config, dict) else {}
+        return config
+
+    configs = {}
+    for method in ("budvln", "dagger"):
+        runs = runs_of(root, method)
+        if runs:
+            with open(os.path.join(runs[0][1], "config.yaml")) as f:
+                configs[method] = yaml.safe_load(f)
+    if not configs:
+        return []
+    size = os.path.getsize(os.path.join(runs_of(root, "il")[0][1], "pretrained.ckpt")) \
+        if runs_of(root, "il") else 0
+    out = ["\n## Hyper-parameters that differ from the paper\n",
+           "Ours as the runs used them (their merged `config.yaml`); the model itself differs "
+           f"most: a 64x64 RGB CNN + GRU policy of about {size / 4e6:.2f}M parameters (its "
+           f"float32 checkpoint is {size / 1e6:.1f} MB) trained in full, instead of a 7B "
+           "video-language model fine-tuned with LoRA.\n",
+           "| setting | paper | ours | why |", "|---|---|---|---|"]
+    for name, paper, key, why in HYPER:
+        config = configs.get("dagger" if key.startswith("learner.dagger") else "budvln")
+        if config is None:
+            continue
+        ours = value(config, key)
+        if key == "learner.updates":
+            ours = f"{ours} x {value(config, 'learner.instructions_per_update')}"
+        if key == "learner.dagger_iterations":
+            ours = f"{ours} x {value(config, 'learner.dagger_episodes_per_iteration')}, " \
+                   f"p = {value(config, 'learner.dagger_p')}"
+        out.append(f"| {name} | {paper} | `{ours}` | {why} |")
+    return out
+
+
+def qualitative(docs):
+    path = os.path.join(docs, "figures", "qualitative.json")
+    if not os.path.exists(path):
+        return ["\n(qualitative figure: run scripts/qualitative.py)\n"]
+    with open(path) as f:
+        q = json.load(f)
+    r = q["runs"]
+    out = ["\n## Qualitative comparison (the paper's Figure 3)\n",
+           f"val_unseen episode {q['episode_id']}, seed {q['seed']} ({q['chosen']}), drawn by "
+           "`scripts/qualitative.py`: reference path in blue, the agent's in red, the goal's "
+           "success radius as a circle.\n",
+           f"> {q['instruction']}\n"]
+    for m, label in (("il", "IL baseline"), ("budvln", "BudVLN")):
+        e = r[m]
+        out.append(f"- {label}: {'success' if e['success'] > 0 else 'failure'}, NE "
+                   f"{e['ne']:.2f} m, SPL {100 * e['spl']:.0f}, {e['steps']} steps "
+                   f"([video](figures/qualitative_{m}.mp4))")
+    out.append("\n![IL baseline (top) and BudVLN (bottom) on the same episode]"
+               "(figures/qualitative.png)\n")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--root", default="runs/experiments")
@@ -125,13 +271,14 @@ def main():
             with open(os.path.join(d, "commit")) as f:
                 commits.add(f.read().strip())
             lines = read_lines(os.path.join(d, "metrics.jsonl"))
+            seed = int(os.path.basename(d).rsplit("-s", 1)[1])
             for split, j in final_evals(lines, method).items():
                 for key, _, _ in METRICS:
-                    table.setdefault((method, split, key), []).append(j["metrics"][key])
+                    table.setdefault((method, split, key), {})[seed] = j["metrics"][key]
             c = cost(lines)
             if c:
                 for k, v in c.items():
-                    costs.setdefault((method, k), []).append(v)
+                    costs.setdefault((method, k), {})[seed] = v
     out = []
     out.append("# Results: IL vs DAgger vs Rect only vs GRPO only vs BudVLN\n")
     out.append("Produced by `scripts/experiments` (runs under `" + a.root + "`, configs in "
@@ -146,7 +293,7 @@ def main():
         for method, label in ROWS:
             cells = []
             for key, _, _ in METRICS:
-                v = table.get((method, split, key), [])
+                v = list(table.get((method, split, key), {}).values())
                 cells.append(mean_sd(v, 1.0, 2) if key == "ne" else mean_sd(v, 100.0))
             out.append(f"| {label} | {len(seeds[method])} | " + " | ".join(cells) + " |")
     out.append("\n## Training cost (fine-tuning only, as the paper's Table 3)\n")
@@ -157,9 +304,12 @@ def main():
     out.append("|---|---|---|---|---|---|")
     for method, label in ROWS[1:]:
         def c(key, scale=1.0, digits=0):
-            return mean_sd(costs.get((method, key), []), scale, digits)
+            return mean_sd(list(costs.get((method, key), {}).values()), scale, digits)
         out.append(f"| {label} | {c('wall', 1 / 60, 1)} | {c('env_steps')} | {c('updates')} | "
                    f"{c('learner_cpu')} | {c('actor_cpu')} |")
+    out += claims(table, costs)
+    out += hyper_parameters(a.root)
+    out += qualitative(os.path.dirname(a.out))
     png = os.path.join(os.path.dirname(a.out), "results_curves.png")
     if curves(a.root, png):
         out.append("\n![SR and SPL on val_unseen against fine-tuning wall time and env steps]"

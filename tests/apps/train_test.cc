@@ -42,7 +42,8 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
                   "transport: {backend: memory}\n"
                   "actors: {in_process: 1, envs: 8}\n"
                   "pretrain: {updates: 120, instructions_per_update: 8, lr: 0.002}\n"
-                  "learner: {updates: 12, instructions_per_update: 8, group_size: 4}\n");
+                  "learner: {updates: 12, instructions_per_update: 8, group_size: 4, "
+                  "publish_every: 2}\n");
   const auto r = RunBudvln("train --config " + config.string());
   ASSERT_EQ(r.code, 0) << r.err;
   std::printf("%s\n", r.out.c_str());  // the table, for the test log
@@ -52,12 +53,25 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   EXPECT_GE(pretrained, untrained + 0.2)
       << "untrained " << untrained << " pretrained " << pretrained;
   int groups = 0, rects = 0, finetune_updates = 0;
+  size_t latencies = 0;
   for (const auto& j : metrics) {
     if (j["phase"] != "finetune") continue;
     ++finetune_updates;
     groups += j["routes"]["groups"].get<int>();
     rects += j["routes"]["rectifications"].get<int>();
+    // Weights go out every second update, so every rollout of an odd update
+    // comes from the weights being trained (lag 0) and every rollout of an
+    // even one from weights one update behind (lag 1).
+    const int u = j["update"].get<int>();
+    const std::string lag = std::to_string((u - 1) % 2);
+    EXPECT_EQ(j["policy_lag"].size(), 1u) << j.dump();
+    EXPECT_GT(j["policy_lag"].value(lag, 0), 0) << "update " << u << ": " << j.dump();
+    const auto& w = j["weights_latency"];
+    latencies += w["samples"].get<size_t>();
+    EXPECT_GE(w["max_seconds"].get<double>(), w["mean_seconds"].get<double>());
+    EXPECT_LT(w["max_seconds"].get<double>(), 60.0);
   }
+  EXPECT_GT(latencies, 0u) << "no actor reported how long the weights took";
   EXPECT_EQ(finetune_updates, 12);
   EXPECT_GT(groups, 0) << "no probe succeeded, so GRPO never ran";
   EXPECT_GT(rects, 0) << "no probe failed, so rectification never ran";
@@ -66,7 +80,39 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
     EXPECT_NE(r.out.find(row), std::string::npos) << r.out;
   }
   EXPECT_TRUE(fs::exists(runs_.path() / "r" / "curves.png"));
-  EXPECT_TRUE(fs::exists(runs_.path() / "r" / "predictions_budvln_train.json"));
+  const fs::path predictions = runs_.path() / "r" / "predictions_budvln_train.json";
+  ASSERT_TRUE(fs::exists(predictions));
+
+  // The agent's own path of one evaluated episode, as a video and a strip.
+  const auto p = nlohmann::json::parse(ReadFile(predictions));
+  const std::string episode = p.begin().key();
+  const size_t steps = p.begin().value().size();
+  const fs::path strip = runs_.path() / "strip.png", video = runs_.path() / "agent.avi";
+  const auto render = RunBudvln("render --config " + config.string() + " --dataset " +
+                                data_->path().string() + " --split train --episode " + episode +
+                                " --predictions " + predictions.string() + " --strip " +
+                                strip.string() + " --strip-frames 4 --video " + video.string());
+  ASSERT_EQ(render.code, 0) << render.err;
+  EXPECT_NE(render.out.find(std::to_string(steps) + " frames of 64x64 at 10.0 fps (agent path"),
+            std::string::npos)
+      << render.out;
+  EXPECT_NE(render.out.find("4 frames of 64x64"), std::string::npos) << render.out;
+  const std::string png = ReadFile(strip);
+  ASSERT_GT(png.size(), 24u);
+  // PNG IHDR: width and height, big-endian, at bytes 16 and 20.
+  const auto be32 = [&](size_t at) {
+    return (uint32_t(uint8_t(png[at])) << 24) | (uint32_t(uint8_t(png[at + 1])) << 16) |
+           (uint32_t(uint8_t(png[at + 2])) << 8) | uint32_t(uint8_t(png[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 4u * 64 + 3 * 2);
+  EXPECT_EQ(be32(20), 64u);
+  EXPECT_GT(fs::file_size(video), 1000u);
+  const auto missing =
+      RunBudvln("render --config " + config.string() + " --dataset " + data_->path().string() +
+                " --split train --episode 999999 --predictions " + predictions.string() +
+                " --strip " + strip.string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("no episode 999999"), std::string::npos) << missing.err;
 }
 
 // Runs `body` whole (run "whole") and again killed with SIGKILL a few commits
