@@ -207,16 +207,21 @@ bool PolicyT<T>::NeedsGrad(Group group, std::initializer_list<const LinearIds*> 
 }
 
 template <typename T>
+int64_t PolicyT<T>::EncoderFlopsPerFrame() const {
+  int64_t macs = int64_t{flat_dim_} * config_.feature_dim;
+  for (const ConvShape& s : conv_shapes_) macs += s.macs();
+  return 2 * macs;
+}
+
+template <typename T>
 int64_t PolicyT<T>::ForwardFlopsPerStep(int tokens) const {
   const ModelConfig& c = config_;
-  int64_t macs = 0;
-  for (const ConvShape& s : conv_shapes_) macs += s.macs();
   const int S = c.state_hidden, Hi2 = 2 * c.instruction_hidden;
-  macs += int64_t{flat_dim_} * c.feature_dim;
+  int64_t macs = 0;
   macs += int64_t{3} * S * (c.feature_dim + c.action_embed_dim + S);
   macs += int64_t{S} * c.attention_dim + int64_t{tokens} * (c.attention_dim + Hi2);
   macs += int64_t{S + Hi2} * c.head_hidden + int64_t{c.head_hidden} * kNumActions;
-  return 2 * macs;
+  return EncoderFlopsPerFrame() + 2 * macs;
 }
 
 template <typename T>

@@ -79,6 +79,8 @@ class PolicyT {
   // Forward multiply-adds x2 per step (instruction encoding excluded; the
   // attention counted at `tokens` instruction tokens).
   int64_t ForwardFlopsPerStep(int tokens) const;
+  // The visual encoder's share of it: CNN and projection, per frame.
+  int64_t EncoderFlopsPerFrame() const;
 
   // ---- Frozen-encoder features -------------------------------------------
   // pixels [N, 3, H, W] -> features [N, F]. Thread-safe.

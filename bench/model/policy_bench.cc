@@ -119,18 +119,26 @@ void BM_Inference(benchmark::State& state) {
   ReportFlops(state, double(policy.ForwardFlopsPerStep(kTokens)) * B);
 }
 
-void BM_Train(benchmark::State& state) {
+// Training as the learner runs it: forward over B trajectories of T = 50
+// steps, backward from a given dloss/dlogits, one AdamW step; items =
+// trajectory steps. `frozen`: the fine-tuning configuration (visual group
+// frozen, the actors' 256-d frame features in instead of pixels).
+void TrainBench(benchmark::State& state, bool frozen) {
   const int B = static_cast<int>(state.range(0)), T = 50;
   const Threads th(static_cast<int>(state.range(1)));
   const ModelConfig config;
   Policy policy(config);
-  auto frames = RandomFloats(size_t(T) * B * policy.frame_size(), 5);
+  if (frozen) policy.params().SetTrainable(Group::kVisual, false);
+  const size_t obs_size = frozen ? size_t(policy.feature_dim()) : size_t(policy.frame_size());
+  auto obs = RandomFloats(size_t(T) * B * obs_size, 5);
   const auto tokens = Tokens(B, kTokens);
   std::vector<int32_t> lengths(B, T), actions(size_t(T) * B);
   Rng rng(6);
   for (auto& a : actions) a = static_cast<int32_t>(rng.UniformInt(kNumActions));
-  TrajectoryBatch<float> batch{
-      T, B, lengths.data(), {frames.data(), nullptr}, actions.data(), tokens.data(), kTokens};
+  StepObs<float> step_obs;
+  (frozen ? step_obs.features : step_obs.pixels) = obs.data();
+  TrajectoryBatch<float> batch{T, B, lengths.data(), step_obs, actions.data(), tokens.data(),
+                               kTokens};
   Policy::Cache cache;
   std::vector<float> logits(size_t(T) * B * kNumActions);
   const auto dl = RandomFloats(logits.size(), 7, -0.01f, 0.01f);
@@ -148,9 +156,16 @@ void BM_Train(benchmark::State& state) {
   }
   ReportCpuRate(state, ProcessCpuSeconds() - cpu0, double(state.iterations()) * T * B);
   state.SetItemsProcessed(state.iterations() * T * B);
-  // Backward costs about twice the forward products.
-  ReportFlops(state, 3.0 * double(policy.ForwardFlopsPerStep(kTokens)) * T * B);
+  // Backward costs about twice the forward products (the frozen encoder
+  // runs neither: its share is left out).
+  const double per_step = frozen ? double(policy.ForwardFlopsPerStep(kTokens) -
+                                          policy.EncoderFlopsPerFrame())
+                                 : double(policy.ForwardFlopsPerStep(kTokens));
+  ReportFlops(state, 3.0 * per_step * T * B);
 }
+
+void BM_Train(benchmark::State& state) { TrainBench(state, false); }
+void BM_TrainFrozen(benchmark::State& state) { TrainBench(state, true); }
 
 // Each conv layer of the default CNN, forward over 64 frames, one thread.
 void BM_ConvLayer(benchmark::State& state) {
@@ -212,6 +227,11 @@ BENCHMARK(BM_Inference)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK(BM_Train)
+    ->ArgsProduct({{8, 32}, {1, 2}})
+    ->ArgNames({"B", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_TrainFrozen)
     ->ArgsProduct({{8, 32}, {1, 2}})
     ->ArgNames({"B", "threads"})
     ->Unit(benchmark::kMillisecond)

@@ -2,7 +2,7 @@
 # Runs the policy benchmark (bench/model/policy_bench.cc) and its PyTorch peer
 # (bench/peers/torch_policy.py, Debian's python3-torch on OpenBLAS) on 1 and 2
 # threads, and prints ours / PyTorch for inference (B = 1, 8, 32) and training
-# (T = 50, B = 8, 32). The peer runs with oneDNN convolutions (PyTorch's
+# (T = 50, B = 8, 32; whole network, and with the encoder frozen). The peer runs with oneDNN convolutions (PyTorch's
 # default) and without; the ratio is against the faster of the two.
 # Two rates are compared: wall-clock items/s, and items per second of process
 # CPU time (1 thread only), which other load on a shared machine distorts less.
@@ -22,7 +22,7 @@ bench="$build/bench/model/budvln_bench_model"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
-"$bench" --benchmark_filter='BM_(Inference|Train)' --benchmark_min_time="$min_time" \
+"$bench" --benchmark_filter='BM_(Inference|Train|TrainFrozen)/' --benchmark_min_time="$min_time" \
   --benchmark_format=json > "$out/ours.json" 2> "$out/ours.err"
 cat "$out/ours.err"
 for t in 1 2; do
@@ -38,9 +38,10 @@ import json, re, sys
 out = sys.argv[1]
 ours = {}
 for b in json.load(open(f'{out}/ours.json'))['benchmarks']:
-    m = re.match(r'BM_(Inference|Train)/B:(\d+)/threads:(\d+)', b['name'])
+    m = re.match(r'BM_(Inference|Train|TrainFrozen)/B:(\d+)/threads:(\d+)', b['name'])
     if m:
-        key = ('inference' if m[1] == 'Inference' else 'train', int(m[2]), int(m[3]))
+        name = {'Inference': 'inference', 'Train': 'train', 'TrainFrozen': 'train_frozen'}[m[1]]
+        key = (name, int(m[2]), int(m[3]))
         ours[key] = (b['items_per_second'], b.get('items_per_cpu_second'), b.get('GFLOP/s'))
 peer = {}
 for line in open(f'{out}/torch.jsonl'):

@@ -6,6 +6,8 @@ sizes (model.* defaults), timed the way bench/model/policy_bench.cc times ours:
              under no_grad; items = env steps
   training:  forward over a padded batch of B trajectories of T = 50 steps,
              backward from a given dloss/dlogits, AdamW step; items = steps
+  train_frozen: the same with the CNN frozen and the 256-d frame features
+             given (the fine-tuning configuration: actors ship features)
 
 Prints one JSON object per measurement. Run with Debian's python3-torch:
   OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/peers/torch_policy.py --threads 1
@@ -80,10 +82,13 @@ class Policy(nn.Module):
         out, h = self.gru(x[None], h)
         return self.head(out[0], *instr), h
 
-    def forward(self, frames, prev_actions, tokens, lengths):
-        """Training: frames [T, B, 3, H, W], prev_actions [T, B] -> logits [T, B, 4]."""
+    def forward(self, frames, prev_actions, tokens, lengths, features=None):
+        """Training: frames [T, B, 3, H, W] (or features [T, B, F] with the CNN
+        frozen), prev_actions [T, B] -> logits [T, B, 4]."""
         T, B = prev_actions.shape
-        f = self.cnn(frames.reshape(T * B, *frames.shape[2:])).reshape(T, B, FEATURE)
+        f = features
+        if f is None:
+            f = self.cnn(frames.reshape(T * B, *frames.shape[2:])).reshape(T, B, FEATURE)
         x = torch.cat([f, self.action_embed(prev_actions)], dim=-1)
         hs, _ = self.gru(x)
         return self.head(hs, *self.encode_instruction(tokens, lengths))
@@ -115,6 +120,7 @@ def main():
     ap.add_argument('--min-time', type=float, default=2.0)
     ap.add_argument('--inference-batches', default='1,8,32')
     ap.add_argument('--train-batches', default='8,32')
+    ap.add_argument('--train-frozen-batches', default='8,32')
     ap.add_argument('--no-mkldnn', action='store_true',
                     help='PyTorch\'s own convolutions instead of oneDNN (faster here for 3->16)')
     args = ap.parse_args()
@@ -124,7 +130,7 @@ def main():
     model = Policy()
     tokens_per = torch.randint(1, VOCAB, (32, TOKENS))
 
-    for B in [int(b) for b in args.inference_batches.split(',')]:
+    for B in [int(b) for b in args.inference_batches.split(',') if b]:
         frames = torch.rand(B, 3, IMAGE, IMAGE)
         prev = torch.ones(B, dtype=torch.long)
         with torch.no_grad():
@@ -139,7 +145,7 @@ def main():
         report('inference', B, args.threads, B, sec)
 
     opt = torch.optim.AdamW(model.parameters(), lr=3e-4, weight_decay=0.01)
-    for B in [int(b) for b in args.train_batches.split(',')]:
+    for B in [int(b) for b in args.train_batches.split(',') if b]:
         frames = torch.rand(T_TRAIN, B, 3, IMAGE, IMAGE)
         prev = torch.randint(0, 5, (T_TRAIN, B))
         lengths = torch.full((B,), TOKENS)
@@ -153,6 +159,25 @@ def main():
 
         sec = timed(train, args.min_time)
         report('train', B, args.threads, T_TRAIN * B, sec)
+
+    for p in model.cnn.parameters():
+        p.requires_grad_(False)
+    opt = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad], lr=3e-4,
+                            weight_decay=0.01)
+    for B in [int(b) for b in args.train_frozen_batches.split(',') if b]:
+        features = torch.rand(T_TRAIN, B, FEATURE)
+        prev = torch.randint(0, 5, (T_TRAIN, B))
+        lengths = torch.full((B,), TOKENS)
+        dl = (torch.rand(T_TRAIN, B, 4) - 0.5) * 0.02
+
+        def train_frozen():
+            opt.zero_grad(set_to_none=True)
+            logits = model(None, prev, tokens_per[:B], lengths, features=features)
+            logits.backward(dl)
+            opt.step()
+
+        sec = timed(train_frozen, args.min_time)
+        report('train_frozen', B, args.threads, T_TRAIN * B, sec)
 
 
 if __name__ == '__main__':
