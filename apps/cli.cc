@@ -1,10 +1,39 @@
 #include "apps/cli.h"
 
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
 
 #include "core/error.h"
 
 namespace budvln::apps {
+namespace {
+
+// An exception that escapes a thread we do not own (Fast DDS's) ends the
+// process; say so in one line, with what a user can do about it. The known
+// case: Fast DDS's shared-memory mutexes (data-sharing, SHM transport) left
+// locked by a process killed with SIGKILL on the same host time out in a
+// Fast DDS thread (docs/distributed.md, "Faults").
+[[noreturn]] void OnTerminate() {
+  std::string what = "no exception";
+  if (const std::exception_ptr e = std::current_exception()) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const std::exception& x) {
+      what = x.what();
+    } catch (...) {
+      what = "an exception of unknown type";
+    }
+  }
+  std::fprintf(stderr,
+               "budvln: fatal: %s (a library thread failed; a training run keeps its last "
+               "committed state: continue it with --resume)\n",
+               OneLine(what).c_str());
+  std::abort();
+}
+
+}  // namespace
 
 void AddConfigOptions(CLI::App* command, ConfigArgs* args) {
   command->add_option("-c,--config", args->path, "YAML config file (keys: configs/defaults.yaml)")
@@ -32,6 +61,7 @@ void RegisterAllCommands(CLI::App* app) {
 }
 
 int Main(int argc, char** argv) {
+  std::set_terminate(OnTerminate);
   CLI::App app{"budvln: actor-learner training of vision-language navigation agents", "budvln"};
   app.require_subcommand(1);
   app.fallthrough();

@@ -178,25 +178,48 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
 TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
   Reference();
   const std::string common = Args("faults", Dds());
-  Process learner = Start("learner" + common, "learner");
+  std::string learner_log = "learner";
+  Process learner = Start("learner" + common, learner_log);
   std::vector<Process> actors;
   actors.push_back(Start("actor" + common, "actor0"));
   actors.push_back(Start("actor" + common, "actor1"));
+  // Fast DDS can end the learner when an actor killed on this host held one
+  // of its shared-memory mutexes (docs/distributed.md, "Faults"). Then the
+  // learner is resumed, as a user would, and the run must still end exactly
+  // like the threaded one. Any other end of the learner fails below.
+  const fs::path run = runs_.path() / "faults";
+  int resumes = 0;
+  const auto ended_by_fast_dds = [&] {
+    return !learner.Alive() && !fs::exists(run / "finetuned.ckpt") &&
+           ReadFile(runs_.path() / (learner_log + ".err")).find("Interprocess mutex timeout") !=
+               std::string::npos;
+  };
+  const auto resume = [&] {
+    std::printf("Fast DDS ended the learner (a killed actor held its shared-memory mutex): "
+                "resuming it\n");
+    learner_log = "learner-resumed" + std::to_string(++resumes);
+    learner = Start("learner" + common + " --resume", learner_log);
+  };
   Rng rng = Rng::Stream(11, "actor kills", 0);
   int kills = 0;
-  while (kills < 10 && learner.Alive()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 + rng.UniformInt(2500)));
+  while (kills < 10) {
+    if (ended_by_fast_dds() && resumes < 3) resume();
     if (!learner.Alive()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300 + rng.UniformInt(2500)));
+    if (!learner.Alive()) continue;
     Process& victim = actors[rng.UniformInt(actors.size())];
     victim.Reap();
     ++kills;
     victim = Start("actor" + common, "actor" + std::to_string(actors.size() + kills));
   }
-  ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
+  for (;;) {
+    ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail(learner_log);
+    if (!ended_by_fast_dds() || resumes >= 3) break;
+    resume();
+  }
   for (const Process& a : actors) EXPECT_TRUE(a.Wait(std::chrono::seconds(30)));
   EXPECT_GE(kills, 5) << "the run ended before enough actors were killed";
-  ASSERT_TRUE(fs::exists(runs_.path() / "faults" / "finetuned.ckpt"))
-      << ReadFile(runs_.path() / "learner.err");
+  ASSERT_TRUE(fs::exists(run / "finetuned.ckpt")) << Tail(learner_log);
   ExpectSameAsReference("faults");
   ExpectEachTaskCountedOnce("faults");
 }
