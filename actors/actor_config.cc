@@ -17,6 +17,9 @@ const config::Section<ActorConfig>& ActorConfigSection() {
                 "Rows per batched policy call; envs are stepped in blocks of this size so "
                 "results do not depend on actors.envs",
                 {.min = 1, .max = 1024})
+           .Key("help_groups", &C::help_groups,
+                "Idle env copies sample members of another copy's GRPO group (same rollouts, "
+                "shorter rounds)")
            .Key("heartbeat_seconds", &C::heartbeat_seconds, "Interval of status heartbeats",
                 {.min = 0.01})
            .Key("task_wait_seconds", &C::task_wait_seconds,

@@ -17,6 +17,10 @@ struct ActorConfig {
   // exactly this many rows (the last one padded), so the floating-point work
   // for a row, and hence a rollout, never depends on M.
   int inference_block = 8;
+  // Idle env copies sample members of another copy's GRPO group, so a group
+  // takes about two episode lengths instead of G. Rollouts are the same
+  // bitwise (a member depends only on its task, index and the weights).
+  bool help_groups = true;
   double heartbeat_seconds = 1.0;   // status interval
   double task_wait_seconds = 0.05;  // how long an idle actor blocks on the task topic
 };

@@ -67,13 +67,13 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
 
 int ActorCore::free_slots() const {
   int n = 0;
-  for (const auto& s : slots_) n += (!s.runner->active() && !s.runner->finished() && !s.failed);
+  for (const auto& s : slots_) n += (!s.runner->occupied() && !s.failed);
   return n;
 }
 
 bool ActorCore::Offer(const Task& task) {
   for (auto& s : slots_) {
-    if (s.runner->active() || s.runner->finished() || s.failed) continue;
+    if (s.runner->occupied() || s.failed) continue;
     try {
       const Episode& ep = episodes_(task.split, task.episode_id);
       s.runner->Begin(task, ep, scenes_->Get(ep.scene_id));
@@ -105,6 +105,16 @@ void ActorCore::EnsureRenderer(Slot* slot) {
 void ActorCore::Tick(std::vector<Rollout>* out) {
   const int m = slots();
   const size_t frame_bytes = size_t(render_config_.width) * render_config_.height * 3;
+  if (config_.help_groups) {
+    // Free copies take the members nobody has started yet, in slot order.
+    size_t owner = 0;
+    for (auto& s : slots_) {
+      if (s.runner->occupied() || s.failed) continue;
+      while (owner < slots_.size() && slots_[owner].runner->unclaimed_members() == 0) ++owner;
+      if (owner == slots_.size()) break;
+      s.runner->BeginHelper(slots_[owner].runner.get());
+    }
+  }
   // Renderers are made on this thread (OSMesa contexts are per thread).
   for (auto& s : slots_) {
     if (s.runner->active()) EnsureRenderer(&s);
@@ -175,6 +185,8 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     policy_.RecordActions(&states_[size_t(b)],
                           std::span<const int32_t>(actions_).subspan(size_t(b) * block_, block_));
   }
+  // Helped members go to their owners (serially: two runners each).
+  for (EpisodeRunner* r : runners_) r->HandOver();
   counters_.seconds_env += Since(t0);
   ++counters_.ticks;
 
@@ -236,6 +248,7 @@ const ActorCounters& ActorCore::counters() const {
     a.rectifications += c.rectifications;
     a.nothing_to_train += c.nothing_to_train;
     a.anchor_fallbacks += c.anchor_fallbacks;
+    a.helped_members += c.helped_members;
     for (int k = 0; k < kNumEndReasons; ++k) a.probe_ends[k] += c.probe_ends[k];
   }
   return counters_;

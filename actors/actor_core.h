@@ -4,13 +4,16 @@
 // and control topics.
 //
 //   Offer(task) -> a free EpisodeRunner begins it
-//   Tick():  render every active runner's view (parallel over runners)
+//   Tick():  free runners take GRPO group members nobody has started yet
+//            (actors.help_groups), so a group's members run side by side
+//            -> render every active runner's view (parallel over runners)
 //            -> features (frozen encoder) when rollouts carry features
 //            -> Policy::Step in blocks of exactly actors.inference_block rows
 //               (rows that need no policy this step are computed and
 //               ignored; the last block is padded), skipping blocks in
 //               which no runner needs the policy
 //            -> every runner advances one action (parallel over runners)
+//            -> helped members go back to their groups' owners (serially)
 //            -> finished runners hand over their rollouts
 //   SetWeights(w) between ticks; it never changes a running rollout's policy
 //   (the caller only swaps when Idle(), or accepts mixing when it opts in).
@@ -18,7 +21,8 @@
 // Determinism: each runner draws only from its task's Rng streams, and every
 // policy call has the same shape (one block) whatever M, so a rollout depends
 // only on (task, episode, weights), not on M, the thread count, or which slot
-// runs it (tests/actors/actor_core_test.cc). A GEMM's rounding depends on its
+// runs it, or which runner samples which group member
+// (tests/actors/actor_core_concurrent_test.cc). A GEMM's rounding depends on its
 // shape, which is why the block size is fixed rather than M.
 //
 // Thread safety: one thread drives an ActorCore; it uses `threads` inside.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/error.h"
 #include "model/distributions.h"
@@ -33,6 +34,9 @@ void EpisodeRunner::Begin(const Task& task, const Episode& episode,
   oracle_.reset();
   monitor_.reset();
   member_ = 0;
+  members_.clear();
+  next_claim_ = 0;
+  owner_ = nullptr;
   switch (task.protocol) {
     case Protocol::kDemo:
       phase_ = Phase::kDemo;
@@ -78,8 +82,8 @@ void EpisodeRunner::StartTrajectory(float temperature, bool policy_driven) {
 }
 
 bool EpisodeRunner::wants_policy() const {
-  return phase_ == Phase::kProbe || phase_ == Phase::kGroupMember || phase_ == Phase::kDagger ||
-         phase_ == Phase::kEval;
+  return phase_ == Phase::kProbe || phase_ == Phase::kGroupMember ||
+         phase_ == Phase::kHelperMember || phase_ == Phase::kDagger || phase_ == Phase::kEval;
 }
 
 std::array<float, kNumActions> EpisodeRunner::LogProbs(const float* logits,
@@ -119,6 +123,7 @@ Action EpisodeRunner::Advance(const TickInput& in) {
       action = static_cast<Action>(model::Argmax(kNumActions, in.logits));
       break;
     case Phase::kGroupMember:
+    case Phase::kHelperMember:
     case Phase::kEval:
       action = static_cast<Action>(model::SampleCategorical(
           kNumActions, in.logits, phase_ == Phase::kEval ? task_.temperature : current_.temperature,
@@ -141,8 +146,7 @@ Action EpisodeRunner::Advance(const TickInput& in) {
       label = static_cast<uint8_t>(action);
       ++counters_.oracle_steps;
       break;
-    case Phase::kIdle:
-    case Phase::kFinished:
+    default:
       BUDVLN_CHECK(false);
   }
   Record(in, action, logprobs, label);
@@ -162,17 +166,15 @@ Action EpisodeRunner::Advance(const TickInput& in) {
                           env_->SaveState()});
     }
     if (trigger || r.done) EndProbe(trigger);
+  } else if (r.done && phase_ == Phase::kGroupMember) {
+    members_[size_t(member_)] = EndTrajectory(r.reason);
+    NextMemberOrWait();
+  } else if (r.done && phase_ == Phase::kHelperMember) {
+    current_ = EndTrajectory(r.reason);
+    phase_ = Phase::kHelperDone;
   } else if (r.done) {
     FinishTrajectory(r.reason);
     switch (phase_) {
-      case Phase::kGroupMember:
-        if (++member_ < task_.group_size) {
-          StartMember();
-        } else {
-          ++counters_.groups;
-          Finish(RolloutKind::kGroup);
-        }
-        break;
       case Phase::kContinuation:
         ++counters_.rectifications;
         Finish(RolloutKind::kRectification);
@@ -193,12 +195,15 @@ Action EpisodeRunner::Advance(const TickInput& in) {
   return action;
 }
 
-void EpisodeRunner::FinishTrajectory(EndReason reason) {
+Trajectory EpisodeRunner::EndTrajectory(EndReason reason) {
   current_.metrics = env_->Metrics();
   current_.end_reason = reason;
-  rollout_.trajectories.push_back(std::move(current_));
-  current_ = Trajectory{};
   ++counters_.episodes;
+  return std::exchange(current_, Trajectory{});
+}
+
+void EpisodeRunner::FinishTrajectory(EndReason reason) {
+  rollout_.trajectories.push_back(EndTrajectory(reason));
 }
 
 void EpisodeRunner::EndProbe(std::optional<EndReason> trigger) {
@@ -208,14 +213,10 @@ void EpisodeRunner::EndProbe(std::optional<EndReason> trigger) {
   rollout_.probe_end = reason;
   const auto route = task_.route;
   if ((success && route != GroRoute::kNeverGroup) || route == GroRoute::kAlwaysGroup) {
-    FinishTrajectory(reason);  // the probe is the group's first member
-    member_ = 1;
-    if (member_ < task_.group_size) {
-      StartMember();
-    } else {
-      ++counters_.groups;
-      Finish(RolloutKind::kGroup);
-    }
+    members_.assign(size_t(std::max(1, task_.group_size)), std::nullopt);
+    members_[0] = EndTrajectory(reason);  // the probe is the group's first member
+    next_claim_ = 1;
+    NextMemberOrWait();
   } else if (success) {
     // Rectification only, and the probe needs none: nothing to train on.
     FinishTrajectory(reason);
@@ -225,6 +226,58 @@ void EpisodeRunner::EndProbe(std::optional<EndReason> trigger) {
   } else {
     StartRectification();
   }
+}
+
+void EpisodeRunner::NextMemberOrWait() {
+  if (next_claim_ < static_cast<int>(members_.size())) {
+    member_ = next_claim_++;
+    StartMember();
+    return;
+  }
+  phase_ = Phase::kWaitingForMembers;
+  CompleteGroupIfDone();
+}
+
+void EpisodeRunner::CompleteGroupIfDone() {
+  for (const auto& m : members_) {
+    if (!m) return;
+  }
+  for (auto& m : members_) rollout_.trajectories.push_back(std::move(*m));
+  members_.clear();
+  ++counters_.groups;
+  Finish(RolloutKind::kGroup);
+}
+
+int EpisodeRunner::unclaimed_members() const {
+  if (phase_ != Phase::kGroupMember) return 0;
+  return static_cast<int>(members_.size()) - next_claim_;
+}
+
+void EpisodeRunner::BeginHelper(EpisodeRunner* owner) {
+  BUDVLN_CHECK(!occupied() && owner != this && owner->unclaimed_members() > 0);
+  task_ = owner->task_;
+  episode_ = owner->episode_;
+  if (!env_ || scene_ != owner->scene_) {
+    env_ = std::make_unique<env::Env>(owner->scene_->navmesh, env_config_);
+  }
+  scene_ = owner->scene_;
+  owner_ = owner;
+  member_ = owner->next_claim_++;
+  // The same start, stream and temperature as the owner's own StartMember.
+  env_->Reset(*episode_);
+  rng_ = Rng::Stream(task_.seed, "group", static_cast<uint64_t>(member_));
+  StartTrajectory(task_.temperature, true);
+  phase_ = Phase::kHelperMember;
+  ++counters_.helped_members;
+}
+
+bool EpisodeRunner::HandOver() {
+  if (phase_ != Phase::kHelperDone) return false;
+  owner_->members_[size_t(member_)] = std::exchange(current_, Trajectory{});
+  if (owner_->phase_ == Phase::kWaitingForMembers) owner_->CompleteGroupIfDone();
+  owner_ = nullptr;
+  phase_ = Phase::kIdle;
+  return true;
 }
 
 void EpisodeRunner::StartMember() {

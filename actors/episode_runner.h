@@ -7,7 +7,10 @@
 //   GRO     probe (greedy, triggers watched)
 //             |-- succeeded, route adaptive / always group
 //             |     -> G-1 members sampled at the task temperature from the
-//             |        start -> one kGroup rollout, the probe first
+//             |        start -> one kGroup rollout, the probe first. Members
+//             |        not yet started can be claimed by idle runners
+//             |        (BeginHelper); the owner waits for them, then
+//             |        assembles the group in member order
 //             |-- failed (or route never-group and it succeeded: kEval, nothing to train)
 //                   -> anchor: the state where the furthest reference waypoint
 //                      was first reached; the oracle is tried from it (dry run,
@@ -28,7 +31,10 @@
 // task seed.
 //
 // Thread safety: one runner is used by one thread at a time; runners share
-// only immutable things (the scene, its navmesh, the episode).
+// only immutable things (the scene, its navmesh, the episode). Helping
+// (BeginHelper, HandOver) touches two runners: the caller serialises it
+// with every other use of both (ActorCore does it between its parallel
+// loops).
 #pragma once
 
 #include <array>
@@ -53,6 +59,7 @@ struct RunnerCounters {
   uint64_t groups = 0, rectifications = 0, nothing_to_train = 0;
   std::array<uint64_t, kNumEndReasons> probe_ends{};  // how probes ended
   uint64_t anchor_fallbacks = 0;                      // anchors the oracle could not proceed from
+  uint64_t helped_members = 0;                        // other runners' group members sampled
 };
 
 struct TickInput {
@@ -75,8 +82,23 @@ class EpisodeRunner {
 
   // True when the running task records features (the core must encode).
   bool records_features() const { return active() && task_.observations == ObsKind::kFeatures; }
-  bool active() const { return phase_ != Phase::kIdle && phase_ != Phase::kFinished; }
+  // Stepped this tick (rendered, maybe given logits, advanced).
+  bool active() const {
+    return phase_ != Phase::kIdle && phase_ != Phase::kFinished &&
+           phase_ != Phase::kWaitingForMembers && phase_ != Phase::kHelperDone;
+  }
   bool finished() const { return phase_ == Phase::kFinished; }
+  // Holds a task, a helped member or a finished rollout: cannot Begin.
+  bool occupied() const { return phase_ != Phase::kIdle; }
+
+  // Group members of this runner's task that no runner has started yet.
+  int unclaimed_members() const;
+  // Starts the next unclaimed member of `owner`'s group on this (idle)
+  // runner, with the owner's task, episode and scene.
+  void BeginHelper(EpisodeRunner* owner);
+  // A helped member has ended: hands its trajectory to the owner (which may
+  // then finish its group) and becomes idle. True if there was one.
+  bool HandOver();
   const std::string& scene_id() const { return scene_->scene_id; }
   const env::LoadedScene& scene() const { return *scene_; }
   Pose pose() const { return env_->PoseRecord(); }
@@ -101,7 +123,19 @@ class EpisodeRunner {
   const RunnerCounters& counters() const { return counters_; }
 
  private:
-  enum class Phase { kIdle, kProbe, kGroupMember, kContinuation, kDagger, kDemo, kEval, kFinished };
+  enum class Phase {
+    kIdle,
+    kProbe,
+    kGroupMember,
+    kWaitingForMembers,  // every member claimed, some still run elsewhere
+    kHelperMember,       // sampling member member_ of owner_'s group
+    kHelperDone,         // that member ended: HandOver() delivers it
+    kContinuation,
+    kDagger,
+    kDemo,
+    kEval,
+    kFinished
+  };
   struct Anchor {
     int waypoint = 0;  // reference point index (0: the start)
     int steps = 0;     // probe actions taken when it was first reached
@@ -112,8 +146,11 @@ class EpisodeRunner {
   void Record(const TickInput& in, Action action, const std::array<float, kNumActions>& logprobs,
               uint8_t label);
   void FinishTrajectory(EndReason reason);
+  Trajectory EndTrajectory(EndReason reason);  // metrics filled, counted
   void EndProbe(std::optional<EndReason> trigger);
   void StartMember();
+  void NextMemberOrWait();  // the own member ended: claim the next, or wait
+  void CompleteGroupIfDone();
   void StartRectification();
   bool OracleReachesGoal(const Anchor& anchor);
   void Finish(RolloutKind kind);
@@ -134,6 +171,11 @@ class EpisodeRunner {
   Rng rng_;
   bool policy_reset_pending_ = false;
   int member_ = 0;  // group member being sampled (1..G-1)
+  // The owner's group: trajectories by member index (0: the probe) and the
+  // next member nobody has started.
+  std::vector<std::optional<Trajectory>> members_;
+  int next_claim_ = 0;
+  EpisodeRunner* owner_ = nullptr;  // helping: whose group
 
   Trajectory current_;
   Rollout rollout_;

@@ -248,6 +248,8 @@ actors:
   threads: 1
   # Rows per batched policy call; envs are stepped in blocks of this size so results do not depend on actors.envs
   inference_block: 8
+  # Idle env copies sample members of another copy's GRPO group (same rollouts, shorter rounds)
+  help_groups: true
   # Interval of status heartbeats
   heartbeat_seconds: 1.0
   # How long an idle actor waits for a task before checking other topics

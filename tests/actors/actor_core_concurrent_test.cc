@@ -37,6 +37,34 @@ TEST_F(ActorCoreTest, RolloutsDoNotDependOnEnvCountOrThreads) {
   }
 }
 
+TEST_F(ActorCoreTest, HelpedGroupMembersGiveTheSequentialGroups) {
+  // Two group tasks of G = 4 on 8 copies: after its probe each owner samples
+  // member 1 itself and idle copies take members 2 and 3 side by side; one
+  // copy samples them one after another.
+  std::vector<Task> tasks = Tasks(Protocol::kGro);
+  tasks.resize(2);
+  for (Task& t : tasks) t.group_size = 4;
+  auto sequential = Make(1, &one_);
+  const auto ref = sequential->Run(tasks);
+  EXPECT_EQ(sequential->counters().runners.helped_members, 0u);
+  auto helped = Make(8, &two_);
+  ExpectSameRollouts(ref, helped->Run(tasks));
+  EXPECT_EQ(helped->counters().runners.helped_members, 4u);
+  EXPECT_EQ(helped->counters().runners.groups, 2u);
+  EXPECT_EQ(helped->counters().runners.episodes, 8u);
+  // Every copy is free again, and the next tasks run as well.
+  EXPECT_TRUE(helped->Idle());
+  ExpectSameRollouts(ref, helped->Run(tasks));
+  // Switched off, the copies stay idle and the groups are the same.
+  ActorConfig c;
+  c.envs = 8;
+  c.help_groups = false;
+  ActorCore off(c, testing::TinyModel(), env::EnvConfig{}, testing::SmallRender(),
+                TriggerConfig{}, world_.Lookup(), world_.cache(), &two_);
+  ExpectSameRollouts(ref, off.Run(tasks));
+  EXPECT_EQ(off.counters().runners.helped_members, 0u);
+}
+
 TEST_F(ActorCoreTest, FeatureRolloutsDoNotDependOnEnvCountAndActLikePixelOnes) {
   const auto ref = Make(1, &one_)->Run(Tasks(Protocol::kGro, ObsKind::kFeatures));
   ExpectSameRollouts(ref, Make(4, &two_)->Run(Tasks(Protocol::kGro, ObsKind::kFeatures)));
