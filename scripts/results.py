@@ -4,8 +4,10 @@
 Every number comes from the runs' metrics.jsonl: the final evaluations
 (NE, OS, SR, SPL, nDTW on val_seen and val_unseen, mean and standard
 deviation over seeds), the fine-tuning cost (wall time, env steps, learner
-updates, learner and actor CPU seconds) and, when python3-matplotlib is
-installed, curves of SR and SPL against fine-tuning wall time and env steps.
+updates, learner and actor busy seconds) and, when python3-matplotlib is
+installed, curves of SR and SPL against fine-tuning wall time and env steps;
+then the paper's claims checked per seed, the hyper-parameters that differ
+from the paper and the qualitative figure (scripts/qualitative.py).
 """
 import argparse
 import json
@@ -52,14 +54,22 @@ def cost(lines):
     w0 = start["wall_seconds"] if start else 0.0
     s0 = start["env_steps"] if start else 0
     last = ft[-1]
+    # In-phase evaluations: each eval line's wall time minus the previous
+    # line's is (an upper bound of) the time that evaluation took.
+    evals, prev = 0.0, None
+    for j in lines:
+        if j.get("phase") == "eval" and str(j.get("tag", "")).startswith("finetune-") and prev:
+            evals += j["wall_seconds"] - prev["wall_seconds"]
+        prev = j
+
     def actor_seconds(j):
         return sum(j["actors"]["seconds"][k] for k in ("render", "env", "inference"))
     # From the first update on (the counters are cumulative; in-phase
     # evaluations are included).
     actor = actor_seconds(last) - actor_seconds(ft[0])
-    return {"wall": last["wall_seconds"] - w0, "env_steps": last["env_steps"] - s0,
-            "updates": len(ft), "learner_cpu": last["learner_seconds"] - ft[0]["learner_seconds"],
-            "actor_cpu": actor}
+    return {"wall": last["wall_seconds"] - w0 - evals, "env_steps": last["env_steps"] - s0,
+            "updates": len(ft), "learner_busy": last["learner_seconds"] - ft[0]["learner_seconds"],
+            "actors_busy": actor}
 
 
 def mean_sd(values, scale=1.0, digits=1):
@@ -147,8 +157,11 @@ def claims(table, costs):
          "points (BudVLN - DAgger)"),
     ]
     wall = {m: costs.get((m, "wall"), {}) for m, _ in ROWS}
-    cpu = {m: {s: costs.get((m, "learner_cpu"), {}).get(s, 0) + v
-               for s, v in costs.get((m, "actor_cpu"), {}).items()} for m, _ in ROWS}
+    busy = {m: {s: costs.get((m, "learner_busy"), {}).get(s, 0) + v
+               for s, v in costs.get((m, "actors_busy"), {}).items()} for m, _ in ROWS}
+    episodes = [j for (m, split, key), v in table.items() if split == "val_unseen" and key == "sr"
+                for j in v.values()]
+    p = statistics.mean(episodes) if episodes else 0.0
     out = ["\n## The paper's claims, checked\n",
            "Differences on val_unseen, paired by seed (all methods of a seed start from "
            "the same IL checkpoint): mean, then each seed. A claim is reproduced when every "
@@ -158,7 +171,7 @@ def claims(table, costs):
         mean = f"{statistics.mean(diffs) * scale:+.1f} {unit}" if diffs else "-"
         each = ", ".join(f"{d * scale:+.1f}" for d in diffs) or "-"
         out.append(f"| {text} | {mean} | {each} | {verdict(diffs, sign)} |")
-    for what, table_ in (("wall time", wall), ("CPU seconds (learner + actors)", cpu)):
+    for what, table_ in (("wall time", wall), ("busy seconds (learner + actors)", busy)):
         ratios = [table_["dagger"][s] / table_["budvln"][s]
                   for s in sorted(set(table_["dagger"]) & set(table_["budvln"]))
                   if table_["budvln"][s] > 0]
@@ -168,6 +181,15 @@ def claims(table, costs):
             out.append(f"| DAgger costs more than BudVLN (paper: 114 vs 27 GPU-hours, 4.2x), "
                        f"{what} | {statistics.mean(ratios):.2f}x | "
                        f"{', '.join(f'{r:.2f}x' for r in ratios)} | {v} |")
+    n = int(max((v for (m, split, key), seeds in table.items() if split == "val_unseen" and
+                 key == "episodes" for v in seeds.values()), default=0))
+    se = 100 * math.sqrt(2 * p * (1 - p) / n) if p > 0 else 0.0
+    out.append(f"\nHow large a difference can be told from chance: val_unseen has {n} episodes and "
+               f"SR is about {100 * p:.0f}% here, so the standard error of one difference of two "
+               f"SRs is about {se:.1f} points (binomial, treating the two runs as independent; "
+               "paired episodes make it somewhat smaller). Per-seed differences within about twice "
+               "that are not evidence either way; the verdicts above only say whether the seeds "
+               "agree in sign.")
     return out
 
 
@@ -273,7 +295,7 @@ def main():
             lines = read_lines(os.path.join(d, "metrics.jsonl"))
             seed = int(os.path.basename(d).rsplit("-s", 1)[1])
             for split, j in final_evals(lines, method).items():
-                for key, _, _ in METRICS:
+                for key, _, _ in METRICS + [("episodes", "", False)]:
                     table.setdefault((method, split, key), {})[seed] = j["metrics"][key]
             c = cost(lines)
             if c:
@@ -297,16 +319,19 @@ def main():
                 cells.append(mean_sd(v, 1.0, 2) if key == "ne" else mean_sd(v, 100.0))
             out.append(f"| {label} | {len(seeds[method])} | " + " | ".join(cells) + " |")
     out.append("\n## Training cost (fine-tuning only, as the paper's Table 3)\n")
-    out.append("Wall time and env steps from the start of fine-tuning; CPU seconds from its first "
-               "update (in-phase evaluations included).\n")
-    out.append("| method | wall time (min) | env steps | learner updates | learner CPU (s) | "
-               "actor CPU (s) |")
+    out.append("Wall time and env steps from the start of fine-tuning to its last update, the "
+               "in-phase evaluations' wall time taken out. Busy seconds (from the first update): "
+               "the learner's optimizer updates, and the actors' render, env, inference and "
+               "transport sections summed over actors (thread wall time; in-phase evaluations "
+               "included, the run does not record them apart).\n")
+    out.append("| method | wall time (min) | env steps | learner updates | learner busy (s) | "
+               "actors busy (s) |")
     out.append("|---|---|---|---|---|---|")
     for method, label in ROWS[1:]:
         def c(key, scale=1.0, digits=0):
             return mean_sd(list(costs.get((method, key), {}).values()), scale, digits)
         out.append(f"| {label} | {c('wall', 1 / 60, 1)} | {c('env_steps')} | {c('updates')} | "
-                   f"{c('learner_cpu')} | {c('actor_cpu')} |")
+                   f"{c('learner_busy')} | {c('actors_busy')} |")
     out += claims(table, costs)
     out += hyper_parameters(a.root)
     out += qualitative(os.path.dirname(a.out))
