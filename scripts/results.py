@@ -49,8 +49,9 @@ def cost(lines):
     ft = [j for j in lines if j.get("phase") == "finetune"]
     if not ft:
         return None
-    start = next((j for j in lines if j.get("phase") == "eval" and j.get("tag") == "pretrained"),
-                 None)
+    # Fine-tuning starts after the last evaluation of the pretrained start.
+    start = next((j for j in reversed(lines)
+                  if j.get("phase") == "eval" and j.get("tag") == "pretrained"), None)
     w0 = start["wall_seconds"] if start else 0.0
     s0 = start["env_steps"] if start else 0
     last = ft[-1]
@@ -90,23 +91,44 @@ def curves(root, out_png):
     except ImportError:
         return False
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-    for method, label in ROWS[1:]:
+    for i, (method, label) in enumerate(ROWS[1:]):
+        # One curve per method: the mean over seeds at each evaluation (the
+        # seeds evaluate at the same updates), the band one standard
+        # deviation. Wall time leaves the evaluations out, as the cost table.
+        per_seed = []
         for seed, d in runs_of(root, method):
             lines = read_lines(os.path.join(d, "metrics.jsonl"))
-            start = next((j for j in lines if j.get("tag") == "pretrained"), None)
+            start = next((j for j in lines if j.get("tag") == "pretrained" and
+                          j.get("split") == "val_unseen"), None)
             if start is None:
                 continue
-            pts = [start] + [j for j in lines if j.get("phase") == "eval" and j.get("split") ==
-                             "val_unseen" and (j["tag"].startswith("finetune-") or
-                                               j["tag"] == method)]
-            pts = [p for p in pts if p.get("split") == "val_unseen"]
-            x_wall = [max(0.0, p["wall_seconds"] - start["wall_seconds"]) / 60 for p in pts]
-            x_steps = [p["env_steps"] - start["env_steps"] for p in pts]
-            for row, key in enumerate(["sr", "spl"]):
-                y = [100 * p["metrics"][key] for p in pts]
-                kw = dict(label=f"{label} s{seed}", marker="o", alpha=0.8)
-                axes[row][0].plot(x_wall, y, **kw)
-                axes[row][1].plot(x_steps, y, **kw)
+            pts, evals, prev = [(0.0, 0, start)], 0.0, start
+            for j in lines[lines.index(start) + 1:]:
+                tagged = str(j.get("tag", ""))
+                if j.get("phase") == "eval" and (tagged.startswith("finetune-") or
+                                                  tagged == method):
+                    if j["split"] == "val_unseen":
+                        wall = j["wall_seconds"] - start["wall_seconds"] - evals
+                        pts.append((wall - (j["wall_seconds"] - prev["wall_seconds"]),
+                                    j["env_steps"] - start["env_steps"], j))
+                    evals += j["wall_seconds"] - prev["wall_seconds"]
+                prev = j
+            per_seed.append(pts)
+        if not per_seed:
+            continue
+        n = min(len(p) for p in per_seed)
+        color = f"C{i}"
+        for row, key in enumerate(["sr", "spl"]):
+            for col, pick in enumerate((lambda p: p[0] / 60, lambda p: p[1])):
+                x = [statistics.mean(pick(p[k]) for p in per_seed) for k in range(n)]
+                ys = [[100 * p[k][2]["metrics"][key] for p in per_seed] for k in range(n)]
+                y = [statistics.mean(v) for v in ys]
+                sd = [statistics.stdev(v) if len(v) > 1 else 0.0 for v in ys]
+                ax = axes[row][col]
+                ax.plot(x, y, marker="o", color=color,
+                        label=f"{label} ({len(per_seed)} seeds)")
+                ax.fill_between(x, [a - b for a, b in zip(y, sd)],
+                                [a + b for a, b in zip(y, sd)], color=color, alpha=0.12)
     for row, key in enumerate(["SR", "SPL"]):
         axes[row][0].set_xlabel("fine-tuning wall time (min)")
         axes[row][1].set_xlabel("fine-tuning env steps")
