@@ -24,6 +24,8 @@ transport:
   discovery_servers: []
   # Hosts to discover by unicast: IP (all participant slots) or IP:port
   initial_peers: []
+  # Use shared memory between processes of one host (DDS data-sharing, SHM); false: UDP only, immune to processes killed with SIGKILL holding its locks
+  shared_memory: true
 security:
   # DDS Security: authenticated participants, encrypted topics, access control
   enabled: false

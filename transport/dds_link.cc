@@ -207,6 +207,7 @@ class DdsLink final : public Link {
     po.interfaces = o.interfaces;
     po.discovery_servers = o.discovery_servers;
     po.initial_peers = o.initial_peers;
+    po.shared_memory = o.shared_memory;
     po.security = o.security;
     po.profiles_file = o.profiles_file;
     participant_ = internal::CreateParticipant(po);

@@ -33,6 +33,7 @@ struct DdsOptions {
   std::string profiles_file;                   // empty: FASTRTPS_DEFAULT_PROFILES_FILE or built-in
   std::vector<std::string> discovery_servers;  // TransportConfig::discovery_servers
   std::vector<std::string> initial_peers;      // TransportConfig::initial_peers
+  bool shared_memory = true;                   // TransportConfig::shared_memory
   std::optional<SecurityFiles> security;       // TransportConfig::security
 };
 

@@ -31,7 +31,10 @@ const config::Section<TransportConfig>& TransportConfigSection() {
                 "IP:port of Fast DDS discovery servers (`fastdds discovery -i K`, K = position in "
                 "this list); empty: the profile's discovery (multicast by default)")
            .Key("initial_peers", &TransportConfig::initial_peers,
-                "Hosts to discover by unicast: IP (all participant slots) or IP:port");
+                "Hosts to discover by unicast: IP (all participant slots) or IP:port")
+           .Key("shared_memory", &TransportConfig::shared_memory,
+                "Use shared memory between processes of one host (DDS data-sharing, SHM); false: "
+                "UDP only, immune to processes killed with SIGKILL holding its locks");
   return *section;
 }
 
@@ -81,6 +84,7 @@ std::unique_ptr<Transport> Transport::Create(const TransportConfig& config,
   o.profiles_file = config.profiles_file;
   o.discovery_servers = config.discovery_servers;
   o.initial_peers = config.initial_peers;
+  o.shared_memory = config.shared_memory;
   o.security = config.security;
   if (!config.security && config.profile != "loopback") WarnOpenDomain(config);
   return std::make_unique<Transport>(MakeDdsLink(o));

@@ -52,6 +52,11 @@ struct TransportConfig {
   // "IP:port" (one metatraffic unicast port) to discover by unicast.
   std::vector<std::string> discovery_servers;
   std::vector<std::string> initial_peers;
+  // Shared memory between processes of one host (Fast DDS data-sharing and
+  // its SHM transport). Off: UDP only, slower on one host, but a process
+  // killed with SIGKILL can no longer leave a mutex locked that another
+  // process then times out on (docs/distributed.md, "Faults").
+  bool shared_memory = true;
   // Not a config key: the participant's DDS Security identity, from the
   // `security` section (SecurityFor(config, role), transport/security.h).
   std::optional<SecurityFiles> security;

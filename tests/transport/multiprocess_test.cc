@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <map>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -87,6 +88,43 @@ TEST(MultiProcess, TenThousandRolloutsFromFourWritersArriveExactlyOnce) {
   EXPECT_EQ(reader->stats().total_rejected(), 0u);
   // Nothing more is in flight.
   EXPECT_EQ(reader->Take(&r, milliseconds(200)), ReadResult::kTimeout);
+}
+
+// transport.shared_memory: off, rollouts cross processes over UDP and no
+// Fast DDS shared-memory file appears; on (the default), data-sharing makes
+// some (so the check can fail).
+TEST(MultiProcess, SharedMemoryOffCrossesProcessesWithoutSharedMemoryFiles) {
+  testing::ShmGuard shm;
+  for (const bool shared : {false, true}) {
+    const std::set<std::string> before = testing::ShmGuard::List();
+    TransportConfig config;
+    config.domain_id = testing::FreshDomainId();
+    config.profile = "loopback";
+    config.shared_memory = shared;
+    auto learner = Transport::Create(config, "learner");
+    auto reader = learner->MakeReader<Rollout>();
+    std::vector<std::string> args = {BUDVLN_TRANSPORT_PEER, std::to_string(config.domain_id), "1",
+                                     "200", "0"};
+    if (!shared) args.push_back("noshm");
+    const pid_t peer = Spawn(args);
+    int received = 0;
+    Rollout r;
+    std::set<std::string> during;
+    while (received < 200 && reader->Take(&r, milliseconds(30000)) == ReadResult::kOk) {
+      if (++received == 100) during = testing::ShmGuard::List();
+    }
+    EXPECT_EQ(Wait(peer), 0);
+    EXPECT_EQ(received, 200) << "shared_memory " << shared;
+    std::set<std::string> added;
+    for (const std::string& f : during) {
+      if (before.count(f) == 0) added.insert(f);
+    }
+    if (shared) {
+      EXPECT_FALSE(added.empty()) << "data-sharing made no shared-memory file";
+    } else {
+      EXPECT_TRUE(added.empty()) << "shared_memory off, yet " << *added.begin() << " appeared";
+    }
+  }
 }
 
 }  // namespace

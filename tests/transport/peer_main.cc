@@ -1,8 +1,9 @@
 // A helper process for multi-process transport tests: joins a DDS domain
 // (loopback profile) and publishes rollouts from several writer threads.
 //
-//   budvln_transport_peer <domain> <writers> <per_writer> <first_task_id>
+//   budvln_transport_peer <domain> <writers> <per_writer> <first_task_id> [noshm]
 //
+// noshm: transport.shared_memory off (UDP only, no data-sharing).
 // Writer w publishes task ids first + w * per_writer + i, i = 0..per_writer-1,
 // in order, retrying every write that times out (back-pressure), after its
 // reader has matched. Exits 0 when all are written, 1 on any failure.
@@ -18,13 +19,15 @@
 int main(int argc, char** argv) {
   using namespace budvln;
   using namespace budvln::transport;
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: %s <domain> <writers> <per_writer> <first_task_id>\n", argv[0]);
+  if (argc != 5 && !(argc == 6 && std::string(argv[5]) == "noshm")) {
+    std::fprintf(stderr, "usage: %s <domain> <writers> <per_writer> <first_task_id> [noshm]\n",
+                 argv[0]);
     return 2;
   }
   TransportConfig config;
   config.domain_id = std::atoi(argv[1]);
   config.profile = "loopback";
+  config.shared_memory = argc == 5;
   const int writers = std::atoi(argv[2]);
   const int per_writer = std::atoi(argv[3]);
   const uint64_t first = std::strtoull(argv[4], nullptr, 10);

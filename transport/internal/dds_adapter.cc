@@ -5,6 +5,7 @@
 // fastddsgen 3 generates different type-support names.
 #include "transport/internal/dds_adapter.h"
 
+#include <algorithm>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -147,9 +148,27 @@ dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
     for (const std::string& a : o.interfaces) udp->interfaceWhiteList.push_back(a);
     qos.transport().user_transports.clear();
     qos.transport().user_transports.push_back(udp);
-    qos.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    if (o.shared_memory) {
+      qos.transport().user_transports.push_back(
+          std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    }
     qos.transport().use_builtin_transports = false;
+  } else if (!o.shared_memory && qos.transport().use_builtin_transports) {
+    // The builtin transports are UDPv4 and SHM: keep UDPv4 only.
+    qos.transport().user_transports.clear();
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    qos.transport().use_builtin_transports = false;
+  } else if (!o.shared_memory) {
+    // A profile with its own transports: drop any SHM one.
+    auto& t = qos.transport().user_transports;
+    t.erase(std::remove_if(t.begin(), t.end(),
+                           [](const auto& d) {
+                             return std::dynamic_pointer_cast<
+                                        eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
+                                        d) != nullptr;
+                           }),
+            t.end());
   }
   if (!o.discovery_servers.empty()) {
     auto& discovery = qos.wire_protocol().builtin.discovery_config;
@@ -195,7 +214,9 @@ const char* TypeName<wire::SmallChunk>() {
 class DdsParticipant {
  public:
   explicit DdsParticipant(const ParticipantOptions& o)
-      : p_(NewParticipant(o, nullptr)), secured_(o.security.has_value()) {
+      : p_(NewParticipant(o, nullptr)),
+        secured_(o.security.has_value()),
+        shared_memory_(o.shared_memory) {
     dds::TypeSupport big(new wire::BigChunkPubSubType());
     dds::TypeSupport small(new wire::SmallChunkPubSubType());
     big.register_type(p_, TypeName<wire::BigChunk>());
@@ -226,10 +247,12 @@ class DdsParticipant {
     return secured_ ? " (security: not granted to this identity by the run's permissions?)" : "";
   }
   dds::Subscriber* subscriber() { return sub_; }
+  bool shared_memory() const { return shared_memory_; }
 
  private:
   dds::DomainParticipant* p_;
   bool secured_;
+  bool shared_memory_;
   dds::Publisher* pub_ = nullptr;
   dds::Subscriber* sub_ = nullptr;
   std::mutex mu_;
@@ -256,6 +279,7 @@ class ChunkWriter final : public DdsChunkWriter {
         ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_writer profile '{}' in the loaded profiles", profile);
     }
+    if (!p_->shared_memory()) qos.data_sharing().off();
     w_ = p_->publisher()->create_datawriter(p_->TopicFor(topic), qos);
     if (w_ == nullptr) {
       Fail("transport: cannot create the DDS writer of '{}'{}", topic.name, p_->DenialHint());
@@ -315,6 +339,7 @@ class ChunkReader final : public DdsChunkReader {
         ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_reader profile '{}' in the loaded profiles", profile);
     }
+    if (!p_->shared_memory()) qos.data_sharing().off();
     r_ = p_->subscriber()->create_datareader(p_->TopicFor(topic), qos, &listener_,
                                              dds::StatusMask::data_available());
     if (r_ == nullptr) {

@@ -36,6 +36,7 @@ struct ParticipantOptions {
   std::string profiles_file;                   // empty: FASTRTPS_DEFAULT_PROFILES_FILE or built-in
   std::vector<std::string> discovery_servers;  // "IP:port"; non-empty: discovery-server client
   std::vector<std::string> initial_peers;      // "IP" or "IP:port" unicast discovery peers
+  bool shared_memory = true;                   // false: no data-sharing, no SHM transport
   std::optional<SecurityFiles> security;       // DDS Security plugins on (transport/security.h)
 };
 
