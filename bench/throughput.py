@@ -388,8 +388,12 @@ def main():
     ap.add_argument("--modes", default="threads,processes")
     ap.add_argument("--envs", type=int, default=8, help="env copies per actor")
     ap.add_argument("--updates", type=int, default=24, help="fine-tuning updates per case")
-    ap.add_argument("--pretrain-updates", type=int, default=150,
-                    help="imitation updates of the shared start")
+    ap.add_argument("--pretrain-updates", type=int, default=800,
+                    help="imitation updates of the shared start (those of "
+                         "configs/experiments/il.yaml)")
+    ap.add_argument("--start", default="",
+                    help="use this checkpoint as the shared start instead of pretraining one "
+                         "(e.g. runs/experiments/il-s1/pretrained.ckpt)")
     ap.add_argument("--data", default=os.path.join(ROOT, "data", "quickstart"))
     ap.add_argument("--preset", default="quickstart", help="generated into --data if missing")
     ap.add_argument("--min-time", type=float, default=1.0, help="per module benchmark")
@@ -432,13 +436,19 @@ learner: {{method: budvln, updates: {args.updates}, instructions_per_update: 8,
 """)
 
         write_config("")
-        log(f"shared start: {args.pretrain_updates} imitation updates ({args.data})")
-        start = subprocess.run(pin + [bin_, "pretrain", "--config", config, "--set",
-                                      "transport.backend=memory", "--set", "actors.in_process=2"],
-                               capture_output=True, text=True)
-        if start.returncode != 0:
-            fail(f"pretraining the shared start failed: {start.stderr.strip()[-300:]}")
-        ckpt = os.path.join(work, "runs", "start", "pretrained.ckpt")
+        if args.start:
+            if not os.path.exists(args.start):
+                fail(f"--start {args.start}: no such checkpoint")
+            ckpt = os.path.abspath(args.start)
+            log(f"shared start: {ckpt}")
+        else:
+            log(f"shared start: {args.pretrain_updates} imitation updates ({args.data})")
+            start = subprocess.run(pin + [bin_, "pretrain", "--config", config, "--set",
+                                          "transport.backend=memory", "--set",
+                                          "actors.in_process=2"], capture_output=True, text=True)
+            if start.returncode != 0:
+                fail(f"pretraining the shared start failed: {start.stderr.strip()[-300:]}")
+            ckpt = os.path.join(work, "runs", "start", "pretrained.ckpt")
         write_config(ckpt)
         cases = []
         for mode in args.modes.split(","):
@@ -469,6 +479,7 @@ learner: {{method: budvln, updates: {args.updates}, instructions_per_update: 8,
             "cores": args.cores, "envs": args.envs, "updates": args.updates,
             "instructions_per_update": 8, "group_size": 4, "learner_threads": args.cores,
             "weights_bytes": os.path.getsize(ckpt),
+            "start": args.start or f"{args.pretrain_updates} imitation updates in this run",
             "cases": cases, "alone": alone,
         }
         res["headline"] = headline(res, args.cores)

@@ -236,6 +236,45 @@ HYPER = [
 ]
 
 
+def discussion(checked, costs):
+    """Where the runs agree and disagree with the paper, from the claims'
+    verdicts and the cost table, and what differs in the setup."""
+    rows = [line.split(" | ") for line in checked if line.startswith("| ") and
+            not line.startswith("| claim") and not line.startswith("|---")]
+    agree = [r[0][2:] for r in rows if r[-1].startswith("reproduced")]
+    differ = [f"{r[0][2:]} ({r[-1].rstrip(' |')}, mean {r[1]})" for r in rows
+              if not r[-1].startswith("reproduced")]
+
+    def mean(method, key):
+        v = list(costs.get((method, key), {}).values())
+        return statistics.mean(v) if v else float("nan")
+
+    out = ["\n## Discussion\n"]
+    out.append("Agrees with the paper: " + ("; ".join(agree) if agree else "none of the claims") +
+               ".\n")
+    out.append("Does not (or not on every seed): " + ("; ".join(differ) if differ else "none") +
+               ".\n")
+    out.append(
+        "Cost: a BudVLN fine-tuning run here spends "
+        f"{mean('budvln', 'actors_busy'):.0f} s in the actors and {mean('budvln', 'learner_busy'):.0f}"
+        " s in learner updates (means over seeds): with a small policy the rollouts dominate, and "
+        "BudVLN rolls out a greedy probe plus G - 1 sampled members for every instruction it "
+        f"trains on. DAgger's {mean('dagger', 'updates'):.0f} retraining updates cost "
+        f"{mean('dagger', 'learner_busy'):.0f} s of learner time and its collection "
+        f"{mean('dagger', 'actors_busy'):.0f} s of actor time. The paper's 4.2x (114 vs 27 "
+        "GPU-hours) comes from retraining a 7B model on the aggregated data, where the learner "
+        "dominates; with the learner nearly free the ratio reverses, so the cost claim is about "
+        "the paper's model scale, not something this benchmark can confirm.\n")
+    out.append(
+        "What differs from the paper's setup, and may explain the rest: a policy thousands of "
+        "times smaller, trained from scratch by imitation on generated houses; fine-tuning "
+        "budgets fitted to 2 CPU cores (the table below) instead of passes over R2R-CE; single "
+        "64x64 RGB frames. No hyper-parameter was tuned for these runs: "
+        "the values are those written in `configs/experiments/` before any of them ran, so "
+        "nothing was chosen on val_unseen (nor on val_seen).\n")
+    return out
+
+
 def hyper_parameters(root):
     try:
         import yaml
@@ -303,6 +342,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--root", default="runs/experiments")
     ap.add_argument("--out", default="docs/results.md")
+    ap.add_argument("--note", action="append", default=[],
+                    help="a fact about how the runs were made, listed at the end (repeatable)")
     a = ap.parse_args()
     commits = set()
     table = {}
@@ -354,15 +395,19 @@ def main():
             return mean_sd(list(costs.get((method, key), {}).values()), scale, digits)
         out.append(f"| {label} | {c('wall', 1 / 60, 1)} | {c('env_steps')} | {c('updates')} | "
                    f"{c('learner_busy')} | {c('actors_busy')} |")
-    out += claims(table, costs)
-    out += hyper_parameters(a.root)
-    out += qualitative(os.path.dirname(a.out))
     png = os.path.join(os.path.dirname(a.out), "results_curves.png")
     if curves(a.root, png):
         out.append("\n![SR and SPL on val_unseen against fine-tuning wall time and env steps]"
                    "(results_curves.png)\n")
     else:
         out.append("\n(curves: python3-matplotlib is not installed)\n")
+    checked = claims(table, costs)
+    out += checked
+    out += discussion(checked, costs)
+    out += hyper_parameters(a.root)
+    out += qualitative(os.path.dirname(a.out))
+    if a.note:
+        out += ["\n## How these runs were made\n"] + [f"- {n}" for n in a.note]
     with open(a.out, "w") as f:
         f.write("\n".join(out) + "\n")
     print(f"results: wrote {a.out}")
