@@ -259,6 +259,14 @@ def headline(res, cores):
         rows.append((f"Learner alone, {label}: GFLOP/s ({k})", g,
                      f"SGEMM peak x {threads} thread(s)",
                      alone["sgemm_peak_gflops_per_core"] * threads, None))
+    by = {(c["mode"], c["n"]): c["env_steps_consumed_per_s"] for c in cases}
+    ratios = {n: by[("processes", n)] / by[("threads", n)] for (m, n) in by
+              if m == "processes" and by.get(("threads", n))}
+    if ratios:
+        n = min(ratios, key=ratios.get)
+        rows.append((f"Actor processes / actor threads at equal N, the worst N ({n}; all: " +
+                     ", ".join(f"N={k}: {v:.2f}" for k, v in sorted(ratios.items())) + ")",
+                     by[("processes", n)], f"{n} actor threads", by[("threads", n)], None))
     procs = [c for c in cases if c["mode"] == "processes" and c["weights_latency"]["samples"]]
     if procs:
         c = max(procs, key=lambda c: c["n"])
@@ -295,11 +303,16 @@ def write_markdown(res, path):
             f"{res['updates']} updates of {res['instructions_per_update']} instructions "
             f"(group size {res['group_size']}), actors of {res['envs']} envs and 1 thread, "
             f"learner on {res['learner_threads']} threads, everything pinned to cores "
-            f"0-{cores - 1}; rates between the first and the last update.", "",
+            f"0-{cores - 1}; rates between the first and the last update; the median of "
+            f"{res['repeat']} repetition(s) per case (consumed rates of each in the last "
+            "column). Generated steps come from the actors' heartbeats, sampled up to a second "
+            "late, so over a short run they can trail the consumed ones. Trained steps are those "
+            "of the trajectories that reach the loss: a GRPO group whose members all earn the "
+            "same reward has no advantage and is skipped.", "",
             "| actors | N | consumed env steps/s | generated env steps/s | rollouts/s | "
             "updates/s | trained steps/s | learner steps per learner-s | weights latency "
-            "(median max, ms) | policy lag | CPU cores used |",
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|"]
+            "(median max, ms) | policy lag | CPU cores used | consumed, each repetition |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---|"]
     for c in res["cases"]:
         lat = c["weights_latency"]["median_of_update_max_seconds"]
         lag = ", ".join(f"{k}: {v}" for k, v in c["policy_lag"].items())
@@ -308,7 +321,8 @@ def write_markdown(res, path):
                    f"{fmt(c['updates_per_s'], 2)} | {fmt(c['trajectory_steps_per_s'])} | "
                    f"{fmt(c['learner_trajectory_steps_per_learner_s'])} | "
                    f"{fmt(lat * 1000 if lat is not None else None, 1)} | {lag} | "
-                   f"{c['cpu_used_cores']:.2f} |")
+                   f"{c['cpu_used_cores']:.2f} | "
+                   f"{', '.join(fmt(v) for v in c['consumed_per_s_of_each_repetition'])} |")
     roles = ["render", "env", "inference", "transport", "learner", "other", "idle"]
     out += ["", "## Where the cores' time goes (share of cores x wall time)", "",
             "render, env, inference: the actors' tick sections; transport: the actors' taking "
@@ -388,6 +402,8 @@ def main():
     ap.add_argument("--modes", default="threads,processes")
     ap.add_argument("--envs", type=int, default=8, help="env copies per actor")
     ap.add_argument("--updates", type=int, default=24, help="fine-tuning updates per case")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="repetitions of every case (the median is reported)")
     ap.add_argument("--pretrain-updates", type=int, default=800,
                     help="imitation updates of the shared start (those of "
                          "configs/experiments/il.yaml)")
@@ -405,7 +421,7 @@ def main():
     args = ap.parse_args()
     work = tempfile.mkdtemp(prefix="budvln_throughput_")
     if args.quick:
-        args.actors, args.updates, args.pretrain_updates = "1,2", 3, 4
+        args.actors, args.updates, args.pretrain_updates, args.repeat = "1,2", 3, 4, 1
         args.data, args.preset, args.min_time = os.path.join(work, "data"), "tiny", 0.01
     if args.cores < 1 or args.cores > os.cpu_count():
         fail(f"--cores {args.cores}: this machine has {os.cpu_count()}")
@@ -450,18 +466,31 @@ learner: {{method: budvln, updates: {args.updates}, instructions_per_update: 8,
                 fail(f"pretraining the shared start failed: {start.stderr.strip()[-300:]}")
             ckpt = os.path.join(work, "runs", "start", "pretrained.ckpt")
         write_config(ckpt)
-        cases = []
-        for mode in args.modes.split(","):
+        # Repetitions interleave the kinds (and swap their order every other
+        # repetition), so a slow drift of the machine does not favour one;
+        # each case reports its median repetition (by consumed env steps/s).
+        modes = args.modes.split(",")
+        runs = {}
+        for rep in range(args.repeat):
             for n in [int(x) for x in args.actors.split(",")]:
-                log(f"e2e: {n} actor {mode}")
-                lines, cpu = run_case(bin_, pin, config, mode, n, args.envs, args.updates, work,
-                                      timeout=max(600, 30 * args.updates))
-                c = summarize(lines, cpu, args.cores)
-                c.update(mode=mode, n=n)
+                for mode in (modes if rep % 2 == 0 else modes[::-1]):
+                    log(f"e2e: {n} actor {mode} (repetition {rep + 1} of {args.repeat})")
+                    lines, cpu = run_case(bin_, pin, config, mode, n, args.envs, args.updates,
+                                          work, timeout=max(600, 30 * args.updates))
+                    c = summarize(lines, cpu, args.cores)
+                    c.update(mode=mode, n=n)
+                    runs.setdefault((mode, n), []).append(c)
+                    log(f"  {c['env_steps_consumed_per_s']:.0f} env steps/s consumed, "
+                        f"{c['env_steps_generated_per_s']:.0f} generated, "
+                        f"{c['updates_per_s']:.2f} updates/s")
+        cases = []
+        for mode in modes:
+            for n in [int(x) for x in args.actors.split(",")]:
+                reps = sorted(runs[(mode, n)], key=lambda c: c["env_steps_consumed_per_s"])
+                c = dict(reps[len(reps) // 2])
+                c["consumed_per_s_of_each_repetition"] = [
+                    r["env_steps_consumed_per_s"] for r in runs[(mode, n)]]
                 cases.append(c)
-                log(f"  {c['env_steps_consumed_per_s']:.0f} env steps/s consumed, "
-                    f"{c['env_steps_generated_per_s']:.0f} generated, "
-                    f"{c['updates_per_s']:.2f} updates/s")
         alone = measure_alone_limits_peer(args.build, pin, args.cores, args.min_time,
                                           not args.no_peer)
         commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
@@ -478,6 +507,7 @@ learner: {{method: budvln, updates: {args.updates}, instructions_per_update: 8,
                          if l.startswith("model name")), "unknown"),
             "cores": args.cores, "envs": args.envs, "updates": args.updates,
             "instructions_per_update": 8, "group_size": 4, "learner_threads": args.cores,
+            "repeat": args.repeat,
             "weights_bytes": os.path.getsize(ckpt),
             "start": args.start or f"{args.pretrain_updates} imitation updates in this run",
             "cases": cases, "alone": alone,
