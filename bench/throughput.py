@@ -81,6 +81,8 @@ def run_case(bin_, pin, config, mode, n, envs, updates, work, timeout):
     """Runs one case; returns (finetune metric lines, cpu samples {update: s})."""
     name = f"{mode}-{n}"
     run_dir = os.path.join(work, "runs", name)
+    # A repetition must not read the previous one's metrics.jsonl.
+    shutil.rmtree(run_dir, ignore_errors=True)
     job = Job(pin, run_dir)
     common = ["--config", config, "--set", f"run.name={name}", "--overwrite"]
     domain = 100 + (os.getpid() * 7 + n * 3 + (mode == "processes")) % 100
@@ -93,12 +95,11 @@ def run_case(bin_, pin, config, mode, n, envs, updates, work, timeout):
         for i in range(n):
             job.start([bin_, "actor", "--config", config, "--envs", str(envs), "--threads", "1"] +
                       dds, os.path.join(work, f"{name}.actor{i}.err"))
-    cpu, seen, start = {}, 0, time.time()
+    cpu, start = {}, time.time()
     learner = job.procs[0]
     while learner.poll() is None:
         lines = [j for j in job.lines() if j.get("phase") == "finetune"]
-        if len(lines) > seen:
-            seen = len(lines)
+        if lines and lines[-1]["update"] not in cpu:
             cpu[lines[-1]["update"]] = job.cpu_seconds()
         if time.time() - start > timeout:
             for p in job.procs:
@@ -129,8 +130,9 @@ def summarize(lines, cpu, cores):
     roles = {k: b["actors"]["seconds"][k] - a["actors"]["seconds"][k]
              for k in ("render", "env", "inference", "transport")}
     roles["learner"] = b["learner_seconds"] - a["learner_seconds"]
-    first, last = min(cpu), max(cpu)
-    used = cpu[last] - cpu[first]  # the samples bracket the same updates
+    if a["update"] not in cpu or b["update"] not in cpu:
+        fail(f"the CPU time at updates {a['update']} and {b['update']} was not sampled")
+    used = cpu[b["update"]] - cpu[a["update"]]  # sampled when those lines appeared
     available = cores * wall
     share = {k: v / available for k, v in roles.items()}
     share["other"] = max(0.0, used - sum(roles.values())) / available

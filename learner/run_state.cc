@@ -141,6 +141,8 @@ std::optional<RunState> RunStateStore::Load() const {
   s.wall_seconds = Get<double>(j, "wall_seconds", source);
   s.metrics_lines = Get<size_t>(j, "metrics_lines", source);
   s.learner_seconds = Get<double>(j, "learner_seconds", source);
+  // Absent from run states written before session 4: counted from 0.
+  s.cpu_seconds = j.contains("cpu_seconds") ? Get<double>(j, "cpu_seconds", source) : 0.0;
   s.actor_totals =
       ActorTotalsFromJson(Get<nlohmann::json>(j, "actors", source), source + ": actors");
   if (j.contains("phase") && !j["phase"].is_null()) {
@@ -188,6 +190,7 @@ void RunStateStore::Save(RunState* state, const std::string& base, const std::st
                       {"wall_seconds", state->wall_seconds},
                       {"metrics_lines", state->metrics_lines},
                       {"learner_seconds", state->learner_seconds},
+                      {"cpu_seconds", state->cpu_seconds},
                       {"actors", ActorTotalsJson(state->actor_totals)},
                       {"phase", nullptr}};
   if (state->phase) {

@@ -57,6 +57,9 @@ struct RunState {
   double wall_seconds = 0;
   size_t metrics_lines = 0;
   double learner_seconds = 0;  // spent in optimizer updates
+  // CPU time of the learner process (all its threads: in-process actors
+  // included), summed over the processes a resumed run went through.
+  double cpu_seconds = 0;
   Status actor_totals;         // what the actors consumed (LearnerLoop::totals())
 
   bool Finished(const std::string& stage) const;

@@ -1,5 +1,6 @@
 #include "learner/session.h"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,6 +34,13 @@ nlohmann::json LatencyJson(const std::vector<double>& seconds) {
 
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// CPU time of this process, every thread.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 // The live progress line: rewritten in place on a terminal; on a pipe or a
@@ -181,6 +189,7 @@ bool TrainingSession::Resume() {
   next_task_id_ = s->next_task_id;
   started_ = NowSeconds() - s->wall_seconds;
   learner_seconds_ = s->learner_seconds;
+  cpu_base_ = s->cpu_seconds - ProcessCpuSeconds();
   loop_->set_totals(s->actor_totals);
   spdlog::info(
       "resuming after {}{} (weights version {})",
@@ -199,6 +208,7 @@ void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, i
   state_.wall_seconds = NowSeconds() - started_;
   state_.metrics_lines = run_->metrics_lines();
   state_.learner_seconds = learner_seconds_;
+  state_.cpu_seconds = cpu_base_ + ProcessCpuSeconds();
   state_.actor_totals = loop_->totals();
   std::string trained, optimizer, aggregated;
   if (trainer) {
@@ -509,6 +519,7 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"env_steps", env_steps_},
       {"weights_latency", LatencyJson(loop_->TakeWeightsLatencies())},
       {"learner_seconds", learner_seconds_},
+      {"cpu_seconds", cpu_base_ + ProcessCpuSeconds()},
       {"actors", ActorTotalsJson(loop_->totals())},
       {"inbox", inbox},
       {"resent_tasks", loop_->resent_tasks()},
@@ -623,6 +634,7 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
                       {"version", version_},
                       {"env_steps", env_steps_},
                       {"wall_seconds", NowSeconds() - started_},
+                      {"cpu_seconds", cpu_base_ + ProcessCpuSeconds()},
                       {"metrics", MeanMetricsJson(summary.mean)},
                       {"inbox", InboxDelta(inbox_before, inbox)},
                       {"resent_tasks", loop_->resent_tasks()}};

@@ -141,6 +141,8 @@ class TrainingSession {
   uint64_t version_ = 0;
   uint64_t env_steps_ = 0;
   double learner_seconds_ = 0;  // in optimizer updates (forward, backward, step)
+  // cpu_base_ + this process's CPU time = the run's (resumed runs add up).
+  double cpu_base_ = 0;
   double started_ = 0;
   uint64_t next_task_id_ = 1;
   RunStateStore store_;

@@ -68,7 +68,10 @@ def cost(lines):
     # From the first update on (the counters are cumulative; in-phase
     # evaluations are included).
     actor = actor_seconds(last) - actor_seconds(ft[0])
-    return {"wall": last["wall_seconds"] - w0 - evals, "env_steps": last["env_steps"] - s0,
+    cpu = None
+    if "cpu_seconds" in last and start is not None and "cpu_seconds" in start:
+        cpu = last["cpu_seconds"] - start["cpu_seconds"]  # evaluations included
+    return {"cpu": cpu, "wall": last["wall_seconds"] - w0 - evals, "env_steps": last["env_steps"] - s0,
             "updates": len(ft), "learner_busy": last["learner_seconds"] - ft[0]["learner_seconds"],
             "actors_busy": actor}
 
@@ -363,7 +366,8 @@ def main():
             c = cost(lines)
             if c:
                 for k, v in c.items():
-                    costs.setdefault((method, k), {})[seed] = v
+                    if v is not None:
+                        costs.setdefault((method, k), {})[seed] = v
     out = []
     out.append("# Results: IL vs DAgger vs Rect only vs GRPO only vs BudVLN\n")
     out.append("Produced by `scripts/experiments` (runs under `" + a.root + "`, configs in "
@@ -386,15 +390,17 @@ def main():
                "in-phase evaluations' wall time taken out. Busy seconds (from the first update): "
                "the learner's optimizer updates, and the actors' render, env, inference and "
                "transport sections summed over actors (thread wall time; in-phase evaluations "
-               "included, the run does not record them apart).\n")
+               "included, the run does not record them apart). Process CPU: the CPU time of the "
+               "run's process (in-process actors included) over the fine-tuning phase, "
+               "evaluations included; '-' for runs made before it was recorded.\n")
     out.append("| method | wall time (min) | env steps | learner updates | learner busy (s) | "
-               "actors busy (s) |")
-    out.append("|---|---|---|---|---|---|")
+               "actors busy (s) | process CPU (s) |")
+    out.append("|---|---|---|---|---|---|---|")
     for method, label in ROWS[1:]:
         def c(key, scale=1.0, digits=0):
             return mean_sd(list(costs.get((method, key), {}).values()), scale, digits)
         out.append(f"| {label} | {c('wall', 1 / 60, 1)} | {c('env_steps')} | {c('updates')} | "
-                   f"{c('learner_busy')} | {c('actors_busy')} |")
+                   f"{c('learner_busy')} | {c('actors_busy')} | {c('cpu')} |")
     png = os.path.join(os.path.dirname(a.out), "results_curves.png")
     if curves(a.root, png):
         out.append("\n![SR and SPL on val_unseen against fine-tuning wall time and env steps]"

@@ -72,7 +72,7 @@ inline std::vector<std::string> Timeless(const std::vector<nlohmann::json>& metr
   std::vector<std::string> out;
   for (nlohmann::json j : metrics) {
     for (const char* key : {"wall_seconds", "learner_seconds", "actors", "inbox", "resent_tasks",
-                            "rejected_samples", "weights_latency"}) {
+                            "rejected_samples", "weights_latency", "cpu_seconds"}) {
       j.erase(key);
     }
     out.push_back(j.dump());

@@ -24,7 +24,7 @@ RunState Sample() {
   s.evaluations["eval/pretrained/val_unseen"] = m;
   s.phase = PhaseProgress{"finetune", 25, {2, 17, 901}, 3, true};
   s.version = 177, s.env_steps = 123456789, s.next_task_id = 901;
-  s.wall_seconds = 61.5, s.metrics_lines = 177, s.learner_seconds = 12.25;
+  s.wall_seconds = 61.5, s.metrics_lines = 177, s.learner_seconds = 12.25, s.cpu_seconds = 99.5;
   s.actor_totals.env_steps = 999, s.actor_totals.oracle_steps = 77, s.actor_totals.groups = 5;
   s.actor_totals.probe_ends[static_cast<int>(EndReason::kStall)] = 3;
   s.actor_totals.seconds_transport = 0.125;
@@ -48,6 +48,7 @@ TEST(RunStateTest, SaveThenLoadGivesBackEveryField) {
   EXPECT_EQ(back->wall_seconds, 61.5);
   EXPECT_EQ(back->metrics_lines, 177u);
   EXPECT_EQ(back->learner_seconds, 12.25);
+  EXPECT_EQ(back->cpu_seconds, 99.5);
   EXPECT_EQ(back->actor_totals.env_steps, 999u);
   EXPECT_EQ(back->actor_totals.oracle_steps, 77u);
   EXPECT_EQ(back->actor_totals.groups, 5u);
