@@ -123,15 +123,18 @@ def run_case(bin_, pin, config, mode, n, envs, updates, work, timeout):
 
 
 def summarize(lines, cpu, cores):
-    """The case's figures, from its first to its last update."""
+    """The case's figures, from its first to its last update whose line the
+    CPU sampler saw appear (normally the first and the last)."""
+    sampled = [i for i, j in enumerate(lines) if j["update"] in cpu]
+    if len(sampled) < 2:
+        fail(f"the CPU time was sampled at {len(sampled)} update(s); need 2 (updates too fast?)")
+    lines = lines[sampled[0]:sampled[-1] + 1]
     a, b = lines[0], lines[-1]
     wall = b["wall_seconds"] - a["wall_seconds"]
     body = lines[1:]  # the updates inside the measured interval
     roles = {k: b["actors"]["seconds"][k] - a["actors"]["seconds"][k]
              for k in ("render", "env", "inference", "transport")}
     roles["learner"] = b["learner_seconds"] - a["learner_seconds"]
-    if a["update"] not in cpu or b["update"] not in cpu:
-        fail(f"the CPU time at updates {a['update']} and {b['update']} was not sampled")
     used = cpu[b["update"]] - cpu[a["update"]]  # sampled when those lines appeared
     available = cores * wall
     share = {k: v / available for k, v in roles.items()}
@@ -144,7 +147,7 @@ def summarize(lines, cpu, cores):
     lat = [j["weights_latency"] for j in body if j["weights_latency"]["samples"] > 0]
     samples = sum(x["samples"] for x in lat)
     return {
-        "updates": len(lines),
+        "updates": len(lines),  # those measured
         "wall_seconds": wall,
         "updates_per_s": len(body) / wall,
         "env_steps_generated_per_s": (b["actors"]["env_steps"] - a["actors"]["env_steps"]) / wall,
