@@ -169,9 +169,14 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   ExpectEachTaskCountedOnce("processes");
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
-  // Processes that ended cleanly leave no Fast DDS shared-memory files.
+  // Processes that ended cleanly leave no Fast DDS shared-memory files
+  // (files that other tests' live processes map are theirs).
+  std::set<std::string> added;
   for (const std::string& f : transport::testing::ShmGuard::List()) {
-    EXPECT_TRUE(shm_before.count(f) != 0) << "left behind: " << f;
+    if (shm_before.count(f) == 0) added.insert(f);
+  }
+  for (const std::string& f : transport::testing::ShmGuard::Unmapped(added)) {
+    ADD_FAILURE() << "left behind: " << f;
   }
 }
 

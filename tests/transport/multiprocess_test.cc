@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <map>
@@ -90,13 +91,13 @@ TEST(MultiProcess, TenThousandRolloutsFromFourWritersArriveExactlyOnce) {
   EXPECT_EQ(reader->Take(&r, milliseconds(200)), ReadResult::kTimeout);
 }
 
-// transport.shared_memory: off, rollouts cross processes over UDP and no
-// Fast DDS shared-memory file appears; on (the default), data-sharing makes
-// some (so the check can fail).
+// transport.shared_memory: off, rollouts cross processes over UDP and
+// neither process maps a Fast DDS shared-memory file; on (the default),
+// data-sharing maps some (so the check can fail). Mappings, not /dev/shm
+// listings: other tests may be making files at the same time.
 TEST(MultiProcess, SharedMemoryOffCrossesProcessesWithoutSharedMemoryFiles) {
   testing::ShmGuard shm;
   for (const bool shared : {false, true}) {
-    const std::set<std::string> before = testing::ShmGuard::List();
     TransportConfig config;
     config.domain_id = testing::FreshDomainId();
     config.profile = "loopback";
@@ -109,16 +110,15 @@ TEST(MultiProcess, SharedMemoryOffCrossesProcessesWithoutSharedMemoryFiles) {
     const pid_t peer = Spawn(args);
     int received = 0;
     Rollout r;
-    std::set<std::string> during;
+    std::set<std::string> added;
     while (received < 200 && reader->Take(&r, milliseconds(30000)) == ReadResult::kOk) {
-      if (++received == 100) during = testing::ShmGuard::List();
+      if (++received == 100) {  // both processes are at work
+        added = testing::ShmGuard::MappedBy(getpid());
+        for (const std::string& f : testing::ShmGuard::MappedBy(peer)) added.insert(f);
+      }
     }
     EXPECT_EQ(Wait(peer), 0);
     EXPECT_EQ(received, 200) << "shared_memory " << shared;
-    std::set<std::string> added;
-    for (const std::string& f : during) {
-      if (before.count(f) == 0) added.insert(f);
-    }
     if (shared) {
       EXPECT_FALSE(added.empty()) << "data-sharing made no shared-memory file";
     } else {

@@ -13,18 +13,21 @@ bool IsFastDdsShm(std::string_view name) {
   return name.starts_with("fastrtps_") || name.starts_with("fast_datasharing");
 }
 
+// The /dev/shm paths one process (its /proc entry) maps.
+void AddMapped(const fs::path& proc, std::set<std::string>* mapped) {
+  std::ifstream maps(proc / "maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    const size_t at = line.find("/dev/shm/");
+    if (at != std::string::npos) mapped->insert(line.substr(at + 9));
+  }
+}
+
 // Every /dev/shm path mapped by a live process.
 std::set<std::string> MappedShm() {
   std::set<std::string> mapped;
   std::error_code ec;
-  for (const auto& proc : fs::directory_iterator("/proc", ec)) {
-    std::ifstream maps(proc.path() / "maps");
-    std::string line;
-    while (std::getline(maps, line)) {
-      const size_t at = line.find("/dev/shm/");
-      if (at != std::string::npos) mapped.insert(line.substr(at + 9));
-    }
-  }
+  for (const auto& proc : fs::directory_iterator("/proc", ec)) AddMapped(proc.path(), &mapped);
   return mapped;
 }
 
@@ -40,17 +43,38 @@ std::set<std::string> ShmGuard::List() {
   return names;
 }
 
-ShmGuard::ShmGuard() : before_(List()) {}
-
-ShmGuard::~ShmGuard() {
+std::set<std::string> ShmGuard::Unmapped(const std::set<std::string>& names) {
   const std::set<std::string> mapped = MappedShm();
-  for (const std::string& name : List()) {
-    if (before_.count(name) || mapped.count(name)) continue;
+  std::set<std::string> out;
+  for (const std::string& name : names) {
+    if (mapped.count(name)) continue;
     // A lock file's segment may be mapped under its base name.
     std::string base = name;
     if (const size_t el = base.find("_el"); el != std::string::npos) base.resize(el);
     if (const size_t sl = base.find("_sl"); sl != std::string::npos) base.resize(sl);
     if (base != name && mapped.count(base)) continue;
+    out.insert(name);
+  }
+  return out;
+}
+
+std::set<std::string> ShmGuard::MappedBy(int pid) {
+  std::set<std::string> mapped, out;
+  AddMapped(fs::path("/proc") / std::to_string(pid), &mapped);
+  for (const std::string& name : mapped) {
+    if (IsFastDdsShm(name)) out.insert(name);
+  }
+  return out;
+}
+
+ShmGuard::ShmGuard() : before_(List()) {}
+
+ShmGuard::~ShmGuard() {
+  std::set<std::string> added;
+  for (const std::string& name : List()) {
+    if (!before_.count(name)) added.insert(name);
+  }
+  for (const std::string& name : Unmapped(added)) {
     std::error_code ec;
     fs::remove(fs::path("/dev/shm") / name, ec);
   }

@@ -19,6 +19,12 @@ class ShmGuard {
 
   // Fast DDS shared-memory files present now.
   static std::set<std::string> List();
+  // Those of `names` that no live process maps (a lock file counts as mapped
+  // when its segment is): left behind, unless a process is about to map
+  // them. Other tests' live processes map theirs.
+  static std::set<std::string> Unmapped(const std::set<std::string>& names);
+  // The Fast DDS shared-memory files process `pid` maps now.
+  static std::set<std::string> MappedBy(int pid);
 
  private:
   std::set<std::string> before_;
