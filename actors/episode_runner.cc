@@ -146,7 +146,10 @@ Action EpisodeRunner::Advance(const TickInput& in) {
       label = static_cast<uint8_t>(action);
       ++counters_.oracle_steps;
       break;
-    default:
+    case Phase::kIdle:
+    case Phase::kWaitingForMembers:
+    case Phase::kHelperDone:
+    case Phase::kFinished:
       BUDVLN_CHECK(false);
   }
   Record(in, action, logprobs, label);

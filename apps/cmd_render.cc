@@ -175,11 +175,10 @@ void RenderVideo(const RenderArgs& a, const env::RenderConfig& rc, const env::En
       a.scene.empty() ? ec.scenes_dir + "/" + episode->scene_id : a.scene;
   auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(scene_path)));
   const std::vector<Pose> poses =
-      a.predictions.empty()
-          ? env::PosesAlongPath(episode->reference_path,
-                                env::YawOfQuaternion(episode->start_rotation), ec.forward_step_m,
-                                ec.turn_deg)
-          : AgentPoses(a.predictions, *episode);
+      a.predictions.empty() ? env::PosesAlongPath(episode->reference_path,
+                                                  env::YawOfQuaternion(episode->start_rotation),
+                                                  ec.forward_step_m, ec.turn_deg)
+                            : AgentPoses(a.predictions, *episode);
   if (!a.strip.empty()) {
     WriteStrip(renderer.get(), poses, a.strip_frames, rc.width, rc.height, a.strip);
   }
@@ -217,8 +216,9 @@ void Run(const RenderArgs& a) {
 
 void RegisterRenderCommand(CLI::App* app) {
   auto* cmd = app->add_subcommand(
-      "render", "Render a scene from a pose to PNG, or an episode (reference or agent path) to a "
-                "video and a frame strip");
+      "render",
+      "Render a scene from a pose to PNG, or an episode (reference or agent path) to a "
+      "video and a frame strip");
   static RenderArgs args;
   AddConfigOptions(cmd, &args.config);
   cmd->add_option("--scene", args.scene, "Scene .glb (or 'demo': the 10-room demo house)");

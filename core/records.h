@@ -208,7 +208,7 @@ struct Weights {
   // When the learner wrote them, seconds since the Unix epoch on its clock:
   // actors report how long the broadcast took (Status::weights_latency_seconds).
   double published_at = 0;
-  std::vector<float> parameters;   // one flat buffer
+  std::vector<float> parameters;  // one flat buffer
 };
 
 // What the learner tells every actor (DESIGN.md "control" topic). Each command

@@ -69,7 +69,6 @@ void LearnerLoop::PollStatus() {
     }
     a.slots = s.slots;
     a.weights_version = s.weights_version;
-    a.weights_latency_seconds = s.weights_latency_seconds;
     a.env_steps = s.env_steps;
     a.last_seen = now;
     a.leaving = s.slots == 0;

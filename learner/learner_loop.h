@@ -43,7 +43,6 @@ struct LiveActor {
   std::chrono::steady_clock::time_point last_seen;
   Status last;                  // its latest heartbeat (counters since it started)
   double steps_per_second = 0;  // env steps between its last two heartbeats
-  double weights_latency_seconds = 0;  // how long its current weights took to arrive
   bool leaving = false;         // announced 0 slots: draining, then gone
 };
 

@@ -60,7 +60,7 @@ struct RunState {
   // CPU time of the learner process (all its threads: in-process actors
   // included), summed over the processes a resumed run went through.
   double cpu_seconds = 0;
-  Status actor_totals;         // what the actors consumed (LearnerLoop::totals())
+  Status actor_totals;  // what the actors consumed (LearnerLoop::totals())
 
   bool Finished(const std::string& stage) const;
 };

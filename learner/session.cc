@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -208,7 +208,7 @@ void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, i
   state_.wall_seconds = NowSeconds() - started_;
   state_.metrics_lines = run_->metrics_lines();
   state_.learner_seconds = learner_seconds_;
-  state_.cpu_seconds = cpu_base_ + ProcessCpuSeconds();
+  state_.cpu_seconds = CpuSeconds();
   state_.actor_totals = loop_->totals();
   std::string trained, optimizer, aggregated;
   if (trainer) {
@@ -519,7 +519,7 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"env_steps", env_steps_},
       {"weights_latency", LatencyJson(loop_->TakeWeightsLatencies())},
       {"learner_seconds", learner_seconds_},
-      {"cpu_seconds", cpu_base_ + ProcessCpuSeconds()},
+      {"cpu_seconds", CpuSeconds()},
       {"actors", ActorTotalsJson(loop_->totals())},
       {"inbox", inbox},
       {"resent_tasks", loop_->resent_tasks()},
@@ -529,6 +529,8 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
   j.update(extra);
   run_->AppendMetrics(j.dump());
 }
+
+double TrainingSession::CpuSeconds() const { return cpu_base_ + ProcessCpuSeconds(); }
 
 EvalSummary TrainingSession::Evaluate(const std::string& split, const std::string& tag) {
   const std::string stage = "eval/" + tag + "/" + split;
@@ -634,7 +636,7 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
                       {"version", version_},
                       {"env_steps", env_steps_},
                       {"wall_seconds", NowSeconds() - started_},
-                      {"cpu_seconds", cpu_base_ + ProcessCpuSeconds()},
+                      {"cpu_seconds", CpuSeconds()},
                       {"metrics", MeanMetricsJson(summary.mean)},
                       {"inbox", InboxDelta(inbox_before, inbox)},
                       {"resent_tasks", loop_->resent_tasks()}};

@@ -143,6 +143,7 @@ class TrainingSession {
   double learner_seconds_ = 0;  // in optimizer updates (forward, backward, step)
   // cpu_base_ + this process's CPU time = the run's (resumed runs add up).
   double cpu_base_ = 0;
+  double CpuSeconds() const;  // the run's CPU time so far
   double started_ = 0;
   uint64_t next_task_id_ = 1;
   RunStateStore store_;

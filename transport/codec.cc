@@ -343,12 +343,12 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
     r->groups = s->Get<uint64_t>("groups");
     r->rectifications = s->Get<uint64_t>("rectifications");
     for (uint64_t& v : r->probe_ends) v = s->Get<uint64_t>("probe_ends");
-    const std::pair<double*, const char*> times[] = {{&r->seconds_render, "seconds_render"},
-                                                     {&r->seconds_env, "seconds_env"},
-                                                     {&r->seconds_inference, "seconds_inference"},
-                                                     {&r->seconds_transport, "seconds_transport"},
-                                                     {&r->weights_latency_seconds,
-                                                      "weights_latency_seconds"}};
+    const std::pair<double*, const char*> times[] = {
+        {&r->seconds_render, "seconds_render"},
+        {&r->seconds_env, "seconds_env"},
+        {&r->seconds_inference, "seconds_inference"},
+        {&r->seconds_transport, "seconds_transport"},
+        {&r->weights_latency_seconds, "weights_latency_seconds"}};
     for (const auto& [v, name] : times) {
       *v = s->Get<double>(name);
       if (!std::isfinite(*v) || *v < 0) Reject(RejectReason::kNonFinite, name);

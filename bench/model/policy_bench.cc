@@ -137,7 +137,7 @@ void TrainBench(benchmark::State& state, bool frozen) {
   for (auto& a : actions) a = static_cast<int32_t>(rng.UniformInt(kNumActions));
   StepObs<float> step_obs;
   (frozen ? step_obs.features : step_obs.pixels) = obs.data();
-  TrajectoryBatch<float> batch{T, B, lengths.data(), step_obs, actions.data(), tokens.data(),
+  TrajectoryBatch<float> batch{T,      B, lengths.data(), step_obs, actions.data(), tokens.data(),
                                kTokens};
   Policy::Cache cache;
   std::vector<float> logits(size_t(T) * B * kNumActions);
@@ -158,9 +158,9 @@ void TrainBench(benchmark::State& state, bool frozen) {
   state.SetItemsProcessed(state.iterations() * T * B);
   // Backward costs about twice the forward products (the frozen encoder
   // runs neither: its share is left out).
-  const double per_step = frozen ? double(policy.ForwardFlopsPerStep(kTokens) -
-                                          policy.EncoderFlopsPerFrame())
-                                 : double(policy.ForwardFlopsPerStep(kTokens));
+  const double per_step =
+      frozen ? double(policy.ForwardFlopsPerStep(kTokens) - policy.EncoderFlopsPerFrame())
+             : double(policy.ForwardFlopsPerStep(kTokens));
   ReportFlops(state, 3.0 * per_step * T * B);
 }
 

@@ -59,8 +59,8 @@ TEST_F(ActorCoreTest, HelpedGroupMembersGiveTheSequentialGroups) {
   ActorConfig c;
   c.envs = 8;
   c.help_groups = false;
-  ActorCore off(c, testing::TinyModel(), env::EnvConfig{}, testing::SmallRender(),
-                TriggerConfig{}, world_.Lookup(), world_.cache(), &two_);
+  ActorCore off(c, testing::TinyModel(), env::EnvConfig{}, testing::SmallRender(), TriggerConfig{},
+                world_.Lookup(), world_.cache(), &two_);
   ExpectSameRollouts(ref, off.Run(tasks));
   EXPECT_EQ(off.counters().runners.helped_members, 0u);
 }

@@ -200,8 +200,9 @@ TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
                std::string::npos;
   };
   const auto resume = [&] {
-    std::printf("Fast DDS ended the learner (a killed actor held its shared-memory mutex): "
-                "resuming it\n");
+    std::printf(
+        "Fast DDS ended the learner (a killed actor held its shared-memory mutex): "
+        "resuming it\n");
     learner_log = "learner-resumed" + std::to_string(++resumes);
     learner = Start("learner" + common + " --resume", learner_log);
   };

@@ -88,10 +88,10 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   const std::string episode = p.begin().key();
   const size_t steps = p.begin().value().size();
   const fs::path strip = runs_.path() / "strip.png", video = runs_.path() / "agent.avi";
-  const auto render = RunBudvln("render --config " + config.string() + " --dataset " +
-                                data_->path().string() + " --split train --episode " + episode +
-                                " --predictions " + predictions.string() + " --strip " +
-                                strip.string() + " --strip-frames 4 --video " + video.string());
+  const auto render =
+      RunBudvln("render --config " + config.string() + " --dataset " + data_->path().string() +
+                " --split train --episode " + episode + " --predictions " + predictions.string() +
+                " --strip " + strip.string() + " --strip-frames 4 --video " + video.string());
   ASSERT_EQ(render.code, 0) << render.err;
   EXPECT_NE(render.out.find(std::to_string(steps) + " frames of 64x64 at 10.0 fps (agent path"),
             std::string::npos)

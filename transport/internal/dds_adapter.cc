@@ -5,12 +5,12 @@
 // fastddsgen 3 generates different type-support names.
 #include "transport/internal/dds_adapter.h"
 
-#include <algorithm>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -148,25 +148,24 @@ dds::DomainParticipant* NewParticipant(const ParticipantOptions& o,
     for (const std::string& a : o.interfaces) udp->interfaceWhiteList.push_back(a);
     qos.transport().user_transports.clear();
     qos.transport().user_transports.push_back(udp);
-    if (o.shared_memory) {
-      qos.transport().user_transports.push_back(
-          std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-    }
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     qos.transport().use_builtin_transports = false;
-  } else if (!o.shared_memory && qos.transport().use_builtin_transports) {
+  }
+  if (!o.shared_memory && qos.transport().use_builtin_transports) {
     // The builtin transports are UDPv4 and SHM: keep UDPv4 only.
     qos.transport().user_transports.clear();
     qos.transport().user_transports.push_back(
         std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     qos.transport().use_builtin_transports = false;
   } else if (!o.shared_memory) {
-    // A profile with its own transports: drop any SHM one.
+    // Explicit transports (the profile's or the interfaces'): drop any SHM one.
     auto& t = qos.transport().user_transports;
     t.erase(std::remove_if(t.begin(), t.end(),
                            [](const auto& d) {
                              return std::dynamic_pointer_cast<
-                                        eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
-                                        d) != nullptr;
+                                        eprosima::fastdds::rtps::SharedMemTransportDescriptor>(d) !=
+                                    nullptr;
                            }),
             t.end());
   }
