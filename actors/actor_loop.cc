@@ -57,8 +57,9 @@ void ActorLoop::Heartbeat(bool force) {
   s.env_steps = c.runners.env_steps;
   s.episodes = c.runners.episodes;
   s.rollouts = sent_;
-  s.rejected_samples = tasks_->stats().total_rejected() + weights_->stats().total_rejected() +
-                       control_->stats().total_rejected();
+  for (const transport::ReaderStats& r : {tasks_->stats(), weights_->stats(), control_->stats()}) {
+    for (int i = 0; i < kNumRejectReasons; ++i) s.rejected_samples[i] += r.rejected[i];
+  }
   s.wall_seconds = std::chrono::duration<double>(now - started_).count();
   s.oracle_steps = c.runners.oracle_steps;
   s.groups = c.runners.groups;
@@ -69,6 +70,7 @@ void ActorLoop::Heartbeat(bool force) {
   s.seconds_inference = c.seconds_inference;
   s.seconds_transport = seconds_transport_;
   s.weights_latency_seconds = weights_latency_;
+  s.weights_skipped = weights_skipped_;
   status_->Write(s, kPoll);  // best effort: a missed heartbeat is repaired by the next
 }
 
@@ -84,7 +86,16 @@ void ActorLoop::DrainWeights() {
   if (next_weights_ && core_->Idle() &&
       (weights_stale_ || next_weights_->version > core_->weights_version())) {
     try {
+      const uint64_t installed = core_->weights_version();
       core_->SetWeights(*next_weights_);
+      // Versions are consecutive; a gap is versions this actor never ran.
+      // (After a learner restart versions start again: no gap to count.)
+      const uint64_t v = next_weights_->version;
+      if (!weights_stale_ && installed > 0 && v > installed + 1) {
+        weights_skipped_ += v - installed - 1;
+        spdlog::debug("actor {:016x}: weights v{} after v{}: {} version(s) skipped", run_id_, v,
+                      installed, v - installed - 1);
+      }
       weights_stale_ = false;
       weights_latency_ = next_weights_latency_;
       Heartbeat(true);  // the learner learns at once that this actor has them

@@ -62,6 +62,7 @@ class ActorLoop {
   std::unique_ptr<Weights> next_weights_;  // newest received, not yet applied
   double next_weights_latency_ = 0;        // its publish -> take time
   double weights_latency_ = 0;             // that of the weights the core runs
+  uint64_t weights_skipped_ = 0;           // published versions never installed
   std::atomic<bool> stop_{false};
   bool draining_ = false;  // a kStop arrived: no new tasks
   uint64_t control_sequence_ = 0;

@@ -72,6 +72,24 @@ inline constexpr int kNumGroRoutes = 3;
 enum class ObsKind : uint8_t { kNone = 0, kPixels = 1, kFeatures = 2 };
 inline constexpr int kNumObsKinds = 3;
 
+// What an evaluation hides from the policy, to measure how much it relies
+// on it: kInstruction replaces every word by the unknown token (the length
+// stays), kVision every frame by a uniform grey one (data.eval_blind).
+enum class Blind : uint8_t { kNone = 0, kInstruction = 1, kVision = 2 };
+inline constexpr int kNumBlinds = 3;
+// "none", "instruction", "vision".
+constexpr const char* BlindName(Blind b) {
+  switch (b) {
+    case Blind::kNone:
+      return "none";
+    case Blind::kInstruction:
+      return "instruction";
+    case Blind::kVision:
+      return "vision";
+  }
+  return "?";
+}
+
 struct Task {
   uint64_t task_id = 0;  // unique within a learner run
   std::string split;     // dataset split the episode belongs to
@@ -96,6 +114,7 @@ struct Task {
   // What training rollouts carry per step: kPixels (RGB frames) or kFeatures
   // (the visual encoder's features, when the learner keeps it frozen).
   ObsKind observations = ObsKind::kPixels;
+  Blind blind = Blind::kNone;  // an ablation: what the policy is not shown
 };
 
 // How a trajectory ended.
@@ -229,6 +248,10 @@ struct Control {
   std::string argument;          // free-form detail, e.g. the split to evaluate
 };
 
+// How many reasons a reader has to drop a received sample (the reasons are
+// transport::RejectReason, transport/reject.h).
+inline constexpr int kNumRejectReasons = 9;
+
 // Heartbeat of an actor.
 struct Status {
   uint64_t actor_run_id = 0;
@@ -239,7 +262,8 @@ struct Status {
   uint64_t env_steps = 0;        // counters since the actor started
   uint64_t episodes = 0;
   uint64_t rollouts = 0;
-  uint64_t rejected_samples = 0;  // received samples that failed validation
+  // Received samples that failed validation, by transport::RejectReason.
+  std::array<uint64_t, kNumRejectReasons> rejected_samples{};
   double wall_seconds = 0;
   uint64_t oracle_steps = 0;  // actions chosen by the oracle
   uint64_t groups = 0, rectifications = 0;
@@ -252,6 +276,10 @@ struct Status {
   // this actor's taking it, on the two hosts' clocks (so only as exact as
   // their agreement; one host: exact). 0 before the first weights.
   double weights_latency_seconds = 0;
+  // Published weight versions this actor never ran: a newer one had arrived
+  // before it could install them (normal while it is busy with a rollout
+  // when the learner publishes twice), or it missed them.
+  uint64_t weights_skipped = 0;
 };
 
 }  // namespace budvln

@@ -29,8 +29,12 @@ LearnerLoop::LearnerLoop(transport::Transport* transport, const LoopOptions& opt
       rollouts_(transport->MakeReader<Rollout>()),
       status_(transport->MakeReader<Status>()) {}
 
-uint64_t LearnerLoop::bad_samples() const {
-  return rollouts_->stats().total_rejected() + status_->stats().total_rejected();
+transport::RejectCounts LearnerLoop::bad_samples() const {
+  transport::RejectCounts n{};
+  for (const transport::ReaderStats& r : {rollouts_->stats(), status_->stats()}) {
+    for (int i = 0; i < kNumRejectReasons; ++i) n[i] += r.rejected[i];
+  }
+  return n;
 }
 
 void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
@@ -110,6 +114,10 @@ void LearnerLoop::Accumulate(const Status& s) {
   add(s.seconds_inference, prev.seconds_inference, &totals_.seconds_inference);
   add(s.seconds_transport, prev.seconds_transport, &totals_.seconds_transport);
   add(s.wall_seconds, prev.wall_seconds, &totals_.wall_seconds);
+  for (int i = 0; i < kNumRejectReasons; ++i) {
+    add(s.rejected_samples[i], prev.rejected_samples[i], &totals_.rejected_samples[i]);
+  }
+  add(s.weights_skipped, prev.weights_skipped, &totals_.weights_skipped);
   if (s.wall_seconds >= prev.wall_seconds) prev = s;
 }
 

@@ -104,7 +104,8 @@ class LearnerLoop {
   // version it installed, from Publish() to that actor's taking them
   // (Status::weights_latency_seconds).
   std::vector<double> TakeWeightsLatencies() { return std::exchange(latencies_, {}); }
-  uint64_t bad_samples() const;
+  // Samples the learner's own readers (rollouts, status) dropped, by reason.
+  transport::RejectCounts bad_samples() const;
 
  private:
   void PollStatus();

@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/run_dir.h"
+#include "transport/reject.h"
 
 namespace budvln::learner {
 
@@ -60,6 +61,14 @@ env::MeanMetrics MeanMetricsFromJson(const nlohmann::json& j, const std::string&
   return m;
 }
 
+nlohmann::json RejectedJson(const std::array<uint64_t, kNumRejectReasons>& counts) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int i = 0; i < kNumRejectReasons; ++i) {
+    j[transport::RejectReasonName(static_cast<transport::RejectReason>(i))] = counts[i];
+  }
+  return j;
+}
+
 nlohmann::json ActorTotalsJson(const Status& t) {
   nlohmann::json ends = nlohmann::json::object();
   for (int i = 0; i < kNumEndReasons; ++i) {
@@ -72,6 +81,8 @@ nlohmann::json ActorTotalsJson(const Status& t) {
           {"groups", t.groups},
           {"rectifications", t.rectifications},
           {"probe_ends", ends},
+          {"rejected_samples", RejectedJson(t.rejected_samples)},
+          {"weights_skipped", t.weights_skipped},
           {"seconds",
            {{"render", t.seconds_render},
             {"env", t.seconds_env},
@@ -100,6 +111,16 @@ Status ActorTotalsFromJson(const nlohmann::json& j, const std::string& source) {
   t.seconds_inference = Get<double>(seconds, "inference", ssource);
   t.seconds_transport = Get<double>(seconds, "transport", ssource);
   t.wall_seconds = Get<double>(seconds, "wall", ssource);
+  // Since wire version 4; a run state written before has neither (zero).
+  if (j.contains("rejected_samples")) {
+    const auto rejected = Get<nlohmann::json>(j, "rejected_samples", source);
+    for (int i = 0; i < kNumRejectReasons; ++i) {
+      const std::string name(transport::RejectReasonName(static_cast<transport::RejectReason>(i)));
+      t.rejected_samples[i] = Get<uint64_t>(rejected, name.c_str(), source + ": rejected_samples");
+    }
+  }
+  if (j.contains("weights_skipped"))
+    t.weights_skipped = Get<uint64_t>(j, "weights_skipped", source);
   return t;
 }
 

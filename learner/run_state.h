@@ -75,6 +75,9 @@ env::MeanMetrics MeanMetricsFromJson(const nlohmann::json& j, const std::string&
 // oracle_steps, episodes, rollouts, groups, rectifications, probe_ends (by
 // EndReasonName) and seconds {render, env, inference, transport, wall}.
 nlohmann::json ActorTotalsJson(const Status& totals);
+// Rejected-sample counts as {reason name: count}, every reason
+// (transport::RejectReasonName).
+nlohmann::json RejectedJson(const std::array<uint64_t, kNumRejectReasons>& counts);
 Status ActorTotalsFromJson(const nlohmann::json& j, const std::string& source);
 
 class RunStateStore {

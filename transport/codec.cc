@@ -207,6 +207,7 @@ void Encode(const Task& r, std::vector<uint8_t>* out) {
   s.Put<int32_t>(r.group_size);
   s.Put<uint8_t>(static_cast<uint8_t>(r.route));
   s.Put<uint8_t>(static_cast<uint8_t>(r.observations));
+  s.Put<uint8_t>(static_cast<uint8_t>(r.blind));
 }
 
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
@@ -234,6 +235,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
     r->route = GetEnum<GroRoute>(s, kNumGroRoutes, "route");
     r->observations = GetEnum<ObsKind>(s, kNumObsKinds, "observations");
     if (r->observations == ObsKind::kNone) Reject(RejectReason::kBadEnum, "observations");
+    r->blind = GetEnum<Blind>(s, kNumBlinds, "blind");
   });
 }
 
@@ -311,9 +313,8 @@ void Encode(const Status& r, std::vector<uint8_t>* out) {
   s.PutString(r.host);
   s.Put<int32_t>(r.pid);
   s.Put<int32_t>(r.slots);
-  for (uint64_t v : {r.weights_version, r.env_steps, r.episodes, r.rollouts, r.rejected_samples}) {
-    s.Put<uint64_t>(v);
-  }
+  for (uint64_t v : {r.weights_version, r.env_steps, r.episodes, r.rollouts}) s.Put<uint64_t>(v);
+  for (uint64_t v : r.rejected_samples) s.Put<uint64_t>(v);
   s.Put<double>(r.wall_seconds);
   for (uint64_t v : {r.oracle_steps, r.groups, r.rectifications}) s.Put<uint64_t>(v);
   for (uint64_t v : r.probe_ends) s.Put<uint64_t>(v);
@@ -321,6 +322,7 @@ void Encode(const Status& r, std::vector<uint8_t>* out) {
                    r.weights_latency_seconds}) {
     s.Put<double>(v);
   }
+  s.Put<uint64_t>(r.weights_skipped);
 }
 
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
@@ -334,7 +336,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
     r->env_steps = s->Get<uint64_t>("env_steps");
     r->episodes = s->Get<uint64_t>("episodes");
     r->rollouts = s->Get<uint64_t>("rollouts");
-    r->rejected_samples = s->Get<uint64_t>("rejected_samples");
+    for (uint64_t& v : r->rejected_samples) v = s->Get<uint64_t>("rejected_samples");
     r->wall_seconds = s->Get<double>("wall_seconds");
     if (!std::isfinite(r->wall_seconds) || r->wall_seconds < 0) {
       Reject(RejectReason::kNonFinite, "wall_seconds");
@@ -353,6 +355,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
       *v = s->Get<double>(name);
       if (!std::isfinite(*v) || *v < 0) Reject(RejectReason::kNonFinite, name);
     }
+    r->weights_skipped = s->Get<uint64_t>("weights_skipped");
   });
 }
 

@@ -30,8 +30,9 @@ namespace budvln::transport {
 
 inline constexpr uint32_t kWireMagic = 0x4E4C5642;  // "BVLN" read little-endian
 // 2: Status carries the actor's counters; 3: weights carry their publish
-// time and Status the broadcast latency.
-inline constexpr uint16_t kWireVersion = 3;
+// time and Status the broadcast latency; 4: Status counts rejected samples
+// by reason and the weight versions the actor skipped.
+inline constexpr uint16_t kWireVersion = 4;
 inline constexpr size_t kWireHeaderBytes = 8;
 
 // Limits a decoded record must respect (beyond the topic's message size).

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "core/records.h"
+
 namespace budvln::transport {
 
 enum class RejectReason : uint8_t {
@@ -24,9 +26,10 @@ enum class RejectReason : uint8_t {
                       // from a policy version newer than the learner published
   kIncomplete,        // a chunked message whose chunks did not all arrive
 };
-inline constexpr int kNumRejectReasons = 9;
+// core/records.h sizes Status::rejected_samples by kNumRejectReasons.
+static_assert(static_cast<int>(RejectReason::kIncomplete) + 1 == kNumRejectReasons);
 
-// Stable lower-case name, e.g. "non_finite" (used in status and logs).
+// Stable lower-case name, e.g. "non_finite" (used in metrics lines and logs).
 std::string_view RejectReasonName(RejectReason reason);
 
 // Rejected-sample counters indexed by RejectReason.

@@ -3,8 +3,9 @@
   budvln DDS profiles (Fast DDS 2.9 XML). QoS of the five topics of
   docs/design.md "Transport"; tests/transport checks they agree with
   transport/topics.cc. Override: point FASTRTPS_DEFAULT_PROFILES_FILE (or the
-  config key transport.profiles_file) at a file defining profiles of the same
-  names; profiles it defines win over these built-in ones.
+  config key transport.profiles_file) at a file of your own; it replaces these
+  built-in profiles (they are not merged), so start from a copy of this file:
+  a profile it lacks is an error naming that profile.
 
   Participant profiles (config key transport.profile):
     budvln_participant           default transports (UDPv4 + SHM), multicast discovery

@@ -271,12 +271,25 @@ TEST_F(DistributedTest, ABadPeerOnTheDomainIsCountedAndChangesNothing) {
   ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
   EXPECT_TRUE(actor.Wait(std::chrono::seconds(30))) << Tail("actor1");
   ExpectSameAsReference("peer");
-  uint64_t rejected = 0, unknown = 0;
+  // The peer's rollouts are well formed: those claiming a version the
+  // learner never published are rejected as bad_policy_version (and for no
+  // other reason), the others reach the inbox as unknown tasks.
+  uint64_t future = 0, other = 0, unknown = 0;
   for (const auto& j : Metrics("peer")) {
-    if (j.contains("rejected_samples")) rejected = j["rejected_samples"].get<uint64_t>();
+    if (j.contains("rejected_samples")) {
+      other = 0;
+      for (const auto& [reason, n] : j["rejected_samples"].items()) {
+        if (reason == "bad_policy_version") {
+          future = n.get<uint64_t>();
+        } else {
+          other += n.get<uint64_t>();
+        }
+      }
+    }
     unknown += j["inbox"]["unknown_task"].get<uint64_t>();
   }
-  EXPECT_GT(rejected + unknown, 0u) << "the peer's samples were not counted";
+  EXPECT_GT(future + unknown, 0u) << "the peer's samples were not counted";
+  EXPECT_EQ(other, 0u) << "well-formed rollouts rejected for another reason than their version";
 }
 
 TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {

@@ -1,4 +1,5 @@
-# Transport tests. `transport`: the wire codec (single-threaded). The rest are
+# Transport tests. `transport`: the wire codec and the chunk reassembler
+# (single-threaded). The rest are
 # concurrent (Fast DDS threads, several processes) and carry the 'concurrent'
 # label, so scripts/test also runs them under ThreadSanitizer.
 add_library(budvln_transport_testkit STATIC sample_records.cc shm_guard.cc)
@@ -7,7 +8,7 @@ target_link_libraries(budvln_transport_testkit PUBLIC budvln::core)
 budvln_apply_flags(budvln_transport_testkit)
 
 budvln_test(transport
-  SRCS codec_test.cc
+  SRCS codec_test.cc reassembler_test.cc
   DEPS budvln::transport budvln_transport_testkit
   TIMEOUT 60)
 

@@ -2,11 +2,18 @@
 // QoS of topics.h and DESIGN.md's table, and a bad profile choice is an Error.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
 #include "shm_guard.h"
 #include "transport/internal/dds_adapter.h"
 #include "transport/transport.h"
 
 namespace budvln::transport {
+namespace internal {
+extern const char kBuiltinProfiles[];  // configs/dds/budvln.xml, built in
+}
 namespace {
 
 TEST(Profiles, AgreeWithTheTopicTable) {
@@ -50,6 +57,72 @@ TEST(Profiles, UnknownChoicesAreErrors) {
   c.backend = "dds";
   c.domain_id = 233;
   EXPECT_THROW(Transport::Create(c), Error);
+}
+
+// The built-in profiles with the rollouts reader's max_samples changed to
+// `max_samples`, written to a file; without `rollouts_reader`, that profile
+// is left out altogether.
+std::string OverrideFile(const std::string& name, int max_samples, bool rollouts_reader = true) {
+  std::string xml = internal::kBuiltinProfiles;
+  const std::string begin = "<data_reader profile_name=\"budvln_rollouts_reader\">";
+  const size_t at = xml.find(begin);
+  const size_t end = xml.find("</data_reader>", at);
+  std::string reader = xml.substr(at, end - at);
+  const std::string from = "<max_samples>4096</max_samples>";
+  reader.replace(reader.find(from), from.size(),
+                 "<max_samples>" + std::to_string(max_samples) + "</max_samples>");
+  xml.replace(at, end - at, rollouts_reader ? reader : "<data_reader profile_name=\"unused\">");
+  const auto path =
+      std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".xml");
+  std::ofstream(path) << xml;
+  return path.string();
+}
+
+// Profiles load once per process, so each override is read in a child
+// process of its own (death tests, "threadsafe": the child re-runs only
+// this test from a fresh start).
+TEST(Profiles, AFileFromTheConfigReplacesTheBuiltInOnes) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::string file = OverrideFile("profiles-config", 1234);
+  EXPECT_EXIT(
+      {
+        const auto q = internal::ProfileQos(Spec(Topic::kRollouts), false, file);
+        std::exit(q.max_samples == 1234 ? 0 : 1);
+      },
+      ::testing::ExitedWithCode(0), "");
+  std::filesystem::remove(file);
+}
+
+TEST(Profiles, TheEnvironmentVariableReplacesTheBuiltInOnes) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::string file = OverrideFile("profiles-env", 777);
+  EXPECT_EXIT(
+      {
+        ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", file.c_str(), 1);
+        const auto q = internal::ProfileQos(Spec(Topic::kRollouts), false, "");
+        std::exit(q.max_samples == 777 ? 0 : 1);
+      },
+      ::testing::ExitedWithCode(0), "");
+  std::filesystem::remove(file);
+}
+
+// Replaced, not merged: an override must define every profile (start from a
+// copy of configs/dds/budvln.xml), and one it lacks is an Error naming it.
+TEST(Profiles, AnOverrideLackingAProfileIsAnErrorNamingIt) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::string file = OverrideFile("profiles-partial", 1, false);
+  EXPECT_EXIT(
+      {
+        try {
+          internal::ProfileQos(Spec(Topic::kRollouts), false, file);
+        } catch (const Error& e) {
+          std::fprintf(stderr, "%s\n", e.what());
+          std::exit(3);
+        }
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(3), "budvln_rollouts_reader");
+  std::filesystem::remove(file);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ Task MakeTask(Rng* rng) {
   t.group_size = static_cast<int32_t>(1 + rng->UniformInt(8));
   t.route = static_cast<GroRoute>(rng->UniformInt(kNumGroRoutes));
   t.observations = rng->UniformInt(2) ? ObsKind::kFeatures : ObsKind::kPixels;
+  t.blind = static_cast<Blind>(rng->UniformInt(kNumBlinds));
   return t;
 }
 
@@ -99,7 +100,7 @@ Status MakeStatus(Rng* rng) {
   s.env_steps = rng->Next() >> 20;
   s.episodes = rng->UniformInt(1000);
   s.rollouts = rng->UniformInt(1000);
-  s.rejected_samples = rng->UniformInt(10);
+  for (uint64_t& n : s.rejected_samples) n = rng->UniformInt(10);
   s.wall_seconds = rng->Uniform(0, 1000);
   s.oracle_steps = rng->Next() >> 24;
   s.groups = rng->UniformInt(500);
@@ -110,6 +111,7 @@ Status MakeStatus(Rng* rng) {
   s.seconds_inference = rng->Uniform(0, 100);
   s.seconds_transport = rng->Uniform(0, 100);
   s.weights_latency_seconds = rng->Uniform(0, 1);
+  s.weights_skipped = rng->UniformInt(3);
   return s;
 }
 
@@ -156,7 +158,8 @@ bool Same(const Task& a, const Task& b) {
          a.protocol == b.protocol && a.seed == b.seed && a.attempt == b.attempt &&
          a.dagger_beta == b.dagger_beta && a.policy_version == b.policy_version &&
          a.actor_run_id == b.actor_run_id && a.temperature == b.temperature &&
-         a.group_size == b.group_size && a.route == b.route && a.observations == b.observations;
+         a.group_size == b.group_size && a.route == b.route && a.observations == b.observations &&
+         a.blind == b.blind;
 }
 
 bool Same(const Rollout& a, const Rollout& b) {
@@ -184,7 +187,8 @@ bool Same(const Status& a, const Status& b) {
          a.rectifications == b.rectifications && a.probe_ends == b.probe_ends &&
          a.seconds_render == b.seconds_render && a.seconds_env == b.seconds_env &&
          a.seconds_inference == b.seconds_inference && a.seconds_transport == b.seconds_transport &&
-         a.weights_latency_seconds == b.weights_latency_seconds;
+         a.weights_latency_seconds == b.weights_latency_seconds &&
+         a.weights_skipped == b.weights_skipped;
 }
 
 bool Same(const Control& a, const Control& b) {

@@ -9,6 +9,22 @@ void Reassembler::Discard(uint64_t stream) {
   partial_.erase(it);
 }
 
+Reassembler::Partial& Reassembler::Stream(uint64_t stream) {
+  auto it = partial_.find(stream);
+  if (it == partial_.end()) {
+    if (partial_.size() >= max_streams_) {
+      auto stalest = partial_.begin();
+      for (auto s = partial_.begin(); s != partial_.end(); ++s) {
+        if (s->second.fed < stalest->second.fed) stalest = s;
+      }
+      Discard(stalest->first);
+    }
+    it = partial_.try_emplace(stream).first;
+  }
+  it->second.fed = ++feeds_;
+  return it->second;
+}
+
 bool Reassembler::Feed(const ChunkHeader& h, std::vector<uint8_t>* payload,
                        std::vector<uint8_t>* out) {
   const bool sane = h.count >= 1 && h.index < h.count && h.message_size <= max_bytes_ &&
@@ -22,12 +38,12 @@ bool Reassembler::Feed(const ChunkHeader& h, std::vector<uint8_t>* payload,
   }
   if (sane && h.count > 1 && h.index == 0) {
     Discard(h.stream_id);  // a message abandoned by its writer, if any
-    Partial& p = partial_[h.stream_id];
+    Partial& p = Stream(h.stream_id);
     p.message_id = h.message_id;
     p.count = h.count;
     p.data.reserve(h.message_size);
   }
-  Partial& p = partial_[h.stream_id];
+  Partial& p = Stream(h.stream_id);
   const bool fits = sane && h.count > 1 && p.message_id == h.message_id && !p.broken &&
                     p.next == h.index && p.count == h.count &&
                     p.data.size() + payload->size() <= h.message_size;
@@ -38,6 +54,7 @@ bool Reassembler::Feed(const ChunkHeader& h, std::vector<uint8_t>* payload,
     p = Partial{};
     p.message_id = h.message_id;
     p.broken = true;
+    p.fed = feeds_;
     return false;
   }
   p.data.insert(p.data.end(), payload->begin(), payload->end());

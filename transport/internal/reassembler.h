@@ -4,6 +4,11 @@
 // message at its deadline) discards the partial message and counts it in
 // incomplete(). Internal to transport/.
 //
+// Memory is bounded whatever the peers send: at most `max_streams` streams
+// are tracked at once (a new stream beyond that evicts the one fed least
+// recently, its partial message counted incomplete), and a message is never
+// larger than `max_message_bytes`.
+//
 // Thread safety: not thread-safe; one per reader, used by its Take thread.
 #pragma once
 
@@ -17,23 +22,31 @@ namespace budvln::transport::internal {
 
 class Reassembler {
  public:
-  explicit Reassembler(size_t max_message_bytes) : max_bytes_(max_message_bytes) {}
+  static constexpr size_t kDefaultMaxStreams = 64;
+  explicit Reassembler(size_t max_message_bytes, size_t max_streams = kDefaultMaxStreams)
+      : max_bytes_(max_message_bytes), max_streams_(max_streams) {}
 
   // Feeds one chunk whose payload is in *payload (may be swapped away). True
   // when it completed a message: the message is moved into *out.
   bool Feed(const ChunkHeader& h, std::vector<uint8_t>* payload, std::vector<uint8_t>* out);
   uint64_t incomplete() const { return incomplete_; }
+  size_t streams() const { return partial_.size(); }  // tracked now
 
  private:
   struct Partial {
     uint64_t message_id = 0;
     uint32_t count = 0, next = 0;
     bool broken = false;  // counted as incomplete; its remaining chunks are ignored
+    uint64_t fed = 0;     // when a chunk of this stream last arrived (feed count)
     std::vector<uint8_t> data;
   };
   void Discard(uint64_t stream);
+  // The stream's entry, made (evicting the stalest if the map is full) if new.
+  Partial& Stream(uint64_t stream);
 
   size_t max_bytes_;
+  size_t max_streams_;
+  uint64_t feeds_ = 0;
   std::map<uint64_t, Partial> partial_;  // by stream id
   uint64_t incomplete_ = 0;
 };

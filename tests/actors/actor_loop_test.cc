@@ -1,0 +1,105 @@
+// ActorLoop over the in-memory transport: what its heartbeats say about the
+// samples it dropped and the weight versions it never ran.
+#include "actors/actor_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "actor_core_fixture.h"
+#include "model/weights_io.h"
+#include "transport/codec.h"
+
+namespace budvln::actors {
+namespace {
+
+using std::chrono::milliseconds;
+using transport::RejectReason;
+
+class ActorLoopTest : public ActorCoreTest {
+ protected:
+  ActorLoopTest() {
+    transport::TransportConfig tc;
+    tc.backend = "memory";
+    tc.domain_id = 7;
+    transport_ = transport::Transport::Create(tc, "test");
+    weights_ = transport_->MakeWriter<Weights>();
+    status_ = transport_->MakeReader<Status>();
+    core_ = Make(2, &one_);
+    config_.heartbeat_seconds = 0.01;
+    config_.task_wait_seconds = 0.01;
+    loop_ = std::make_unique<ActorLoop>(config_, core_.get(), transport_.get(), 42);
+    thread_ = std::thread([this] { loop_->Run(); });
+  }
+  ~ActorLoopTest() override {
+    loop_->Stop();
+    thread_.join();
+  }
+
+  Weights Version(uint64_t v) {
+    Weights w;
+    w.version = v;
+    w.architecture_hash = core_->policy().params().ArchHash();
+    model::PackCanonical(core_->policy().params(), &w.parameters);
+    w.published_at = 1.0;
+    return w;
+  }
+
+  // The first heartbeat for which `done` holds (fails the test after 20 s).
+  template <typename F>
+  Status WaitForStatus(F done) {
+    Status s;
+    const auto deadline = transport::After(std::chrono::seconds(20));
+    while (transport::Clock::now() < deadline) {
+      if (status_->Take(&s, milliseconds(100)) == transport::ReadResult::kOk && done(s)) return s;
+    }
+    ADD_FAILURE() << "no such heartbeat within 20 s";
+    return s;
+  }
+
+  ActorConfig config_;
+  std::unique_ptr<transport::Transport> transport_;
+  std::unique_ptr<transport::Writer<Weights>> weights_;
+  std::unique_ptr<transport::Reader<Status>> status_;
+  std::unique_ptr<ActorCore> core_;
+  std::unique_ptr<ActorLoop> loop_;
+  std::thread thread_;
+};
+
+TEST_F(ActorLoopTest, HeartbeatsCountDroppedSamplesByReason) {
+  ASSERT_TRUE(weights_->WaitForReaders(1, transport::After(std::chrono::seconds(10))));
+  Weights nan = Version(1);
+  nan.parameters[0] = std::nanf("");
+  ASSERT_EQ(weights_->Write(nan, milliseconds(1000)), transport::WriteResult::kOk);
+  // The weights topic is keep-last 1: the next bad sample only once this one
+  // has been taken.
+  WaitForStatus([](const Status& s) {
+    return s.rejected_samples[static_cast<int>(RejectReason::kNonFinite)] == 1;
+  });
+  const uint8_t garbage[] = {1, 2, 3};
+  ASSERT_EQ(weights_->bytes().Write(garbage, transport::After(milliseconds(1000))),
+            transport::WriteResult::kOk);
+  const Status s = WaitForStatus([](const Status& s) {
+    return s.rejected_samples[static_cast<int>(RejectReason::kNonFinite)] == 1 &&
+           s.rejected_samples[static_cast<int>(RejectReason::kTruncated)] == 1;
+  });
+  uint64_t total = 0;
+  for (uint64_t n : s.rejected_samples) total += n;
+  EXPECT_EQ(total, 2u) << "each bad sample is counted once, under its own reason";
+  EXPECT_EQ(s.weights_version, 0u) << "the bad weights must not be installed";
+}
+
+TEST_F(ActorLoopTest, HeartbeatsCountWeightVersionsNeverRun) {
+  ASSERT_TRUE(weights_->WaitForReaders(1, transport::After(std::chrono::seconds(10))));
+  ASSERT_EQ(weights_->Write(Version(1), milliseconds(1000)), transport::WriteResult::kOk);
+  EXPECT_EQ(WaitForStatus([](const Status& s) { return s.weights_version == 1; }).weights_skipped,
+            0u);
+  // Versions 2 and 3 never reach this actor.
+  ASSERT_EQ(weights_->Write(Version(4), milliseconds(1000)), transport::WriteResult::kOk);
+  const Status s = WaitForStatus([](const Status& s) { return s.weights_version == 4; });
+  EXPECT_EQ(s.weights_skipped, 2u);
+}
+
+}  // namespace
+}  // namespace budvln::actors
