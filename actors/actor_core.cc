@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/log.h"
+#include "env/vocab.h"
 #include "model/weights_io.h"
 
 namespace budvln::actors {
@@ -20,6 +21,9 @@ double Since(Clock::time_point t0) {
 // A placeholder instruction for rows with no task (the model needs every row
 // initialised before a batched step).
 const std::vector<int32_t> kIdleTokens = {1};
+
+// The frame of a vision-blind task (Blind::kVision): uniform mid grey.
+constexpr uint8_t kBlindGrey = 128;
 
 }  // namespace
 
@@ -123,8 +127,12 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
   threads_->For(m, [&](int64_t i) {
     Slot& s = slots_[size_t(i)];
     if (!s.runner->active()) return;
-    s.renderer->Render(s.runner->pose(),
-                       std::span<uint8_t>(&frames_[size_t(i) * frame_bytes], frame_bytes), {});
+    const std::span<uint8_t> frame(&frames_[size_t(i) * frame_bytes], frame_bytes);
+    if (s.runner->task().blind == Blind::kVision) {
+      std::fill(frame.begin(), frame.end(), kBlindGrey);  // nothing to see
+    } else {
+      s.renderer->Render(s.runner->pose(), frame, {});
+    }
   });
   counters_.seconds_render += Since(t0);
 
@@ -137,8 +145,17 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     block_features[size_t(i / block_)] |= r->records_features();
     block_policy[size_t(i / block_)] |= r->wants_policy();
     if (r->policy_reset_pending()) {
-      policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_,
-                       r->episode().instruction_tokens);
+      const std::vector<int32_t>& tokens = r->episode().instruction_tokens;
+      if (r->task().blind == Blind::kInstruction) {
+        // Every word unknown, the length kept.
+        std::vector<int32_t> blind(tokens.size(), env::kPadIndex);
+        for (size_t k = 0; k < tokens.size(); ++k) {
+          if (tokens[k] != env::kPadIndex) blind[k] = env::kUnkIndex;
+        }
+        policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_, blind);
+      } else {
+        policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_, tokens);
+      }
       r->policy_reset_done();
     }
   }

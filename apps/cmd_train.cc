@@ -85,7 +85,9 @@ void RunJobs(Job job, const TrainArgs& a, const config::Config& cfg,
   if (job == Job::kEval) {
     if (a.checkpoint.empty()) Fail("eval needs --checkpoint");
     session.LoadWeights(a.checkpoint);
-    table.push_back(session.Evaluate(a.split, "checkpoint"));
+    const Blind blind = session.EvalBlind();
+    table.push_back(session.Evaluate(
+        a.split, blind == Blind::kNone ? "checkpoint" : fmt::format("blind-{}", BlindName(blind))));
   } else {
     if (data.eval_untrained) {
       for (const auto& s : data.eval_splits) table.push_back(session.Evaluate(s, "untrained"));

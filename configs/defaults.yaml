@@ -348,3 +348,5 @@ data:
   eval_max_episodes: 0
   # Also evaluate the untrained policy before pretraining (a table row)
   eval_untrained: false
+  # Evaluate without the instruction (every word unknown) or without vision (grey frames), to measure what the agent relies on (none, instruction, vision)
+  eval_blind: none

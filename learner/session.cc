@@ -126,7 +126,11 @@ const config::Section<DataConfig>& DataConfigSection() {
            .Key("eval_max_episodes", &C::eval_max_episodes,
                 "Evaluate at most this many episodes per split (0: all)", {.min = 0})
            .Key("eval_untrained", &C::eval_untrained,
-                "Also evaluate the untrained policy before pretraining (a table row)");
+                "Also evaluate the untrained policy before pretraining (a table row)")
+           .Key("eval_blind", &C::eval_blind,
+                "Evaluate without the instruction (every word unknown) or without vision (grey "
+                "frames), to measure what the agent relies on (none, instruction, vision)",
+                {.choices = {"none", "instruction", "vision"}});
   return *section;
 }
 
@@ -523,11 +527,18 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
       {"actors", ActorTotalsJson(loop_->totals())},
       {"inbox", inbox},
       {"resent_tasks", loop_->resent_tasks()},
-      {"rejected_samples", loop_->bad_samples()},
+      {"rejected_samples", RejectedJson(loop_->bad_samples())},
       {"wall_seconds", NowSeconds() - started_}};
   if (!s.applied) j["rejected"] = s.rejected_reason;
   j.update(extra);
   run_->AppendMetrics(j.dump());
+}
+
+Blind TrainingSession::EvalBlind() const {
+  for (int b = 0; b < kNumBlinds; ++b) {
+    if (data_.eval_blind == BlindName(static_cast<Blind>(b))) return static_cast<Blind>(b);
+  }
+  return Blind::kNone;  // unreachable: the config's choices are checked on reading
 }
 
 double TrainingSession::CpuSeconds() const { return cpu_base_ + ProcessCpuSeconds(); }
@@ -582,6 +593,7 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
   Task how;
   how.protocol = Protocol::kEval;
   how.temperature = 0.f;  // greedy
+  how.blind = EvalBlind();
   auto tasks = scheduler.IssueEach(how, ids, TaskScheduler::Clock::now());
   const auto rollouts =
       loop_->Round(std::move(tasks), &scheduler, &inbox, [&](size_t done, size_t total) {
@@ -633,6 +645,7 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
   nlohmann::json j = {{"phase", "eval"},
                       {"tag", tag},
                       {"split", split},
+                      {"blind", BlindName(how.blind)},
                       {"version", version_},
                       {"env_steps", env_steps_},
                       {"wall_seconds", NowSeconds() - started_},

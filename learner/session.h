@@ -71,6 +71,9 @@ struct DataConfig {
   std::vector<std::string> eval_splits = {"val_unseen"};
   int eval_max_episodes = 0;    // 0: every episode of the split
   bool eval_untrained = false;  // also evaluate the freshly initialised policy
+  // What every evaluation hides from the policy (Blind): "none",
+  // "instruction" or "vision"; the checks that an agent uses both.
+  std::string eval_blind = "none";
 };
 const config::Section<DataConfig>& DataConfigSection();
 
@@ -96,6 +99,8 @@ class TrainingSession {
   void FineTune();
   // Evaluates the current weights; `tag` names the output files.
   EvalSummary Evaluate(const std::string& split, const std::string& tag);
+  // What evaluations hide from the policy (data.eval_blind).
+  Blind EvalBlind() const;
 
   // Loads weights from a checkpoint into the current policy.
   void LoadWeights(const std::string& checkpoint);

@@ -341,6 +341,59 @@ def qualitative(docs):
     return out
 
 
+def ablation(root, table):
+    """The "What the agents rely on" section from scripts/ablation's runs."""
+    got = {}  # (method, blind, split, key) -> {seed: value}
+    for name in sorted(os.listdir(root)) if os.path.isdir(root) else []:
+        d = os.path.join(root, name)
+        if not (name.startswith("ablation-") and os.path.exists(os.path.join(d, "done"))):
+            continue
+        method, seed, blind, split = name[len("ablation-"):].rsplit("-", 3)
+        for j in read_lines(os.path.join(d, "metrics.jsonl")):
+            if j.get("phase") == "eval" and j.get("blind", "none") == blind:
+                for key in ("sr", "spl"):
+                    got.setdefault((method, blind, split, key), {})[int(seed[1:])] = \
+                        j["metrics"][key]
+    if not got:
+        return []
+    out = ["\n## What the agents rely on\n",
+           "Each seed's IL and BudVLN checkpoints evaluated as trained, with the instruction "
+           "hidden (every word replaced by the unknown token, its length kept) and with vision "
+           "hidden (uniform grey frames) by `scripts/ablation` (`budvln eval --set "
+           "data.eval_blind=...`). SR / SPL in %, mean ± sd over seeds.\n",
+           "| agent | split | as trained | instruction hidden | vision hidden |",
+           "|---|---|---|---|---|"]
+    mismatches = []
+    for method, label in (("il", "IL (pretrained)"), ("budvln", "BudVLN")):
+        for split in SPLITS:
+            cells = []
+            for blind in ("none", "instruction", "vision"):
+                sr = list(got.get((method, blind, split, "sr"), {}).values())
+                spl = list(got.get((method, blind, split, "spl"), {}).values())
+                cells.append(f"{mean_sd(sr, 100.0)} / {mean_sd(spl, 100.0)}")
+            out.append(f"| {label} | {split} | " + " | ".join(cells) + " |")
+            # The re-evaluation must reproduce the experiment's own table.
+            for seed, v in got.get((method, "none", split, "sr"), {}).items():
+                ref = table.get((method, split, "sr"), {}).get(seed)
+                if ref is not None and abs(ref - v) > 1e-12:
+                    mismatches.append(f"{method} seed {seed} {split}: {v} vs {ref}")
+    for method, label in (("il", "IL"), ("budvln", "BudVLN")):
+        for blind, what in (("instruction", "the instruction"), ("vision", "vision")):
+            a = got.get((method, "none", "val_unseen", "sr"), {})
+            b = got.get((method, blind, "val_unseen", "sr"), {})
+            drops = [100 * (a[k] - b[k]) for k in sorted(a) if k in b]
+            if drops:
+                out.append(f"\n- {label} without {what}: val_unseen SR "
+                           f"{'drops' if statistics.mean(drops) > 0 else 'changes'} by "
+                           f"{statistics.mean(drops):.1f} points on average (per seed: "
+                           + ", ".join(f"{d:+.1f}" for d in drops) + ").")
+    out.append("\n- Re-evaluating the checkpoints as trained " +
+               ("reproduces the experiments' own SR on every seed and split."
+                if not mismatches else "does NOT reproduce the experiments' SR: " +
+                "; ".join(mismatches) + "."))
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--root", default="runs/experiments")
@@ -410,6 +463,7 @@ def main():
     checked = claims(table, costs)
     out += checked
     out += discussion(checked, costs)
+    out += ablation(a.root, table)
     out += hyper_parameters(a.root)
     out += qualitative(os.path.dirname(a.out))
     if a.note:

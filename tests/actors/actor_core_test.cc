@@ -117,6 +117,44 @@ TEST_F(ActorCoreTest, EvalCarriesMetricsAndNoObservations) {
   }
 }
 
+// Blind evaluations (data.eval_blind): what is hidden no longer changes what
+// the policy does, and what is not hidden still does.
+std::vector<Rollout> RunBlind(ActorCore* actor, std::vector<int64_t> episodes, Blind blind) {
+  std::vector<Task> tasks;
+  for (int64_t e : episodes) {
+    Task t = MakeTask(200 + tasks.size(), e, Protocol::kEval, 11);
+    t.temperature = 0.f;
+    t.blind = blind;
+    tasks.push_back(t);
+  }
+  return actor->Run(tasks);
+}
+
+TEST_F(ActorCoreTest, AVisionBlindPolicyActsTheSameWhateverItFaces) {
+  auto actor = Make(2, &one_);
+  // Episodes 1 and 3: the same instruction, different rooms and headings.
+  const auto blind = RunBlind(actor.get(), {1, 3}, Blind::kVision);
+  EXPECT_EQ(blind[0].trajectories[0].steps[0].logprobs, blind[1].trajectories[0].steps[0].logprobs);
+  const auto seeing = RunBlind(actor.get(), {1, 3}, Blind::kNone);
+  EXPECT_NE(seeing[0].trajectories[0].steps[0].logprobs,
+            seeing[1].trajectories[0].steps[0].logprobs);
+}
+
+TEST_F(ActorCoreTest, AnInstructionBlindPolicyActsTheSameWhateverItIsTold) {
+  // Episode 5: episode 1 with its words reversed (same length).
+  world_.AddEpisode(5, 0, 0, 1, 2).instruction_tokens = {5, 4, 3, 2, 0, 0};
+  auto actor = Make(2, &one_);
+  const auto blind = RunBlind(actor.get(), {1, 5}, Blind::kInstruction);
+  const Trajectory &a = blind[0].trajectories[0], &b = blind[1].trajectories[0];
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (size_t i = 0; i < a.steps.size(); ++i) {
+    EXPECT_EQ(a.steps[i].action, b.steps[i].action) << "step " << i;
+    EXPECT_EQ(a.steps[i].logprobs, b.steps[i].logprobs) << "step " << i;
+  }
+  const auto told = RunBlind(actor.get(), {1, 5}, Blind::kNone);
+  EXPECT_NE(told[0].trajectories[0].steps[0].logprobs, told[1].trajectories[0].steps[0].logprobs);
+}
+
 TEST_F(ActorCoreTest, AnUnknownEpisodeIsAnsweredAndCounted) {
   auto actor = Make(1, &one_);
   Task bad = MakeTask(9, 999, Protocol::kEval);

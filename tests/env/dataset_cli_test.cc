@@ -15,16 +15,8 @@
 namespace budvln::env {
 namespace {
 
-using testing_data::kSampleSceneId;
 using testing_data::MakeSampleDataset;
-
-// A dataset root with its scenes in <root>/scenes, as `budvln generate` writes.
-void WriteSampleRoot(const std::filesystem::path& root, const Dataset& d) {
-  const auto scene = root / "scenes" / kSampleSceneId;
-  std::filesystem::create_directories(scene.parent_path());
-  SaveScene(RoomGrid(2, 5, 4), scene.string());
-  WriteDataset(d, root.string());
-}
+using testing_data::WriteSampleRoot;
 
 TEST(DatasetCheck, AcceptsAGoodDatasetAndReportsStatistics) {
   testing::TempDir dir;

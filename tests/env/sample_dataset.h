@@ -4,12 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "env/dataset.h"
 #include "env/ground_truth.h"
 #include "env/sample_scenes.h"
+#include "env/scene_io.h"
 
 namespace budvln::env::testing_data {
 
@@ -47,6 +49,14 @@ inline Dataset MakeSampleDataset(int episodes = 6) {
   }
   d.has_gt = true;
   return d;
+}
+
+// A dataset root with its scenes in <root>/scenes, as `budvln generate` writes.
+inline void WriteSampleRoot(const std::filesystem::path& root, const Dataset& d) {
+  const auto scene = root / "scenes" / kSampleSceneId;
+  std::filesystem::create_directories(scene.parent_path());
+  SaveScene(RoomGrid(2, 5, 4), scene.string());
+  WriteDataset(d, root.string());
 }
 
 }  // namespace budvln::env::testing_data

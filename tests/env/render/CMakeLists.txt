@@ -1,5 +1,7 @@
 # Renderer tests: camera geometry, backend agreement, golden images, edge
-# cases (env_render), and the 8-thread determinism test (env_render_concurrent).
+# cases (env_render), the 8-thread determinism test (env_render_concurrent),
+# and the no-allocation-per-frame test (env_render_alloc: it replaces the
+# global operator new, so it is a binary of its own).
 add_library(budvln_render_testing STATIC render_testing.cc)
 target_link_libraries(budvln_render_testing PUBLIC budvln::env)
 target_include_directories(budvln_render_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -10,4 +12,7 @@ budvln_test(env_render
   DEPS budvln::env budvln_render_testing)
 budvln_test(env_render_concurrent
   SRCS thread_test.cc
+  DEPS budvln::env budvln_render_testing)
+budvln_test(env_render_alloc
+  SRCS alloc_test.cc
   DEPS budvln::env budvln_render_testing)
