@@ -75,22 +75,24 @@ void ActorLoop::Heartbeat(bool force) {
 }
 
 void ActorLoop::DrainWeights() {
-  Weights w;
-  while (weights_->Take(&w, transport::After(kPoll)) == transport::ReadResult::kOk) {
-    if (!next_weights_ || w.version > next_weights_->version) {
+  // Two buffers that trade places keep their capacity: no allocation (and no
+  // page faults) per version once both have held one.
+  while (weights_->Take(&incoming_, transport::After(kPoll)) == transport::ReadResult::kOk) {
+    if (!have_next_ || incoming_.version > next_weights_.version) {
       // Clocks of two hosts may disagree by more than the latency.
-      next_weights_latency_ = std::max(0.0, UnixSeconds() - w.published_at);
-      next_weights_ = std::make_unique<Weights>(std::move(w));
+      next_weights_latency_ = std::max(0.0, UnixSeconds() - incoming_.published_at);
+      std::swap(incoming_, next_weights_);
+      have_next_ = true;
     }
   }
-  if (next_weights_ && core_->Idle() &&
-      (weights_stale_ || next_weights_->version > core_->weights_version())) {
+  if (have_next_ && core_->Idle() &&
+      (weights_stale_ || next_weights_.version > core_->weights_version())) {
     try {
       const uint64_t installed = core_->weights_version();
-      core_->SetWeights(*next_weights_);
+      core_->SetWeights(next_weights_);
       // Versions are consecutive; a gap is versions this actor never ran.
       // (After a learner restart versions start again: no gap to count.)
-      const uint64_t v = next_weights_->version;
+      const uint64_t v = next_weights_.version;
       if (!weights_stale_ && installed > 0 && v > installed + 1) {
         weights_skipped_ += v - installed - 1;
         spdlog::debug("actor {:016x}: weights v{} after v{}: {} version(s) skipped", run_id_, v,
@@ -102,7 +104,7 @@ void ActorLoop::DrainWeights() {
     } catch (const Error& e) {
       spdlog::error("actor {:016x}: {}", run_id_, e.what());
     }
-    next_weights_.reset();
+    have_next_ = false;
   }
 }
 
@@ -132,7 +134,7 @@ void ActorLoop::DrainControl() {
         // below ours and its tasks are new. Drop the old learner's queue and
         // start nothing until its weights have arrived.
         weights_->ForgetVersion();
-        next_weights_.reset();
+        have_next_ = false;
         pending_.clear();
         weights_stale_ = true;
       }

@@ -59,10 +59,12 @@ class ActorLoop {
   std::unique_ptr<transport::Writer<Rollout>> rollouts_;
   std::unique_ptr<transport::Writer<Status>> status_;
   std::deque<Task> pending_;
-  std::unique_ptr<Weights> next_weights_;  // newest received, not yet applied
-  double next_weights_latency_ = 0;        // its publish -> take time
-  double weights_latency_ = 0;             // that of the weights the core runs
-  uint64_t weights_skipped_ = 0;           // published versions never installed
+  Weights incoming_;      // decoding buffer of the weights reader
+  Weights next_weights_;  // newest received, not yet applied (if have_next_)
+  bool have_next_ = false;
+  double next_weights_latency_ = 0;  // its publish -> take time
+  double weights_latency_ = 0;       // that of the weights the core runs
+  uint64_t weights_skipped_ = 0;     // published versions never installed
   std::atomic<bool> stop_{false};
   bool draining_ = false;  // a kStop arrived: no new tasks
   uint64_t control_sequence_ = 0;

@@ -125,6 +125,12 @@ void Run(Job job, const TrainArgs& a) {
   const RunConfig run_cfg = RunConfigSection().Read(cfg);
   InitLogging(run_cfg.log_level);
   const auto data = learner::DataConfigSection().Read(cfg);
+  if (job != Job::kEval && data.eval_blind != "none") {
+    // A training run's evaluations are its results; an ablation is a
+    // separate evaluation of its checkpoint.
+    Fail("data.eval_blind: '{}' applies to `budvln eval` only (evaluate a checkpoint)",
+         data.eval_blind);
+  }
   if (job != Job::kEval) EnsureDataset(cfg, data);
   const auto mode = a.resume      ? RunDir::Mode::kResume
                     : a.overwrite ? RunDir::Mode::kOverwrite

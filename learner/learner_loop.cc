@@ -38,7 +38,8 @@ transport::RejectCounts LearnerLoop::bad_samples() const {
 }
 
 void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
-  Weights w;
+  // Packed into the last message's buffer: no fresh allocation per version.
+  Weights& w = last_weights_;
   w.version = version;
   w.architecture_hash = policy.params().ArchHash();
   model::PackCanonical(policy.params(), &w.parameters);
@@ -46,7 +47,6 @@ void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const auto r = weights_->Write(w, kWriteTimeout);
   if (r != transport::WriteResult::kOk) Fail("cannot publish weights version {}", version);
-  last_weights_ = std::move(w);
   published_ = version;
   rollouts_->set_max_policy_version(version);
 }

@@ -96,6 +96,11 @@ class LearnerLoop {
   const std::map<uint64_t, LiveActor>& actors() const { return actors_; }
   const ActorTotals& totals() const { return totals_; }
   void set_totals(const ActorTotals& t) { totals_ = t; }  // a resumed run's
+  // Each actor's counters as last heard, by run id (actors that left
+  // included): what the next heartbeat of each is counted from. A resumed
+  // run restores them with the totals.
+  const std::map<uint64_t, Status>& last_status() const { return last_status_; }
+  void set_last_status(std::map<uint64_t, Status> last) { last_status_ = std::move(last); }
   // One log line per live actor: host, pid, slots, weights lag, steps/s and
   // where its time goes.
   void LogActors() const;
@@ -124,7 +129,7 @@ class LearnerLoop {
   ActorTotals totals_;
   std::map<uint64_t, uint64_t> assigned_;  // task id -> actor run id
   uint64_t published_ = 0;
-  Weights last_weights_;  // what Publish() sent last
+  Weights last_weights_;  // what Publish() sent last (its packing buffer too)
   uint64_t resent_ = 0;
   std::vector<double> latencies_;
   uint64_t control_sequence_ = 0;

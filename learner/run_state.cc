@@ -166,6 +166,14 @@ std::optional<RunState> RunStateStore::Load() const {
   s.cpu_seconds = j.contains("cpu_seconds") ? Get<double>(j, "cpu_seconds", source) : 0.0;
   s.actor_totals =
       ActorTotalsFromJson(Get<nlohmann::json>(j, "actors", source), source + ": actors");
+  // Absent from run states written before session 5: none.
+  if (j.contains("actors_last")) {
+    for (const auto& a : Get<nlohmann::json>(j, "actors_last", source)) {
+      const std::string asource = source + ": actors_last";
+      s.actor_last[Get<uint64_t>(a, "actor_run_id", asource)] =
+          ActorTotalsFromJson(Get<nlohmann::json>(a, "counters", asource), asource);
+    }
+  }
   if (j.contains("phase") && !j["phase"].is_null()) {
     const nlohmann::json& p = j["phase"];
     const std::string psource = source + ": phase";
@@ -213,7 +221,11 @@ void RunStateStore::Save(RunState* state, const std::string& base, const std::st
                       {"learner_seconds", state->learner_seconds},
                       {"cpu_seconds", state->cpu_seconds},
                       {"actors", ActorTotalsJson(state->actor_totals)},
+                      {"actors_last", nlohmann::json::array()},
                       {"phase", nullptr}};
+  for (const auto& [id, last] : state->actor_last) {
+    j["actors_last"].push_back({{"actor_run_id", id}, {"counters", ActorTotalsJson(last)}});
+  }
   if (state->phase) {
     const PhaseProgress& p = *state->phase;
     j["phase"] = {{"name", p.phase},

@@ -61,6 +61,9 @@ struct RunState {
   // included), summed over the processes a resumed run went through.
   double cpu_seconds = 0;
   Status actor_totals;  // what the actors consumed (LearnerLoop::totals())
+  // Each actor's counters as last heard (LearnerLoop::last_status()), so an
+  // actor that outlives a learner restart is not counted twice.
+  std::map<uint64_t, Status> actor_last;
 
   bool Finished(const std::string& stage) const;
 };

@@ -195,6 +195,7 @@ bool TrainingSession::Resume() {
   learner_seconds_ = s->learner_seconds;
   cpu_base_ = s->cpu_seconds - ProcessCpuSeconds();
   loop_->set_totals(s->actor_totals);
+  loop_->set_last_status(s->actor_last);
   spdlog::info(
       "resuming after {}{} (weights version {})",
       s->finished.empty() ? "the start" : s->finished.back(),
@@ -214,6 +215,7 @@ void TrainingSession::Commit(const Trainer* trainer, const std::string& phase, i
   state_.learner_seconds = learner_seconds_;
   state_.cpu_seconds = CpuSeconds();
   state_.actor_totals = loop_->totals();
+  state_.actor_last = loop_->last_status();
   std::string trained, optimizer, aggregated;
   if (trainer) {
     state_.phase =

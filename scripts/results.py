@@ -42,7 +42,8 @@ def runs_of(root, method):
 
 def final_evals(lines, method):
     tag = "pretrained" if method == "il" else method
-    return {j["split"]: j for j in lines if j.get("phase") == "eval" and j.get("tag") == tag}
+    return {j["split"]: j for j in lines if j.get("phase") == "eval" and j.get("tag") == tag
+            and j.get("blind", "none") == "none"}
 
 
 def cost(lines):
@@ -264,7 +265,11 @@ def discussion(checked, costs):
         "BudVLN rolls out a greedy probe plus G - 1 sampled members for every instruction it "
         f"trains on. DAgger's {mean('dagger', 'updates'):.0f} retraining updates cost "
         f"{mean('dagger', 'learner_busy'):.0f} s of learner time and its collection "
-        f"{mean('dagger', 'actors_busy'):.0f} s of actor time. The paper's 4.2x (114 vs 27 "
+        f"{mean('dagger', 'actors_busy'):.0f} s of actor time"
+        + (f"; in process CPU time DAgger costs {mean('dagger', 'cpu'):.0f} s against BudVLN's "
+           f"{mean('budvln', 'cpu'):.0f} s ({mean('dagger', 'cpu') / mean('budvln', 'cpu'):.2f}x)"
+           if costs.get(('budvln', 'cpu')) and costs.get(('dagger', 'cpu')) else "") +
+        ". The paper's 4.2x (114 vs 27 "
         "GPU-hours) comes from retraining a 7B model on the aggregated data, where the learner "
         "dominates; with the learner nearly free the ratio reverses, so the cost claim is about "
         "the paper's model scale, not something this benchmark can confirm.\n")
@@ -441,8 +446,8 @@ def main():
     out.append("\n## Training cost (fine-tuning only, as the paper's Table 3)\n")
     out.append("Wall time and env steps from the start of fine-tuning to its last update, the "
                "in-phase evaluations' wall time taken out. Busy seconds (from the first update): "
-               "the learner's optimizer updates, and the actors' render, env, inference and "
-               "transport sections summed over actors (thread wall time; in-phase evaluations "
+               "the learner's optimizer updates, and the actors' render, env and inference "
+               "sections summed over actors (thread wall time; in-phase evaluations "
                "included, the run does not record them apart). Process CPU: the CPU time of the "
                "run's process (in-process actors included) over the fine-tuning phase, "
                "evaluations included; '-' for runs made before it was recorded.\n")

@@ -31,7 +31,8 @@ namespace budvln::transport {
 inline constexpr uint32_t kWireMagic = 0x4E4C5642;  // "BVLN" read little-endian
 // 2: Status carries the actor's counters; 3: weights carry their publish
 // time and Status the broadcast latency; 4: Status counts rejected samples
-// by reason and the weight versions the actor skipped.
+// by reason and the weight versions the actor skipped, Task its evaluation
+// ablation (Task::blind).
 inline constexpr uint16_t kWireVersion = 4;
 inline constexpr size_t kWireHeaderBytes = 8;
 

@@ -136,6 +136,7 @@ class DdsReader final : public ByteReader {
         Ready& m = ready_.front();
         out->swap(m.bytes);
         if (credits_) credits_->Consumed(m.stream, m.message);
+        assembler_.Recycle(std::move(m.bytes));  // the caller's previous buffer
         ready_.pop_front();
         return ReadResult::kOk;
       }

@@ -42,6 +42,11 @@ ReadResult Reader<R>::Take(R* out, Deadline deadline) {
     const ReadResult r = bytes_->Take(&scratch_, deadline);
     if (r != ReadResult::kOk) return r;
     std::optional<RejectReason> why = Decode(scratch_, out);
+    if constexpr (std::is_same_v<R, Weights>) {
+      // The learner re-sends its weights while a round stalls: the version
+      // delivered last, again, is a duplicate, not a bad sample.
+      if (!why && have_version_ && out->version == last_version_) continue;
+    }
     if (!why && !PolicyVersionOk(*out)) why = RejectReason::kBadPolicyVersion;
     if (!why) {
       delivered_.fetch_add(1, std::memory_order_relaxed);

@@ -6,9 +6,10 @@
 //                             Take goes on waiting for a good one
 //
 // Validation is the same for every implementation. On top of codec.h's
-// checks, Reader<Weights> drops weights whose version is not newer than the
+// checks, Reader<Weights> drops weights whose version is older than the
 // last it delivered, and Reader<Rollout> drops rollouts whose policy_version
-// is above set_max_policy_version() (both counted as kBadPolicyVersion).
+// is above set_max_policy_version() (both counted as kBadPolicyVersion);
+// the last delivered weights version again is a re-send, dropped uncounted.
 //
 // Thread safety: one thread at a time may call Write (Writer) or Take
 // (Reader). stats(), Close(), the matched counts and set_max_policy_version()

@@ -28,6 +28,11 @@ RunState Sample() {
   s.actor_totals.env_steps = 999, s.actor_totals.oracle_steps = 77, s.actor_totals.groups = 5;
   s.actor_totals.probe_ends[static_cast<int>(EndReason::kStall)] = 3;
   s.actor_totals.seconds_transport = 0.125;
+  s.actor_totals.rejected_samples[2] = 4;
+  s.actor_totals.weights_skipped = 6;
+  s.actor_last[0xfeedbeefcafe1234ull].env_steps = 640;
+  s.actor_last[0xfeedbeefcafe1234ull].wall_seconds = 12.5;
+  s.actor_last[7].rollouts = 3;
   return s;
 }
 
@@ -54,6 +59,12 @@ TEST(RunStateTest, SaveThenLoadGivesBackEveryField) {
   EXPECT_EQ(back->actor_totals.groups, 5u);
   EXPECT_EQ(back->actor_totals.probe_ends, s.actor_totals.probe_ends);
   EXPECT_EQ(back->actor_totals.seconds_transport, 0.125);
+  EXPECT_EQ(back->actor_totals.rejected_samples, s.actor_totals.rejected_samples);
+  EXPECT_EQ(back->actor_totals.weights_skipped, 6u);
+  ASSERT_EQ(back->actor_last.size(), 2u);
+  EXPECT_EQ(back->actor_last.at(0xfeedbeefcafe1234ull).env_steps, 640u);
+  EXPECT_EQ(back->actor_last.at(0xfeedbeefcafe1234ull).wall_seconds, 12.5);
+  EXPECT_EQ(back->actor_last.at(7).rollouts, 3u);
   ASSERT_TRUE(back->phase.has_value());
   EXPECT_EQ(back->phase->phase, "finetune");
   EXPECT_EQ(back->phase->updates_done, 25);

@@ -67,12 +67,12 @@ struct Fixture {
       return instr.at(id);
     };
   }
-  std::unique_ptr<Trainer> Make() {
-    auto policy = std::make_unique<model::Policy>(TinyModel());
-    auto ref = std::make_unique<model::Policy>(TinyModel());
+  std::unique_ptr<Trainer> Make(const model::ModelConfig& model = TinyModel()) {
+    auto policy = std::make_unique<model::Policy>(model);
+    auto ref = std::make_unique<model::Policy>(model);
     // A reference that differs from the policy, so the KL term is non-zero.
     for (auto& v : ref->params().values()) v *= 0.9f;
-    return std::make_unique<Trainer>(cfg, model::AdamWOptionsFrom(TinyModel()), std::move(policy),
+    return std::make_unique<Trainer>(cfg, model::AdamWOptionsFrom(model), std::move(policy),
                                      std::move(ref), &threads);
   }
   Rollout Group(int64_t episode, std::vector<double> spl) {
@@ -184,6 +184,44 @@ TEST(TrainerTest, ExplodingGradientKeepsTheWeights) {
   EXPECT_NE(s.rejected_reason.find("explode_grad_norm"), std::string::npos);
   const auto after = trainer->policy().params().values();
   EXPECT_TRUE(std::equal(before.begin(), before.end(), after.begin()));
+}
+
+// Fine-tuning the LoRA adapters alone (model.lora_rank > 0, every base group
+// in model.frozen_groups): the adapters learn, nothing else moves by a bit.
+TEST(TrainerTest, LoraOnlyFineTuningTrainsTheAdaptersAlone) {
+  Fixture f;
+  model::ModelConfig c = TinyModel();
+  c.lora_rank = 2;
+  c.lora_targets = {"state_gru.ih", "attn.q", "head.fc1", "head.fc2"};
+  c.frozen_groups = {"visual", "instruction", "state", "head"};
+  c.weight_decay = 0.1;  // decoupled decay must not reach frozen tensors either
+  auto trainer = f.Make(c);
+  const auto& params = trainer->policy().params();
+  std::vector<std::vector<float>> before;
+  for (size_t i = 0; i < params.tensors().size(); ++i) {
+    const float* d = params.data(static_cast<int>(i));
+    before.emplace_back(d, d + params.tensors()[i].size);
+  }
+  std::vector<Rollout> rollouts = {f.Rect(0, 8, 2), f.Rect(1, 6, 0), f.Group(2, {0.9, 0.0, 0.5})};
+  const double first = trainer->Update(rollouts, f.Tokens()).loss;
+  UpdateStats last;
+  for (int i = 0; i < 100; ++i) last = trainer->Update(rollouts, f.Tokens());
+  ASSERT_TRUE(last.applied);
+  EXPECT_LT(last.loss, first) << "the adapters alone must still lower the loss";
+  int lora = 0, lora_moved = 0;
+  for (size_t i = 0; i < params.tensors().size(); ++i) {
+    const model::TensorSpec& t = params.tensors()[i];
+    const float* d = params.data(static_cast<int>(i));
+    const bool same = std::equal(before[i].begin(), before[i].end(), d);
+    if (t.group == model::Group::kLora) {
+      ++lora;
+      lora_moved += !same;
+    } else {
+      EXPECT_TRUE(same) << t.name << " (frozen) changed";
+    }
+  }
+  EXPECT_EQ(lora, 8);  // A and B of four maps
+  EXPECT_EQ(lora_moved, lora) << "every adapter matrix should have learned";
 }
 
 }  // namespace

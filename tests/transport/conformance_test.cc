@@ -134,7 +134,12 @@ TEST_P(Conformance, LateJoiningReaderGetsTheLatestWeights) {
   ASSERT_EQ(w->Write(testing::MakeWeights(&rng, 10, 4), kArrive), WriteResult::kOk);
   ASSERT_EQ(r->Take(&got, kArrive), ReadResult::kOk);
   EXPECT_EQ(got.version, 4u);
+  // The same version again (the learner re-sends its weights while a round
+  // stalls) is a duplicate: not delivered, not counted as a bad sample.
+  ASSERT_EQ(w->Write(testing::MakeWeights(&rng, 10, 4), kArrive), WriteResult::kOk);
+  EXPECT_EQ(r->Take(&got, kSilence), ReadResult::kTimeout);
   EXPECT_EQ(r->stats().rejected[static_cast<int>(RejectReason::kBadPolicyVersion)], 1u);
+  EXPECT_EQ(r->stats().total_rejected(), 1u);
 }
 
 TEST_P(Conformance, MalformedSamplesAreCountedWhileGoodOnesFlow) {

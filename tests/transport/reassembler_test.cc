@@ -91,6 +91,24 @@ TEST(Reassembler, BogusHeadersAreCountedNotTrusted) {
   EXPECT_EQ(r.incomplete(), 3u);
 }
 
+TEST(Reassembler, ARecycledBufferCarriesTheNextMessage) {
+  Reassembler r(1 << 20);
+  std::vector<uint8_t> given;
+  given.reserve(4096);
+  const uint8_t* buffer = given.data();
+  r.Recycle(std::move(given));
+  std::vector<uint8_t> out;
+  bool done = false;
+  for (auto& [h, p] : Chunks(3, 1, 10)) done = r.Feed(h, &p, &out);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(out, Message(3, 10));
+  EXPECT_EQ(out.data(), buffer) << "assembled in a fresh buffer, not the recycled one";
+  // The next message, on another stream, gets a buffer of its own.
+  for (auto& [h, p] : Chunks(4, 1, 9)) done = r.Feed(h, &p, &out);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(out, Message(4, 9));
+}
+
 TEST(Reassembler, ManyStreamsThatNeverFinishAreBounded) {
   Reassembler r(1 << 20, 8);
   std::vector<uint8_t> out;

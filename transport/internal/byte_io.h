@@ -55,9 +55,9 @@ class ByteSink {
   void PutString(const std::string& s) { PutArray(s.data(), s.size()); }
   void PutRaw(const void* data, size_t bytes) {
     if (bytes == 0) return;
-    const size_t at = out_->size();
-    out_->resize(at + bytes);
-    std::memcpy(out_->data() + at, data, bytes);
+    // One pass (resize-then-memcpy would zero the bytes first).
+    const auto* p = static_cast<const uint8_t*>(data);
+    out_->insert(out_->end(), p, p + bytes);
   }
 
  private:

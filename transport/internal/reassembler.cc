@@ -41,6 +41,8 @@ bool Reassembler::Feed(const ChunkHeader& h, std::vector<uint8_t>* payload,
     Partial& p = Stream(h.stream_id);
     p.message_id = h.message_id;
     p.count = h.count;
+    p.data.swap(spare_);
+    p.data.clear();
     p.data.reserve(h.message_size);
   }
   Partial& p = Stream(h.stream_id);
