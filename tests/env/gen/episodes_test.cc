@@ -3,6 +3,8 @@
 // is mentioned and is identifiable, and lengths fall in the stated ranges.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <set>
 
@@ -159,6 +161,57 @@ TEST(Episodes, InstructionAndPathLengthsFallInRange) {
   EXPECT_LT(r2r_words / r2r, 34.0);
   // Three instructions of one path are different phrasings.
   EXPECT_GT(texts.size(), static_cast<size_t>(0.9 * (r2r + rxr)));
+}
+
+// Whether `text` (any case) contains a phrase of `options` up to its first
+// placeholder ("stop next to {o}" -> "stop next to ").
+bool SaysOneOf(const std::string& text, const std::vector<std::string>& options) {
+  std::string lower = text;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const std::string& o : options) {
+    std::string head = o.substr(0, o.find('{'));
+    for (char& c : head) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!head.empty() && lower.find(head) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// What an R2R-style instruction always says: how to leave the start room
+// (start and goal are in different rooms) and where to stop; and what
+// paths with turns say: turns, at doorways among them.
+TEST(Episodes, InstructionsSayHowToLeaveWhereToStopAndWhereToTurn) {
+  const Phrases& ph = GetPhrases();
+  std::vector<std::string> turns = ph.turn;
+  for (const auto* more : {&ph.slight_turn, &ph.turn_around, &ph.turn_at_door}) {
+    turns.insert(turns.end(), more->begin(), more->end());
+  }
+  turns.push_back("turn left into");
+  turns.push_back("turn right into");
+  int r2r = 0, with_turn = 0, at_door = 0, rxr = 0;
+  for (const HouseEpisodes& h : Houses()) {
+    for (const PathDraft& d : h.paths.at(Split::kTrain)) {
+      for (const Instruction& ins : d.instructions) {
+        if (ins.style == Style::kRxr) {
+          // Step by step: several sentences, the last of them the stop.
+          ++rxr;
+          EXPECT_GE(std::count(ins.text.begin(), ins.text.end(), '.'), 3) << ins.text;
+          EXPECT_TRUE(SaysOneOf(ins.text, ph.rx_stop_at) || SaysOneOf(ins.text, ph.rx_stop_in))
+              << ins.text;
+          continue;
+        }
+        ++r2r;
+        EXPECT_TRUE(SaysOneOf(ins.text, ph.exit_room)) << ins.text;
+        EXPECT_TRUE(SaysOneOf(ins.text, ph.stop_at) || SaysOneOf(ins.text, ph.stop_in)) << ins.text;
+        with_turn += SaysOneOf(ins.text, turns);
+        at_door += SaysOneOf(ins.text, ph.turn_at_door);
+      }
+    }
+  }
+  ASSERT_GT(r2r, 0);
+  ASSERT_GT(rxr, 0);
+  // Paths between rooms bend: most instructions say a turn, some at a door.
+  EXPECT_GT(with_turn, r2r / 2);
+  EXPECT_GT(at_door, 0);
 }
 
 }  // namespace
