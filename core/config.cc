@@ -160,6 +160,20 @@ std::vector<T> List(const KeySpec& spec, const YAML::Node& node, const std::stri
   return out;
 }
 
+// Config strings are single-line text: a control character (a lone carriage
+// return, say) would not survive being written back as YAML.
+const std::string& CheckText(const KeySpec& spec, const std::string& v, const std::string& where) {
+  for (const unsigned char c : v) {
+    if (c < 0x20 || c == 0x7f) {
+      Fail(
+          "{}: key '{}': the value has a control character (0x{:02x}); config strings are "
+          "single-line text",
+          where, spec.key, c);
+    }
+  }
+  return v;
+}
+
 Value Convert(const KeySpec& spec, const YAML::Node& node, const std::string& where) {
   switch (spec.type) {
     case Type::kBool:
@@ -176,6 +190,7 @@ Value Convert(const KeySpec& spec, const YAML::Node& node, const std::string& wh
     }
     case Type::kString: {
       auto v = Scalar<std::string>(spec, node, where);
+      CheckText(spec, v, where);
       const auto& c = spec.limits.choices;
       if (!c.empty() && std::find(c.begin(), c.end(), v) == c.end()) {
         std::string all;
@@ -194,8 +209,11 @@ Value Convert(const KeySpec& spec, const YAML::Node& node, const std::string& wh
       for (auto x : v) CheckNumber(spec, x, where);
       return v;
     }
-    case Type::kStringList:
-      return List<std::string>(spec, node, where);
+    case Type::kStringList: {
+      auto v = List<std::string>(spec, node, where);
+      for (const auto& x : v) CheckText(spec, x, where);
+      return v;
+    }
   }
   return {};
 }

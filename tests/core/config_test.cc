@@ -19,6 +19,7 @@ struct TrainCfg {
 struct EnvCfg {
   double step_m = 0.25;
   int max_steps = 500;
+  std::string name = "grid";
 };
 
 const Section<TrainCfg>& TrainSection() {
@@ -35,7 +36,8 @@ const Section<TrainCfg>& TrainSection() {
 const Section<EnvCfg>& EnvSection() {
   static const auto* s = &(new Section<EnvCfg>("env.motion"))
                               ->Key("step_m", &EnvCfg::step_m, "step", {.min = 0.01})
-                              .Key("max_steps", &EnvCfg::max_steps, "limit", {.min = 1});
+                              .Key("max_steps", &EnvCfg::max_steps, "limit", {.min = 1})
+                              .Key("name", &EnvCfg::name, "free text");
   return *s;
 }
 
@@ -189,6 +191,23 @@ TEST_F(ConfigTest, InvalidYamlNamesTheLine) {
   const std::string msg = ErrorOf([&] { Config::Load(schema_, path, {}); });
   EXPECT_EQ(msg.rfind(path + ":", 0), 0u) << msg;
   EXPECT_NE(msg.find("invalid YAML"), std::string::npos) << msg;
+}
+
+// A value with a control character would not read back the same from
+// ToYaml (found by fuzz/config_fuzz.cc: a lone carriage return kept in a
+// plain scalar): it is an error naming the key.
+TEST_F(ConfigTest, AValueWithAControlCharacterIsAnErrorNamingTheKey) {
+  for (const std::string& text : {std::string("env:\n  motion:\n    name: grid\r  # note\n"),
+                                  std::string("env:\n  motion:\n    name: \"a\\tb\"\n")}) {
+    const auto path = Write(text);
+    const std::string msg = ErrorOf([&] { Config::Load(schema_, path, {}); });
+    EXPECT_NE(msg.find("key 'env.motion.name'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("control character"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+  EXPECT_EQ(Config::Load(schema_, Write("env:\n  motion:\n    name: a b\n"), {})
+                .GetString("env.motion.name"),
+            "a b");
 }
 
 TEST_F(ConfigTest, ToYamlRoundTrips) {
