@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "core/error.h"
+#include "core/host.h"
 #include "core/log.h"
 
 namespace budvln::actors {
@@ -15,17 +16,8 @@ using std::chrono::milliseconds;
 constexpr milliseconds kPoll{0};
 constexpr milliseconds kWriteRetry{200};
 
-std::string HostName() {
-  char buf[256] = {0};
-  if (gethostname(buf, sizeof(buf) - 1) != 0) return "unknown";
-  return buf;
-}
-
 double Seconds(transport::Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-double UnixSeconds() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 }  // namespace
 
 ActorLoop::ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,

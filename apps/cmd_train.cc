@@ -19,6 +19,7 @@
 #include "apps/cli.h"
 #include "apps/local_actors.h"
 #include "apps/signals.h"
+#include "core/host.h"
 #include "core/log.h"
 #include "core/run_dir.h"
 #include "env/gen/gen_config.h"
@@ -55,11 +56,6 @@ void EnsureDataset(const config::Config& cfg, const learner::DataConfig& data) {
   o.navmesh = env::NavMeshConfigSection().Read(cfg);
   o.out_dir = data.dir;
   env::gen::GenerateDataset(o, {});
-}
-
-std::string HostName() {
-  char buf[256] = {0};
-  return gethostname(buf, sizeof(buf) - 1) == 0 ? std::string(buf) : std::string("unknown");
 }
 
 void PrintTable(const std::vector<learner::EvalSummary>& rows) {

@@ -4,6 +4,7 @@
 #include <deque>
 
 #include "core/error.h"
+#include "core/host.h"
 #include "core/log.h"
 #include "model/weights_io.h"
 
@@ -43,8 +44,7 @@ void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
   w.version = version;
   w.architecture_hash = policy.params().ArchHash();
   model::PackCanonical(policy.params(), &w.parameters);
-  w.published_at =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  w.published_at = UnixSeconds();
   const auto r = weights_->Write(w, kWriteTimeout);
   if (r != transport::WriteResult::kOk) Fail("cannot publish weights version {}", version);
   published_ = version;
