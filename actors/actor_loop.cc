@@ -49,9 +49,8 @@ void ActorLoop::Heartbeat(bool force) {
   s.env_steps = c.runners.env_steps;
   s.episodes = c.runners.episodes;
   s.rollouts = sent_;
-  for (const transport::ReaderStats& r : {tasks_->stats(), weights_->stats(), control_->stats()}) {
-    for (int i = 0; i < kNumRejectReasons; ++i) s.rejected_samples[i] += r.rejected[i];
-  }
+  s.rejected_samples =
+      transport::SumRejected({tasks_->stats(), weights_->stats(), control_->stats()});
   s.wall_seconds = std::chrono::duration<double>(now - started_).count();
   s.oracle_steps = c.runners.oracle_steps;
   s.groups = c.runners.groups;

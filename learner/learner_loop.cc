@@ -31,11 +31,7 @@ LearnerLoop::LearnerLoop(transport::Transport* transport, const LoopOptions& opt
       status_(transport->MakeReader<Status>()) {}
 
 transport::RejectCounts LearnerLoop::bad_samples() const {
-  transport::RejectCounts n{};
-  for (const transport::ReaderStats& r : {rollouts_->stats(), status_->stats()}) {
-    for (int i = 0; i < kNumRejectReasons; ++i) n[i] += r.rejected[i];
-  }
-  return n;
+  return transport::SumRejected({rollouts_->stats(), status_->stats()});
 }
 
 void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {

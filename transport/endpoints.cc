@@ -24,16 +24,27 @@ WriteResult Writer<R>::Write(const R& record, Deadline deadline) {
 template <typename R>
 Reader<R>::Reader(std::unique_ptr<ByteReader> bytes) : bytes_(std::move(bytes)) {}
 
+RejectCounts SumRejected(std::initializer_list<ReaderStats> readers) {
+  RejectCounts n{};
+  for (const ReaderStats& r : readers) {
+    for (int i = 0; i < kNumRejectReasons; ++i) n[i] += r.rejected[i];
+  }
+  return n;
+}
+
 template <typename R>
-bool Reader<R>::PolicyVersionOk(const R& record) {
+typename Reader<R>::Version Reader<R>::CheckVersion(const R& record) {
   if constexpr (std::is_same_v<R, Weights>) {
-    if (have_version_ && record.version <= last_version_) return false;
+    // The learner re-sends its weights while a round stalls: the version
+    // delivered last, again, is a duplicate, not a bad sample.
+    if (have_version_ && record.version == last_version_) return Version::kDuplicate;
+    if (have_version_ && record.version < last_version_) return Version::kBad;
     have_version_ = true;
     last_version_ = record.version;
   } else if constexpr (std::is_same_v<R, Rollout>) {
-    if (record.policy_version > max_policy_version_.load()) return false;
+    if (record.policy_version > max_policy_version_.load()) return Version::kBad;
   }
-  return true;
+  return Version::kOk;
 }
 
 template <typename R>
@@ -42,12 +53,11 @@ ReadResult Reader<R>::Take(R* out, Deadline deadline) {
     const ReadResult r = bytes_->Take(&scratch_, deadline);
     if (r != ReadResult::kOk) return r;
     std::optional<RejectReason> why = Decode(scratch_, out);
-    if constexpr (std::is_same_v<R, Weights>) {
-      // The learner re-sends its weights while a round stalls: the version
-      // delivered last, again, is a duplicate, not a bad sample.
-      if (!why && have_version_ && out->version == last_version_) continue;
+    if (!why) {
+      const Version v = CheckVersion(*out);
+      if (v == Version::kDuplicate) continue;
+      if (v == Version::kBad) why = RejectReason::kBadPolicyVersion;
     }
-    if (!why && !PolicyVersionOk(*out)) why = RejectReason::kBadPolicyVersion;
     if (!why) {
       delivered_.fetch_add(1, std::memory_order_relaxed);
       return ReadResult::kOk;

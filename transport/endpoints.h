@@ -25,6 +25,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <vector>
 
@@ -39,6 +40,9 @@ struct ReaderStats {
   RejectCounts rejected{};  // dropped samples by RejectReason (kIncomplete included)
   uint64_t total_rejected() const;
 };
+
+// The rejected counts of several readers, summed by reason.
+RejectCounts SumRejected(std::initializer_list<ReaderStats> readers);
 
 template <typename R>
 class Writer {
@@ -85,8 +89,10 @@ class Reader {
   void ForgetVersion() { have_version_ = false; }
 
  private:
-  // Why a decoded record fails the stateful checks, if it does.
-  bool PolicyVersionOk(const R& record);
+  // The stateful version checks of a decoded record (see the top of this
+  // file): kBad is counted as kBadPolicyVersion, kDuplicate dropped uncounted.
+  enum class Version : uint8_t { kOk, kDuplicate, kBad };
+  Version CheckVersion(const R& record);
 
   std::unique_ptr<ByteReader> bytes_;
   std::vector<uint8_t> scratch_;  // received bytes, reused
