@@ -21,15 +21,6 @@ constexpr int kMaxAction = 3;  // TURN_RIGHT
 
 Json Vec(const Vec3d& v) { return Json::array({v[0], v[1], v[2]}); }
 
-Json ParseText(std::string text, const std::string& file) {
-  jf::ReplaceNonFinite(&text);
-  try {
-    return Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    Fail("{}: invalid JSON ({})", file, e.what());
-  }
-}
-
 std::vector<Vec3d> Points(const Json& obj, const char* key, const Where& w) {
   const Json& a = jf::Array(obj, key, w);
   std::vector<Vec3d> out;
@@ -159,7 +150,7 @@ Dataset ReadDataset(const std::string& root, const std::string& split) {
 Dataset ReadDatasetFiles(const std::string& episodes_path, const std::string& gt_path,
                          const std::string& split) {
   if (!std::filesystem::exists(episodes_path)) Fail("{}: no such dataset file", episodes_path);
-  const Json j = ParseText(ReadGzipFile(episodes_path), episodes_path);
+  const Json j = jf::Parse(ReadGzipFile(episodes_path), episodes_path);
   const Where top{episodes_path, ""};
   Dataset d;
   d.split = split;
@@ -186,7 +177,7 @@ Dataset ReadDatasetFiles(const std::string& episodes_path, const std::string& gt
     }
     d.episodes.push_back(std::move(ep));
   }
-  if (!gt_path.empty()) ParseGroundTruth(ParseText(ReadGzipFile(gt_path), gt_path), gt_path, &d);
+  if (!gt_path.empty()) ParseGroundTruth(jf::Parse(ReadGzipFile(gt_path), gt_path), gt_path, &d);
   return d;
 }
 
@@ -257,7 +248,7 @@ void WritePredictions(const Predictions& predictions, const std::string& path) {
 }
 
 Predictions ReadPredictions(const std::string& path) {
-  const Json j = ParseText(ReadPlain(path), path);
+  const Json j = jf::Parse(ReadPlain(path), path);
   if (!j.is_object()) Fail("{}: expected an object keyed by episode id", path);
   Predictions out;
   for (const auto& [key, value] : j.items()) {

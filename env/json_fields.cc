@@ -44,6 +44,15 @@ void ReplaceNonFinite(std::string* text) {
   *text = std::move(out);
 }
 
+Json Parse(std::string text, const std::string& file) {
+  ReplaceNonFinite(&text);
+  try {
+    return Json::parse(text);
+  } catch (const Json::exception& e) {
+    Fail("{}: invalid JSON ({})", file, e.what());
+  }
+}
+
 namespace {
 bool IsNonFiniteMarker(const Json& v) {
   return v.is_string() && v.get_ref<const std::string&>() == kNonFiniteMarker;

@@ -22,6 +22,11 @@ using Json = nlohmann::json;
 inline constexpr const char* kNonFiniteMarker = "__budvln_non_finite__";
 void ReplaceNonFinite(std::string* text);
 
+// `text` as JSON (after ReplaceNonFinite). Any failure of the parser, bad
+// syntax or a number too large for a double (1e999) alike, is an Error naming
+// `file`.
+Json Parse(std::string text, const std::string& file);
+
 // Where a value sits: the file and a path within it ("episodes[3] (episode 17)").
 struct Where {
   const std::string& file;

@@ -78,12 +78,7 @@ std::string SemanticsToJson(const Scene& scene) {
 }
 
 void ApplySemanticsJson(const std::string& text, const std::string& file, Scene* scene) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    Fail("{}: invalid JSON ({})", file, e.what());
-  }
+  const Json j = json_fields::Parse(text, file);
   const Where top{file, ""};
   if (json_fields::String(j, "format", top) != kFormat) {
     json_fields::FailAt(top, "format", std::string("expected '") + kFormat + "'");

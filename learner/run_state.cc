@@ -146,7 +146,7 @@ std::optional<RunState> RunStateStore::Load() const {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadFile(file));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     Fail("{}: not valid JSON ({})", source, e.what());
   }
   RunState s;

@@ -145,6 +145,8 @@ TEST(Dataset, MalformedFilesNameTheFileEpisodeAndField) {
   ExpectRejected(junk, {"junk.json.gz", "gzip"});
   WriteGzipFile(junk, "{\"episodes\": [");
   ExpectRejected(junk, {"junk.json.gz", "invalid JSON"});
+  WriteGzipFile(junk, "{\"episodes\": [1e999]}");  // out of range for a double
+  ExpectRejected(junk, {"junk.json.gz", "invalid JSON"});
   // Ground truth that does not match forward_steps.
   WriteDataset(d, dir.path().string());
   std::string gt = GroundTruthJson(d);

@@ -114,6 +114,15 @@ TEST(SceneIo, MalformedFilesAreErrorsNamingTheFileAndField) {
   }
   testing::WriteText(side, "{ not json");
   EXPECT_THROW(LoadScene(path), Error);
+  // A number too large for a double is an out_of_range from the parser, not a
+  // parse_error; it is an Error all the same (the fuzzer found it).
+  testing::WriteText(side, "{\"format\": 1e999}");
+  try {
+    LoadScene(path);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("invalid JSON"), std::string::npos) << e.what();
+  }
   testing::WriteText(path, "not a glb at all");
   EXPECT_THROW(LoadScene(path), Error);
   EXPECT_THROW(LoadScene((dir / "missing.glb").string()), Error);
