@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "testing.h"
 
@@ -36,6 +40,39 @@ TEST(GenerateCli, GeneratesACheckedDatasetWithStatsAndBaselines) {
   const auto bad = budvln::testing::RunBudvln("generate --preset huge --out " + out);
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("unknown preset 'huge'"), std::string::npos) << bad.err;
+}
+
+// Without --quiet a bar on stderr: one update per finished house, in order,
+// each redrawn over the last (\r), the last one full and ended by a newline;
+// stdout holds only the summary.
+TEST(GenerateCli, ProgressBarCountsEveryHouseOnceAndEndsFull) {
+  budvln::testing::TempDir dir;
+  const std::string out = (dir.path() / "tiny").string();
+  const auto gen =
+      budvln::testing::RunBudvln("generate --preset tiny --seed 3 --threads 2 --out " + out);
+  ASSERT_EQ(gen.code, 0) << gen.out << gen.err;
+  EXPECT_EQ(gen.out.find("generating ["), std::string::npos) << gen.out;
+  ASSERT_FALSE(gen.err.empty());
+  EXPECT_EQ(gen.err.back(), '\n') << gen.err;
+  const std::regex update(R"(generating \[(#*) *\] (\d+)/(\d+) houses  \d+\.\d s\n?)");
+  std::vector<std::string> parts;
+  std::stringstream in(gen.err.substr(gen.err.find('\r')));
+  for (std::string part; std::getline(in, part, '\r');) {
+    if (!part.empty()) parts.push_back(part);
+  }
+  ASSERT_FALSE(parts.empty()) << gen.err;
+  int total = -1;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(parts[i], m, update)) << "'" << parts[i] << "'";
+    const int done = std::stoi(m[2]);
+    total = std::stoi(m[3]);
+    EXPECT_EQ(done, static_cast<int>(i) + 1) << "updates arrive in order, once per house";
+    EXPECT_EQ(m[1].length(), static_cast<size_t>(done * 30 / total)) << parts[i];
+    EXPECT_EQ(parts[i].back() == '\n', done == total) << parts[i];
+  }
+  EXPECT_EQ(static_cast<int>(parts.size()), total);
+  EXPECT_NE(gen.out.find(std::to_string(total) + " houses"), std::string::npos) << gen.out;
 }
 
 }  // namespace

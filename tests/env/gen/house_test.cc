@@ -5,7 +5,10 @@
 #include <map>
 #include <set>
 
+#include "core/error.h"
 #include "env/gen/furniture.h"
+#include "env/navmesh.h"
+#include "env/sample_scenes.h"
 
 namespace budvln::env::gen {
 namespace {
@@ -53,6 +56,65 @@ TEST(House, SameSeedSameHouse) {
   EXPECT_EQ(a.navmesh->key(), b.navmesh->key());
   const House c = GenerateHouse(4, kSeed, GenConfig{}, NavMeshConfig{});
   EXPECT_NE(a.scene.vertices, c.scene.vertices);
+}
+
+TEST(House, VerificationNamesWhatIsWrong) {
+  NavMeshConfig nav;
+  int32_t island = kNoIsland;
+  const Scene open = TwoRooms(4.f, 1.f);
+  EXPECT_EQ(VerifyHouse(open, NavMesh::Build(open, nav), &island), "");
+  EXPECT_NE(island, kNoIsland);
+  // A door narrower than the agent: the second room is an island of its own
+  // at floor height.
+  const Scene closed = TwoRooms(4.f, 0.15f);
+  island = kNoIsland;
+  const std::string why = VerifyHouse(closed, NavMesh::Build(closed, nav), &island);
+  EXPECT_NE(why.find("floor pocket"), std::string::npos) << why;
+  EXPECT_EQ(island, kNoIsland) << "a rejected house sets no floor island";
+}
+
+// Doors are 0.9-1.1 m wide; an agent of radius 0.42 m fits through some of
+// them only (walls and furniture clearances are eroded by the radius too), so
+// most houses need more than one layout; up to 0.38 m none of the first 12 do.
+NavMeshConfig WideAgent() {
+  NavMeshConfig nav;
+  nav.agent_radius_m = 0.42;
+  return nav;
+}
+
+TEST(House, RejectedLayoutsAreDrawnAgainUntilOnePasses) {
+  const GenConfig config;
+  int index = -1;
+  House first;
+  for (int i = 0; i < 40 && index < 0; ++i) {
+    House h = GenerateHouse(i, kSeed, config, WideAgent());
+    if (h.attempts > 1) index = i, first = std::move(h);
+  }
+  ASSERT_GE(index, 0) << "no house needed a second layout with a 0.42 m agent";
+  int32_t island = kNoIsland;
+  EXPECT_EQ(VerifyHouse(first.scene, first.navmesh, &island), "");
+  EXPECT_EQ(island, first.floor_island);
+  // The retry is part of the seeded stream: the same house again.
+  const House again = GenerateHouse(index, kSeed, config, WideAgent());
+  EXPECT_EQ(again.attempts, first.attempts);
+  EXPECT_EQ(again.scene.vertices, first.scene.vertices);
+  // And it differs from the first layout drawn (with the default agent the
+  // first layout of this index passes).
+  const House narrow = GenerateHouse(index, kSeed, config, NavMeshConfig{});
+  if (narrow.attempts == 1) {
+    EXPECT_NE(narrow.scene.vertices, first.scene.vertices);
+  }
+  // Too few attempts allowed: an Error naming the setting and the last reason.
+  GenConfig few = config;
+  few.max_house_attempts = first.attempts - 1;
+  try {
+    GenerateHouse(index, kSeed, few, WideAgent());
+    ADD_FAILURE() << "expected an Error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("gen.max_house_attempts"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("last: "), std::string::npos) << msg;
+  }
 }
 
 TEST(Furniture, CatalogueHasTwentyCategoriesWithColours) {
