@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 #include "core/rng.h"  // HashName: FNV-1a 64, the checksum
@@ -86,22 +87,36 @@ void ParseCheckpoint(std::string_view bytes, const std::string& source, ParamSto
          kCheckpointVersion);
   }
   const std::string_view body = bytes.substr(0, bytes.size() - 8);
-  uint64_t stored;
-  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (stored != HashName(body)) Fail("{}: checkpoint checksum mismatch (corrupt file)", source);
+  uint64_t checksum;
+  std::memcpy(&checksum, bytes.data() + bytes.size() - 8, 8);
+  if (checksum != HashName(body)) Fail("{}: checkpoint checksum mismatch (corrupt file)", source);
   const uint64_t arch = r.Get<uint64_t>("architecture hash");
-  if (arch != params->ArchHash()) {
+  // A checkpoint without adapters (pretraining) loads into a model with them
+  // (LoRA fine-tuning): its base tensors are copied, the adapters keep their
+  // initialisation (B = 0: the model computes what the checkpoint's did).
+  const bool base_only = arch != params->ArchHash() && params->has_group(Group::kLora) &&
+                         arch == params->BaseArchHash();
+  if (arch != params->ArchHash() && !base_only) {
     Fail(
         "{}: checkpoint architecture {:016x} does not match the model's {:016x} (different "
-        "model.* sizes or LoRA settings)",
+        "model.* sizes or LoRA settings; a checkpoint without LoRA adapters loads into a model "
+        "with them, not the other way)",
         source, arch, params->ArchHash());
   }
-  const uint32_t count = r.Get<uint32_t>("tensor count");
   const auto& tensors = params->tensors();
-  if (count != tensors.size()) {
-    Fail("{}: checkpoint has {} tensors, the model {}", source, count, tensors.size());
+  std::vector<int> stored;  // the model's tensors the checkpoint holds, in order
+  size_t data_bytes = 0;
+  for (size_t i = 0; i < tensors.size(); ++i) {
+    if (base_only && tensors[i].group == Group::kLora) continue;
+    stored.push_back(static_cast<int>(i));
+    data_bytes += static_cast<size_t>(tensors[i].size) * sizeof(float);
   }
-  for (const TensorSpec& t : tensors) {
+  const uint32_t count = r.Get<uint32_t>("tensor count");
+  if (count != stored.size()) {
+    Fail("{}: checkpoint has {} tensors, the model {}", source, count, stored.size());
+  }
+  for (int id : stored) {
+    const TensorSpec& t = tensors[id];
     const uint32_t len = r.Get<uint32_t>("tensor name length");
     const std::string_view name = r.Bytes(len, "tensor name");
     if (name != t.name)
@@ -117,15 +132,14 @@ void ParseCheckpoint(std::string_view bytes, const std::string& source, ParamSto
     }
     if (!same) Fail("{}: tensor '{}' has another shape in the checkpoint", source, t.name);
   }
-  const size_t data_bytes = static_cast<size_t>(params->size()) * sizeof(float);
   if (body.size() - r.pos() != data_bytes) {
     Fail("{}: checkpoint holds {} bytes of values, the model needs {}", source,
          body.size() - r.pos(), data_bytes);
   }
   // Everything verified: copy.
-  for (size_t i = 0; i < tensors.size(); ++i) {
-    const std::string_view v = r.Bytes(tensors[i].size * sizeof(float), "tensor values");
-    std::memcpy(params->data(static_cast<int>(i)), v.data(), v.size());
+  for (int id : stored) {
+    const std::string_view v = r.Bytes(tensors[id].size * sizeof(float), "tensor values");
+    std::memcpy(params->data(id), v.data(), v.size());
   }
 }
 

@@ -10,6 +10,11 @@
 // group and shape. Any mismatch or corruption is a budvln::Error naming the
 // file and what is wrong; the model is left unchanged. Values round-trip
 // exactly. Trainable flags are not stored (they are configuration).
+// One exception to "the same architecture": a checkpoint of a model without
+// LoRA adapters loads into the same model with adapters (its ArchHash() is
+// the model's BaseArchHash()); the base tensors are copied and the adapters
+// keep their initialisation, so a pretrained policy can be fine-tuned with
+// LoRA. The reverse (adapters that would be dropped) is an error.
 //
 // Thread safety: pure functions; Load needs exclusive access to `params`.
 #pragma once

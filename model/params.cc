@@ -81,10 +81,12 @@ int ParamStore<T>::Find(std::string_view name) const {
   return -1;
 }
 
-template <typename T>
-uint64_t ParamStore<T>::ArchHash() const {
+namespace {
+
+uint64_t HashTensors(const std::vector<TensorSpec>& tensors, bool with_lora) {
   std::string desc;
-  for (const auto& t : tensors_) {
+  for (const auto& t : tensors) {
+    if (!with_lora && t.group == Group::kLora) continue;
     desc += t.name;
     desc += ':';
     desc += GroupName(t.group);
@@ -95,6 +97,26 @@ uint64_t ParamStore<T>::ArchHash() const {
     desc += ';';
   }
   return HashName(desc);
+}
+
+}  // namespace
+
+template <typename T>
+uint64_t ParamStore<T>::ArchHash() const {
+  return HashTensors(tensors_, true);
+}
+
+template <typename T>
+uint64_t ParamStore<T>::BaseArchHash() const {
+  return HashTensors(tensors_, false);
+}
+
+template <typename T>
+bool ParamStore<T>::has_group(Group group) const {
+  for (const auto& t : tensors_) {
+    if (t.group == group) return true;
+  }
+  return false;
 }
 
 template <typename T>

@@ -12,7 +12,10 @@
 // ArchHash() identifies the architecture (tensor names, groups and shapes in
 // registration order) and does not depend on the trainable flags;
 // LayoutHash() also covers the flags, so a receiver of trainable_values()
-// can check it holds the same layout.
+// can check it holds the same layout. BaseArchHash() leaves the LoRA adapters
+// out: a model with adapters has the BaseArchHash() of the same model
+// without them (its ArchHash()), which is how a pretrained checkpoint is
+// recognised as the base of a LoRA fine-tuning run (checkpoint.h).
 //
 // Thread safety: const methods may run concurrently; SetTrainable() and
 // writes through data() need exclusive access.
@@ -83,7 +86,9 @@ class ParamStore {
   int Find(std::string_view name) const;
 
   uint64_t ArchHash() const;
+  uint64_t BaseArchHash() const;  // ArchHash() without Group::kLora's tensors
   uint64_t LayoutHash() const;
+  bool has_group(Group group) const;  // any tensor registered in it
   uint64_t layout_version() const { return layout_version_; }
 
   // Copies every tensor from a store of the same architecture (by id,

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include "model/adamw.h"
@@ -117,6 +118,66 @@ TEST(CheckpointTest, CorruptOrMismatchedFilesAreRejectedAndTheModelIsUnchanged) 
     ADD_FAILURE();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+  }
+}
+
+// Pretraining without adapters, then LoRA fine-tuning from that checkpoint:
+// the base tensors load, the adapters keep their initialisation, and the
+// model computes exactly what the checkpoint's did. The reverse, and a base
+// of other sizes, stay errors.
+TEST(CheckpointTest, ACheckpointWithoutAdaptersLoadsIntoALoraModel) {
+  ModelConfig base = TinyConfig();
+  base.init_seed = 21;
+  ModelConfig lora = TinyConfig();
+  lora.lora_rank = 2;
+  lora.lora_targets = {"state_gru.ih", "attn.q", "head.fc1"};
+  lora.frozen_groups = {"visual", "instruction", "state", "head"};
+  Policy pretrained(base), tuned(lora);
+  EXPECT_EQ(tuned.params().BaseArchHash(), pretrained.params().ArchHash());
+  EXPECT_EQ(pretrained.params().BaseArchHash(), pretrained.params().ArchHash());
+  std::vector<std::vector<float>> adapters;
+  for (size_t id = 0; id < tuned.params().tensors().size(); ++id) {
+    if (tuned.params().tensors()[id].group != Group::kLora) continue;
+    const float* v = tuned.params().data(static_cast<int>(id));
+    adapters.emplace_back(v, v + tuned.params().tensors()[id].size);
+  }
+  ASSERT_EQ(adapters.size(), 6u);
+  ParseCheckpoint(SerializeCheckpoint(pretrained.params()), "il.ckpt", &tuned.params());
+  size_t k = 0;
+  for (size_t id = 0; id < tuned.params().tensors().size(); ++id) {
+    const TensorSpec& t = tuned.params().tensors()[id];
+    const float* v = tuned.params().data(static_cast<int>(id));
+    if (t.group == Group::kLora) {
+      EXPECT_EQ(std::vector<float>(v, v + t.size), adapters[k++]) << t.name;
+    } else {
+      const int src = pretrained.params().Find(t.name);
+      ASSERT_GE(src, 0) << t.name;
+      EXPECT_EQ(0, std::memcmp(v, pretrained.params().data(src), t.size * sizeof(float))) << t.name;
+    }
+  }
+  auto batch = RandomBatch<float>(base, 4, {4, 3}, 22);
+  std::vector<float> l0(4 * 2 * kNumActions), l1(l0.size());
+  Policy::Cache c0, c1;
+  pretrained.Forward(SerialThreads(), batch.view, &c0, l0.data());
+  tuned.Forward(SerialThreads(), batch.view, &c1, l1.data());
+  EXPECT_EQ(l0, l1);
+
+  // Adapters would be dropped: an error, the model unchanged.
+  Policy plain(base);
+  const std::vector<float> keep(plain.params().values().begin(), plain.params().values().end());
+  EXPECT_THROW(ParseCheckpoint(SerializeCheckpoint(tuned.params()), "ft.ckpt", &plain.params()),
+               Error);
+  EXPECT_EQ(keep,
+            std::vector<float>(plain.params().values().begin(), plain.params().values().end()));
+  // A base of other sizes into a LoRA model: an error naming the architecture.
+  ModelConfig wider = base;
+  wider.head_hidden += 1;
+  Policy other(wider);
+  try {
+    ParseCheckpoint(SerializeCheckpoint(other.params()), "w.ckpt", &tuned.params());
+    ADD_FAILURE() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("architecture"), std::string::npos) << e.what();
   }
 }
 
