@@ -223,13 +223,32 @@ std::string GroundTruthJson(const Dataset& d) {
   return j.dump();
 }
 
-void WriteDataset(const Dataset& d, const std::string& root) {
-  const std::string path = EpisodesPath(root, d.split);
+namespace {
+
+void CreateParent(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
   if (ec) Fail("{}: cannot create the directory ({})", path, ec.message());
+}
+
+}  // namespace
+
+void WriteEpisodesFile(const Dataset& d, const std::string& root) {
+  const std::string path = EpisodesPath(root, d.split);
+  CreateParent(path);
   WriteGzipFile(path, EpisodesJson(d));
-  if (d.has_gt) WriteGzipFile(GroundTruthPath(root, d.split), GroundTruthJson(d));
+}
+
+void WriteGroundTruthFile(const Dataset& d, const std::string& root) {
+  if (!d.has_gt) return;
+  const std::string path = GroundTruthPath(root, d.split);
+  CreateParent(path);
+  WriteGzipFile(path, GroundTruthJson(d));
+}
+
+void WriteDataset(const Dataset& d, const std::string& root) {
+  WriteEpisodesFile(d, root);
+  WriteGroundTruthFile(d, root);
 }
 
 void WritePredictions(const Predictions& predictions, const std::string& path) {

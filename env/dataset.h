@@ -55,6 +55,10 @@ std::vector<std::string> ListSplits(const std::string& root);
 
 // Writes a split (creating directories); the _gt file only if has_gt. Throws Error.
 void WriteDataset(const Dataset& dataset, const std::string& root);
+// Its two halves, which may run concurrently (for one dataset or several):
+// {split}/{split}.json.gz, and {split}/{split}_gt.json.gz (nothing without has_gt).
+void WriteEpisodesFile(const Dataset& dataset, const std::string& root);
+void WriteGroundTruthFile(const Dataset& dataset, const std::string& root);
 
 // The uncompressed JSON texts, as written (for tests and tools).
 std::string EpisodesJson(const Dataset& dataset);

@@ -170,17 +170,39 @@ DatasetSummary GenerateDataset(const GenerateOptions& o, const Progress& progres
   }
   const Vocab vocab = Vocab::FromTexts(texts);
   summary.vocab_size = static_cast<int64_t>(vocab.size());
+  std::vector<Dataset> datasets;
   for (auto& [split, list] : episodes) {
-    Dataset d;
+    Dataset& d = datasets.emplace_back();
     d.split = SplitName(split);
     d.vocab = vocab;
     d.has_gt = true;
     d.episodes = std::move(list);
-    for (Episode& e : d.episodes) {
-      e.instruction_tokens = vocab.Encode(e.instruction_text, o.env.max_instruction_tokens);
-    }
-    WriteDataset(d, o.out_dir);
   }
+  // The files are pure functions of their datasets: tokens, then the
+  // episodes and ground-truth files of every split (JSON + gzip, a quarter of
+  // the single-thread time of the r2r preset), in parallel.
+  const int num_files = 2 * static_cast<int>(datasets.size());
+  BUDVLN_TSAN_RELEASE(&tsan_sync);
+  arena.execute([&] {
+    tbb::parallel_for(0, static_cast<int>(datasets.size()), [&](int k) {
+      BUDVLN_TSAN_ACQUIRE(&tsan_sync);
+      for (Episode& e : datasets[k].episodes) {
+        e.instruction_tokens = vocab.Encode(e.instruction_text, o.env.max_instruction_tokens);
+      }
+      BUDVLN_TSAN_RELEASE(&tsan_sync);
+    });
+    tbb::parallel_for(0, num_files, [&](int k) {
+      BUDVLN_TSAN_ACQUIRE(&tsan_sync);
+      const Dataset& d = datasets[k / 2];
+      if (k % 2 == 0) {
+        WriteEpisodesFile(d, o.out_dir);
+      } else {
+        WriteGroundTruthFile(d, o.out_dir);
+      }
+      BUDVLN_TSAN_RELEASE(&tsan_sync);
+    });
+  });
+  BUDVLN_TSAN_ACQUIRE(&tsan_sync);
 
   nlohmann::json hj = nlohmann::json::array();
   for (int i = 0; i < houses; ++i) {
