@@ -4,14 +4,10 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "model/vmath.h"
 
 namespace budvln::model {
 namespace {
-
-template <typename T>
-T Sigmoid(T v) {
-  return T(1) / (T(1) + std::exp(-v));
-}
 
 // Grow-only per-thread scratch (slot k), so steady-state calls do not
 // allocate: fresh large allocations cost page faults that dominate otherwise.
@@ -35,20 +31,23 @@ void GruStepForward(const Threads* th, const GruParams<T>& p, int M, const T* x,
   T* gh = scratch + int64_t{M} * 3 * H;
   LinearForward<T>(th, p.ih, M, x, gi);
   LinearForward<T>(th, p.hh, M, h_prev, gh);
+  // Per row, gates [r | z | n | W_hn h + b_hn]: the activations run over
+  // whole arrays (vmath.h: vectorised, the same bits for any M).
   for (int i = 0; i < M; ++i) {
     const T* a = gi + int64_t{i} * 3 * H;
     const T* b = gh + int64_t{i} * 3 * H;
     const T* hp = h_prev + int64_t{i} * H;
     T* g = gates + int64_t{i} * 4 * H;
     T* hi = h + int64_t{i} * H;
+    for (int j = 0; j < 2 * H; ++j) g[j] = a[j] + b[j];
+    SigmoidInPlace(g, 2 * H);
     for (int j = 0; j < H; ++j) {
-      const T r = Sigmoid(a[j] + b[j]);
-      const T z = Sigmoid(a[H + j] + b[H + j]);
-      const T n = std::tanh(a[2 * H + j] + r * b[2 * H + j]);
-      g[j] = r;
-      g[H + j] = z;
-      g[2 * H + j] = n;
       g[3 * H + j] = b[2 * H + j];
+      g[2 * H + j] = a[2 * H + j] + g[j] * b[2 * H + j];
+    }
+    TanhInPlace(g + 2 * H, H);
+    for (int j = 0; j < H; ++j) {
+      const T z = g[H + j], n = g[2 * H + j];
       hi[j] = (T(1) - z) * n + z * hp[j];
     }
   }

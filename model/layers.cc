@@ -196,6 +196,28 @@ void LogSoftmaxBackward(int n, const T* logp, const T* dlogp, T* dx) {
 
 // ---- Attention ------------------------------------------------------------------------
 
+namespace {
+
+// <a, b> as 16 partial sums in a fixed order (lane l takes elements l, l + 16,
+// ...), added pairwise at the end: the compiler vectorises it without
+// reassociating anything, so every path gives the same bits.
+template <typename T>
+T Dot(const T* a, const T* b, int n) {
+  constexpr int kLanes = 16;
+  T acc[kLanes] = {};
+  int c = 0;
+  for (; c + kLanes <= n; c += kLanes) {
+    for (int l = 0; l < kLanes; ++l) acc[l] += a[c + l] * b[c + l];
+  }
+  for (int l = 0; c < n; ++c, ++l) acc[l] += a[c] * b[c];
+  for (int width = kLanes / 2; width >= 1; width /= 2) {
+    for (int l = 0; l < width; ++l) acc[l] += acc[l + width];
+  }
+  return acc[0];
+}
+
+}  // namespace
+
 template <typename T>
 void AttentionForward(int n, int d, int dv, const T* q, const T* keys, const T* values, T* p,
                       T* ctx) {
@@ -203,10 +225,7 @@ void AttentionForward(int n, int d, int dv, const T* q, const T* keys, const T* 
   const T inv = T(1) / std::sqrt(T(d));
   // s[j] = <keys[j], q> / sqrt(d)
   for (int j = 0; j < n; ++j) {
-    const T* k = keys + int64_t{j} * d;
-    T s = 0;
-    for (int c = 0; c < d; ++c) s += k[c] * q[c];
-    p[j] = s * inv;
+    p[j] = Dot(keys + int64_t{j} * d, q, d) * inv;
   }
   Softmax<T>(n, p, T(1), p);
   // ctx[dv] = sum_j p[j] values[j]
@@ -225,12 +244,8 @@ void AttentionBackward(int n, int d, int dv, const T* q, const T* keys, const T*
   for (int j = 0; j < n; ++j) {
     const T* v = values + int64_t{j} * dv;
     T* dvj = dvalues + int64_t{j} * dv;
-    T s = 0;
-    for (int c = 0; c < dv; ++c) {
-      s += dctx[c] * v[c];
-      dvj[c] += p[j] * dctx[c];
-    }
-    scratch[j] = s;
+    for (int c = 0; c < dv; ++c) dvj[c] += p[j] * dctx[c];
+    scratch[j] = Dot(dctx, v, dv);
   }
   // ds = p (dp - <p, dp>), then through s = keys q / sqrt(d)
   SoftmaxBackward<T>(n, p, scratch, scratch);
