@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <regex>
+#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,22 +54,36 @@ TEST(GenerateCli, ProgressBarCountsEveryHouseOnceAndEndsFull) {
   EXPECT_EQ(gen.out.find("generating ["), std::string::npos) << gen.out;
   ASSERT_FALSE(gen.err.empty());
   EXPECT_EQ(gen.err.back(), '\n') << gen.err;
-  const std::regex update(R"(generating \[(#*) *\] (\d+)/(\d+) houses  \d+\.\d s\n?)");
   std::vector<std::string> parts;
   std::stringstream in(gen.err.substr(gen.err.find('\r')));
   for (std::string part; std::getline(in, part, '\r');) {
     if (!part.empty()) parts.push_back(part);
   }
   ASSERT_FALSE(parts.empty()) << gen.err;
+  // "generating [###       ] 3/8 houses  0.4 s" (std::regex is avoided: GCC 12
+  // warns inside it under the sanitizer build).
+  const std::string head = "generating [";
   int total = -1;
   for (size_t i = 0; i < parts.size(); ++i) {
-    std::smatch m;
-    ASSERT_TRUE(std::regex_match(parts[i], m, update)) << "'" << parts[i] << "'";
-    const int done = std::stoi(m[2]);
-    total = std::stoi(m[3]);
+    const std::string& part = parts[i];
+    ASSERT_EQ(part.rfind(head, 0), 0u) << "'" << part << "'";
+    const size_t close = part.find(']');
+    ASSERT_EQ(close, head.size() + 30) << "'" << part << "'";
+    const std::string bar = part.substr(head.size(), 30);
+    const size_t filled = bar.find_first_not_of('#');
+    const size_t hashes = filled == std::string::npos ? bar.size() : filled;
+    EXPECT_EQ(bar.find_first_not_of(' ', hashes), std::string::npos) << "'" << part << "'";
+    int done = -1;
+    double seconds = -1;
+    ASSERT_EQ(std::sscanf(part.c_str() + close + 1, " %d/%d houses %lf", &done, &total, &seconds),
+              3)
+        << "'" << part << "'";
+    EXPECT_GE(seconds, 0.0);
+    const std::string end = part.back() == '\n' ? " s\n" : " s";
+    EXPECT_EQ(part.compare(part.size() - end.size(), end.size(), end), 0) << "'" << part << "'";
     EXPECT_EQ(done, static_cast<int>(i) + 1) << "updates arrive in order, once per house";
-    EXPECT_EQ(m[1].length(), static_cast<size_t>(done * 30 / total)) << parts[i];
-    EXPECT_EQ(parts[i].back() == '\n', done == total) << parts[i];
+    EXPECT_EQ(hashes, static_cast<size_t>(done * 30 / total)) << part;
+    EXPECT_EQ(part.back() == '\n', done == total) << part;
   }
   EXPECT_EQ(static_cast<int>(parts.size()), total);
   EXPECT_NE(gen.out.find(std::to_string(total) + " houses"), std::string::npos) << gen.out;
