@@ -5,7 +5,9 @@
 //     GenerateHouse -> SaveScene (.glb + .semantic.json) + navmesh cache
 //     PlanPaths per split -> AnalyzePath -> WriteInstruction x instructions_per_path
 //   then, in house order, on one thread:
-//     episode / trajectory ids -> Vocab -> {split}/{split}.json.gz + _gt.json.gz
+//     episode / trajectory ids -> Vocab
+//   then per split, in parallel again: tokens -> {split}/{split}.json.gz and
+//     {split}/{split}_gt.json.gz (each file a pure function of its split)
 //
 // Output directory layout (VLN-CE's, with scenes beside the splits):
 //   <out>/scenes/gen/house_007/house_007.glb            geometry (glTF binary)
