@@ -21,6 +21,13 @@
 namespace budvln::env::gen {
 namespace {
 
+// The address of the TSan happens-before annotations around the parallel
+// loops. Not a local: a worker that already exists (the second loop's) would
+// have to read a local's address from the loop body's captures before its
+// acquire, which TSan rightly reports. Shared by concurrent calls, which only
+// adds edges.
+int tsan_sync = 0;
+
 const std::string kSplitNames[kNumSplits] = {"train", "val_seen", "val_unseen", "test"};
 
 // `total` items over `n` bins, the first bins one larger when it does not divide.
@@ -101,32 +108,32 @@ DatasetSummary GenerateDataset(const GenerateOptions& o, const Progress& progres
   std::mutex progress_mu;
   int done = 0;
   tbb::task_arena arena(o.gen.threads);
-  int tsan_sync = 0;  // an address for the TSan happens-before annotations
+  // The loop body exists before the release: parallel_for hands its workers
+  // a reference to it, so its captures are ordered before their reads.
+  auto house = [&](int i) {
+    BUDVLN_TSAN_ACQUIRE(&tsan_sync);
+    HouseEpisodes he = GenerateHouseEpisodes(i, o.seed, counts[i], o.gen, o.env, o.navmesh);
+    const std::string glb = GlbPath(o.out_dir, i);
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(glb).parent_path(), ec);
+    if (ec) Fail("{}: cannot create directory: {}", glb, ec.message());
+    SaveScene(he.house.scene, glb);
+    he.house.navmesh->Save(NavMeshPathFor(glb));
+    HouseResult r;
+    r.role = role[i];
+    r.rooms = static_cast<int32_t>(he.house.scene.rooms.size());
+    r.objects = static_cast<int32_t>(he.house.scene.objects.size());
+    r.attempts = he.house.attempts;
+    r.paths = std::move(he.paths);
+    results[i] = std::move(r);
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mu);
+      progress(++done, houses);
+    }
+    BUDVLN_TSAN_RELEASE(&tsan_sync);
+  };
   BUDVLN_TSAN_RELEASE(&tsan_sync);
-  arena.execute([&] {
-    tbb::parallel_for(0, houses, [&](int i) {
-      BUDVLN_TSAN_ACQUIRE(&tsan_sync);
-      HouseEpisodes he = GenerateHouseEpisodes(i, o.seed, counts[i], o.gen, o.env, o.navmesh);
-      const std::string glb = GlbPath(o.out_dir, i);
-      std::error_code ec;
-      std::filesystem::create_directories(std::filesystem::path(glb).parent_path(), ec);
-      if (ec) Fail("{}: cannot create directory: {}", glb, ec.message());
-      SaveScene(he.house.scene, glb);
-      he.house.navmesh->Save(NavMeshPathFor(glb));
-      HouseResult r;
-      r.role = role[i];
-      r.rooms = static_cast<int32_t>(he.house.scene.rooms.size());
-      r.objects = static_cast<int32_t>(he.house.scene.objects.size());
-      r.attempts = he.house.attempts;
-      r.paths = std::move(he.paths);
-      results[i] = std::move(r);
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mu);
-        progress(++done, houses);
-      }
-      BUDVLN_TSAN_RELEASE(&tsan_sync);
-    });
-  });
+  arena.execute([&] { tbb::parallel_for(0, houses, house); });
   BUDVLN_TSAN_ACQUIRE(&tsan_sync);
 
   // Episodes in split order, house order, path order, instruction order.
@@ -182,25 +189,28 @@ DatasetSummary GenerateDataset(const GenerateOptions& o, const Progress& progres
   // episodes and ground-truth files of every split (JSON + gzip, a quarter of
   // the single-thread time of the r2r preset), in parallel.
   const int num_files = 2 * static_cast<int>(datasets.size());
+  // As above: the bodies exist before the release.
+  auto encode = [&](int k) {
+    BUDVLN_TSAN_ACQUIRE(&tsan_sync);
+    for (Episode& e : datasets[k].episodes) {
+      e.instruction_tokens = vocab.Encode(e.instruction_text, o.env.max_instruction_tokens);
+    }
+    BUDVLN_TSAN_RELEASE(&tsan_sync);
+  };
+  auto write = [&](int k) {
+    BUDVLN_TSAN_ACQUIRE(&tsan_sync);
+    const Dataset& d = datasets[k / 2];
+    if (k % 2 == 0) {
+      WriteEpisodesFile(d, o.out_dir);
+    } else {
+      WriteGroundTruthFile(d, o.out_dir);
+    }
+    BUDVLN_TSAN_RELEASE(&tsan_sync);
+  };
   BUDVLN_TSAN_RELEASE(&tsan_sync);
   arena.execute([&] {
-    tbb::parallel_for(0, static_cast<int>(datasets.size()), [&](int k) {
-      BUDVLN_TSAN_ACQUIRE(&tsan_sync);
-      for (Episode& e : datasets[k].episodes) {
-        e.instruction_tokens = vocab.Encode(e.instruction_text, o.env.max_instruction_tokens);
-      }
-      BUDVLN_TSAN_RELEASE(&tsan_sync);
-    });
-    tbb::parallel_for(0, num_files, [&](int k) {
-      BUDVLN_TSAN_ACQUIRE(&tsan_sync);
-      const Dataset& d = datasets[k / 2];
-      if (k % 2 == 0) {
-        WriteEpisodesFile(d, o.out_dir);
-      } else {
-        WriteGroundTruthFile(d, o.out_dir);
-      }
-      BUDVLN_TSAN_RELEASE(&tsan_sync);
-    });
+    tbb::parallel_for(0, static_cast<int>(datasets.size()), encode);
+    tbb::parallel_for(0, num_files, write);
   });
   BUDVLN_TSAN_ACQUIRE(&tsan_sync);
 
