@@ -5,12 +5,10 @@
 // per iteration: select it with --benchmark_filter=r2r.
 //   build/release/bench/env/budvln_bench_env --benchmark_filter=Generate
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <string>
-
-#include <unistd.h>
 
 #include "env/gen/generate.h"
 
@@ -22,8 +20,8 @@ void GenerateBench(benchmark::State& state, PresetSizes sizes) {
   o.sizes = sizes;
   o.seed = 1;
   o.gen.threads = static_cast<int>(state.range(0));
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("budvln_gen_bench_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("budvln_gen_bench_" + std::to_string(::getpid()));
   o.out_dir = dir.string();
   DatasetSummary s;
   for (auto _ : state) {

@@ -262,12 +262,12 @@ TEST_F(TrainTest, APretrainedCheckpointIsASharedStart) {
   for (const auto& j : Metrics("b")) EXPECT_NE(j["phase"], "pretrain") << "b pretrained again";
   // The paper's recipe: fine-tune LoRA adapters alone from a checkpoint that
   // has none. Fresh adapters change nothing, so the start evaluates as a's.
-  r = RunBudvln("train --config " + config.string() +
-                " --set run.name=lora --set pretrain.checkpoint=" +
-                (a / "pretrained.ckpt").string() +
-                " --set model.lora_rank=2 --set model.frozen_groups=[visual,instruction,state,head]"
-                " --set learner.updates=2 --set learner.instructions_per_update=4"
-                " --set learner.group_size=3");
+  r = RunBudvln(
+      "train --config " + config.string() +
+      " --set run.name=lora --set pretrain.checkpoint=" + (a / "pretrained.ckpt").string() +
+      " --set model.lora_rank=2 --set model.frozen_groups=[visual,instruction,state,head]"
+      " --set learner.updates=2 --set learner.instructions_per_update=4"
+      " --set learner.group_size=3");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(ReadFile(a / "eval_pretrained_val_unseen.jsonl"),
             ReadFile(runs_.path() / "lora" / "eval_pretrained_val_unseen.jsonl"));
