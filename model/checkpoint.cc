@@ -91,17 +91,19 @@ void ParseCheckpoint(std::string_view bytes, const std::string& source, ParamSto
   std::memcpy(&checksum, bytes.data() + bytes.size() - 8, 8);
   if (checksum != HashName(body)) Fail("{}: checkpoint checksum mismatch (corrupt file)", source);
   const uint64_t arch = r.Get<uint64_t>("architecture hash");
+  const uint64_t model_arch = params->ArchHash();
   // A checkpoint without adapters (pretraining) loads into a model with them
   // (LoRA fine-tuning): its base tensors are copied, the adapters keep their
   // initialisation (B = 0: the model computes what the checkpoint's did).
-  const bool base_only = arch != params->ArchHash() && params->has_group(Group::kLora) &&
-                         arch == params->BaseArchHash();
-  if (arch != params->ArchHash() && !base_only) {
+  // A model without adapters has BaseArchHash() == ArchHash(), so this is
+  // never true for it.
+  const bool base_only = arch != model_arch && arch == params->BaseArchHash();
+  if (arch != model_arch && !base_only) {
     Fail(
         "{}: checkpoint architecture {:016x} does not match the model's {:016x} (different "
         "model.* sizes or LoRA settings; a checkpoint without LoRA adapters loads into a model "
         "with them, not the other way)",
-        source, arch, params->ArchHash());
+        source, arch, model_arch);
   }
   const auto& tensors = params->tensors();
   std::vector<int> stored;  // the model's tensors the checkpoint holds, in order

@@ -112,14 +112,6 @@ uint64_t ParamStore<T>::BaseArchHash() const {
 }
 
 template <typename T>
-bool ParamStore<T>::has_group(Group group) const {
-  for (const auto& t : tensors_) {
-    if (t.group == group) return true;
-  }
-  return false;
-}
-
-template <typename T>
 uint64_t ParamStore<T>::LayoutHash() const {
   uint64_t h = ArchHash();
   for (int g = 0; g < kNumGroups; ++g) h = MixSeed(h, trainable_[g] ? 1 : 0);

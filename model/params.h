@@ -88,7 +88,6 @@ class ParamStore {
   uint64_t ArchHash() const;
   uint64_t BaseArchHash() const;  // ArchHash() without Group::kLora's tensors
   uint64_t LayoutHash() const;
-  bool has_group(Group group) const;  // any tensor registered in it
   uint64_t layout_version() const { return layout_version_; }
 
   // Copies every tensor from a store of the same architecture (by id,
