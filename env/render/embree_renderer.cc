@@ -50,13 +50,17 @@ inline void Sqrt16(const float* in, float* out) {
 // The shading of shading.h for one packet, as structure-of-arrays passes
 // the compiler vectorizes: gather the hit triangles' data, then texture
 // and light all 16 lanes at once (each texture only if a lane needs it).
+// After changing a loop here, check that it still vectorizes
+// (`-fopt-info-vec-missed` on this file): the scalar fallback made shaded
+// frames 13% slower at 64x64 (docs/benchmarks.md, env: rendering).
 struct PacketShader {
   alignas(64) float px[kLanes], py[kLanes], pz[kLanes];
   alignas(64) float nx[kLanes], ny[kLanes], nz[kLanes];  // facing the camera
   alignas(64) float cr[kLanes], cg[kLanes], cb[kLanes];
   alignas(64) float lx[kLanes], ly[kLanes], lz[kLanes];
   alignas(64) float lit[kLanes], u[kLanes], v[kLanes], tex[kLanes];
-  alignas(64) float d2[kLanes], dist[kLanes], ndl[kLanes];
+  alignas(64) float d2[kLanes], dist[kLanes], ndl[kLanes], bright[kLanes];
+  alignas(64) int32_t r8[kLanes], g8[kLanes], b8[kLanes];
   alignas(64) int32_t kind[kLanes];
   alignas(64) uint8_t out[3 * kLanes];  // RGB, lane-major, as in the image
 
@@ -151,22 +155,40 @@ struct PacketShader {
       ndl[i] = lit[i] * (nx[i] * x + ny[i] * y + nz[i] * z);
     }
     Sqrt16(d2, dist);
+    // Three passes, so that each vectorizes: the brightness, the bytes of
+    // each channel, then the interleaving into RGB.
     for (int i = 0; i < kLanes; ++i) {
-      const float k = tex[i] * (sp.ambient +
-                                shading::Diffuse(sp.intensity, sp.falloff, ndl[i], d2[i], dist[i]));
-      out[3 * i + 0] = hit[i] ? shading::ToByte(cr[i] * k) : background[0];
-      out[3 * i + 1] = hit[i] ? shading::ToByte(cg[i] * k) : background[1];
-      out[3 * i + 2] = hit[i] ? shading::ToByte(cb[i] * k) : background[2];
+      bright[i] = tex[i] *
+                  (sp.ambient + shading::Diffuse(sp.intensity, sp.falloff, ndl[i], d2[i], dist[i]));
+    }
+    // (The channels are held as int32, not uint8: 16 bytes are a quarter
+    // of a 64-byte vector, too few lanes for GCC to vectorize the loop.)
+    const int32_t bg_r = background[0], bg_g = background[1], bg_b = background[2];
+    for (int i = 0; i < kLanes; ++i) {
+      const int32_t r = shading::ToByte(cr[i] * bright[i]);
+      const int32_t g = shading::ToByte(cg[i] * bright[i]);
+      const int32_t b = shading::ToByte(cb[i] * bright[i]);
+      r8[i] = hit[i] ? r : bg_r;
+      g8[i] = hit[i] ? g : bg_g;
+      b8[i] = hit[i] ? b : bg_b;
+    }
+    for (int i = 0; i < kLanes; ++i) {
+      out[3 * i + 0] = static_cast<uint8_t>(r8[i]);
+      out[3 * i + 1] = static_cast<uint8_t>(g8[i]);
+      out[3 * i + 2] = static_cast<uint8_t>(b8[i]);
     }
   }
 
   template <Texture kKind, float (*kFn)(float, float)>
   void ApplyTexture(unsigned kinds) {
     if ((kinds & (1u << static_cast<int>(kKind))) == 0) return;
-    for (int i = 0; i < kLanes; ++i) {
-      const float f = kFn(u[i], v[i]);
-      tex[i] = kind[i] == static_cast<int32_t>(kKind) ? f : tex[i];
-    }
+    // tex starts at 1 and one texture applies per lane, so multiplying by
+    // the factor or by 1 is exact; it also keeps the loop free of the
+    // conditional store GCC makes of `tex = match ? f : tex`, which stops
+    // the loop from vectorizing.
+    alignas(64) float f[kLanes];
+    for (int i = 0; i < kLanes; ++i) f[i] = kFn(u[i], v[i]);
+    for (int i = 0; i < kLanes; ++i) tex[i] *= kind[i] == static_cast<int32_t>(kKind) ? f[i] : 1.f;
   }
 };
 

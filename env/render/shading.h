@@ -164,8 +164,12 @@ inline float TextureFactor(Texture texture, float u, float v) {
 
 // The diffuse term: light_intensity * max(0, n.l) / (|l| (1 + falloff |l|^2))
 // for an unnormalised n.l and |l| = sqrt(d2); written as one division.
+// The quotient is computed unconditionally and then selected (a lane that
+// faces away from the light may divide by zero; its result is discarded),
+// so a loop over lanes has no branch and vectorizes.
 inline float Diffuse(float intensity, float falloff, float ndl, float d2, float sqrt_d2) {
-  return ndl > 0.f ? intensity * ndl / (sqrt_d2 * (1.f + falloff * d2)) : 0.f;
+  const float q = intensity * ndl / (sqrt_d2 * (1.f + falloff * d2));
+  return ndl > 0.f ? q : 0.f;
 }
 
 // A colour channel in [0, 1] (values outside are clamped, NaN reads 0) to 8
