@@ -23,6 +23,7 @@ target_include_directories(budvln_apps PUBLIC ${BUDVLN_ROOT_apps} ${CMAKE_CURREN
 target_link_libraries(budvln_apps PUBLIC
   budvln::core budvln::env budvln::model budvln::transport budvln::actors budvln::learner
   CLI11::CLI11)
+target_link_libraries(budvln_apps PRIVATE TBB::tbb)
 budvln_apply_flags(budvln_apps)
 
 add_executable(budvln main.cc)

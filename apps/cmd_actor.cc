@@ -9,6 +9,7 @@
 // generated the data; on another host they must be the same files (a shared
 // directory, or `budvln generate` with the same preset and seed, which is
 // byte-identical).
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -64,6 +65,12 @@ void RunActor(const ActorArgs& a) {
   env::SceneCache scenes(env_config.scenes_dir, env::NavMeshConfigSection().Read(cfg));
   const std::atomic<bool>& stop = InstallStopSignals();
   auto transport = transport::Transport::Create(transport_config, "actor");
+  // --threads is the process's whole oneTBB budget. Without this cap the
+  // first Embree scene build starts a worker per core, which later spins
+  // (sched_yield) next to the actor: measured with 8 actor processes on 2
+  // cores, where those spinners took CPU from the actors themselves.
+  tbb::global_control tbb_budget(tbb::global_control::max_allowed_parallelism,
+                                 static_cast<size_t>(actor_config.threads));
   model::Threads threads(actor_config.threads);
   actors::ActorCore core(actor_config, model::ModelConfigSection().Read(cfg), env_config,
                          env::RenderConfigSection().Read(cfg),

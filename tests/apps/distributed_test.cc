@@ -79,11 +79,11 @@ class DistributedTest : public RunTest {
                            "          checkpoint_every: 2, actor_timeout_seconds: 1.5,\n"
                            "          lease_seconds: 30}\n");
   }
+  // A domain of this test's own, away from the transport tests' (1-200).
+  static int Domain() { return testing::ReserveDomainId(201, 232); }
   std::string Dds() const {
-    // A domain per test and process, away from the transport tests' (1-200).
-    static int counter = 0;
-    return "transport: {backend: dds, profile: loopback, domain_id: " +
-           std::to_string(201 + (::getpid() * 3 + counter++) % 30) + "}\n";
+    return "transport: {backend: dds, profile: loopback, domain_id: " + std::to_string(Domain()) +
+           "}\n";
   }
 
   // The end of a process's log, for failure messages.
@@ -300,9 +300,9 @@ TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
       std::stol(RunShell("fastdds discovery -i 0 -l 127.0.0.1 -p " + std::to_string(port) + " >" +
                          (runs_.path() / "server.out").string() + " 2>&1 & echo $!")
                     .out)));
-  const std::string transport = "transport: {backend: dds, profile: loopback, domain_id: " +
-                                std::to_string(201 + (::getpid() * 3 + 17) % 30) +
-                                ", discovery_servers: [" + server_address + "]}\n";
+  const std::string transport =
+      "transport: {backend: dds, profile: loopback, domain_id: " + std::to_string(Domain()) +
+      ", discovery_servers: [" + server_address + "]}\n";
   const std::string common =
       Args("server", transport) + " --set pretrain.updates=2 --set learner.updates=2";
   Process learner = Start("learner" + common, "learner");
@@ -378,8 +378,8 @@ TEST_F(DistributedTest, LearnerAndActorsOnTwoHostsJoinedByAVeth) {
   if (::geteuid() != 0) GTEST_SKIP() << "network namespaces need root (CAP_NET_ADMIN)";
   NetnsPair net;
   if (!net.error().empty()) GTEST_SKIP() << "cannot create network namespaces: " << net.error();
-  const std::string transport = "transport: {backend: dds, profile: default, domain_id: " +
-                                std::to_string(201 + (::getpid() * 3 + 23) % 30) + "}\n";
+  const std::string transport =
+      "transport: {backend: dds, profile: default, domain_id: " + std::to_string(Domain()) + "}\n";
   const std::string common = Args("hosts", transport);
   const std::string learner_net = " --set transport.interfaces=[" + net.ip_a() +
                                   "] --set transport.initial_peers=[" + net.ip_b() + "]";

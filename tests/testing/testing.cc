@@ -1,5 +1,7 @@
 #include "testing.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -64,6 +66,26 @@ int CountLines(const std::string& s) {
 void WriteText(const fs::path& path, const std::string& text) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   std::ofstream(path, std::ios::binary) << text;
+}
+
+int ReserveDomainId(int lo, int hi) {
+  const fs::path dir = fs::temp_directory_path() / "budvln-test-domains";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const int n = hi - lo + 1;
+  const int start = static_cast<int>(static_cast<unsigned>(::getpid()) % static_cast<unsigned>(n));
+  for (int k = 0; k < n; ++k) {
+    const int id = lo + (start + k) % n;
+    const fs::path file = dir / (std::to_string(id) + ".lock");
+    const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    // Held (the descriptor stays open) until the process exits.
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return id;
+    ::close(fd);
+  }
+  std::fprintf(stderr, "ReserveDomainId: every DDS domain in [%d, %d] is held (%s)\n", lo, hi,
+               dir.c_str());
+  std::abort();
 }
 
 }  // namespace budvln::testing

@@ -42,4 +42,14 @@ int CountLines(const std::string& s);
 // Writes text to a file (creating parent directories).
 void WriteText(const std::filesystem::path& path, const std::string& text);
 
+// A DDS domain id in [lo, hi] that no other process (and no earlier call in
+// this one) holds: the id's lock file under <temp>/budvln-test-domains is
+// locked (flock, exclusive) until this process exits, so tests that ctest
+// runs in parallel never share a domain, whatever their pids. (A domain
+// picked from the pid alone collided now and then: two learners on one
+// domain take each other's actors and the run never ends.) The search
+// starts at a pid-derived id so processes rarely probe the same files.
+// Aborts the test binary when every id in the range is taken.
+int ReserveDomainId(int lo, int hi);
+
 }  // namespace budvln::testing

@@ -2,9 +2,9 @@
 # (single-threaded). The rest are
 # concurrent (Fast DDS threads, several processes) and carry the 'concurrent'
 # label, so scripts/test also runs them under ThreadSanitizer.
-add_library(budvln_transport_testkit STATIC sample_records.cc shm_guard.cc)
+add_library(budvln_transport_testkit STATIC sample_records.cc fresh_domain.cc shm_guard.cc)
 target_include_directories(budvln_transport_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(budvln_transport_testkit PUBLIC budvln::core)
+target_link_libraries(budvln_transport_testkit PUBLIC budvln::core budvln_testing)
 budvln_apply_flags(budvln_transport_testkit)
 
 budvln_test(transport

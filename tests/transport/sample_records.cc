@@ -1,8 +1,5 @@
 #include "sample_records.h"
 
-#include <unistd.h>
-
-#include <atomic>
 #include <cstring>
 
 namespace budvln::transport::testing {
@@ -194,12 +191,6 @@ bool Same(const Status& a, const Status& b) {
 bool Same(const Control& a, const Control& b) {
   return a.sequence == b.sequence && a.command == b.command &&
          a.weights_version == b.weights_version && a.argument == b.argument;
-}
-
-int FreshDomainId() {
-  static std::atomic<int> counter{0};
-  const int n = counter.fetch_add(1);
-  return 1 + static_cast<int>((static_cast<uint64_t>(::getpid()) * 37 + n * 11) % 200);
 }
 
 }  // namespace budvln::transport::testing

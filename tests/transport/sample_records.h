@@ -25,8 +25,8 @@ bool Same(const Weights& a, const Weights& b);
 bool Same(const Status& a, const Status& b);
 bool Same(const Control& a, const Control& b);
 
-// A domain id in [1, 200] that differs between tests and processes (pid and
-// a per-process counter), so parallel tests do not cross-talk.
+// A domain id in [1, 200] held by no other test process or earlier call
+// (budvln::testing::ReserveDomainId), so parallel tests do not cross-talk.
 int FreshDomainId();
 
 }  // namespace budvln::transport::testing

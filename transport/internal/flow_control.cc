@@ -56,8 +56,25 @@ void CreditSender::Send() {
 
 void CreditSender::RefreshLoop() {
   std::unique_lock<std::mutex> lock(mu_);
+  int matched = -1;
+  auto last_send = Clock::now();
   while (!stop_) {
-    Send();
+    // Send only what a writer can use: credits it has not had, a hello for a
+    // writer that just matched, or the keep-alive that keeps this reader live
+    // for the writers (kCreditStale). Sending every tick cost each process 50
+    // wakeups a second per matched writer, most visible with many actor
+    // processes on few cores.
+    const int now_matched = writer_->Matched();
+    bool changed = now_matched != matched;
+    for (const auto& [stream, id] : consumed_) {
+      const auto sent = last_sent_.find(stream);
+      changed |= sent == last_sent_.end() || sent->second != id;
+    }
+    if (changed || Clock::now() - last_send >= kCreditKeepAlive) {
+      Send();
+      matched = now_matched;
+      last_send = Clock::now();
+    }
     stop_cv_.wait_for(lock, kCreditRefresh, [&] { return stop_; });
   }
 }

@@ -13,8 +13,9 @@
 //   consumed[s] = m; a credit sample lists      every reader's consumed[s];
 //   (s, consumed[s]) for all streams; sent      Write of message m waits until
 //   at once when a stream advanced by           m <= consumed + depth for every
-//   depth/2, and every kRefresh by a thread     live reader (one it has heard
-//   (also a hello before anything arrived)      from within kStale)
+//   depth/2; a thread checks every kRefresh     live reader (one it has heard
+//   and sends what changed, a hello to a new    from within kStale)
+//   match, and a keep-alive every kKeepAlive
 //
 // A reader the writer has heard from but that has taken nothing of its
 // stream counts as having consumed up to the writer's position when it was
@@ -41,6 +42,7 @@
 namespace budvln::transport::internal {
 
 inline constexpr auto kCreditRefresh = std::chrono::milliseconds(20);
+inline constexpr auto kCreditKeepAlive = std::chrono::seconds(1);  // well under kCreditStale
 inline constexpr auto kCreditStale = std::chrono::seconds(3);
 inline constexpr auto kHelloGrace = std::chrono::seconds(3);
 
