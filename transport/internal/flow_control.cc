@@ -27,7 +27,7 @@ CreditSender::~CreditSender() {
     std::lock_guard<std::mutex> lock(mu_);
     stop_ = true;
   }
-  stop_cv_.notify_all();
+  refresh_cv_.notify_all();
   refresher_.join();
 }
 
@@ -35,7 +35,19 @@ void CreditSender::Consumed(uint64_t stream, uint64_t message_id) {
   std::lock_guard<std::mutex> lock(mu_);
   consumed_[stream] = message_id;
   const uint64_t sent = last_sent_.count(stream) ? last_sent_[stream] : 0;
-  if (message_id >= sent + std::max(1, depth_ / 2)) Send();
+  if (message_id >= sent + std::max(1, depth_ / 2)) {
+    Send();
+  } else {
+    refresh_cv_.notify_all();  // the refresh thread sends it within kCreditRefresh
+  }
+}
+
+bool CreditSender::Unsent() const {
+  for (const auto& [stream, id] : consumed_) {
+    const auto sent = last_sent_.find(stream);
+    if (sent == last_sent_.end() || sent->second != id) return true;
+  }
+  return false;
 }
 
 void CreditSender::Send() {
@@ -57,25 +69,23 @@ void CreditSender::Send() {
 void CreditSender::RefreshLoop() {
   std::unique_lock<std::mutex> lock(mu_);
   int matched = -1;
-  auto last_send = Clock::now();
+  auto last_send = Clock::now() - kCreditKeepAlive;  // the first pass says hello
   while (!stop_) {
     // Send only what a writer can use: credits it has not had, a hello for a
     // writer that just matched, or the keep-alive that keeps this reader live
-    // for the writers (kCreditStale). Sending every tick cost each process 50
-    // wakeups a second per matched writer, most visible with many actor
-    // processes on few cores.
+    // for the writers (kCreditStale). The thread sleeps between those; until
+    // session 7 it sent every 20 ms whatever changed, 50 wakeups a second in
+    // every process (docs/design.md, "Back-pressure").
     const int now_matched = writer_->Matched();
-    bool changed = now_matched != matched;
-    for (const auto& [stream, id] : consumed_) {
-      const auto sent = last_sent_.find(stream);
-      changed |= sent == last_sent_.end() || sent->second != id;
-    }
-    if (changed || Clock::now() - last_send >= kCreditKeepAlive) {
+    if (now_matched != matched || Unsent() || Clock::now() - last_send >= kCreditKeepAlive) {
       Send();
       matched = now_matched;
       last_send = Clock::now();
     }
-    stop_cv_.wait_for(lock, kCreditRefresh, [&] { return stop_; });
+    // Wake for a credit not yet sent (then gather for kCreditRefresh, so a
+    // burst of takes costs one sample), the next match check, or stop.
+    refresh_cv_.wait_for(lock, kMatchPoll, [&] { return stop_ || Unsent(); });
+    if (!stop_ && Unsent()) refresh_cv_.wait_for(lock, kCreditRefresh, [&] { return stop_; });
   }
 }
 

@@ -13,9 +13,10 @@
 //   consumed[s] = m; a credit sample lists      every reader's consumed[s];
 //   (s, consumed[s]) for all streams; sent      Write of message m waits until
 //   at once when a stream advanced by           m <= consumed + depth for every
-//   depth/2; a thread checks every kRefresh     live reader (one it has heard
-//   and sends what changed, a hello to a new    from within kStale)
-//   match, and a keep-alive every kKeepAlive
+//   depth/2; otherwise a thread sends it        live reader (one it has heard
+//   within kRefresh; the thread also says       from within kStale)
+//   hello to a new match (kMatchPoll) and
+//   sends a keep-alive every kKeepAlive
 //
 // A reader the writer has heard from but that has taken nothing of its
 // stream counts as having consumed up to the writer's position when it was
@@ -42,7 +43,8 @@
 namespace budvln::transport::internal {
 
 inline constexpr auto kCreditRefresh = std::chrono::milliseconds(20);
-inline constexpr auto kCreditKeepAlive = std::chrono::seconds(1);  // well under kCreditStale
+inline constexpr auto kCreditKeepAlive = std::chrono::seconds(1);   // well under kCreditStale
+inline constexpr auto kMatchPoll = std::chrono::milliseconds(100);  // hello to a new writer
 inline constexpr auto kCreditStale = std::chrono::seconds(3);
 inline constexpr auto kHelloGrace = std::chrono::seconds(3);
 
@@ -55,14 +57,15 @@ class CreditSender {
   void Consumed(uint64_t stream, uint64_t message_id);
 
  private:
-  void Send();  // requires mu_ held
+  void Send();          // requires mu_ held
+  bool Unsent() const;  // a consumed id not yet sent; requires mu_ held
   void RefreshLoop();
 
   const int depth_;
   const uint64_t reader_id_;
   std::unique_ptr<DdsChunkWriter> writer_;
   std::mutex mu_;
-  std::condition_variable stop_cv_;
+  std::condition_variable refresh_cv_;      // stop, or a credit to send
   bool stop_ = false;                       // guarded by mu_
   std::map<uint64_t, uint64_t> consumed_;   // stream -> message id; guarded by mu_
   std::map<uint64_t, uint64_t> last_sent_;  // guarded by mu_
