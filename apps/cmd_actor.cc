@@ -114,7 +114,8 @@ void RegisterActorCommand(CLI::App* app) {
   AddConfigOptions(cmd, &args.config);
   cmd->add_option("--envs", args.envs, "Env copies stepped together (default actors.envs)")
       ->check(CLI::Range(1, 4096));
-  cmd->add_option("--threads", args.threads, "Threads of this actor (default actors.threads)")
+  cmd->add_option("--threads", args.threads,
+                  "Threads of this actor process, its whole oneTBB pool (default actors.threads)")
       ->check(CLI::Range(1, 256));
   cmd->callback([] { RunActor(args); });
 }

@@ -102,5 +102,48 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
   EXPECT_FALSE(send(milliseconds(200)));
 }
 
+// A reader that takes nothing for longer than kCreditStale stays counted:
+// its credit thread sends keep-alives although no credit changes, so the
+// gate still shuts `depth` messages past what it took (a reader the gate
+// forgot would be flooded).
+TEST(FlowGate, AnIdleReaderStaysLiveThroughItsKeepAlives) {
+  testing::ShmGuard shm;
+  ParticipantOptions options;
+  options.domain_id = testing::FreshDomainId();
+  options.profile = "budvln_participant_loopback";
+  auto p = CreateParticipant(options);
+  const TopicSpec& spec = Spec(Topic::kRollouts);
+  ASSERT_TRUE(spec.keep_all);
+
+  const uint64_t stream = 9;
+  auto data = CreateChunkWriter(p, DataTopic(spec));
+  FlowGate gate(p, spec, stream);
+  std::atomic<bool> closed{false};
+  auto reader = CreateChunkReader(p, DataTopic(spec), [] {});
+  CreditSender credits(p, spec);
+  ASSERT_TRUE(WaitMatched(*data, 1));
+
+  ChunkHeader h;
+  h.stream_id = stream;
+  h.count = 1;
+  const std::vector<uint8_t> payload(8, 2);
+  h.message_size = payload.size();
+  uint64_t id = 0;
+  auto send = [&](milliseconds timeout) {
+    h.message_id = id + 1;
+    if (gate.WaitOpen(h.message_id, *data, After(timeout), closed) != FlowGate::Wait::kOpen) {
+      return false;
+    }
+    if (data->Write(h, payload) != DdsChunkWriter::Result::kOk) return false;
+    ++id;
+    return true;
+  };
+  ASSERT_TRUE(send(milliseconds(10000)));  // the gate has heard the reader
+
+  std::this_thread::sleep_for(kCreditStale + std::chrono::seconds(1));
+  for (int i = 1; i < spec.depth; ++i) ASSERT_TRUE(send(milliseconds(10000))) << "message " << i;
+  EXPECT_FALSE(send(milliseconds(300))) << "the idle reader was forgotten";
+}
+
 }  // namespace
 }  // namespace budvln::transport::internal
