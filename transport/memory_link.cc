@@ -160,10 +160,11 @@ class MemoryReader final : public ByteReader {
 
   ReadResult Take(std::vector<uint8_t>* out, Deadline deadline) override {
     std::unique_lock<std::mutex> lock(ch_.mu);
-    if (!ch_.changed.wait_until(lock, deadline,
-                                [&] { return queue_.closed || !queue_.messages.empty(); })) {
-      return ReadResult::kTimeout;
-    }
+    const auto ready = [&] { return queue_.closed || !queue_.messages.empty(); };
+    // A poll with nothing queued returns without the futex call that waiting
+    // on a passed deadline still makes (as in dds_link.cc).
+    if (!ready() && Clock::now() >= deadline) return ReadResult::kTimeout;
+    if (!ch_.changed.wait_until(lock, deadline, ready)) return ReadResult::kTimeout;
     if (queue_.closed) return ReadResult::kClosed;
     Message m = queue_.messages.front().second;
     PopFront(&queue_);
