@@ -13,6 +13,7 @@
 #include "transport/internal/dds_adapter.h"
 #include "transport/internal/flow_control.h"
 #include "transport/internal/reassembler.h"
+#include "transport/internal/wait.h"
 
 namespace budvln::transport {
 namespace {
@@ -142,11 +143,7 @@ class DdsReader final : public ByteReader {
       }
       std::unique_lock<std::mutex> lock(mu_);
       if (closed_) return ReadResult::kClosed;
-      // A poll (deadline now or past) with nothing new returns here: waiting
-      // on the condition variable would still cost a futex system call, and
-      // actors poll three readers per tick.
-      if (!pending_ && Clock::now() >= deadline) return ReadResult::kTimeout;
-      if (!cv_.wait_until(lock, deadline, [&] { return pending_ || closed_; })) {
+      if (!internal::WaitUntil(cv_, lock, deadline, [&] { return pending_ || closed_; })) {
         return ReadResult::kTimeout;
       }
       if (closed_) return ReadResult::kClosed;

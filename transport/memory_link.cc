@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "transport/internal/wait.h"
 
 namespace budvln::transport {
 namespace {
@@ -99,7 +100,7 @@ class MemoryWriter final : public ByteWriter {
         }
         return true;
       };
-      if (!ch_.changed.wait_until(lock, deadline, room)) return WriteResult::kTimeout;
+      if (!internal::WaitUntil(ch_.changed, lock, deadline, room)) return WriteResult::kTimeout;
     }
     if (state_.closed) return WriteResult::kClosed;
     for (ReaderQueue* r : ch_.readers) {
@@ -160,11 +161,10 @@ class MemoryReader final : public ByteReader {
 
   ReadResult Take(std::vector<uint8_t>* out, Deadline deadline) override {
     std::unique_lock<std::mutex> lock(ch_.mu);
-    const auto ready = [&] { return queue_.closed || !queue_.messages.empty(); };
-    // A poll with nothing queued returns without the futex call that waiting
-    // on a passed deadline still makes (as in dds_link.cc).
-    if (!ready() && Clock::now() >= deadline) return ReadResult::kTimeout;
-    if (!ch_.changed.wait_until(lock, deadline, ready)) return ReadResult::kTimeout;
+    if (!internal::WaitUntil(ch_.changed, lock, deadline,
+                             [&] { return queue_.closed || !queue_.messages.empty(); })) {
+      return ReadResult::kTimeout;
+    }
     if (queue_.closed) return ReadResult::kClosed;
     Message m = queue_.messages.front().second;
     PopFront(&queue_);

@@ -37,45 +37,66 @@ bool TakeWithin(DdsChunkReader* r, ChunkHeader* header, std::vector<uint8_t>* pa
   return true;
 }
 
-// A reader's credit can be heard before its data reader is matched: the
-// messages sent in between never reach it. The gate must not hold their ids
-// against it once it matches (this ordering hung training runs: the learner
-// waited forever on the tasks topic with every actor idle).
-TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
-  testing::ShmGuard shm;
-  ParticipantOptions options;
-  options.domain_id = testing::FreshDomainId();
-  options.profile = "budvln_participant_loopback";
-  auto p = CreateParticipant(options);
-  const TopicSpec& spec = Spec(Topic::kTasks);
-  ASSERT_TRUE(spec.keep_all);
-
-  const uint64_t stream = 7;
-  auto data = CreateChunkWriter(p, DataTopic(spec));
-  FlowGate gate(p, spec, stream);
-  std::atomic<bool> closed{false};
-
-  // Reader A is complete and keeps up; reader B so far is only its credits.
-  auto a_data = CreateChunkReader(p, DataTopic(spec), [] {});
-  CreditSender a_credits(p, spec);
-  CreditSender b_credits(p, spec);
-  ASSERT_TRUE(WaitMatched(*data, 1));
-
-  ChunkHeader h;
-  h.stream_id = stream;
-  h.count = 1;
-  const std::vector<uint8_t> payload(8, 1);
-  h.message_size = payload.size();
-  ChunkHeader got;
-  std::vector<uint8_t> got_payload;
-  uint64_t id = 0;
-  auto send = [&](milliseconds timeout) {
+// One writer of a keep-all topic on a loopback participant of its own:
+// its data writer and its gate. Offer() sends message `id + 1` (8 bytes) if
+// the gate opens within `timeout`. Readers and credit senders of a test are
+// made on `p` after it, so they are gone before it.
+struct GatedWriter {
+  GatedWriter(Topic topic, uint64_t stream_id)
+      : spec(Spec(topic)),
+        p(CreateParticipant(LoopbackOptions())),
+        data(CreateChunkWriter(p, DataTopic(spec))),
+        gate(p, spec, stream_id) {
+    h.stream_id = stream_id;
+    h.count = 1;
+    h.message_size = payload.size();
+  }
+  static ParticipantOptions LoopbackOptions() {
+    ParticipantOptions options;
+    options.domain_id = testing::FreshDomainId();
+    options.profile = "budvln_participant_loopback";
+    return options;
+  }
+  bool Offer(milliseconds timeout) {
     h.message_id = id + 1;
     if (gate.WaitOpen(h.message_id, *data, After(timeout), closed) != FlowGate::Wait::kOpen) {
       return false;
     }
     if (data->Write(h, payload) != DdsChunkWriter::Result::kOk) return false;
     ++id;
+    return true;
+  }
+
+  testing::ShmGuard shm;  // first: checks for leftovers after the rest is gone
+  const TopicSpec& spec;
+  std::shared_ptr<DdsParticipant> p;
+  std::unique_ptr<DdsChunkWriter> data;
+  FlowGate gate;
+  std::atomic<bool> closed{false};
+  ChunkHeader h;
+  const std::vector<uint8_t> payload = std::vector<uint8_t>(8, 1);
+  uint64_t id = 0;  // the last message sent
+};
+
+// A reader's credit can be heard before its data reader is matched: the
+// messages sent in between never reach it. The gate must not hold their ids
+// against it once it matches (this ordering hung training runs: the learner
+// waited forever on the tasks topic with every actor idle).
+TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
+  GatedWriter w(Topic::kTasks, 7);
+  const TopicSpec& spec = w.spec;
+  ASSERT_TRUE(spec.keep_all);
+
+  // Reader A is complete and keeps up; reader B so far is only its credits.
+  auto a_data = CreateChunkReader(w.p, DataTopic(spec), [] {});
+  CreditSender a_credits(w.p, spec);
+  CreditSender b_credits(w.p, spec);
+  ASSERT_TRUE(WaitMatched(*w.data, 1));
+
+  ChunkHeader got;
+  std::vector<uint8_t> got_payload;
+  auto send = [&](milliseconds timeout) {
+    if (!w.Offer(timeout)) return false;
     if (!TakeWithin(a_data.get(), &got, &got_payload)) return false;  // A takes everything
     a_credits.Consumed(got.stream_id, got.message_id);
     return true;
@@ -89,15 +110,15 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
   EXPECT_GE(sent, spec.depth);
 
   // B's data reader matches: from now on B receives; the gate opens.
-  auto b_data = CreateChunkReader(p, DataTopic(spec), [] {});
-  std::thread matcher([&] { ASSERT_TRUE(WaitMatched(*data, 2)); });
+  auto b_data = CreateChunkReader(w.p, DataTopic(spec), [] {});
+  std::thread matcher([&] { ASSERT_TRUE(WaitMatched(*w.data, 2)); });
   EXPECT_TRUE(send(milliseconds(10000)));
   matcher.join();
   ASSERT_TRUE(TakeWithin(b_data.get(), &got, &got_payload));
-  EXPECT_EQ(got.message_id, id);  // the first message B could get
+  EXPECT_EQ(got.message_id, w.id);  // the first message B could get
 
   // And B still back-pressures: `depth` more past what it took, then shut.
-  b_credits.Consumed(stream, got.message_id);
+  b_credits.Consumed(w.h.stream_id, got.message_id);
   for (int i = 0; i < spec.depth; ++i) ASSERT_TRUE(send(milliseconds(10000))) << "message " << i;
   EXPECT_FALSE(send(milliseconds(200)));
 }
@@ -107,42 +128,17 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
 // gate still shuts `depth` messages past what it took (a reader the gate
 // forgot would be flooded).
 TEST(FlowGate, AnIdleReaderStaysLiveThroughItsKeepAlives) {
-  testing::ShmGuard shm;
-  ParticipantOptions options;
-  options.domain_id = testing::FreshDomainId();
-  options.profile = "budvln_participant_loopback";
-  auto p = CreateParticipant(options);
-  const TopicSpec& spec = Spec(Topic::kRollouts);
-  ASSERT_TRUE(spec.keep_all);
-
-  const uint64_t stream = 9;
-  auto data = CreateChunkWriter(p, DataTopic(spec));
-  FlowGate gate(p, spec, stream);
-  std::atomic<bool> closed{false};
-  auto reader = CreateChunkReader(p, DataTopic(spec), [] {});
-  CreditSender credits(p, spec);
-  ASSERT_TRUE(WaitMatched(*data, 1));
-
-  ChunkHeader h;
-  h.stream_id = stream;
-  h.count = 1;
-  const std::vector<uint8_t> payload(8, 2);
-  h.message_size = payload.size();
-  uint64_t id = 0;
-  auto send = [&](milliseconds timeout) {
-    h.message_id = id + 1;
-    if (gate.WaitOpen(h.message_id, *data, After(timeout), closed) != FlowGate::Wait::kOpen) {
-      return false;
-    }
-    if (data->Write(h, payload) != DdsChunkWriter::Result::kOk) return false;
-    ++id;
-    return true;
-  };
-  ASSERT_TRUE(send(milliseconds(10000)));  // the gate has heard the reader
+  GatedWriter w(Topic::kRollouts, 9);
+  ASSERT_TRUE(w.spec.keep_all);
+  auto reader = CreateChunkReader(w.p, DataTopic(w.spec), [] {});
+  CreditSender credits(w.p, w.spec);
+  ASSERT_TRUE(WaitMatched(*w.data, 1));
+  ASSERT_TRUE(w.Offer(milliseconds(10000)));  // the gate has heard the reader
 
   std::this_thread::sleep_for(kCreditStale + std::chrono::seconds(1));
-  for (int i = 1; i < spec.depth; ++i) ASSERT_TRUE(send(milliseconds(10000))) << "message " << i;
-  EXPECT_FALSE(send(milliseconds(300))) << "the idle reader was forgotten";
+  for (int i = 1; i < w.spec.depth; ++i)
+    ASSERT_TRUE(w.Offer(milliseconds(10000))) << "message " << i;
+  EXPECT_FALSE(w.Offer(milliseconds(300))) << "the idle reader was forgotten";
 }
 
 }  // namespace
