@@ -81,8 +81,8 @@ class DistributedTest : public RunTest {
   }
   // A domain of this test's own, away from the transport tests' (1-200).
   static int Domain() { return testing::ReserveDomainId(201, 232); }
-  std::string Dds() const {
-    return "transport: {backend: dds, profile: loopback, domain_id: " + std::to_string(Domain()) +
+  static std::string Dds(int domain = Domain()) {
+    return "transport: {backend: dds, profile: loopback, domain_id: " + std::to_string(domain) +
            "}\n";
   }
 
@@ -258,15 +258,14 @@ TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
 
 TEST_F(DistributedTest, ABadPeerOnTheDomainIsCountedAndChangesNothing) {
   Reference();
-  const std::string dds = Dds();
-  const std::string domain = dds.substr(dds.find("domain_id: ") + 11);
-  const std::string common = Args("peer", dds);
+  const int domain = Domain();
+  const std::string common = Args("peer", Dds(domain));
   Process learner = Start("learner" + common, "learner");
   Process actor = Start("actor" + common, "actor1");
   // Rollouts of tasks nobody issued, many claiming future policy versions,
   // from two writers, while the run goes on.
-  const auto r = RunShell(std::string(BUDVLN_TRANSPORT_PEER) + " " +
-                          std::to_string(std::stoi(domain)) + " 2 150 1000000000");
+  const auto r = RunShell(std::string(BUDVLN_TRANSPORT_PEER) + " " + std::to_string(domain) +
+                          " 2 150 1000000000");
   EXPECT_EQ(r.code, 0) << r.err;
   ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
   EXPECT_TRUE(actor.Wait(std::chrono::seconds(30))) << Tail("actor1");
