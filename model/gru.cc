@@ -109,7 +109,7 @@ void GruSequenceForward(const Threads* th, const GruParams<T>& p, int T_len, int
 template <typename T>
 void GruSequenceBackward(const Threads* th, const GruParams<T>& p, const GruGrads<T>& g, int T_len,
                          int M, const T* x, const T* h0, const T* hs, const GruCache<T>& cache,
-                         const T* dhs, T* dx, T* dh0, bool reverse) {
+                         const T* dhs, T* dx, T* dh0, bool reverse, int dx_first) {
   const int H = p.hidden;
   const int64_t rows = int64_t{T_len} * M;
   T* dgi = Scratch<T>(1, rows * 3 * H);
@@ -146,7 +146,7 @@ void GruSequenceBackward(const Threads* th, const GruParams<T>& p, const GruGrad
   // Parameter gradients over all steps at once (one product each).
   LinearBackwardParams<T>(th, p.ih, g.ih, static_cast<int>(rows), x, dgi);
   LinearBackwardParams<T>(th, p.hh, g.hh, static_cast<int>(rows), prev_all, dgh);
-  if (dx) LinearBackwardInput<T>(th, p.ih, static_cast<int>(rows), dgi, dx);
+  if (dx) LinearBackwardInputFrom<T>(th, p.ih, dx_first, static_cast<int>(rows), dgi, dx);
 }
 
 template <typename T>
@@ -194,7 +194,7 @@ void BiGruBackward(const Threads* th, const GruParams<T>& fwd, const GruParams<T
                                       const T*, T*, GruCache<T>*, bool);                           \
   template void GruSequenceBackward<T>(const Threads*, const GruParams<T>&, const GruGrads<T>&,    \
                                        int, int, const T*, const T*, const T*, const GruCache<T>&, \
-                                       const T*, T*, T*, bool);                                    \
+                                       const T*, T*, T*, bool, int);                               \
   template void BiGruForward<T>(const Threads*, const GruParams<T>&, const GruParams<T>&, int,     \
                                 const T*, T*, BiGruCache<T>*);                                     \
   template void BiGruBackward<T>(const Threads*, const GruParams<T>&, const GruParams<T>&,         \

@@ -60,12 +60,13 @@ void GruSequenceForward(const Threads* th, const GruParams<T>& p, int T_len, int
                         const T* h0, T* hs, GruCache<T>* cache, bool reverse = false);
 
 // dhs [T, M, H]: gradient of every output state. Accumulates parameter
-// gradients into g; writes dx [T, M, in] (null to skip) and dh0 [M, H] (null
-// to skip).
+// gradients into g; writes dx [T, M, in] (null to skip) in its columns
+// [dx_first, in) (the others are left as they are: an input part that needs
+// no gradient costs nothing) and dh0 [M, H] (null to skip).
 template <typename T>
 void GruSequenceBackward(const Threads* th, const GruParams<T>& p, const GruGrads<T>& g, int T_len,
                          int M, const T* x, const T* h0, const T* hs, const GruCache<T>& cache,
-                         const T* dhs, T* dx, T* dh0, bool reverse = false);
+                         const T* dhs, T* dx, T* dh0, bool reverse = false, int dx_first = 0);
 
 // Bidirectional GRU over one sequence of n tokens, batch 1: x [n, in] ->
 // y [n, 2H] = [forward state, backward state] per position.

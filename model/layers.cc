@@ -32,17 +32,28 @@ void LinearForward(const Threads* th, const LinearParams<T>& p, int M, const T* 
 }
 
 template <typename T>
-void LinearBackwardInput(const Threads* th, const LinearParams<T>& p, int M, const T* dy, T* dx,
-                         bool accumulate) {
-  // dx[M, in] = dy[M, out] W[out, in]
-  GemmNN<T>(th, M, p.in, p.out, dy, p.w, dx, accumulate);
+void LinearBackwardInputFrom(const Threads* th, const LinearParams<T>& p, int first, int M,
+                             const T* dy, T* dx, bool accumulate) {
+  BUDVLN_CHECK(first >= 0 && first <= p.in) << first << " of " << p.in;
+  const int n = p.in - first;
+  if (n == 0) return;
+  // dx[M, first:in] = dy[M, out] W[out, first:in]
+  Gemm<T>(th, false, false, M, n, p.out, dy, p.out, p.w + first, p.in, dx + first, p.in,
+          accumulate);
   if (p.rank > 0) {
-    // dx += scale * (dy B) A;  t[M, r] = dy[M, out] B[out, r]
+    // dx += scale * (dy B) A[:, first:in];  t[M, r] = dy[M, out] B[out, r]
     std::vector<T> t(size_t(M) * p.rank);
     GemmNN<T>(nullptr, M, p.rank, p.out, dy, p.lora_b, t.data(), false);
     for (T& v : t) v *= p.scale;
-    GemmNN<T>(th, M, p.in, p.rank, t.data(), p.lora_a, dx, true);
+    Gemm<T>(th, false, false, M, n, p.rank, t.data(), p.rank, p.lora_a + first, p.in, dx + first,
+            p.in, true);
   }
+}
+
+template <typename T>
+void LinearBackwardInput(const Threads* th, const LinearParams<T>& p, int M, const T* dy, T* dx,
+                         bool accumulate) {
+  LinearBackwardInputFrom<T>(th, p, 0, M, dy, dx, accumulate);
 }
 
 template <typename T>
@@ -265,6 +276,8 @@ void AttentionBackward(int n, int d, int dv, const T* q, const T* keys, const T*
   template void LinearForward<T>(const Threads*, const LinearParams<T>&, int, const T*, T*, bool); \
   template void LinearBackwardInput<T>(const Threads*, const LinearParams<T>&, int, const T*, T*,  \
                                        bool);                                                      \
+  template void LinearBackwardInputFrom<T>(const Threads*, const LinearParams<T>&, int, int,       \
+                                           const T*, T*, bool);                                    \
   template void LinearBackwardParams<T>(const Threads*, const LinearParams<T>&,                    \
                                         const LinearGrads<T>&, int, const T*, const T*);           \
   template void EmbeddingForward<T>(const T*, int, int, const int*, T*);                           \

@@ -43,6 +43,13 @@ void LinearForward(const Threads* th, const LinearParams<T>& p, int M, const T* 
 template <typename T>
 void LinearBackwardInput(const Threads* th, const LinearParams<T>& p, int M, const T* dy, T* dx,
                          bool accumulate = false);
+// The input gradient's columns [first, in) only: dy [M, out] -> dx [M, in],
+// whose columns before `first` are left untouched. For an input made of
+// parts (x = [frame features, action embedding]) whose leading part needs no
+// gradient, this skips that part's share of the product.
+template <typename T>
+void LinearBackwardInputFrom(const Threads* th, const LinearParams<T>& p, int first, int M,
+                             const T* dy, T* dx, bool accumulate = false);
 // Adds dW += dy^T x, db += sum_rows dy, and the adapter gradients.
 // x [M, in], dy [M, out]. Rows may span many time steps (one big product).
 template <typename T>

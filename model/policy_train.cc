@@ -197,11 +197,16 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
     }
   }
 
-  // Step GRU, backprop through time: x [T, B, F + Ea] -> h [T, B, S].
+  // Step GRU, backprop through time: x [T, B, F + Ea] -> h [T, B, S]. The
+  // frame-feature columns of dx are computed only when the visual encoder
+  // takes a gradient (with features given, or the encoder frozen, only the
+  // action embedding's columns are).
+  const bool visual_grad = batch.obs.pixels && NeedsGrad(Group::kVisual, {&visual_fc_});
   std::vector<T>& dx = k.dx;
   dx.resize(int64_t{R} * (F + Ea));
   GruSequenceBackward<T>(pth, Gru(state_gru_), GruGrad(state_gru_, grads), Tn, B, k.x.data(),
-                         nullptr, k.h.data(), k.state_gru, dh.data(), dx.data(), nullptr);
+                         nullptr, k.h.data(), k.state_gru, dh.data(), dx.data(), nullptr,
+                         /*reverse=*/false, /*dx_first=*/visual_grad ? 0 : F);
   // Previous-action embedding rows, added in row order.
   if (T* dtable = params_.grad(grads, action_embed_)) {
     for (int r = 0; r < R; ++r) {
@@ -212,7 +217,7 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
     }
   }
   // Visual encoder: f = relu(fc(flat)), flat = CNN(pixels).
-  if (!batch.obs.pixels || !NeedsGrad(Group::kVisual, {&visual_fc_})) return;
+  if (!visual_grad) return;
   std::vector<T>& df = k.df;
   df.resize(int64_t{R} * F);
   for (int r = 0; r < R; ++r)

@@ -53,6 +53,30 @@ TEST(LinearTest, GradientsWithLoraMatchFiniteDifferences) {
   ExpectGradient("dB", bb.data(), bb.size(), dbb.data(), loss);
 }
 
+TEST(LinearTest, InputGradientFromAColumnLeavesTheColumnsBeforeIt) {
+  Rng rng(4);
+  const int M = 5, in = 9, out = 6, r = 2, first = 4;
+  auto w = RandomVector(&rng, out * in), a = RandomVector(&rng, r * in);
+  auto bb = RandomVector(&rng, out * r), dy = RandomVector(&rng, M * out);
+  LinearParams<double> p{in, out, w.data(), nullptr, r, 0.7, a.data(), bb.data()};
+  std::vector<double> full(M * in), part(M * in, -3.0);
+  LinearBackwardInput<double>(nullptr, p, M, dy.data(), full.data());
+  LinearBackwardInputFrom<double>(nullptr, p, first, M, dy.data(), part.data());
+  for (int i = 0; i < M; ++i) {
+    for (int j = 0; j < in; ++j) {
+      if (j < first) {
+        EXPECT_EQ(part[i * in + j], -3.0) << i << "," << j;
+      } else {
+        EXPECT_NEAR(part[i * in + j], full[i * in + j], 1e-12) << i << "," << j;
+      }
+    }
+  }
+  // Accumulating adds to what is there.
+  LinearBackwardInputFrom<double>(nullptr, p, first, M, dy.data(), part.data(), true);
+  EXPECT_NEAR(part[2 * in + first], 2 * full[2 * in + first], 1e-12);
+  EXPECT_EQ(part[2 * in + first - 1], -3.0);
+}
+
 TEST(LinearTest, ParallelTilesEqualSerial) {
   Rng rng(2);
   const int M = 300, in = 64, out = 300;
