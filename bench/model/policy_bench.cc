@@ -167,23 +167,29 @@ void TrainBench(benchmark::State& state, bool frozen) {
 void BM_Train(benchmark::State& state) { TrainBench(state, false); }
 void BM_TrainFrozen(benchmark::State& state) { TrainBench(state, true); }
 
-// Each conv layer of the default CNN, forward over 64 frames, one thread.
-void BM_ConvLayer(benchmark::State& state) {
+// Conv layer l of the default CNN.
+ConvShape DefaultConvLayer(int layer) {
   const ModelConfig config;
   ConvShape s;
   s.in_c = 3;
   s.in_h = config.image_height;
   s.in_w = config.image_width;
-  for (int l = 0; l <= state.range(0); ++l) {
+  for (int l = 0; l <= layer; ++l) {
     s.out_c = config.conv_channels[l];
     s.kernel = config.conv_kernel;
     s.stride = config.conv_stride;
     s.pad = config.conv_kernel / 2;
-    if (l == state.range(0)) break;
+    if (l == layer) break;
     ConvShape next;
     next.in_c = s.out_c, next.in_h = s.out_h(), next.in_w = s.out_w();
     s = next;
   }
+  return s;
+}
+
+// Each conv layer of the default CNN, forward over 64 frames, one thread.
+void BM_ConvLayer(benchmark::State& state) {
+  const ConvShape s = DefaultConvLayer(static_cast<int>(state.range(0)));
   const int N = 64;
   auto x = RandomFloats(N * s.in_size(), 8), w = RandomFloats(s.weight_size(), 9, -0.1f, 0.1f);
   auto b = RandomFloats(s.out_c, 10);
@@ -194,6 +200,25 @@ void BM_ConvLayer(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * N);
   ReportFlops(state, 2.0 * double(s.macs()) * N);
+}
+
+// Each conv layer's backward pass over 64 frames, one thread: weight and bias
+// gradients, and the input gradient except at layer 0 (as in training).
+void BM_ConvLayerBackward(benchmark::State& state) {
+  const int layer = static_cast<int>(state.range(0));
+  const ConvShape s = DefaultConvLayer(layer);
+  const int N = 64;
+  auto x = RandomFloats(N * s.in_size(), 8), w = RandomFloats(s.weight_size(), 9, -0.1f, 0.1f);
+  auto dy0 = RandomFloats(N * s.out_size(), 10);
+  std::vector<float> dy(dy0.size()), dx(layer > 0 ? x.size() : 0), dw(w.size()), db(s.out_c);
+  for (auto _ : state) {
+    std::copy(dy0.begin(), dy0.end(), dy.begin());  // no ReLU mask: dy is read only
+    Conv2dBackward<float>(SerialThreads(), s, N, w.data(), x.data(), nullptr, dy.data(),
+                          layer > 0 ? dx.data() : nullptr, dw.data(), db.data(), false);
+    benchmark::DoNotOptimize(dw.data());
+  }
+  state.SetItemsProcessed(state.iterations() * N);
+  ReportFlops(state, (layer > 0 ? 4.0 : 2.0) * double(s.macs()) * N);
 }
 
 // The linear maps of the step GRU and head at training shapes (rows = T*B =
@@ -215,6 +240,7 @@ void BM_LinearLayer(benchmark::State& state) {
 
 BENCHMARK(BM_GemmPeak)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ConvLayer)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ConvLayerBackward)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LinearLayer)
     ->Args({288, 768})  // state_gru.ih (F + Ea -> 3S)
     ->Args({256, 768})  // state_gru.hh

@@ -262,6 +262,33 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
   }
 }
 
+// The backward pass sums the weight gradient in chunks of images: with a
+// full and a partial chunk it must give each image's dx and the sum of every
+// image's dw / db as one image at a time does.
+TEST(ConvTest, BackwardOfManyImagesEqualsOneImageAtATime) {
+  Rng rng(8);
+  ConvShape s;
+  s.in_c = 2, s.in_h = 24, s.in_w = 24, s.out_c = 3;
+  const int N = 37;  // a chunk of 32 and one of 5
+  auto w = RandomVector(&rng, s.weight_size());
+  auto x = RandomVector(&rng, N * s.in_size()), dy = RandomVector(&rng, N * s.out_size());
+  std::vector<double> dx(x.size()), dw(w.size(), 0), db(s.out_c, 0);
+  std::vector<double> dy_all = dy;
+  Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), nullptr, dy_all.data(),
+                         dx.data(), dw.data(), db.data(), false);
+  std::vector<double> dx1(s.in_size()), dw1(w.size(), 0), db1(s.out_c, 0);
+  for (int i = 0; i < N; ++i) {
+    std::vector<double> dyi(dy.begin() + i * s.out_size(), dy.begin() + (i + 1) * s.out_size());
+    Conv2dBackward<double>(SerialThreads(), s, 1, w.data(), x.data() + i * s.in_size(), nullptr,
+                           dyi.data(), dx1.data(), dw1.data(), db1.data(), false);
+    for (int64_t j = 0; j < s.in_size(); ++j) {
+      ASSERT_NEAR(dx[i * s.in_size() + j], dx1[j], 1e-12) << "image " << i << " element " << j;
+    }
+  }
+  for (size_t j = 0; j < dw.size(); ++j) EXPECT_NEAR(dw[j], dw1[j], 1e-10) << j;
+  for (int c = 0; c < s.out_c; ++c) EXPECT_NEAR(db[c], db1[c], 1e-10) << c;
+}
+
 struct GruFixture {
   explicit GruFixture(Rng* rng, int in, int H, int lora_rank) {
     wih = RandomVector(rng, 3 * H * in, 0.5);
