@@ -1,5 +1,11 @@
 #include "model/conv.h"
 
+// See gemm.cc: GCC 12's false uninitialized warnings inside AVX-512 intrinsics.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wignored-attributes"
+
+#include <Eigen/Core>
 #include <algorithm>
 #include <vector>
 
@@ -38,11 +44,11 @@ T* Scratch(int slot, size_t n) {
   return buf[slot].data();
 }
 
-// col [Cin*k*k, Ho*Wo] from one image x [Cin, H, W].
+// Every input row of x [Cin, H, W] split into its phases (PhaseLayout), in a
+// per-thread buffer: [Cin * H, pl.row()].
 template <typename T>
-void Im2Col(const ConvShape& s, const T* x, T* col) {
-  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
-  const PhaseLayout pl(s);
+const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
+  const int st = s.stride;
   T* split = Scratch<T>(0, size_t(s.in_c) * s.in_h * pl.row());
   for (int64_t r = 0; r < int64_t{s.in_c} * s.in_h; ++r) {
     const T* in = x + r * s.in_w;
@@ -55,6 +61,15 @@ void Im2Col(const ConvShape& s, const T* x, T* col) {
       std::fill(o + pl.margin + j, o + pl.len, T(0));
     }
   }
+  return split;
+}
+
+// col [Cin*k*k, Ho*Wo] from one image x [Cin, H, W].
+template <typename T>
+void Im2Col(const ConvShape& s, const T* x, T* col) {
+  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
+  const PhaseLayout pl(s);
+  const T* split = SplitPhases(s, pl, x);
   for (int c = 0; c < s.in_c; ++c) {
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
@@ -116,11 +131,171 @@ T* ColScratch(size_t n) {
   return col.data();
 }
 
+// ---- Direct convolution (forward) -------------------------------------------
+//
+// For layers whose output rows are whole SIMD packets, the forward pass reads
+// the phase-split input in place instead of building im2col's columns (a copy
+// 2.25x the input at 3x3 / stride 2, which Eigen's product then packs again):
+// for a kernel tap (c, ky, kx), the inputs of output row oy are one
+// contiguous run of a phase. A tile of CB output channels x NV packets of
+// positions stays in registers while the taps are summed, in the fixed order
+// (c, ky, kx), by fused multiply-adds; so an output's value depends on its
+// inputs alone (not on the image count or on the thread count). Taps that
+// fall on the zero padding rows are skipped, those in the padding columns
+// read the split rows' zero margins.
+
+template <typename T>
+using Packet = typename Eigen::internal::packet_traits<T>::type;
+template <typename T>
+constexpr int kLanes = Eigen::internal::unpacket_traits<Packet<T>>::size;
+constexpr int kMaxChannelTile = 6;  // CB x NV <= 12 accumulators (16 AVX2 registers)
+constexpr int kMaxPacketTile = 2;
+
+// What every tile of one image reads: the split input, and per tap the
+// offset of its run inside a split row.
+template <typename T>
+struct DirectInput {
+  const ConvShape& s;
+  const T* split;           // SplitPhases of the image
+  int64_t row;              // a split row's length (PhaseLayout::row)
+  std::vector<int64_t> at;  // [ky * k + kx]: offset of tap (ky, kx) for oy = 0, ox = 0,
+                            // relative to input row c * H + 0; -1 when no row is valid
+};
+
+// Channels co0 .. co0 + CB of NV packets of outputs of one image: packet v
+// starts at output (oy, ox0) + v * step, step being one packet along the row
+// or, for rows of one packet, one output row (a tile of NV rows, all of whose
+// kernel rows lie inside the image). w and b point at channel co0; y at
+// channel co0 of the image's output.
+enum class Step { kAlongRow, kDownRows };
+template <typename T, int CB, int NV, Step step>
+void DirectTile(const DirectInput<T>& in, const T* w, const T* b, int oy, int ox0, T* y,
+                bool relu) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  const ConvShape& s = in.s;
+  const int k = s.kernel, K = s.col_rows(), wo = s.out_w(), hw = s.out_h() * wo;
+  // Kernel rows ky whose input row oy * stride - pad + ky exists.
+  const int iy0 = oy * s.stride - s.pad;
+  const int ky_lo = std::max(0, -iy0), ky_hi = std::min(k, s.in_h - iy0);
+  const int64_t in_step = step == Step::kAlongRow ? L : s.stride * in.row;
+  const int64_t out_step = step == Step::kAlongRow ? L : wo;
+  P acc[CB][NV];
+  for (int j = 0; j < CB; ++j) {
+    for (int v = 0; v < NV; ++v) acc[j][v] = ei::pset1<P>(T(0));
+  }
+  for (int c = 0; c < s.in_c; ++c) {
+    const T* plane = in.split + (int64_t{c} * s.in_h + iy0) * in.row + ox0;
+    for (int ky = ky_lo; ky < ky_hi; ++ky) {
+      const int tap0 = (c * k + ky) * k;
+      for (int kx = 0; kx < k; ++kx) {
+        const T* src = plane + in.at[ky * k + kx];
+        P xv[NV];
+        for (int v = 0; v < NV; ++v) xv[v] = ei::ploadu<P>(src + v * in_step);
+        for (int j = 0; j < CB; ++j) {
+          const P wv = ei::pset1<P>(w[j * K + tap0 + kx]);
+          for (int v = 0; v < NV; ++v) acc[j][v] = ei::pmadd(xv[v], wv, acc[j][v]);
+        }
+      }
+    }
+  }
+  const P zero = ei::pset1<P>(T(0));
+  for (int j = 0; j < CB; ++j) {
+    const P bias = ei::pset1<P>(b[j]);
+    for (int v = 0; v < NV; ++v) {
+      P out = ei::padd(acc[j][v], bias);
+      if (relu) out = ei::pmax(out, zero);
+      ei::pstoreu(y + int64_t{j} * hw + int64_t{oy} * wo + ox0 + v * out_step, out);
+    }
+  }
+}
+
+template <typename T, int NV, Step step>
+void DirectTileChannels(int cb, const DirectInput<T>& in, const T* w, const T* b, int oy, int ox0,
+                        T* y, bool relu) {
+  switch (cb) {
+    case 1:
+      return DirectTile<T, 1, NV, step>(in, w, b, oy, ox0, y, relu);
+    case 2:
+      return DirectTile<T, 2, NV, step>(in, w, b, oy, ox0, y, relu);
+    case 3:
+      return DirectTile<T, 3, NV, step>(in, w, b, oy, ox0, y, relu);
+    case 4:
+      return DirectTile<T, 4, NV, step>(in, w, b, oy, ox0, y, relu);
+    case 5:
+      return DirectTile<T, 5, NV, step>(in, w, b, oy, ox0, y, relu);
+    default:
+      return DirectTile<T, 6, NV, step>(in, w, b, oy, ox0, y, relu);
+  }
+}
+
+// One image: x [Cin, H, W] -> y [Cout, Ho, Wo].
+template <typename T>
+void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
+  static_assert(kMaxChannelTile == 6 && kMaxPacketTile == 2, "DirectTileChannels' cases");
+  const PhaseLayout pl(s);
+  DirectInput<T> in{s, SplitPhases(s, pl, x), pl.row(), {}};
+  in.at.resize(size_t(s.kernel) * s.kernel);
+  for (int ky = 0; ky < s.kernel; ++ky) {
+    for (int kx = 0; kx < s.kernel; ++kx) {
+      in.at[ky * s.kernel + kx] = int64_t{ky} * pl.row() + pl.Start(s.stride, kx - s.pad);
+    }
+  }
+  const int packets = s.out_w() / kLanes<T>, K = s.col_rows();
+  for (int co = 0; co < s.out_c; co += kMaxChannelTile) {
+    const int cb = std::min(kMaxChannelTile, s.out_c - co);
+    const T* wc = w + int64_t{co} * K;
+    T* yc = y + int64_t{co} * s.out_h() * s.out_w();
+    for (int oy = 0; oy < s.out_h();) {
+      if (packets == 1) {
+        // Rows of one packet: tiles of two rows where both rows' kernel rows
+        // are all inside the image.
+        const auto inside = [&](int r) {
+          return r < s.out_h() && r * s.stride - s.pad >= 0 &&
+                 r * s.stride - s.pad + s.kernel <= s.in_h;
+        };
+        if (inside(oy) && inside(oy + 1)) {
+          DirectTileChannels<T, 2, Step::kDownRows>(cb, in, wc, b + co, oy, 0, yc, relu);
+          oy += 2;
+        } else {
+          DirectTileChannels<T, 1, Step::kAlongRow>(cb, in, wc, b + co, oy, 0, yc, relu);
+          oy += 1;
+        }
+        continue;
+      }
+      int v = 0;
+      for (; v + kMaxPacketTile <= packets; v += kMaxPacketTile) {
+        DirectTileChannels<T, kMaxPacketTile, Step::kAlongRow>(cb, in, wc, b + co, oy,
+                                                               v * kLanes<T>, yc, relu);
+      }
+      if (v < packets) {
+        DirectTileChannels<T, 1, Step::kAlongRow>(cb, in, wc, b + co, oy, v * kLanes<T>, yc, relu);
+      }
+      ++oy;
+    }
+  }
+}
+
 }  // namespace
+
+template <typename T>
+bool ConvForwardIsDirect(const ConvShape& s) {
+  return s.out_w() % kLanes<T> == 0;
+}
 
 template <typename T>
 void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
                    T* y, bool relu) {
+  if (!ConvForwardIsDirect<T>(s)) return Conv2dForwardIm2Col(th, s, N, w, b, x, y, relu);
+  th.For(N, [&](int64_t i) {
+    DirectConvImage(s, w, b, x + i * s.in_size(), y + i * s.out_size(), relu);
+  });
+}
+
+template <typename T>
+void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* w, const T* b,
+                         const T* x, T* y, bool relu) {
   const int hw = s.out_h() * s.out_w();
   th.For(N, [&](int64_t i) {
     T* col = ColScratch<T>(size_t(s.col_rows()) * hw);
@@ -193,6 +368,12 @@ template void Conv2dForward<float>(const Threads&, const ConvShape&, int, const 
                                    const float*, const float*, float*, bool);
 template void Conv2dForward<double>(const Threads&, const ConvShape&, int, const double*,
                                     const double*, const double*, double*, bool);
+template bool ConvForwardIsDirect<float>(const ConvShape&);
+template bool ConvForwardIsDirect<double>(const ConvShape&);
+template void Conv2dForwardIm2Col<float>(const Threads&, const ConvShape&, int, const float*,
+                                         const float*, const float*, float*, bool);
+template void Conv2dForwardIm2Col<double>(const Threads&, const ConvShape&, int, const double*,
+                                          const double*, const double*, double*, bool);
 template void Conv2dBackward<float>(const Threads&, const ConvShape&, int, const float*,
                                     const float*, const float*, float*, float*, float*, float*,
                                     bool);

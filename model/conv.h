@@ -1,6 +1,7 @@
-// Conv2d over channel-major images (CHW, as PyTorch's NCHW), by im2col + Gemm.
+// Conv2d over channel-major images (CHW, as PyTorch's NCHW), by a direct
+// convolution where the shape allows it, otherwise by im2col + Gemm.
 //
-// Per image: col [Cin*k*k, Ho*Wo] = im2col(x [Cin, H, W]); y [Cout, Ho*Wo] =
+// im2col, per image: col [Cin*k*k, Ho*Wo] = im2col(x [Cin, H, W]); y [Cout, Ho*Wo] =
 // W [Cout, Cin*k*k] col + b. Each image is one product whose shape does not
 // depend on how many images are in the call, so an image gives the same
 // output alone or in a batch of any size, on any number of threads.
@@ -28,9 +29,20 @@ struct ConvShape {
 
 // x [N, Cin, H, W] -> y [N, Cout, Ho, Wo]; w [Cout, Cin, k, k], b [Cout].
 // With relu, y = max(conv, 0) (the backward pass then takes relu = true too).
+// Layers whose output rows are whole SIMD packets (Wo a multiple of 8 floats
+// on AVX2, 16 on AVX-512) run as a direct convolution over the input (no
+// im2col: see conv.cc), the others by im2col + Gemm.
 template <typename T>
 void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
                    T* y, bool relu);
+// Whether Conv2dForward<T> runs the direct convolution for this shape.
+template <typename T>
+bool ConvForwardIsDirect(const ConvShape& s);
+// The same by im2col + Gemm whatever the shape: the reference the direct
+// path is tested and benchmarked against.
+template <typename T>
+void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* w, const T* b,
+                         const T* x, T* y, bool relu);
 
 // dy [N, Cout, Ho, Wo] (overwritten: the ReLU mask is applied in place when
 // relu) -> dx [N, Cin, H, W] (overwritten; null to skip), dw [Cout, Cin*k*k]

@@ -187,20 +187,27 @@ ConvShape DefaultConvLayer(int layer) {
   return s;
 }
 
-// Each conv layer of the default CNN, forward over 64 frames, one thread.
-void BM_ConvLayer(benchmark::State& state) {
+// Each conv layer of the default CNN, forward over 64 frames, one thread;
+// BM_ConvLayerIm2Col is the im2col + Gemm path on the same layers (the
+// reference the direct convolution is compared with in the same run).
+template <bool kIm2Col>
+void ConvLayerBench(benchmark::State& state) {
   const ConvShape s = DefaultConvLayer(static_cast<int>(state.range(0)));
   const int N = 64;
   auto x = RandomFloats(N * s.in_size(), 8), w = RandomFloats(s.weight_size(), 9, -0.1f, 0.1f);
   auto b = RandomFloats(s.out_c, 10);
   std::vector<float> y(N * s.out_size());
   for (auto _ : state) {
-    Conv2dForward<float>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), true);
+    (kIm2Col ? Conv2dForwardIm2Col<float> : Conv2dForward<float>)(SerialThreads(), s, N, w.data(),
+                                                                  b.data(), x.data(), y.data(),
+                                                                  true);
     benchmark::DoNotOptimize(y.data());
   }
   state.SetItemsProcessed(state.iterations() * N);
   ReportFlops(state, 2.0 * double(s.macs()) * N);
 }
+void BM_ConvLayer(benchmark::State& state) { ConvLayerBench<false>(state); }
+void BM_ConvLayerIm2Col(benchmark::State& state) { ConvLayerBench<true>(state); }
 
 // Each conv layer's backward pass over 64 frames, one thread: weight and bias
 // gradients, and the input gradient except at layer 0 (as in training).
@@ -240,6 +247,7 @@ void BM_LinearLayer(benchmark::State& state) {
 
 BENCHMARK(BM_GemmPeak)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ConvLayer)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ConvLayerIm2Col)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConvLayerBackward)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LinearLayer)
     ->Args({288, 768})  // state_gru.ih (F + Ea -> 3S)

@@ -262,6 +262,97 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
   }
 }
 
+// Shapes whose output rows are 16 wide take the direct convolution (16 is a
+// whole number of packets of doubles and floats on AVX2 and AVX-512): every
+// output against the definition, padding rows and columns included, then the
+// backward pass (im2col) against finite differences of that forward.
+TEST(ConvTest, DirectConvolutionMatchesTheDefinitionAndItsGradient) {
+  Rng rng(9);
+  struct Case {
+    int in_h, in_w, kernel, stride, pad;
+  };
+  for (const Case& k : {Case{20, 32, 3, 2, 1}, Case{9, 16, 3, 1, 1}, Case{11, 32, 5, 2, 2},
+                        Case{5, 16, 1, 1, 0}, Case{4, 33, 3, 2, 0}}) {
+    ConvShape s;
+    s.in_c = 3, s.in_h = k.in_h, s.in_w = k.in_w, s.out_c = 8;
+    s.kernel = k.kernel, s.stride = k.stride, s.pad = k.pad;
+    ASSERT_EQ(s.out_w() % 16, 0);
+    ASSERT_TRUE(ConvForwardIsDirect<double>(s));
+    ASSERT_TRUE(ConvForwardIsDirect<float>(s));
+    const int N = 2;
+    auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
+    auto x = RandomVector(&rng, N * s.in_size());
+    std::vector<double> y(N * s.out_size());
+    Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), false);
+    for (int img = 0; img < N; ++img)
+      for (int oc = 0; oc < s.out_c; ++oc)
+        for (int oy = 0; oy < s.out_h(); ++oy)
+          for (int ox = 0; ox < s.out_w(); ++ox) {
+            double ref = b[oc];
+            for (int c = 0; c < s.in_c; ++c)
+              for (int ky = 0; ky < s.kernel; ++ky)
+                for (int kx = 0; kx < s.kernel; ++kx) {
+                  const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
+                  if (iy < 0 || iy >= s.in_h || ix < 0 || ix >= s.in_w) continue;
+                  ref += w[((oc * s.in_c + c) * s.kernel + ky) * s.kernel + kx] *
+                         x[img * s.in_size() + (c * s.in_h + iy) * s.in_w + ix];
+                }
+            ASSERT_NEAR(y[img * s.out_size() + (oc * s.out_h() + oy) * s.out_w() + ox], ref, 1e-12)
+                << "k=" << k.kernel << " stride=" << k.stride << " pad=" << k.pad << " at " << oc
+                << "," << oy << "," << ox;
+          }
+    auto R = RandomVector(&rng, N * s.out_size());
+    std::vector<double> yr(y.size());
+    auto loss = [&] {
+      Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), yr.data(), true);
+      return Dot(yr, R);
+    };
+    loss();
+    std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
+    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), yr.data(), dy.data(),
+                           dx.data(), dw.data(), db.data(), true);
+    ExpectGradient("direct conv dx", x.data(), x.size(), dx.data(), loss, 20);
+    ExpectGradient("direct conv dw", w.data(), w.size(), dw.data(), loss, 20);
+    ExpectGradient("direct conv db", b.data(), b.size(), db.data(), loss);
+  }
+}
+
+// In float, on the default CNN's layers: the direct path and im2col + Gemm
+// agree to rounding (they sum in different orders), and the direct path's
+// output for an image does not depend on the other images or the threads.
+TEST(ConvTest, DirectConvolutionAgreesWithIm2ColOnTheDefaultLayers) {
+  Rng rng(10);
+  ConvShape s;  // 3 x 64 x 64 -> 16 x 32 x 32, then 32 channels, halving
+  int direct_layers = 0;
+  for (int l = 0; l < 4; ++l) {
+    const int N = 5;
+    std::vector<float> w(s.weight_size()), b(s.out_c), x(N * s.in_size());
+    for (auto& v : w) v = static_cast<float>(rng.Uniform(-0.2, 0.2));
+    for (auto& v : b) v = static_cast<float>(rng.Uniform(-0.1, 0.1));
+    for (auto& v : x) v = static_cast<float>(rng.Uniform(0, 1));
+    std::vector<float> direct(N * s.out_size()), ref(direct.size()), two(direct.size());
+    std::vector<float> one(s.out_size());
+    Conv2dForward<float>(SerialThreads(), s, N, w.data(), b.data(), x.data(), direct.data(), true);
+    Conv2dForwardIm2Col<float>(SerialThreads(), s, N, w.data(), b.data(), x.data(), ref.data(),
+                               true);
+    Threads th(2);
+    Conv2dForward<float>(th, s, N, w.data(), b.data(), x.data(), two.data(), true);
+    Conv2dForward<float>(SerialThreads(), s, 1, w.data(), b.data(), x.data() + 3 * s.in_size(),
+                         one.data(), true);
+    for (size_t i = 0; i < direct.size(); ++i) {
+      ASSERT_NEAR(direct[i], ref[i], 1e-5f * (1 + std::abs(ref[i]))) << "layer " << l << " " << i;
+    }
+    EXPECT_EQ(direct, two) << "layer " << l;
+    EXPECT_TRUE(std::equal(one.begin(), one.end(), direct.begin() + 3 * s.out_size()))
+        << "layer " << l;
+    direct_layers += ConvForwardIsDirect<float>(s);
+    ConvShape next;
+    next.in_c = s.out_c, next.in_h = s.out_h(), next.in_w = s.out_w(), next.out_c = 32;
+    s = next;
+  }
+  EXPECT_GE(direct_layers, 2);  // 32- and 16-wide rows at least, whatever the SIMD width
+}
+
 // The backward pass sums the weight gradient in chunks of images: with a
 // full and a partial chunk it must give each image's dx and the sum of every
 // image's dw / db as one image at a time does.
