@@ -49,16 +49,18 @@ T* Scratch(int slot, size_t n) {
 template <typename T>
 const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
   const int st = s.stride;
-  T* split = Scratch<T>(0, size_t(s.in_c) * s.in_h * pl.row());
-  for (int64_t r = 0; r < int64_t{s.in_c} * s.in_h; ++r) {
+  const int64_t rows = int64_t{s.in_c} * s.in_h;
+  T* split = Scratch<T>(0, size_t(rows) * pl.row());
+  // The margins by one fill of the whole buffer (a fill per margin, four per
+  // row, cost more than the copy).
+  std::fill_n(split, rows * pl.row(), T(0));
+  for (int64_t r = 0; r < rows; ++r) {
     const T* in = x + r * s.in_w;
     T* out = split + r * pl.row();
     for (int p = 0; p < st; ++p) {
-      T* o = out + int64_t{p} * pl.len;
-      std::fill_n(o, pl.margin, T(0));
+      T* o = out + int64_t{p} * pl.len + pl.margin;
       int j = 0;
-      for (int ix = p; ix < s.in_w; ++j, ix += st) o[pl.margin + j] = in[ix];
-      std::fill(o + pl.margin + j, o + pl.len, T(0));
+      for (int ix = p; ix < s.in_w; ++j, ix += st) o[j] = in[ix];
     }
   }
   return split;
