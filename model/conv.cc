@@ -232,10 +232,9 @@ void DirectTileChannels(int cb, const DirectInput<T>& in, const T* w, const T* b
   }
 }
 
-// One image: x [Cin, H, W] -> y [Cout, Ho, Wo].
+// The split image and its tap offsets.
 template <typename T>
-void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
-  static_assert(kMaxChannelTile == 6 && kMaxPacketTile == 2, "DirectTileChannels' cases");
+DirectInput<T> SplitForDirect(const ConvShape& s, const T* x) {
   const PhaseLayout pl(s);
   DirectInput<T> in{s, SplitPhases(s, pl, x), pl.row(), {}};
   in.at.resize(size_t(s.kernel) * s.kernel);
@@ -244,6 +243,14 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
       in.at[ky * s.kernel + kx] = int64_t{ky} * pl.row() + pl.Start(s.stride, kx - s.pad);
     }
   }
+  return in;
+}
+
+// One image: x [Cin, H, W] -> y [Cout, Ho, Wo].
+template <typename T>
+void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
+  static_assert(kMaxChannelTile == 6 && kMaxPacketTile == 2, "DirectTileChannels' cases");
+  const DirectInput<T> in = SplitForDirect(s, x);
   const int packets = s.out_w() / kLanes<T>, K = s.col_rows();
   for (int co = 0; co < s.out_c; co += kMaxChannelTile) {
     const int cb = std::min(kMaxChannelTile, s.out_c - co);
@@ -275,6 +282,104 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
         DirectTileChannels<T, 1, Step::kAlongRow>(cb, in, wc, b + co, oy, v * kLanes<T>, yc, relu);
       }
       ++oy;
+    }
+  }
+}
+
+// ---- Direct weight gradient (backward) ---------------------------------------
+//
+// dW[co, c, ky, kx] += sum over (oy, ox) of dy[co, oy, ox] x[c, iy, ix]: for
+// the shapes of the direct forward, the inputs of a tap along an output row
+// are again one run of the split image, so the sum runs over packets of
+// positions without im2col. A tile of CB output channels x KB taps (kx ..
+// kx + KB of one (c, ky)) keeps one packet accumulator per weight; each is
+// reduced across its lanes at the end (Eigen's predux, a fixed order) and
+// added to dw: per image, in row order, whatever the thread count.
+//
+// It pays only where im2col's product is thin: measured on the default CNN
+// (BM_ConvLayerBackward, medians of 7 alternated runs, AVX2), the first layer
+// (3 channels, 27 taps) gains 1.23x, the 144- and 288-tap layers lose
+// 0.89x / 0.83x against Eigen's product with its wider reuse of dy.
+constexpr int kDirectGradMaxTaps = 32;
+constexpr int kGradChannelTile = 4;  // CB x KB <= 12 accumulators
+constexpr int kGradTapTile = 3;
+
+template <typename T, int CB, int KB>
+void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx0, T* dw) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  const ConvShape& s = in.s;
+  const int k = s.kernel, K = s.col_rows(), wo = s.out_w(), hw = s.out_h() * wo;
+  const int packets = wo / L;
+  P acc[CB][KB];
+  for (int j = 0; j < CB; ++j) {
+    for (int t = 0; t < KB; ++t) acc[j][t] = ei::pset1<P>(T(0));
+  }
+  // Output rows whose input row oy * stride - pad + ky exists.
+  const int oy_lo = std::max(0, (s.pad - ky + s.stride - 1) / s.stride);
+  const int oy_hi = std::min(s.out_h(), (s.in_h - 1 + s.pad - ky) / s.stride + 1);
+  for (int oy = oy_lo; oy < oy_hi; ++oy) {
+    const int iy0 = oy * s.stride - s.pad;
+    const T* plane = in.split + (int64_t{c} * s.in_h + iy0) * in.row;
+    const T* d = dy + int64_t{oy} * wo;
+    for (int v = 0; v < packets; ++v) {
+      P xv[KB];
+      for (int t = 0; t < KB; ++t) xv[t] = ei::ploadu<P>(plane + in.at[ky * k + kx0 + t] + v * L);
+      for (int j = 0; j < CB; ++j) {
+        const P dv = ei::ploadu<P>(d + int64_t{j} * hw + v * L);
+        for (int t = 0; t < KB; ++t) acc[j][t] = ei::pmadd(dv, xv[t], acc[j][t]);
+      }
+    }
+  }
+  for (int j = 0; j < CB; ++j) {
+    for (int t = 0; t < KB; ++t)
+      dw[int64_t{j} * K + (c * k + ky) * k + kx0 + t] += ei::predux(acc[j][t]);
+  }
+}
+
+template <typename T, int KB>
+void DirectGradTileChannels(int cb, const DirectInput<T>& in, const T* dy, int c, int ky, int kx0,
+                            T* dw) {
+  switch (cb) {
+    case 1:
+      return DirectGradTile<T, 1, KB>(in, dy, c, ky, kx0, dw);
+    case 2:
+      return DirectGradTile<T, 2, KB>(in, dy, c, ky, kx0, dw);
+    case 3:
+      return DirectGradTile<T, 3, KB>(in, dy, c, ky, kx0, dw);
+    default:
+      return DirectGradTile<T, 4, KB>(in, dy, c, ky, kx0, dw);
+  }
+}
+
+// dw [Cout, Cin*k*k] += the weight gradient of one image (x [Cin, H, W],
+// dy [Cout, Ho, Wo]).
+template <typename T>
+void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dw) {
+  static_assert(kGradChannelTile == 4 && kGradTapTile == 3, "DirectGrad*Channels' cases");
+  const DirectInput<T> in = SplitForDirect(s, x);
+  const int hw = s.out_h() * s.out_w();
+  for (int co = 0; co < s.out_c; co += kGradChannelTile) {
+    const int cb = std::min(kGradChannelTile, s.out_c - co);
+    const T* d = dy + int64_t{co} * hw;
+    T* g = dw + int64_t{co} * s.col_rows();
+    for (int c = 0; c < s.in_c; ++c) {
+      for (int ky = 0; ky < s.kernel; ++ky) {
+        for (int kx = 0; kx < s.kernel; kx += kGradTapTile) {
+          switch (std::min(kGradTapTile, s.kernel - kx)) {
+            case 1:
+              DirectGradTileChannels<T, 1>(cb, in, d, c, ky, kx, g);
+              break;
+            case 2:
+              DirectGradTileChannels<T, 2>(cb, in, d, c, ky, kx, g);
+              break;
+            default:
+              DirectGradTileChannels<T, 3>(cb, in, d, c, ky, kx, g);
+              break;
+          }
+        }
+      }
     }
   }
 }
@@ -319,6 +424,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   const int hw = s.out_h() * s.out_w();
   const int chunks = (N + kGradChunk - 1) / kGradChunk;
   const bool params = dw != nullptr || db != nullptr;
+  const bool direct = ConvForwardIsDirect<T>(s) && s.col_rows() <= kDirectGradMaxTaps;
   // Per-chunk partial [dw | db], summed in chunk order below.
   const int64_t part = s.weight_size() + s.out_c;
   // Reused between calls (a fresh multi-MB buffer costs page faults).
@@ -335,10 +441,14 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
       T* dyi = dy + int64_t{i} * s.out_size();
       if (relu) ReluBackward<T>(s.out_size(), y + int64_t{i} * s.out_size(), dyi);
       if (params) {
-        Im2Col(s, x + int64_t{i} * s.in_size(), col);
-        // dW[Cout, CKK] += dy[Cout, HoWo] col[CKK, HoWo]^T
-        Gemm<T>(nullptr, false, true, s.out_c, s.col_rows(), hw, dyi, hw, col, hw, pw, s.col_rows(),
-                true);
+        if (direct) {
+          DirectWeightGradImage(s, x + int64_t{i} * s.in_size(), dyi, pw);
+        } else {
+          Im2Col(s, x + int64_t{i} * s.in_size(), col);
+          // dW[Cout, CKK] += dy[Cout, HoWo] col[CKK, HoWo]^T
+          Gemm<T>(nullptr, false, true, s.out_c, s.col_rows(), hw, dyi, hw, col, hw, pw,
+                  s.col_rows(), true);
+        }
         T* pb = pw + s.weight_size();
         for (int c = 0; c < s.out_c; ++c) {
           const T* row = dyi + int64_t{c} * hw;

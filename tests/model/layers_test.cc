@@ -265,16 +265,19 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
 // Shapes whose output rows are 16 wide take the direct convolution (16 is a
 // whole number of packets of doubles and floats on AVX2 and AVX-512): every
 // output against the definition, padding rows and columns included, then the
-// backward pass (im2col) against finite differences of that forward.
+// backward pass against finite differences of that forward (with the direct
+// weight gradient where there are at most 32 taps: 3x3 and 1x1 over 3
+// channels, 5x5 over one, which tiles its taps 3 + 2; im2col's otherwise).
 TEST(ConvTest, DirectConvolutionMatchesTheDefinitionAndItsGradient) {
   Rng rng(9);
   struct Case {
-    int in_h, in_w, kernel, stride, pad;
+    int in_c, in_h, in_w, kernel, stride, pad;
   };
-  for (const Case& k : {Case{20, 32, 3, 2, 1}, Case{9, 16, 3, 1, 1}, Case{11, 32, 5, 2, 2},
-                        Case{5, 16, 1, 1, 0}, Case{4, 33, 3, 2, 0}}) {
+  for (const Case& k :
+       {Case{3, 20, 32, 3, 2, 1}, Case{3, 9, 16, 3, 1, 1}, Case{3, 11, 32, 5, 2, 2},
+        Case{1, 11, 32, 5, 2, 2}, Case{3, 5, 16, 1, 1, 0}, Case{3, 4, 33, 3, 2, 0}}) {
     ConvShape s;
-    s.in_c = 3, s.in_h = k.in_h, s.in_w = k.in_w, s.out_c = 8;
+    s.in_c = k.in_c, s.in_h = k.in_h, s.in_w = k.in_w, s.out_c = 8;
     s.kernel = k.kernel, s.stride = k.stride, s.pad = k.pad;
     ASSERT_EQ(s.out_w() % 16, 0);
     ASSERT_TRUE(ConvForwardIsDirect<double>(s));
