@@ -384,6 +384,135 @@ void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dw) {
   }
 }
 
+// ---- Direct input gradient (backward) ----------------------------------------
+//
+// dx[c, iy, ix] = sum over taps and co of W[co, c, ky, kx] dy[co, oy, ox]:
+// run in the phase-split layout, where the inputs a tap reaches along an
+// output row are one run, and then put back in row order. A tile of CB input
+// channels x NV packets of positions sums over the output channels co in
+// registers and adds the result to its run of the split gradient (taps in
+// the fixed order ky, kx; rows in order); the margins the taps reach are the
+// padding, dropped when the split is put back.
+template <typename T, int CB, int NV, Step step>
+void DirectInputGradTile(const DirectInput<T>& g, const T* w, const T* dy, int c0, int ky, int kx,
+                         int oy, int ox0, T* dsplit) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  const ConvShape& s = g.s;
+  const int k = s.kernel, K = s.col_rows(), wo = s.out_w(), hw = s.out_h() * wo;
+  const int64_t in_step = step == Step::kAlongRow ? L : s.stride * g.row;
+  const int64_t out_step = step == Step::kAlongRow ? L : wo;
+  P acc[CB][NV];
+  for (int j = 0; j < CB; ++j) {
+    for (int v = 0; v < NV; ++v) acc[j][v] = ei::pset1<P>(T(0));
+  }
+  const T* d = dy + int64_t{oy} * wo + ox0;
+  const T* wt = w + int64_t{c0} * k * k + ky * k + kx;  // W[co, c0 + j, ky, kx] = wt[co*K + j*k*k]
+  for (int co = 0; co < s.out_c; ++co) {
+    P dv[NV];
+    for (int v = 0; v < NV; ++v) dv[v] = ei::ploadu<P>(d + int64_t{co} * hw + v * out_step);
+    for (int j = 0; j < CB; ++j) {
+      const P wv = ei::pset1<P>(wt[int64_t{co} * K + j * k * k]);
+      for (int v = 0; v < NV; ++v) acc[j][v] = ei::pmadd(dv[v], wv, acc[j][v]);
+    }
+  }
+  const int iy0 = oy * s.stride - s.pad;
+  for (int j = 0; j < CB; ++j) {
+    T* run = dsplit + (int64_t{c0 + j} * s.in_h + iy0) * g.row + g.at[ky * k + kx] + ox0;
+    for (int v = 0; v < NV; ++v) {
+      T* at = run + v * in_step;
+      ei::pstoreu(at, ei::padd(ei::ploadu<P>(at), acc[j][v]));
+    }
+  }
+}
+
+template <typename T, int NV, Step step>
+void DirectInputGradChannels(int cb, const DirectInput<T>& g, const T* w, const T* dy, int c0,
+                             int ky, int kx, int oy, int ox0, T* dsplit) {
+  switch (cb) {
+    case 1:
+      return DirectInputGradTile<T, 1, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
+    case 2:
+      return DirectInputGradTile<T, 2, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
+    case 3:
+      return DirectInputGradTile<T, 3, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
+    case 4:
+      return DirectInputGradTile<T, 4, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
+    case 5:
+      return DirectInputGradTile<T, 5, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
+    default:
+      return DirectInputGradTile<T, 6, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
+  }
+}
+
+// dx [Cin, H, W] (overwritten) of one image from dy [Cout, Ho, Wo].
+template <typename T>
+void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
+  const PhaseLayout pl(s);
+  const int64_t rows = int64_t{s.in_c} * s.in_h;
+  T* dsplit = Scratch<T>(0, size_t(rows) * pl.row());
+  std::fill_n(dsplit, rows * pl.row(), T(0));
+  DirectInput<T> g{s, dsplit, pl.row(), {}};
+  g.at.resize(size_t(s.kernel) * s.kernel);
+  for (int ky = 0; ky < s.kernel; ++ky) {
+    for (int kx = 0; kx < s.kernel; ++kx) {
+      g.at[ky * s.kernel + kx] = int64_t{ky} * pl.row() + pl.Start(s.stride, kx - s.pad);
+    }
+  }
+  const int packets = s.out_w() / kLanes<T>;
+  // Output rows oy whose input row for kernel row ky exists.
+  const auto valid = [&](int oy, int ky) {
+    const int iy = oy * s.stride - s.pad + ky;
+    return oy < s.out_h() && iy >= 0 && iy < s.in_h;
+  };
+  for (int c = 0; c < s.in_c; c += kMaxChannelTile) {
+    const int cb = std::min(kMaxChannelTile, s.in_c - c);
+    for (int ky = 0; ky < s.kernel; ++ky) {
+      for (int kx = 0; kx < s.kernel; ++kx) {
+        for (int oy = 0; oy < s.out_h();) {
+          if (!valid(oy, ky)) {
+            ++oy;
+            continue;
+          }
+          if (packets == 1) {
+            if (valid(oy + 1, ky)) {
+              DirectInputGradChannels<T, 2, Step::kDownRows>(cb, g, w, dy, c, ky, kx, oy, 0,
+                                                             dsplit);
+              oy += 2;
+            } else {
+              DirectInputGradChannels<T, 1, Step::kAlongRow>(cb, g, w, dy, c, ky, kx, oy, 0,
+                                                             dsplit);
+              oy += 1;
+            }
+            continue;
+          }
+          int v = 0;
+          for (; v + kMaxPacketTile <= packets; v += kMaxPacketTile) {
+            DirectInputGradChannels<T, kMaxPacketTile, Step::kAlongRow>(cb, g, w, dy, c, ky, kx, oy,
+                                                                        v * kLanes<T>, dsplit);
+          }
+          if (v < packets) {
+            DirectInputGradChannels<T, 1, Step::kAlongRow>(cb, g, w, dy, c, ky, kx, oy,
+                                                           v * kLanes<T>, dsplit);
+          }
+          ++oy;
+        }
+      }
+    }
+  }
+  // Back to row order: dx[c, iy, ix] = split[(c, iy), phase ix % stride, ix / stride].
+  for (int64_t r = 0; r < rows; ++r) {
+    const T* in = dsplit + r * pl.row();
+    T* out = dx + r * s.in_w;
+    for (int p = 0; p < s.stride; ++p) {
+      const T* o = in + int64_t{p} * pl.len + pl.margin;
+      int j = 0;
+      for (int ix = p; ix < s.in_w; ++j, ix += s.stride) out[ix] = o[j];
+    }
+  }
+}
+
 }  // namespace
 
 template <typename T>
@@ -425,6 +554,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   const int chunks = (N + kGradChunk - 1) / kGradChunk;
   const bool params = dw != nullptr || db != nullptr;
   const bool direct = ConvForwardIsDirect<T>(s) && s.col_rows() <= kDirectGradMaxTaps;
+  const bool direct_dx = ConvForwardIsDirect<T>(s);
   // Per-chunk partial [dw | db], summed in chunk order below.
   const int64_t part = s.weight_size() + s.out_c;
   // Reused between calls (a fresh multi-MB buffer costs page faults).
@@ -458,9 +588,13 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
         }
       }
       if (dx) {
-        // dcol[CKK, HoWo] = W[Cout, CKK]^T dy[Cout, HoWo]
-        GemmTN<T>(nullptr, s.col_rows(), hw, s.out_c, w, dyi, col, false);
-        Col2Im(s, col, dx + int64_t{i} * s.in_size());
+        if (direct_dx) {
+          DirectInputGradImage(s, w, dyi, dx + int64_t{i} * s.in_size());
+        } else {
+          // dcol[CKK, HoWo] = W[Cout, CKK]^T dy[Cout, HoWo]
+          GemmTN<T>(nullptr, s.col_rows(), hw, s.out_c, w, dyi, col, false);
+          Col2Im(s, col, dx + int64_t{i} * s.in_size());
+        }
       }
     }
   });
