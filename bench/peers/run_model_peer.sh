@@ -63,20 +63,22 @@ peer = {}
 for (key, _), rec in best.items():
     peer.setdefault(key, []).append(rec)
 med = statistics.median
-print(f"medians of {rounds} alternated rounds")
+print(f"medians of {rounds} alternated rounds; ratio = the median of the rounds' ratios (the")
+print("two sides of a round run minutes apart, rounds further apart: the machine's drift between")
+print("rounds cancels in a round's ratio, not in a ratio of medians)")
 print(f"{'bench':12} {'B':>3} {'thr':>3} {'ours/s':>9} {'torch/s':>9} {'ratio':>6} "
       f"{'ours/cpu-s':>10} {'torch/cpu-s':>11} {'ratio':>6} {'GFLOP/s':>8}  ratio per round")
 for key in sorted(ours):
     if key not in peer:
         continue
-    o, p = ours[key], peer[key]
-    o_wall, p_wall = med(x[0] for x in o), med(x['items_per_second'] for x in p)
+    o, p = ours[key], sorted(peer[key], key=lambda x: x['round'])
+    wall = [a[0] / b['items_per_second'] for a, b in zip(o, p)]
     cpu = f"{'':10} {'':11} {'':6}"
     if key[2] == 1:
-        o_cpu, p_cpu = med(x[1] for x in o), med(x['items_per_cpu_second'] for x in p)
-        cpu = f"{o_cpu:10.0f} {p_cpu:11.0f} {o_cpu / p_cpu:6.2f}"
-    per_round = ' '.join(f"{a[0] / b['items_per_second']:.2f}"
-                         for a, b in zip(o, sorted(p, key=lambda x: x['round'])))
-    print(f"{key[0]:12} {key[1]:3} {key[2]:3} {o_wall:9.0f} {p_wall:9.0f} {o_wall / p_wall:6.2f} "
-          f"{cpu} {med(x[2] for x in o):8.1f}  {per_round}")
+        cpu_ratio = med(a[1] / b['items_per_cpu_second'] for a, b in zip(o, p))
+        cpu = (f"{med(x[1] for x in o):10.0f} {med(x['items_per_cpu_second'] for x in p):11.0f} "
+               f"{cpu_ratio:6.2f}")
+    print(f"{key[0]:12} {key[1]:3} {key[2]:3} {med(x[0] for x in o):9.0f} "
+          f"{med(x['items_per_second'] for x in p):9.0f} {med(wall):6.2f} {cpu} "
+          f"{med(x[2] for x in o):8.1f}  {' '.join(f'{r:.2f}' for r in wall)}")
 PY
