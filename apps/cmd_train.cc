@@ -12,8 +12,11 @@
 // update, tells the actors to stop, and exits with 130; `--resume` continues.
 #include <unistd.h>
 
+#include <tbb/global_control.h>
+
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "actors/actor_config.h"
 #include "apps/cli.h"
@@ -120,6 +123,15 @@ void Run(Job job, const TrainArgs& a) {
   const config::Config cfg = LoadConfig(a.config);
   const RunConfig run_cfg = RunConfigSection().Read(cfg);
   InitLogging(run_cfg.log_level);
+  // `budvln learner` runs no actor threads: run.threads is the process's
+  // whole oneTBB budget, as --threads is for `budvln actor` (cmd_actor.cc:
+  // otherwise scene builds start a worker per core of the host). The other
+  // jobs also run their actor threads' arenas in this process.
+  std::optional<tbb::global_control> tbb_budget;
+  if (job == Job::kLearner) {
+    tbb_budget.emplace(tbb::global_control::max_allowed_parallelism,
+                       static_cast<size_t>(run_cfg.threads));
+  }
   const auto data = learner::DataConfigSection().Read(cfg);
   if (job != Job::kEval && data.eval_blind != "none") {
     // A training run's evaluations are its results; an ablation is a
