@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "core/error.h"
 #include "model/gemm.h"
 #include "model/layers.h"
 
@@ -513,6 +514,123 @@ void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
   }
 }
 
+// ---- Direct convolution across channels (forward, narrow rows) ---------------
+//
+// For layers whose rows are narrower than a packet (the default CNN's 4x4
+// last layer) but whose output channels are whole packets: packets run
+// along the output channels instead, over the weights transposed once per
+// call to wt [Cin*k*k, Cout]; a tile of PB positions x CV channel packets
+// sums the taps in the order (c, ky, kx), an input broadcast per position
+// and tap (zero on a padding row). Results go back to channel-major order
+// through a small per-tile transpose.
+constexpr int kChannelPacketTile = 4;  // CV <= 4 packets; PB x CV <= 12
+
+template <typename T, int PB, int CV>
+void ChannelTile(const DirectInput<T>& in, const T* wt, const T* b, int p0, int c0, T* y,
+                 bool relu) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  const ConvShape& s = in.s;
+  const int k = s.kernel, wo = s.out_w(), hw = s.out_h() * wo, Cout = s.out_c;
+  int iy0[PB];
+  const T* base[PB];
+  for (int p = 0; p < PB; ++p) {
+    const int oy = (p0 + p) / wo, ox = (p0 + p) % wo;
+    iy0[p] = oy * s.stride - s.pad;
+    base[p] = in.split + int64_t{iy0[p]} * in.row + ox;  // + c * H * row + at[tap]
+  }
+  P acc[PB][CV];
+  for (int p = 0; p < PB; ++p) {
+    for (int v = 0; v < CV; ++v) acc[p][v] = ei::pset1<P>(T(0));
+  }
+  for (int c = 0; c < s.in_c; ++c) {
+    const int64_t plane = int64_t{c} * s.in_h * in.row;
+    for (int ky = 0; ky < k; ++ky) {
+      bool valid[PB];
+      for (int p = 0; p < PB; ++p) {
+        valid[p] = static_cast<unsigned>(iy0[p] + ky) < static_cast<unsigned>(s.in_h);
+      }
+      for (int kx = 0; kx < k; ++kx) {
+        const T* wk = wt + int64_t{(c * k + ky) * k + kx} * Cout + c0;
+        const int64_t at = plane + in.at[ky * k + kx];
+        // PB broadcasts, then one weight packet at a time: PB x CV + PB + 1
+        // registers (16 at 3 x 4 on AVX2).
+        P xb[PB];
+        for (int p = 0; p < PB; ++p) xb[p] = ei::pset1<P>(valid[p] ? base[p][at] : T(0));
+        for (int v = 0; v < CV; ++v) {
+          const P wv = ei::ploadu<P>(wk + v * L);
+          for (int p = 0; p < PB; ++p) acc[p][v] = ei::pmadd(wv, xb[p], acc[p][v]);
+        }
+      }
+    }
+  }
+  const P zero = ei::pset1<P>(T(0));
+  alignas(64) T lanes[L];
+  for (int v = 0; v < CV; ++v) {
+    const P bias = ei::ploadu<P>(b + c0 + v * L);
+    for (int p = 0; p < PB; ++p) {
+      P out = ei::padd(acc[p][v], bias);
+      if (relu) out = ei::pmax(out, zero);
+      ei::pstoreu(lanes, out);
+      for (int l = 0; l < L; ++l) y[int64_t{c0 + v * L + l} * hw + p0 + p] = lanes[l];
+    }
+  }
+}
+
+// pb positions: 1 to 4, and at most 12 / CV (the caller's tiles).
+template <typename T, int CV>
+void ChannelTilePositions(int pb, const DirectInput<T>& in, const T* wt, const T* b, int p0, int c0,
+                          T* y, bool relu) {
+  switch (pb) {
+    case 1:
+      return ChannelTile<T, 1, CV>(in, wt, b, p0, c0, y, relu);
+    case 2:
+      return ChannelTile<T, 2, CV>(in, wt, b, p0, c0, y, relu);
+    case 3:
+      return ChannelTile<T, 3, CV>(in, wt, b, p0, c0, y, relu);
+    default:
+      if constexpr (4 * CV <= 12) {
+        return ChannelTile<T, 4, CV>(in, wt, b, p0, c0, y, relu);
+      } else {
+        BUDVLN_CHECK(false) << pb << " positions x " << CV << " packets";
+      }
+  }
+}
+
+template <typename T>
+bool ChannelDirectApplies(const ConvShape& s) {
+  return s.out_c % kLanes<T> == 0;
+}
+
+// One image: x [Cin, H, W] -> y [Cout, Ho, Wo], wt = W transposed [CKK, Cout].
+template <typename T>
+void ChannelDirectImage(const ConvShape& s, const T* wt, const T* b, const T* x, T* y, bool relu) {
+  const DirectInput<T> in = SplitForDirect(s, x);
+  const int positions = s.out_h() * s.out_w(), packets = s.out_c / kLanes<T>;
+  for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
+    const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
+    const int pb = std::min(4, 12 / nv);  // positions per tile
+    for (int p0 = 0; p0 < positions; p0 += pb) {
+      const int n = std::min(pb, positions - p0);
+      switch (nv) {
+        case 1:
+          ChannelTilePositions<T, 1>(n, in, wt, b, p0, c0, y, relu);
+          break;
+        case 2:
+          ChannelTilePositions<T, 2>(n, in, wt, b, p0, c0, y, relu);
+          break;
+        case 3:
+          ChannelTilePositions<T, 3>(n, in, wt, b, p0, c0, y, relu);
+          break;
+        default:
+          ChannelTilePositions<T, 4>(n, in, wt, b, p0, c0, y, relu);
+          break;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 template <typename T>
@@ -523,7 +641,18 @@ bool ConvForwardIsDirect(const ConvShape& s) {
 template <typename T>
 void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
                    T* y, bool relu) {
-  if (!ConvForwardIsDirect<T>(s)) return Conv2dForwardIm2Col(th, s, N, w, b, x, y, relu);
+  if (!ConvForwardIsDirect<T>(s)) {
+    if (!ChannelDirectApplies<T>(s)) return Conv2dForwardIm2Col(th, s, N, w, b, x, y, relu);
+    const int K = s.col_rows();
+    std::vector<T> wt(size_t(K) * s.out_c);
+    for (int co = 0; co < s.out_c; ++co) {
+      for (int kk = 0; kk < K; ++kk) wt[size_t(kk) * s.out_c + co] = w[int64_t{co} * K + kk];
+    }
+    th.For(N, [&](int64_t i) {
+      ChannelDirectImage(s, wt.data(), b, x + i * s.in_size(), y + i * s.out_size(), relu);
+    });
+    return;
+  }
   th.For(N, [&](int64_t i) {
     DirectConvImage(s, w, b, x + i * s.in_size(), y + i * s.out_size(), relu);
   });

@@ -31,11 +31,14 @@ struct ConvShape {
 // With relu, y = max(conv, 0) (the backward pass then takes relu = true too).
 // Layers whose output rows are whole SIMD packets (Wo a multiple of 8 floats
 // on AVX2, 16 on AVX-512) run as a direct convolution over the input (no
-// im2col: see conv.cc), the others by im2col + Gemm.
+// im2col: see conv.cc); narrower rows with whole packets of output channels
+// as a direct convolution vectorised across channels; the others by im2col +
+// Gemm.
 template <typename T>
 void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
                    T* y, bool relu);
-// Whether Conv2dForward<T> runs the direct convolution for this shape.
+// Whether Conv2dForward<T> runs the row-vectorised direct convolution for
+// this shape (the backward pass's direct parts follow the same rule).
 template <typename T>
 bool ConvForwardIsDirect(const ConvShape& s);
 // The same by im2col + Gemm whatever the shape: the reference the direct

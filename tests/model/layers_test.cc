@@ -203,6 +203,32 @@ TEST(AttentionTest, GradientsMatchFiniteDifferences) {
   ExpectGradient("dvalues", v.data(), v.size(), dvv.data(), loss);
 }
 
+// Every output of Conv2dForward<double> against the definition (padding
+// included), within 1e-12.
+void ExpectConvMatchesDefinition(const ConvShape& s, int N, const std::vector<double>& w,
+                                 const std::vector<double>& b, const std::vector<double>& x) {
+  std::vector<double> y(N * s.out_size());
+  Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), false);
+  const int k = s.kernel;
+  for (int img = 0; img < N; ++img)
+    for (int oc = 0; oc < s.out_c; ++oc)
+      for (int oy = 0; oy < s.out_h(); ++oy)
+        for (int ox = 0; ox < s.out_w(); ++ox) {
+          double ref = b[oc];
+          for (int c = 0; c < s.in_c; ++c)
+            for (int ky = 0; ky < k; ++ky)
+              for (int kx = 0; kx < k; ++kx) {
+                const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
+                if (iy < 0 || iy >= s.in_h || ix < 0 || ix >= s.in_w) continue;
+                ref += w[((oc * s.in_c + c) * k + ky) * k + kx] *
+                       x[img * s.in_size() + (c * s.in_h + iy) * s.in_w + ix];
+              }
+          ASSERT_NEAR(y[img * s.out_size() + (oc * s.out_h() + oy) * s.out_w() + ox], ref, 1e-12)
+              << "k=" << k << " stride=" << s.stride << " pad=" << s.pad << " at " << oc << ","
+              << oy << "," << ox;
+        }
+}
+
 TEST(ConvTest, GradientsMatchFiniteDifferences) {
   Rng rng(7);
   ConvShape s;
@@ -230,24 +256,7 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
     ConvShape q = s;
     q.kernel = k, q.stride = st, q.pad = pad;
     auto wq = RandomVector(&rng, q.weight_size());
-    std::vector<double> y(N * q.out_size());
-    Conv2dForward<double>(SerialThreads(), q, N, wq.data(), b.data(), x.data(), y.data(), false);
-    for (int img = 0; img < N; ++img)
-      for (int oc = 0; oc < q.out_c; ++oc)
-        for (int oy = 0; oy < q.out_h(); ++oy)
-          for (int ox = 0; ox < q.out_w(); ++ox) {
-            double ref = b[oc];
-            for (int c = 0; c < q.in_c; ++c)
-              for (int ky = 0; ky < k; ++ky)
-                for (int kx = 0; kx < k; ++kx) {
-                  const int iy = oy * st - pad + ky, ix = ox * st - pad + kx;
-                  if (iy < 0 || iy >= q.in_h || ix < 0 || ix >= q.in_w) continue;
-                  ref += wq[((oc * q.in_c + c) * k + ky) * k + kx] *
-                         x[img * q.in_size() + (c * q.in_h + iy) * q.in_w + ix];
-                }
-            ASSERT_NEAR(y[img * q.out_size() + (oc * q.out_h() + oy) * q.out_w() + ox], ref, 1e-12)
-                << "k=" << k << " stride=" << st << " pad=" << pad;
-          }
+    ExpectConvMatchesDefinition(q, N, wq, b, x);
     // And the backward pass of the same shape.
     std::vector<double> yy(N * q.out_size()), R2 = RandomVector(&rng, N * q.out_size());
     auto loss = [&] {
@@ -285,27 +294,9 @@ TEST(ConvTest, DirectConvolutionMatchesTheDefinitionAndItsGradient) {
     const int N = 2;
     auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
     auto x = RandomVector(&rng, N * s.in_size());
-    std::vector<double> y(N * s.out_size());
-    Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), false);
-    for (int img = 0; img < N; ++img)
-      for (int oc = 0; oc < s.out_c; ++oc)
-        for (int oy = 0; oy < s.out_h(); ++oy)
-          for (int ox = 0; ox < s.out_w(); ++ox) {
-            double ref = b[oc];
-            for (int c = 0; c < s.in_c; ++c)
-              for (int ky = 0; ky < s.kernel; ++ky)
-                for (int kx = 0; kx < s.kernel; ++kx) {
-                  const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
-                  if (iy < 0 || iy >= s.in_h || ix < 0 || ix >= s.in_w) continue;
-                  ref += w[((oc * s.in_c + c) * s.kernel + ky) * s.kernel + kx] *
-                         x[img * s.in_size() + (c * s.in_h + iy) * s.in_w + ix];
-                }
-            ASSERT_NEAR(y[img * s.out_size() + (oc * s.out_h() + oy) * s.out_w() + ox], ref, 1e-12)
-                << "k=" << k.kernel << " stride=" << k.stride << " pad=" << k.pad << " at " << oc
-                << "," << oy << "," << ox;
-          }
+    ExpectConvMatchesDefinition(s, N, w, b, x);
     auto R = RandomVector(&rng, N * s.out_size());
-    std::vector<double> yr(y.size());
+    std::vector<double> yr(N * s.out_size());
     auto loss = [&] {
       Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), yr.data(), true);
       return Dot(yr, R);
@@ -317,6 +308,36 @@ TEST(ConvTest, DirectConvolutionMatchesTheDefinitionAndItsGradient) {
     ExpectGradient("direct conv dx", x.data(), x.size(), dx.data(), loss, 20);
     ExpectGradient("direct conv dw", w.data(), w.size(), dw.data(), loss, 20);
     ExpectGradient("direct conv db", b.data(), b.size(), db.data(), loss);
+  }
+}
+
+// Rows narrower than a packet but output channels in whole packets (16: of
+// doubles and floats on AVX2 and AVX-512) take the channel-vectorised direct
+// path: outputs against the definition (ragged position tiles, padding rows
+// at both ends) and the backward pass against finite differences.
+TEST(ConvTest, ChannelDirectConvolutionMatchesTheDefinitionAndItsGradient) {
+  Rng rng(11);
+  for (auto [in_h, in_w, kernel, stride, pad] :
+       {std::tuple{8, 8, 3, 2, 1}, {5, 6, 3, 1, 1}, {7, 5, 3, 2, 1}, {3, 3, 1, 1, 0}}) {
+    ConvShape s;
+    s.in_c = 5, s.in_h = in_h, s.in_w = in_w, s.out_c = 16;
+    s.kernel = kernel, s.stride = stride, s.pad = pad;
+    ASSERT_NE(s.out_w() % 8, 0);
+    const int N = 2;
+    auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
+    auto x = RandomVector(&rng, N * s.in_size()), R = RandomVector(&rng, N * s.out_size());
+    ExpectConvMatchesDefinition(s, N, w, b, x);
+    std::vector<double> y(N * s.out_size());
+    auto loss = [&] {
+      Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), true);
+      return Dot(y, R);
+    };
+    loss();
+    std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
+    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), y.data(), dy.data(),
+                           dx.data(), dw.data(), db.data(), true);
+    ExpectGradient("channel conv dx", x.data(), x.size(), dx.data(), loss, 20);
+    ExpectGradient("channel conv dw", w.data(), w.size(), dw.data(), loss, 20);
   }
 }
 
@@ -354,6 +375,7 @@ TEST(ConvTest, DirectConvolutionAgreesWithIm2ColOnTheDefaultLayers) {
     s = next;
   }
   EXPECT_GE(direct_layers, 2);  // 32- and 16-wide rows at least, whatever the SIMD width
+  // (conv3's 4-wide rows take the channel-vectorised path, checked above too)
 }
 
 // The backward pass sums the weight gradient in chunks of images: with a
