@@ -233,18 +233,22 @@ void DirectTileChannels(int cb, const DirectInput<T>& in, const T* w, const T* b
   }
 }
 
+// DirectInput::at for a shape.
+inline std::vector<int64_t> TapOffsets(const ConvShape& s, const PhaseLayout& pl) {
+  std::vector<int64_t> at(size_t(s.kernel) * s.kernel);
+  for (int ky = 0; ky < s.kernel; ++ky) {
+    for (int kx = 0; kx < s.kernel; ++kx) {
+      at[ky * s.kernel + kx] = int64_t{ky} * pl.row() + pl.Start(s.stride, kx - s.pad);
+    }
+  }
+  return at;
+}
+
 // The split image and its tap offsets.
 template <typename T>
 DirectInput<T> SplitForDirect(const ConvShape& s, const T* x) {
   const PhaseLayout pl(s);
-  DirectInput<T> in{s, SplitPhases(s, pl, x), pl.row(), {}};
-  in.at.resize(size_t(s.kernel) * s.kernel);
-  for (int ky = 0; ky < s.kernel; ++ky) {
-    for (int kx = 0; kx < s.kernel; ++kx) {
-      in.at[ky * s.kernel + kx] = int64_t{ky} * pl.row() + pl.Start(s.stride, kx - s.pad);
-    }
-  }
-  return in;
+  return DirectInput<T>{s, SplitPhases(s, pl, x), pl.row(), TapOffsets(s, pl)};
 }
 
 // One image: x [Cin, H, W] -> y [Cout, Ho, Wo].
@@ -454,13 +458,7 @@ void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
   const int64_t rows = int64_t{s.in_c} * s.in_h;
   T* dsplit = Scratch<T>(0, size_t(rows) * pl.row());
   std::fill_n(dsplit, rows * pl.row(), T(0));
-  DirectInput<T> g{s, dsplit, pl.row(), {}};
-  g.at.resize(size_t(s.kernel) * s.kernel);
-  for (int ky = 0; ky < s.kernel; ++ky) {
-    for (int kx = 0; kx < s.kernel; ++kx) {
-      g.at[ky * s.kernel + kx] = int64_t{ky} * pl.row() + pl.Start(s.stride, kx - s.pad);
-    }
-  }
+  const DirectInput<T> g{s, dsplit, pl.row(), TapOffsets(s, pl)};
   const int packets = s.out_w() / kLanes<T>;
   // Output rows oy whose input row for kernel row ky exists.
   const auto valid = [&](int oy, int ky) {

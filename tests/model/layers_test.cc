@@ -4,6 +4,7 @@
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
+#include <string>
 #include <tuple>
 
 #include "model/conv.h"
@@ -229,6 +230,24 @@ void ExpectConvMatchesDefinition(const ConvShape& s, int N, const std::vector<do
         }
 }
 
+// The backward pass (relu on) against finite differences of the forward.
+void ExpectConvGradients(const char* what, const ConvShape& s, int N, std::vector<double>& w,
+                         std::vector<double>& b, std::vector<double>& x,
+                         const std::vector<double>& R) {
+  std::vector<double> y(N * s.out_size());
+  auto loss = [&] {
+    Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), true);
+    return Dot(y, R);
+  };
+  loss();
+  std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
+  Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), y.data(), dy.data(), dx.data(),
+                         dw.data(), db.data(), true);
+  ExpectGradient((std::string(what) + " dx").c_str(), x.data(), x.size(), dx.data(), loss, 20);
+  ExpectGradient((std::string(what) + " dw").c_str(), w.data(), w.size(), dw.data(), loss, 20);
+  ExpectGradient((std::string(what) + " db").c_str(), b.data(), b.size(), db.data(), loss);
+}
+
 TEST(ConvTest, GradientsMatchFiniteDifferences) {
   Rng rng(7);
   ConvShape s;
@@ -295,19 +314,7 @@ TEST(ConvTest, DirectConvolutionMatchesTheDefinitionAndItsGradient) {
     auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
     auto x = RandomVector(&rng, N * s.in_size());
     ExpectConvMatchesDefinition(s, N, w, b, x);
-    auto R = RandomVector(&rng, N * s.out_size());
-    std::vector<double> yr(N * s.out_size());
-    auto loss = [&] {
-      Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), yr.data(), true);
-      return Dot(yr, R);
-    };
-    loss();
-    std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
-    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), yr.data(), dy.data(),
-                           dx.data(), dw.data(), db.data(), true);
-    ExpectGradient("direct conv dx", x.data(), x.size(), dx.data(), loss, 20);
-    ExpectGradient("direct conv dw", w.data(), w.size(), dw.data(), loss, 20);
-    ExpectGradient("direct conv db", b.data(), b.size(), db.data(), loss);
+    ExpectConvGradients("direct conv", s, N, w, b, x, RandomVector(&rng, N * s.out_size()));
   }
 }
 
@@ -327,17 +334,7 @@ TEST(ConvTest, ChannelDirectConvolutionMatchesTheDefinitionAndItsGradient) {
     auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
     auto x = RandomVector(&rng, N * s.in_size()), R = RandomVector(&rng, N * s.out_size());
     ExpectConvMatchesDefinition(s, N, w, b, x);
-    std::vector<double> y(N * s.out_size());
-    auto loss = [&] {
-      Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), true);
-      return Dot(y, R);
-    };
-    loss();
-    std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
-    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), y.data(), dy.data(),
-                           dx.data(), dw.data(), db.data(), true);
-    ExpectGradient("channel conv dx", x.data(), x.size(), dx.data(), loss, 20);
-    ExpectGradient("channel conv dw", w.data(), w.size(), dw.data(), loss, 20);
+    ExpectConvGradients("channel conv", s, N, w, b, x, R);
   }
 }
 
