@@ -10,9 +10,8 @@
 //
 // Ctrl-C (or SIGTERM): the learner commits a checkpoint of the last finished
 // update, tells the actors to stop, and exits with 130; `--resume` continues.
-#include <unistd.h>
-
 #include <tbb/global_control.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>

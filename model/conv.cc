@@ -161,8 +161,8 @@ struct DirectInput {
   const ConvShape& s;
   const T* split;           // SplitPhases of the image
   int64_t row;              // a split row's length (PhaseLayout::row)
-  std::vector<int64_t> at;  // [ky * k + kx]: offset of tap (ky, kx) for oy = 0, ox = 0,
-                            // relative to input row c * H + 0; -1 when no row is valid
+  std::vector<int64_t> at;  // [ky * k + kx]: offset of tap (ky, kx)'s input for ox = 0
+                            // from the start of split row (c, oy * stride - pad)
 };
 
 // Channels co0 .. co0 + CB of NV packets of outputs of one image: packet v
