@@ -92,6 +92,14 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
   CreditSender a_credits(w.p, spec);
   CreditSender b_credits(w.p, spec);
   ASSERT_TRUE(WaitMatched(*w.data, 1));
+  // Both credit topics are discovered on their own schedule: until the gate
+  // has heard B, nothing holds it shut (CI once sent 4 * depth messages
+  // before B's first credit arrived).
+  const auto heard_by = After(milliseconds(5000));
+  while (w.gate.ReadersHeard() < 2) {
+    ASSERT_LT(Clock::now(), heard_by) << "the gate never heard both readers";
+    std::this_thread::sleep_for(milliseconds(5));
+  }
 
   ChunkHeader got;
   std::vector<uint8_t> got_payload;

@@ -104,6 +104,11 @@ void FlowGate::Wake() {
   cv_.notify_all();
 }
 
+int FlowGate::ReadersHeard() {
+  Poll();
+  return static_cast<int>(readers_.size());
+}
+
 void FlowGate::Poll() {
   const auto now = Clock::now();
   while (reader_->TakeNext(&header_, &payload_)) {

@@ -85,6 +85,10 @@ class FlowGate {
                 const std::atomic<bool>& closed);
   // Wakes a WaitOpen (after Close()).
   void Wake();
+  // The readers heard from within kCreditStale, after taking the credits
+  // that arrived; the writer's thread only, like WaitOpen (tests use it to
+  // wait for a reader's credit instead of racing discovery).
+  int ReadersHeard();
 
  private:
   struct ReaderCredit {
