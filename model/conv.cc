@@ -38,26 +38,44 @@ struct PhaseLayout {
   }
 };
 
+// Per-thread grow-only buffers, by use (a slot is never held by two users
+// at once; the backward pass's channel path holds the last three while the
+// split is rebuilt per image).
+enum ScratchSlot { kSplitSlot, kDyTSlot, kGradTSlot, kDxTSlot, kScratchSlots };
 template <typename T>
 T* Scratch(int slot, size_t n) {
-  thread_local std::vector<T> buf[1];
+  thread_local std::vector<T> buf[kScratchSlots];
   if (buf[slot].size() < n) buf[slot].resize(n);
   return buf[slot].data();
 }
 
 // Every input row of x [Cin, H, W] split into its phases (PhaseLayout), in a
-// per-thread buffer: [Cin * H, pl.row()].
+// per-thread buffer: [Cin * H, pl.row()], then one row of zeros (what a tap
+// on a padding row reads).
 template <typename T>
 const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
   const int st = s.stride;
   const int64_t rows = int64_t{s.in_c} * s.in_h;
-  T* split = Scratch<T>(0, size_t(rows) * pl.row());
+  T* split = Scratch<T>(kSplitSlot, size_t(rows + 1) * pl.row());
   // The margins by one fill of the whole buffer (a fill per margin, four per
   // row, cost more than the copy).
-  std::fill_n(split, rows * pl.row(), T(0));
+  std::fill_n(split, (rows + 1) * pl.row(), T(0));
   for (int64_t r = 0; r < rows; ++r) {
     const T* in = x + r * s.in_w;
     T* out = split + r * pl.row();
+    if (st == 2) {
+      // The default CNN's stride, as one loop of both phases that the
+      // compiler vectorises (a strided loop per phase stays scalar).
+      T* even = out + pl.margin;
+      T* odd = out + pl.len + pl.margin;
+      const int pairs = s.in_w / 2;
+      for (int j = 0; j < pairs; ++j) {
+        even[j] = in[2 * j];
+        odd[j] = in[2 * j + 1];
+      }
+      if (s.in_w % 2) even[pairs] = in[s.in_w - 1];
+      continue;
+    }
     for (int p = 0; p < st; ++p) {
       T* o = out + int64_t{p} * pl.len + pl.margin;
       int j = 0;
@@ -159,10 +177,11 @@ constexpr int kMaxPacketTile = 2;
 template <typename T>
 struct DirectInput {
   const ConvShape& s;
-  const T* split;           // SplitPhases of the image
-  int64_t row;              // a split row's length (PhaseLayout::row)
-  std::vector<int64_t> at;  // [ky * k + kx]: offset of tap (ky, kx)'s input for ox = 0
-                            // from the start of split row (c, oy * stride - pad)
+  const T* split;               // SplitPhases of the image
+  int64_t row;                  // a split row's length (PhaseLayout::row)
+  std::vector<int64_t> at;      // [ky * k + kx]: offset of tap (ky, kx)'s input for ox = 0
+                                // from the start of split row (c, oy * stride - pad)
+  const T* zero_row = nullptr;  // a split row of zeros (SplitPhases' last)
 };
 
 // Channels co0 .. co0 + CB of NV packets of outputs of one image: packet v
@@ -248,7 +267,9 @@ inline std::vector<int64_t> TapOffsets(const ConvShape& s, const PhaseLayout& pl
 template <typename T>
 DirectInput<T> SplitForDirect(const ConvShape& s, const T* x) {
   const PhaseLayout pl(s);
-  return DirectInput<T>{s, SplitPhases(s, pl, x), pl.row(), TapOffsets(s, pl)};
+  const T* split = SplitPhases(s, pl, x);
+  return DirectInput<T>{s, split, pl.row(), TapOffsets(s, pl),
+                        split + int64_t{s.in_c} * s.in_h * pl.row()};
 }
 
 // One image: x [Cin, H, W] -> y [Cout, Ho, Wo].
@@ -297,20 +318,32 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
 // the shapes of the direct forward, the inputs of a tap along an output row
 // are again one run of the split image, so the sum runs over packets of
 // positions without im2col. A tile of CB output channels x KB taps (kx ..
-// kx + KB of one (c, ky)) keeps one packet accumulator per weight; each is
-// reduced across its lanes at the end (Eigen's predux, a fixed order) and
-// added to dw: per image, in row order, whatever the thread count.
+// kx + KB of one (c, ky)) keeps one packet accumulator per weight and adds
+// it to the chunk's packet of that weight; the lanes are reduced once per
+// chunk (Eigen's predux, a fixed order): images in order, whatever the
+// thread count.
 //
 // It pays only where im2col's product is thin: measured on the default CNN
 // (BM_ConvLayerBackward, medians of 7 alternated runs, AVX2), the first layer
 // (3 channels, 27 taps) gains 1.23x, the 144- and 288-tap layers lose
 // 0.89x / 0.83x against Eigen's product with its wider reuse of dy.
 constexpr int kDirectGradMaxTaps = 32;
-constexpr int kGradChannelTile = 4;  // CB x KB <= 12 accumulators
+constexpr int kGradChannelTile = 4;  // CB x KB = 12 accumulators, + KB + 1 = 16 registers
+
+// Left alone, GCC folds the tap loads into the multiply-adds (a load per
+// FMA: CB x KB + CB loads per tile step instead of KB + CB), and the kernel
+// is bound by loads; an empty asm that claims to change the packet makes it
+// keep the packet in a register.
+template <typename P>
+inline void KeepInRegister(P& p) {
+#if defined(__GNUC__)
+  asm("" : "+x"(p));
+#endif
+}
 constexpr int kGradTapTile = 3;
 
 template <typename T, int CB, int KB>
-void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx0, T* dw) {
+void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx0, T* dwl) {
   using P = Packet<T>;
   namespace ei = Eigen::internal;
   constexpr int L = kLanes<T>;
@@ -330,7 +363,10 @@ void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx
     const T* d = dy + int64_t{oy} * wo;
     for (int v = 0; v < packets; ++v) {
       P xv[KB];
-      for (int t = 0; t < KB; ++t) xv[t] = ei::ploadu<P>(plane + in.at[ky * k + kx0 + t] + v * L);
+      for (int t = 0; t < KB; ++t) {
+        xv[t] = ei::ploadu<P>(plane + in.at[ky * k + kx0 + t] + v * L);
+        KeepInRegister(xv[t]);
+      }
       for (int j = 0; j < CB; ++j) {
         const P dv = ei::ploadu<P>(d + int64_t{j} * hw + v * L);
         for (int t = 0; t < KB; ++t) acc[j][t] = ei::pmadd(dv, xv[t], acc[j][t]);
@@ -338,37 +374,40 @@ void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx
     }
   }
   for (int j = 0; j < CB; ++j) {
-    for (int t = 0; t < KB; ++t)
-      dw[int64_t{j} * K + (c * k + ky) * k + kx0 + t] += ei::predux(acc[j][t]);
+    for (int t = 0; t < KB; ++t) {
+      T* g = dwl + (int64_t{j} * K + (c * k + ky) * k + kx0 + t) * L;
+      ei::pstoreu(g, ei::padd(ei::ploadu<P>(g), acc[j][t]));
+    }
   }
 }
 
 template <typename T, int KB>
 void DirectGradTileChannels(int cb, const DirectInput<T>& in, const T* dy, int c, int ky, int kx0,
-                            T* dw) {
+                            T* dwl) {
   switch (cb) {
     case 1:
-      return DirectGradTile<T, 1, KB>(in, dy, c, ky, kx0, dw);
+      return DirectGradTile<T, 1, KB>(in, dy, c, ky, kx0, dwl);
     case 2:
-      return DirectGradTile<T, 2, KB>(in, dy, c, ky, kx0, dw);
+      return DirectGradTile<T, 2, KB>(in, dy, c, ky, kx0, dwl);
     case 3:
-      return DirectGradTile<T, 3, KB>(in, dy, c, ky, kx0, dw);
+      return DirectGradTile<T, 3, KB>(in, dy, c, ky, kx0, dwl);
     default:
-      return DirectGradTile<T, 4, KB>(in, dy, c, ky, kx0, dw);
+      return DirectGradTile<T, 4, KB>(in, dy, c, ky, kx0, dwl);
   }
 }
 
-// dw [Cout, Cin*k*k] += the weight gradient of one image (x [Cin, H, W],
-// dy [Cout, Ho, Wo]).
+// dwl [Cout * Cin*k*k, lanes] += the weight gradient of one image (x [Cin,
+// H, W], dy [Cout, Ho, Wo]), each weight's sum still spread over a packet's
+// lanes: the caller reduces them once per chunk of images (AddLaneSums).
 template <typename T>
-void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dw) {
-  static_assert(kGradChannelTile == 4 && kGradTapTile == 3, "DirectGrad*Channels' cases");
+void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwl) {
+  static_assert(kGradChannelTile <= 4 && kGradTapTile == 3, "DirectGrad*Channels' cases");
   const DirectInput<T> in = SplitForDirect(s, x);
   const int hw = s.out_h() * s.out_w();
   for (int co = 0; co < s.out_c; co += kGradChannelTile) {
     const int cb = std::min(kGradChannelTile, s.out_c - co);
     const T* d = dy + int64_t{co} * hw;
-    T* g = dw + int64_t{co} * s.col_rows();
+    T* g = dwl + int64_t{co} * s.col_rows() * kLanes<T>;
     for (int c = 0; c < s.in_c; ++c) {
       for (int ky = 0; ky < s.kernel; ++ky) {
         for (int kx = 0; kx < s.kernel; kx += kGradTapTile) {
@@ -456,7 +495,7 @@ template <typename T>
 void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
   const PhaseLayout pl(s);
   const int64_t rows = int64_t{s.in_c} * s.in_h;
-  T* dsplit = Scratch<T>(0, size_t(rows) * pl.row());
+  T* dsplit = Scratch<T>(kSplitSlot, size_t(rows) * pl.row());
   std::fill_n(dsplit, rows * pl.row(), T(0));
   const DirectInput<T> g{s, dsplit, pl.row(), TapOffsets(s, pl)};
   const int packets = s.out_w() / kLanes<T>;
@@ -531,33 +570,38 @@ void ChannelTile(const DirectInput<T>& in, const T* wt, const T* b, int p0, int 
   constexpr int L = kLanes<T>;
   const ConvShape& s = in.s;
   const int k = s.kernel, wo = s.out_w(), hw = s.out_h() * wo, Cout = s.out_c;
-  int iy0[PB];
-  const T* base[PB];
+  int iy0[PB], ox[PB];
   for (int p = 0; p < PB; ++p) {
-    const int oy = (p0 + p) / wo, ox = (p0 + p) % wo;
+    const int oy = (p0 + p) / wo;
+    ox[p] = (p0 + p) % wo;
     iy0[p] = oy * s.stride - s.pad;
-    base[p] = in.split + int64_t{iy0[p]} * in.row + ox;  // + c * H * row + at[tap]
   }
   P acc[PB][CV];
   for (int p = 0; p < PB; ++p) {
     for (int v = 0; v < CV; ++v) acc[p][v] = ei::pset1<P>(T(0));
   }
   for (int c = 0; c < s.in_c; ++c) {
-    const int64_t plane = int64_t{c} * s.in_h * in.row;
     for (int ky = 0; ky < k; ++ky) {
-      bool valid[PB];
+      // Each position's input row for (c, ky), or the zero row on padding,
+      // so the taps below read without a branch.
+      int64_t src[PB];  // from in.split
       for (int p = 0; p < PB; ++p) {
-        valid[p] = static_cast<unsigned>(iy0[p] + ky) < static_cast<unsigned>(s.in_h);
+        const int iy = iy0[p] + ky;
+        const int64_t row = static_cast<unsigned>(iy) < static_cast<unsigned>(s.in_h)
+                                ? (int64_t{c} * s.in_h + iy) * in.row
+                                : in.zero_row - in.split;
+        src[p] = row + ox[p] - int64_t{ky} * in.row;  // at[] counts ky rows
       }
       for (int kx = 0; kx < k; ++kx) {
         const T* wk = wt + int64_t{(c * k + ky) * k + kx} * Cout + c0;
-        const int64_t at = plane + in.at[ky * k + kx];
+        const int64_t at = in.at[ky * k + kx];
         // PB broadcasts, then one weight packet at a time: PB x CV + PB + 1
         // registers (16 at 3 x 4 on AVX2).
         P xb[PB];
-        for (int p = 0; p < PB; ++p) xb[p] = ei::pset1<P>(valid[p] ? base[p][at] : T(0));
+        for (int p = 0; p < PB; ++p) xb[p] = ei::pset1<P>(in.split[src[p] + at]);
         for (int v = 0; v < CV; ++v) {
-          const P wv = ei::ploadu<P>(wk + v * L);
+          P wv = ei::ploadu<P>(wk + v * L);
+          KeepInRegister(wv);
           for (int p = 0; p < PB; ++p) acc[p][v] = ei::pmadd(wv, xb[p], acc[p][v]);
         }
       }
@@ -629,6 +673,243 @@ void ChannelDirectImage(const ConvShape& s, const T* wt, const T* b, const T* x,
   }
 }
 
+// ---- Backward across channels (narrow rows) ----------------------------------
+//
+// The backward pass of the shapes the channel-vectorised forward serves (the
+// 4x4 last layer: 16 positions per image, so im2col's per-image products are
+// 32 x 288 x 16 and spend their time packing). Packets run along channels.
+//
+// Weight gradient: dwT [Cin*k*k, Cout] (the transpose of dW, per chunk of
+// images) += x[c, iy, ix] dyT[p, co-packet] for every position p, from dy
+// transposed per image to dyT [Ho*Wo, Cout]. A tile of KB taps (kx0 ..
+// kx0 + KB of one (c, ky)) x CV packets of output channels sums the
+// positions in order in registers and adds to dwT; images are added in
+// order, so the sums do not depend on the thread count.
+constexpr int kGradTapBlock = 3;  // KB x CV <= 12 accumulators
+
+template <typename T, int KB, int CV>
+void ChannelGradTile(const DirectInput<T>& in, const T* dyt, int c, int ky, int kx0, int c0,
+                     T* dwt) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  const ConvShape& s = in.s;
+  const int k = s.kernel, wo = s.out_w(), Cout = s.out_c;
+  P acc[KB][CV];
+  for (int t = 0; t < KB; ++t) {
+    for (int v = 0; v < CV; ++v) acc[t][v] = ei::pset1<P>(T(0));
+  }
+  const T* plane = in.split + int64_t{c} * s.in_h * in.row;
+  for (int oy = 0; oy < s.out_h(); ++oy) {
+    const int iy0 = oy * s.stride - s.pad;
+    if (static_cast<unsigned>(iy0 + ky) >= static_cast<unsigned>(s.in_h)) continue;
+    const T* row = plane + int64_t{iy0} * in.row;
+    for (int ox = 0; ox < wo; ++ox) {
+      const T* d = dyt + int64_t{oy * wo + ox} * Cout + c0;
+      P dv[CV];
+      for (int v = 0; v < CV; ++v) dv[v] = ei::ploadu<P>(d + v * L);
+      for (int t = 0; t < KB; ++t) {
+        const P xb = ei::pset1<P>(row[in.at[ky * k + kx0 + t] + ox]);
+        for (int v = 0; v < CV; ++v) acc[t][v] = ei::pmadd(dv[v], xb, acc[t][v]);
+      }
+    }
+  }
+  for (int t = 0; t < KB; ++t) {
+    T* g = dwt + int64_t{(c * k + ky) * k + kx0 + t} * Cout + c0;
+    for (int v = 0; v < CV; ++v)
+      ei::pstoreu(g + v * L, ei::padd(ei::ploadu<P>(g + v * L), acc[t][v]));
+  }
+}
+
+template <typename T, int CV>
+void ChannelGradTaps(int kb, const DirectInput<T>& in, const T* dyt, int c, int ky, int kx0, int c0,
+                     T* dwt) {
+  switch (kb) {
+    case 1:
+      return ChannelGradTile<T, 1, CV>(in, dyt, c, ky, kx0, c0, dwt);
+    case 2:
+      return ChannelGradTile<T, 2, CV>(in, dyt, c, ky, kx0, c0, dwt);
+    default:
+      return ChannelGradTile<T, 3, CV>(in, dyt, c, ky, kx0, c0, dwt);
+  }
+}
+
+// dyT [Ho*Wo, Cout] of one image's dy [Cout, Ho*Wo], in a per-thread buffer.
+template <typename T>
+const T* TransposeDy(const ConvShape& s, const T* dy) {
+  const int hw = s.out_h() * s.out_w();
+  T* dyt = Scratch<T>(kDyTSlot, size_t(hw) * s.out_c);
+  for (int co = 0; co < s.out_c; ++co) {
+    for (int p = 0; p < hw; ++p) dyt[int64_t{p} * s.out_c + co] = dy[int64_t{co} * hw + p];
+  }
+  return dyt;
+}
+
+// dwt [Cin*k*k, Cout] += the weight gradient of one image.
+template <typename T>
+void ChannelWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwt) {
+  static_assert(kGradTapBlock == 3 && kChannelPacketTile == 4, "ChannelGrad*'s cases");
+  const DirectInput<T> in = SplitForDirect(s, x);
+  const T* dyt = TransposeDy(s, dy);
+  const int packets = s.out_c / kLanes<T>;
+  for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
+    const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
+    for (int c = 0; c < s.in_c; ++c) {
+      for (int ky = 0; ky < s.kernel; ++ky) {
+        for (int kx = 0; kx < s.kernel; kx += kGradTapBlock) {
+          const int kb = std::min(kGradTapBlock, s.kernel - kx);
+          switch (nv) {
+            case 1:
+              ChannelGradTaps<T, 1>(kb, in, dyt, c, ky, kx, c0, dwt);
+              break;
+            case 2:
+              ChannelGradTaps<T, 2>(kb, in, dyt, c, ky, kx, c0, dwt);
+              break;
+            case 3:
+              ChannelGradTaps<T, 3>(kb, in, dyt, c, ky, kx, c0, dwt);
+              break;
+            default:
+              ChannelGradTaps<T, 4>(kb, in, dyt, c, ky, kx, c0, dwt);
+              break;
+          }
+        }
+      }
+    }
+  }
+}
+
+// Input gradient: dxT [H*W, Cin] (positions-major) of one image; for each
+// tap (ky, kx), in that order, a tile of PB output positions (those whose
+// input for the tap exists) x CV packets of input channels sums
+// W[co, c, ky, kx] dy[co, p] over co in registers, over the weights
+// transposed once per call to wt [k*k, Cout, Cin], and adds the result to
+// the inputs the positions read. dx = dxT transposed.
+template <typename T, int PB, int CV>
+void ChannelInputGradTile(const ConvShape& s, const T* wt, const T* dy, const int* pos,
+                          const int* dst, int c0, T* dxt) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  const int hw = s.out_h() * s.out_w(), Cin = s.in_c;
+  P acc[PB][CV];
+  for (int p = 0; p < PB; ++p) {
+    for (int v = 0; v < CV; ++v) acc[p][v] = ei::pset1<P>(T(0));
+  }
+  for (int co = 0; co < s.out_c; ++co) {
+    const T* wk = wt + int64_t{co} * Cin + c0;
+    const T* d = dy + int64_t{co} * hw;
+    P db[PB];
+    for (int p = 0; p < PB; ++p) db[p] = ei::pset1<P>(d[pos[p]]);
+    for (int v = 0; v < CV; ++v) {
+      const P wv = ei::ploadu<P>(wk + v * L);
+      for (int p = 0; p < PB; ++p) acc[p][v] = ei::pmadd(wv, db[p], acc[p][v]);
+    }
+  }
+  for (int p = 0; p < PB; ++p) {
+    T* g = dxt + int64_t{dst[p]} * Cin + c0;
+    for (int v = 0; v < CV; ++v)
+      ei::pstoreu(g + v * L, ei::padd(ei::ploadu<P>(g + v * L), acc[p][v]));
+  }
+}
+
+template <typename T, int CV>
+void ChannelInputGradPositions(int pb, const ConvShape& s, const T* wt, const T* dy, const int* pos,
+                               const int* dst, int c0, T* dxt) {
+  switch (pb) {
+    case 1:
+      return ChannelInputGradTile<T, 1, CV>(s, wt, dy, pos, dst, c0, dxt);
+    case 2:
+      return ChannelInputGradTile<T, 2, CV>(s, wt, dy, pos, dst, c0, dxt);
+    case 3:
+      return ChannelInputGradTile<T, 3, CV>(s, wt, dy, pos, dst, c0, dxt);
+    default:
+      if constexpr (4 * CV <= 12) {
+        return ChannelInputGradTile<T, 4, CV>(s, wt, dy, pos, dst, c0, dxt);
+      } else {
+        BUDVLN_CHECK(false) << pb << " positions x " << CV << " packets";
+      }
+  }
+}
+
+template <typename T>
+bool ChannelInputGradApplies(const ConvShape& s) {
+  return s.in_c % kLanes<T> == 0;
+}
+
+// dx [Cin, H, W] (overwritten) of one image; wt as above.
+template <typename T>
+void ChannelInputGradImage(const ConvShape& s, const T* wt, const T* dy, T* dx) {
+  const int hw = s.out_h() * s.out_w(), k = s.kernel, Cin = s.in_c;
+  const int64_t in_hw = int64_t{s.in_h} * s.in_w;
+  T* dxt = Scratch<T>(kDxTSlot, size_t(in_hw) * Cin);
+  std::fill_n(dxt, in_hw * Cin, T(0));
+  thread_local std::vector<int> pos, dst;  // the tap's output positions and their inputs
+  pos.resize(hw), dst.resize(hw);
+  const int packets = Cin / kLanes<T>;
+  for (int ky = 0; ky < k; ++ky) {
+    for (int kx = 0; kx < k; ++kx) {
+      int n = 0;
+      for (int oy = 0; oy < s.out_h(); ++oy) {
+        const int iy = oy * s.stride - s.pad + ky;
+        if (iy < 0 || iy >= s.in_h) continue;
+        for (int ox = 0; ox < s.out_w(); ++ox) {
+          const int ix = ox * s.stride - s.pad + kx;
+          if (ix < 0 || ix >= s.in_w) continue;
+          pos[n] = oy * s.out_w() + ox, dst[n] = iy * s.in_w + ix, ++n;
+        }
+      }
+      const T* wk = wt + int64_t{ky * k + kx} * s.out_c * Cin;
+      for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
+        const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
+        const int pb = std::min(4, 12 / nv);
+        for (int p0 = 0; p0 < n; p0 += pb) {
+          const int m = std::min(pb, n - p0);
+          const int *pp = pos.data() + p0, *dp = dst.data() + p0;
+          switch (nv) {
+            case 1:
+              ChannelInputGradPositions<T, 1>(m, s, wk, dy, pp, dp, c0, dxt);
+              break;
+            case 2:
+              ChannelInputGradPositions<T, 2>(m, s, wk, dy, pp, dp, c0, dxt);
+              break;
+            case 3:
+              ChannelInputGradPositions<T, 3>(m, s, wk, dy, pp, dp, c0, dxt);
+              break;
+            default:
+              ChannelInputGradPositions<T, 4>(m, s, wk, dy, pp, dp, c0, dxt);
+              break;
+          }
+        }
+      }
+    }
+  }
+  for (int c = 0; c < Cin; ++c) {
+    for (int64_t q = 0; q < in_hw; ++q) dx[c * in_hw + q] = dxt[q * Cin + c];
+  }
+}
+
+// Per-channel sums of dy [Cout, HoWo] added to db: packet partial sums in
+// position order, reduced across lanes in a fixed order (a scalar chain over
+// the 1024 positions of the first layer was a fifth of its backward pass).
+template <typename T>
+void AddRowSums(int rows, int n, const T* x, T* sums) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  for (int r = 0; r < rows; ++r) {
+    const T* row = x + int64_t{r} * n;
+    P acc[4] = {ei::pset1<P>(T(0)), ei::pset1<P>(T(0)), ei::pset1<P>(T(0)), ei::pset1<P>(T(0))};
+    int j = 0;
+    for (; j + 4 * L <= n; j += 4 * L) {
+      for (int u = 0; u < 4; ++u) acc[u] = ei::padd(acc[u], ei::ploadu<P>(row + j + u * L));
+    }
+    for (; j + L <= n; j += L) acc[0] = ei::padd(acc[0], ei::ploadu<P>(row + j));
+    T total = ei::predux(ei::padd(ei::padd(acc[0], acc[1]), ei::padd(acc[2], acc[3])));
+    for (; j < n; ++j) total += row[j];
+    sums[r] += total;
+  }
+}
+
 }  // namespace
 
 template <typename T>
@@ -677,11 +958,29 @@ void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* 
 template <typename T>
 void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, const T* x,
                     const T* y, T* dy, T* dx, T* dw, T* db, bool relu) {
-  const int hw = s.out_h() * s.out_w();
+  const int hw = s.out_h() * s.out_w(), K = s.col_rows();
   const int chunks = (N + kGradChunk - 1) / kGradChunk;
   const bool params = dw != nullptr || db != nullptr;
-  const bool direct = ConvForwardIsDirect<T>(s) && s.col_rows() <= kDirectGradMaxTaps;
-  const bool direct_dx = ConvForwardIsDirect<T>(s);
+  // Which kernel computes each part (conv.h): rows of whole packets take the
+  // direct kernels (the weight gradient only up to kDirectGradMaxTaps),
+  // narrow rows with whole packets of channels the channel ones, the rest
+  // im2col's products.
+  const bool rows = ConvForwardIsDirect<T>(s);
+  const bool direct_dw = rows && K <= kDirectGradMaxTaps;
+  const bool channel_dw = !rows && ChannelDirectApplies<T>(s);
+  const bool channel_dx = !rows && ChannelInputGradApplies<T>(s);
+  std::vector<T> wt;  // [k*k, Cout, Cin] for channel_dx
+  if (dx && channel_dx) {
+    const int kk = s.kernel * s.kernel;
+    wt.resize(size_t(K) * s.out_c);
+    for (int co = 0; co < s.out_c; ++co) {
+      for (int c = 0; c < s.in_c; ++c) {
+        for (int t = 0; t < kk; ++t) {
+          wt[(size_t(t) * s.out_c + co) * s.in_c + c] = w[int64_t{co} * K + c * kk + t];
+        }
+      }
+    }
+  }
   // Per-chunk partial [dw | db], summed in chunk order below.
   const int64_t part = s.weight_size() + s.out_c;
   // Reused between calls (a fresh multi-MB buffer costs page faults).
@@ -691,37 +990,54 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   partial.assign(params ? size_t(chunks) * part : 0, T(0));
   T* const partials = partial.data();
   th.For(chunks, [&](int64_t chunk) {
-    T* col = ColScratch<T>(size_t(s.col_rows()) * hw);
+    T* col = ColScratch<T>(size_t(K) * hw);
     T* pw = params ? partials + chunk * part : nullptr;
+    // The chunk's dW^T [K, Cout] on the channel path, its dW by lanes
+    // [Cout * K, lanes] on the direct one.
+    T* dwt = nullptr;
+    const size_t dwt_size = size_t(K) * s.out_c * (direct_dw ? kLanes<T> : 1);
+    if (params && (channel_dw || direct_dw)) {
+      dwt = Scratch<T>(kGradTSlot, dwt_size);
+      std::fill_n(dwt, dwt_size, T(0));
+    }
     const int end = std::min<int>(N, (chunk + 1) * kGradChunk);
     for (int i = chunk * kGradChunk; i < end; ++i) {
       T* dyi = dy + int64_t{i} * s.out_size();
+      const T* xi = x + int64_t{i} * s.in_size();
       if (relu) ReluBackward<T>(s.out_size(), y + int64_t{i} * s.out_size(), dyi);
       if (params) {
-        if (direct) {
-          DirectWeightGradImage(s, x + int64_t{i} * s.in_size(), dyi, pw);
+        if (direct_dw) {
+          DirectWeightGradImage(s, xi, dyi, dwt);
+        } else if (channel_dw) {
+          ChannelWeightGradImage(s, xi, dyi, dwt);
         } else {
-          Im2Col(s, x + int64_t{i} * s.in_size(), col);
+          Im2Col(s, xi, col);
           // dW[Cout, CKK] += dy[Cout, HoWo] col[CKK, HoWo]^T
-          Gemm<T>(nullptr, false, true, s.out_c, s.col_rows(), hw, dyi, hw, col, hw, pw,
-                  s.col_rows(), true);
+          Gemm<T>(nullptr, false, true, s.out_c, K, hw, dyi, hw, col, hw, pw, K, true);
         }
-        T* pb = pw + s.weight_size();
-        for (int c = 0; c < s.out_c; ++c) {
-          const T* row = dyi + int64_t{c} * hw;
-          T acc = 0;
-          for (int j = 0; j < hw; ++j) acc += row[j];
-          pb[c] += acc;
-        }
+        AddRowSums(s.out_c, hw, dyi, pw + s.weight_size());
       }
       if (dx) {
-        if (direct_dx) {
-          DirectInputGradImage(s, w, dyi, dx + int64_t{i} * s.in_size());
+        T* dxi = dx + int64_t{i} * s.in_size();
+        if (rows) {
+          DirectInputGradImage(s, w, dyi, dxi);
+        } else if (channel_dx) {
+          ChannelInputGradImage(s, wt.data(), dyi, dxi);
         } else {
           // dcol[CKK, HoWo] = W[Cout, CKK]^T dy[Cout, HoWo]
-          GemmTN<T>(nullptr, s.col_rows(), hw, s.out_c, w, dyi, col, false);
-          Col2Im(s, col, dx + int64_t{i} * s.in_size());
+          GemmTN<T>(nullptr, K, hw, s.out_c, w, dyi, col, false);
+          Col2Im(s, col, dxi);
         }
+      }
+    }
+    if (dwt && direct_dw) {
+      using P = Packet<T>;
+      for (int64_t j = 0; j < s.weight_size(); ++j) {
+        pw[j] += Eigen::internal::predux(Eigen::internal::ploadu<P>(dwt + j * kLanes<T>));
+      }
+    } else if (dwt) {
+      for (int co = 0; co < s.out_c; ++co) {
+        for (int kk = 0; kk < K; ++kk) pw[int64_t{co} * K + kk] += dwt[int64_t{kk} * s.out_c + co];
       }
     }
   });

@@ -216,10 +216,10 @@ void BM_ConvLayerBackward(benchmark::State& state) {
   const ConvShape s = DefaultConvLayer(layer);
   const int N = 64;
   auto x = RandomFloats(N * s.in_size(), 8), w = RandomFloats(s.weight_size(), 9, -0.1f, 0.1f);
-  auto dy0 = RandomFloats(N * s.out_size(), 10);
-  std::vector<float> dy(dy0.size()), dx(layer > 0 ? x.size() : 0), dw(w.size()), db(s.out_c);
+  // Without the ReLU mask dy is only read, so the loop times the layer alone.
+  auto dy = RandomFloats(N * s.out_size(), 10);
+  std::vector<float> dx(layer > 0 ? x.size() : 0), dw(w.size()), db(s.out_c);
   for (auto _ : state) {
-    std::copy(dy0.begin(), dy0.end(), dy.begin());  // no ReLU mask: dy is read only
     Conv2dBackward<float>(SerialThreads(), s, N, w.data(), x.data(), nullptr, dy.data(),
                           layer > 0 ? dx.data() : nullptr, dw.data(), db.data(), false);
     benchmark::DoNotOptimize(dw.data());

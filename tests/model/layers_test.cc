@@ -320,16 +320,27 @@ TEST(ConvTest, DirectConvolutionMatchesTheDefinitionAndItsGradient) {
 
 // Rows narrower than a packet but output channels in whole packets (16: of
 // doubles and floats on AVX2 and AVX-512) take the channel-vectorised direct
-// path: outputs against the definition (ragged position tiles, padding rows
-// at both ends) and the backward pass against finite differences.
+// path, forward and weight gradient, and with 16 input channels the
+// channel-vectorised input gradient too: outputs against the definition
+// (ragged position tiles, padding rows at both ends) and the backward pass
+// against finite differences.
 TEST(ConvTest, ChannelDirectConvolutionMatchesTheDefinitionAndItsGradient) {
   Rng rng(11);
-  for (auto [in_h, in_w, kernel, stride, pad] :
-       {std::tuple{8, 8, 3, 2, 1}, {5, 6, 3, 1, 1}, {7, 5, 3, 2, 1}, {3, 3, 1, 1, 0}}) {
+  for (auto [in_c, in_h, in_w, kernel, stride, pad] : {std::tuple{5, 8, 8, 3, 2, 1},
+                                                       {5, 5, 6, 3, 1, 1},
+                                                       {5, 7, 5, 3, 2, 1},
+                                                       {5, 3, 3, 1, 1, 0},
+                                                       {16, 9, 6, 3, 2, 1},
+                                                       {16, 7, 5, 3, 2, 1},
+                                                       {16, 5, 6, 5, 2, 2}}) {
     ConvShape s;
-    s.in_c = 5, s.in_h = in_h, s.in_w = in_w, s.out_c = 16;
+    s.in_c = in_c, s.in_h = in_h, s.in_w = in_w, s.out_c = 16;
     s.kernel = kernel, s.stride = stride, s.pad = pad;
     ASSERT_NE(s.out_w() % 8, 0);
+    // (The 16-channel shapes are never the row path, whatever the packet width.)
+    if (in_c == 16) {
+      ASSERT_FALSE(ConvForwardIsDirect<double>(s));
+    }
     const int N = 2;
     auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
     auto x = RandomVector(&rng, N * s.in_size()), R = RandomVector(&rng, N * s.out_size());
@@ -378,28 +389,33 @@ TEST(ConvTest, DirectConvolutionAgreesWithIm2ColOnTheDefaultLayers) {
 // The backward pass sums the weight gradient in chunks of images: with a
 // full and a partial chunk it must give each image's dx and the sum of every
 // image's dw / db as one image at a time does.
+// (On im2col's path and on the channel path, which sums a chunk's weight
+// gradient transposed.)
 TEST(ConvTest, BackwardOfManyImagesEqualsOneImageAtATime) {
   Rng rng(8);
-  ConvShape s;
-  s.in_c = 2, s.in_h = 24, s.in_w = 24, s.out_c = 3;
-  const int N = 37;  // a chunk of 32 and one of 5
-  auto w = RandomVector(&rng, s.weight_size());
-  auto x = RandomVector(&rng, N * s.in_size()), dy = RandomVector(&rng, N * s.out_size());
-  std::vector<double> dx(x.size()), dw(w.size(), 0), db(s.out_c, 0);
-  std::vector<double> dy_all = dy;
-  Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), nullptr, dy_all.data(),
-                         dx.data(), dw.data(), db.data(), false);
-  std::vector<double> dx1(s.in_size()), dw1(w.size(), 0), db1(s.out_c, 0);
-  for (int i = 0; i < N; ++i) {
-    std::vector<double> dyi(dy.begin() + i * s.out_size(), dy.begin() + (i + 1) * s.out_size());
-    Conv2dBackward<double>(SerialThreads(), s, 1, w.data(), x.data() + i * s.in_size(), nullptr,
-                           dyi.data(), dx1.data(), dw1.data(), db1.data(), false);
-    for (int64_t j = 0; j < s.in_size(); ++j) {
-      ASSERT_NEAR(dx[i * s.in_size() + j], dx1[j], 1e-12) << "image " << i << " element " << j;
+  ConvShape im2col, channels;
+  im2col.in_c = 2, im2col.in_h = 24, im2col.in_w = 24, im2col.out_c = 3;
+  channels.in_c = 16, channels.in_h = 6, channels.in_w = 6, channels.out_c = 16;  // 3x3 out
+  for (const ConvShape& s : {im2col, channels}) {
+    const int N = 37;  // a chunk of 32 and one of 5
+    auto w = RandomVector(&rng, s.weight_size());
+    auto x = RandomVector(&rng, N * s.in_size()), dy = RandomVector(&rng, N * s.out_size());
+    std::vector<double> dx(x.size()), dw(w.size(), 0), db(s.out_c, 0);
+    std::vector<double> dy_all = dy;
+    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), nullptr, dy_all.data(),
+                           dx.data(), dw.data(), db.data(), false);
+    std::vector<double> dx1(s.in_size()), dw1(w.size(), 0), db1(s.out_c, 0);
+    for (int i = 0; i < N; ++i) {
+      std::vector<double> dyi(dy.begin() + i * s.out_size(), dy.begin() + (i + 1) * s.out_size());
+      Conv2dBackward<double>(SerialThreads(), s, 1, w.data(), x.data() + i * s.in_size(), nullptr,
+                             dyi.data(), dx1.data(), dw1.data(), db1.data(), false);
+      for (int64_t j = 0; j < s.in_size(); ++j) {
+        ASSERT_NEAR(dx[i * s.in_size() + j], dx1[j], 1e-12) << "image " << i << " element " << j;
+      }
     }
+    for (size_t j = 0; j < dw.size(); ++j) EXPECT_NEAR(dw[j], dw1[j], 1e-10) << j;
+    for (int c = 0; c < s.out_c; ++c) EXPECT_NEAR(db[c], db1[c], 1e-10) << c;
   }
-  for (size_t j = 0; j < dw.size(); ++j) EXPECT_NEAR(dw[j], dw1[j], 1e-10) << j;
-  for (int c = 0; c < s.out_c; ++c) EXPECT_NEAR(db[c], db1[c], 1e-10) << c;
 }
 
 struct GruFixture {

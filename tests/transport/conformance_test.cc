@@ -79,17 +79,18 @@ TEST_P(Conformance, KeepAllBlocksWhenTheReaderIsFullAndLosesNothing) {
   Rng rng(12);
   // The reader takes nothing: the writer may be `depth` messages ahead of it,
   // then Write blocks until its deadline. Both implementations agree exactly.
+  // The first `depth` may wait for the reader's first credit (DDS: its flow
+  // topic is discovered on its own schedule), so they get kArrive.
   const int bound = Spec(Topic::kTasks).depth;
   int written = 0;
-  while (written < 4 * bound) {
+  for (; written < bound; ++written) {
     Task t = testing::MakeTask(&rng);
     t.task_id = static_cast<uint64_t>(written);
-    const WriteResult res = w->Write(t, milliseconds(300));
-    if (res == WriteResult::kTimeout) break;
-    ASSERT_EQ(res, WriteResult::kOk);
-    ++written;
+    ASSERT_EQ(w->Write(t, kArrive), WriteResult::kOk) << written;
   }
-  EXPECT_EQ(written, bound);
+  Task extra = testing::MakeTask(&rng);
+  extra.task_id = static_cast<uint64_t>(bound);
+  EXPECT_EQ(w->Write(extra, milliseconds(300)), WriteResult::kTimeout);
   // Drain: every message arrives once, in order; then writing works again.
   for (int i = 0; i < written; ++i) {
     Task t;
@@ -129,8 +130,17 @@ TEST_P(Conformance, LateJoiningReaderGetsTheLatestWeights) {
     EXPECT_EQ(delivered, 1);
   }
   // A re-sent old version is dropped as a policy-version error.
+  // (Until it is counted: were version 4 written before it arrived, keep-last
+  // could replace it unseen.)
   ASSERT_EQ(w->Write(testing::MakeWeights(&rng, 10, 2), kArrive), WriteResult::kOk);
-  EXPECT_EQ(r->Take(&got, kSilence), ReadResult::kTimeout);
+  const auto counted_by = After(kArrive);
+  const auto stale = [&] {
+    return r->stats().rejected[static_cast<int>(RejectReason::kBadPolicyVersion)];
+  };
+  while (stale() == 0 && Clock::now() < counted_by) {
+    ASSERT_EQ(r->Take(&got, milliseconds(50)), ReadResult::kTimeout);
+  }
+  ASSERT_EQ(stale(), 1u);
   ASSERT_EQ(w->Write(testing::MakeWeights(&rng, 10, 4), kArrive), WriteResult::kOk);
   ASSERT_EQ(r->Take(&got, kArrive), ReadResult::kOk);
   EXPECT_EQ(got.version, 4u);
@@ -218,7 +228,7 @@ TEST_P(Conformance, MalformedSamplesAreCountedWhileGoodOnesFlow) {
 }
 
 TEST_P(Conformance, TwoDomainsDoNotSeeEachOther) {
-  const int other = domain_ == 200 ? 1 : domain_ + 1;
+  const int other = testing::FreshDomainId();  // reserved: no concurrent test uses it
   auto a = Make(domain_, "a"), b = Make(other, "b"), c = Make(domain_, "c");
   auto w = a->MakeWriter<Control>();
   auto wrong = b->MakeReader<Control>();

@@ -27,6 +27,18 @@ bool WaitMatched(const DdsChunkWriter& w, int n) {
   return true;
 }
 
+// Credits arrive on their own topic, discovered apart from the data topic:
+// waits until the gate has heard `n` readers (a reader first heard later
+// counts from the gate's position then).
+bool WaitHeard(FlowGate* gate, int n) {
+  const auto deadline = After(milliseconds(5000));
+  while (gate->ReadersHeard() < n) {
+    if (Clock::now() > deadline) return false;
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  return true;
+}
+
 // Delivery is asynchronous: waits for the next chunk.
 bool TakeWithin(DdsChunkReader* r, ChunkHeader* header, std::vector<uint8_t>* payload) {
   const auto deadline = After(milliseconds(5000));
@@ -95,11 +107,7 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
   // Both credit topics are discovered on their own schedule: until the gate
   // has heard B, nothing holds it shut (CI once sent 4 * depth messages
   // before B's first credit arrived).
-  const auto heard_by = After(milliseconds(5000));
-  while (w.gate.ReadersHeard() < 2) {
-    ASSERT_LT(Clock::now(), heard_by) << "the gate never heard both readers";
-    std::this_thread::sleep_for(milliseconds(5));
-  }
+  ASSERT_TRUE(WaitHeard(&w.gate, 2));
 
   ChunkHeader got;
   std::vector<uint8_t> got_payload;
@@ -141,7 +149,8 @@ TEST(FlowGate, AnIdleReaderStaysLiveThroughItsKeepAlives) {
   auto reader = CreateChunkReader(w.p, DataTopic(w.spec), [] {});
   CreditSender credits(w.p, w.spec);
   ASSERT_TRUE(WaitMatched(*w.data, 1));
-  ASSERT_TRUE(w.Offer(milliseconds(10000)));  // the gate has heard the reader
+  ASSERT_TRUE(WaitHeard(&w.gate, 1));
+  ASSERT_TRUE(w.Offer(milliseconds(10000)));
 
   std::this_thread::sleep_for(kCreditStale + std::chrono::seconds(1));
   for (int i = 1; i < w.spec.depth; ++i)
