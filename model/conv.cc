@@ -336,8 +336,10 @@ constexpr int kGradChannelTile = 4;  // CB x KB = 12 accumulators, + KB + 1 = 16
 // keep the packet in a register.
 template <typename P>
 inline void KeepInRegister(P& p) {
-#if defined(__GNUC__)
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
   asm("" : "+x"(p));
+#else
+  (void)p;
 #endif
 }
 constexpr int kGradTapTile = 3;
