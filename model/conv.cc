@@ -169,6 +169,20 @@ template <typename T>
 using Packet = typename Eigen::internal::packet_traits<T>::type;
 template <typename T>
 constexpr int kLanes = Eigen::internal::unpacket_traits<Packet<T>>::size;
+// Left alone, GCC folds a packet used by several multiply-adds of a tile
+// into each of them as a memory operand (in the weight gradient: a load per
+// FMA, CB x KB + CB loads per tile step instead of KB + CB), and the kernels
+// are bound by loads; an empty asm that claims to change the packet makes it
+// keep the packet in a register.
+template <typename P>
+inline void KeepInRegister(P& p) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  asm("" : "+x"(p));
+#else
+  (void)p;
+#endif
+}
+
 constexpr int kMaxChannelTile = 6;  // CB x NV <= 12 accumulators (16 AVX2 registers)
 constexpr int kMaxPacketTile = 2;
 
@@ -330,18 +344,6 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
 constexpr int kDirectGradMaxTaps = 32;
 constexpr int kGradChannelTile = 4;  // CB x KB = 12 accumulators, + KB + 1 = 16 registers
 
-// Left alone, GCC folds the tap loads into the multiply-adds (a load per
-// FMA: CB x KB + CB loads per tile step instead of KB + CB), and the kernel
-// is bound by loads; an empty asm that claims to change the packet makes it
-// keep the packet in a register.
-template <typename P>
-inline void KeepInRegister(P& p) {
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  asm("" : "+x"(p));
-#else
-  (void)p;
-#endif
-}
 constexpr int kGradTapTile = 3;
 
 template <typename T, int CB, int KB>
@@ -457,7 +459,10 @@ void DirectInputGradTile(const DirectInput<T>& g, const T* w, const T* dy, int c
   const T* wt = w + int64_t{c0} * k * k + ky * k + kx;  // W[co, c0 + j, ky, kx] = wt[co*K + j*k*k]
   for (int co = 0; co < s.out_c; ++co) {
     P dv[NV];
-    for (int v = 0; v < NV; ++v) dv[v] = ei::ploadu<P>(d + int64_t{co} * hw + v * out_step);
+    for (int v = 0; v < NV; ++v) {
+      dv[v] = ei::ploadu<P>(d + int64_t{co} * hw + v * out_step);
+      KeepInRegister(dv[v]);
+    }
     for (int j = 0; j < CB; ++j) {
       const P wv = ei::pset1<P>(wt[int64_t{co} * K + j * k * k]);
       for (int v = 0; v < NV; ++v) acc[j][v] = ei::pmadd(dv[v], wv, acc[j][v]);
@@ -545,6 +550,17 @@ void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
   for (int64_t r = 0; r < rows; ++r) {
     const T* in = dsplit + r * pl.row();
     T* out = dx + r * s.in_w;
+    if (s.stride == 2) {  // one loop of both phases, vectorised (as in SplitPhases)
+      const T* even = in + pl.margin;
+      const T* odd = in + pl.len + pl.margin;
+      const int pairs = s.in_w / 2;
+      for (int j = 0; j < pairs; ++j) {
+        out[2 * j] = even[j];
+        out[2 * j + 1] = odd[j];
+      }
+      if (s.in_w % 2) out[s.in_w - 1] = even[pairs];
+      continue;
+    }
     for (int p = 0; p < s.stride; ++p) {
       const T* o = in + int64_t{p} * pl.len + pl.margin;
       int j = 0;
