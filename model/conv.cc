@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -183,6 +184,19 @@ inline void KeepInRegister(P& p) {
 #endif
 }
 
+// Runs f(std::integral_constant<int, n>{}) for a run-time n in [1, Max]:
+// the tile kernels take their register-tile extents as template arguments
+// (each extent its own instantiation, accumulators in registers), and a
+// ragged edge picks the smaller one.
+template <int Max, typename F>
+void WithExtent(int n, F&& f) {
+  BUDVLN_CHECK(n >= 1 && n <= Max) << "tile extent " << n << " of at most " << Max;
+  [&]<int... I>(std::integer_sequence<int, I...>) {
+    (void)((n == I + 1 && (f(std::integral_constant<int, I + 1>{}), true)) || ...);
+  }
+  (std::make_integer_sequence<int, Max>{});
+}
+
 constexpr int kMaxChannelTile = 6;  // CB x NV <= 12 accumulators (16 AVX2 registers)
 constexpr int kMaxPacketTile = 2;
 
@@ -250,20 +264,9 @@ void DirectTile(const DirectInput<T>& in, const T* w, const T* b, int oy, int ox
 template <typename T, int NV, Step step>
 void DirectTileChannels(int cb, const DirectInput<T>& in, const T* w, const T* b, int oy, int ox0,
                         T* y, bool relu) {
-  switch (cb) {
-    case 1:
-      return DirectTile<T, 1, NV, step>(in, w, b, oy, ox0, y, relu);
-    case 2:
-      return DirectTile<T, 2, NV, step>(in, w, b, oy, ox0, y, relu);
-    case 3:
-      return DirectTile<T, 3, NV, step>(in, w, b, oy, ox0, y, relu);
-    case 4:
-      return DirectTile<T, 4, NV, step>(in, w, b, oy, ox0, y, relu);
-    case 5:
-      return DirectTile<T, 5, NV, step>(in, w, b, oy, ox0, y, relu);
-    default:
-      return DirectTile<T, 6, NV, step>(in, w, b, oy, ox0, y, relu);
-  }
+  WithExtent<kMaxChannelTile>(cb, [&](auto CB) {
+    DirectTile<T, decltype(CB)::value, NV, step>(in, w, b, oy, ox0, y, relu);
+  });
 }
 
 // DirectInput::at for a shape.
@@ -289,7 +292,6 @@ DirectInput<T> SplitForDirect(const ConvShape& s, const T* x) {
 // One image: x [Cin, H, W] -> y [Cout, Ho, Wo].
 template <typename T>
 void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
-  static_assert(kMaxChannelTile == 6 && kMaxPacketTile == 2, "DirectTileChannels' cases");
   const DirectInput<T> in = SplitForDirect(s, x);
   const int packets = s.out_w() / kLanes<T>, K = s.col_rows();
   for (int co = 0; co < s.out_c; co += kMaxChannelTile) {
@@ -385,27 +387,11 @@ void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx
   }
 }
 
-template <typename T, int KB>
-void DirectGradTileChannels(int cb, const DirectInput<T>& in, const T* dy, int c, int ky, int kx0,
-                            T* dwl) {
-  switch (cb) {
-    case 1:
-      return DirectGradTile<T, 1, KB>(in, dy, c, ky, kx0, dwl);
-    case 2:
-      return DirectGradTile<T, 2, KB>(in, dy, c, ky, kx0, dwl);
-    case 3:
-      return DirectGradTile<T, 3, KB>(in, dy, c, ky, kx0, dwl);
-    default:
-      return DirectGradTile<T, 4, KB>(in, dy, c, ky, kx0, dwl);
-  }
-}
-
 // dwl [Cout * Cin*k*k, lanes] += the weight gradient of one image (x [Cin,
 // H, W], dy [Cout, Ho, Wo]), each weight's sum still spread over a packet's
 // lanes: the caller reduces them once per chunk of images (AddLaneSums).
 template <typename T>
 void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwl) {
-  static_assert(kGradChannelTile <= 4 && kGradTapTile == 3, "DirectGrad*Channels' cases");
   const DirectInput<T> in = SplitForDirect(s, x);
   const int hw = s.out_h() * s.out_w();
   for (int co = 0; co < s.out_c; co += kGradChannelTile) {
@@ -415,17 +401,11 @@ void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwl) 
     for (int c = 0; c < s.in_c; ++c) {
       for (int ky = 0; ky < s.kernel; ++ky) {
         for (int kx = 0; kx < s.kernel; kx += kGradTapTile) {
-          switch (std::min(kGradTapTile, s.kernel - kx)) {
-            case 1:
-              DirectGradTileChannels<T, 1>(cb, in, d, c, ky, kx, g);
-              break;
-            case 2:
-              DirectGradTileChannels<T, 2>(cb, in, d, c, ky, kx, g);
-              break;
-            default:
-              DirectGradTileChannels<T, 3>(cb, in, d, c, ky, kx, g);
-              break;
-          }
+          WithExtent<kGradTapTile>(std::min(kGradTapTile, s.kernel - kx), [&](auto KB) {
+            WithExtent<kGradChannelTile>(cb, [&](auto CB) {
+              DirectGradTile<T, decltype(CB)::value, decltype(KB)::value>(in, d, c, ky, kx, g);
+            });
+          });
         }
       }
     }
@@ -481,20 +461,9 @@ void DirectInputGradTile(const DirectInput<T>& g, const T* w, const T* dy, int c
 template <typename T, int NV, Step step>
 void DirectInputGradChannels(int cb, const DirectInput<T>& g, const T* w, const T* dy, int c0,
                              int ky, int kx, int oy, int ox0, T* dsplit) {
-  switch (cb) {
-    case 1:
-      return DirectInputGradTile<T, 1, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
-    case 2:
-      return DirectInputGradTile<T, 2, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
-    case 3:
-      return DirectInputGradTile<T, 3, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
-    case 4:
-      return DirectInputGradTile<T, 4, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
-    case 5:
-      return DirectInputGradTile<T, 5, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
-    default:
-      return DirectInputGradTile<T, 6, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
-  }
+  WithExtent<kMaxChannelTile>(cb, [&](auto CB) {
+    DirectInputGradTile<T, decltype(CB)::value, NV, step>(g, w, dy, c0, ky, kx, oy, ox0, dsplit);
+  });
 }
 
 // dx [Cin, H, W] (overwritten) of one image from dy [Cout, Ho, Wo].
@@ -578,7 +547,9 @@ void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
 // sums the taps in the order (c, ky, kx), an input broadcast per position
 // and tap (zero on a padding row). Results go back to channel-major order
 // through a small per-tile transpose.
-constexpr int kChannelPacketTile = 4;  // CV <= 4 packets; PB x CV <= 12
+constexpr int kChannelPacketTile = 4;     // CV <= 4 packets of channels
+constexpr int kChannelPositionTile = 4;   // PB <= 4 positions
+constexpr int kChannelAccumulators = 12;  // PB x CV
 
 template <typename T, int PB, int CV>
 void ChannelTile(const DirectInput<T>& in, const T* wt, const T* b, int p0, int c0, T* y,
@@ -638,26 +609,6 @@ void ChannelTile(const DirectInput<T>& in, const T* wt, const T* b, int p0, int 
   }
 }
 
-// pb positions: 1 to 4, and at most 12 / CV (the caller's tiles).
-template <typename T, int CV>
-void ChannelTilePositions(int pb, const DirectInput<T>& in, const T* wt, const T* b, int p0, int c0,
-                          T* y, bool relu) {
-  switch (pb) {
-    case 1:
-      return ChannelTile<T, 1, CV>(in, wt, b, p0, c0, y, relu);
-    case 2:
-      return ChannelTile<T, 2, CV>(in, wt, b, p0, c0, y, relu);
-    case 3:
-      return ChannelTile<T, 3, CV>(in, wt, b, p0, c0, y, relu);
-    default:
-      if constexpr (4 * CV <= 12) {
-        return ChannelTile<T, 4, CV>(in, wt, b, p0, c0, y, relu);
-      } else {
-        BUDVLN_CHECK(false) << pb << " positions x " << CV << " packets";
-      }
-  }
-}
-
 template <typename T>
 bool ChannelDirectApplies(const ConvShape& s) {
   return s.out_c % kLanes<T> == 0;
@@ -670,23 +621,19 @@ void ChannelDirectImage(const ConvShape& s, const T* wt, const T* b, const T* x,
   const int positions = s.out_h() * s.out_w(), packets = s.out_c / kLanes<T>;
   for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
     const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-    const int pb = std::min(4, 12 / nv);  // positions per tile
+    const int pb = std::min(kChannelPositionTile, kChannelAccumulators / nv);
     for (int p0 = 0; p0 < positions; p0 += pb) {
       const int n = std::min(pb, positions - p0);
-      switch (nv) {
-        case 1:
-          ChannelTilePositions<T, 1>(n, in, wt, b, p0, c0, y, relu);
-          break;
-        case 2:
-          ChannelTilePositions<T, 2>(n, in, wt, b, p0, c0, y, relu);
-          break;
-        case 3:
-          ChannelTilePositions<T, 3>(n, in, wt, b, p0, c0, y, relu);
-          break;
-        default:
-          ChannelTilePositions<T, 4>(n, in, wt, b, p0, c0, y, relu);
-          break;
-      }
+      WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
+        WithExtent<kChannelPositionTile>(n, [&](auto PB) {
+          constexpr int pbs = decltype(PB)::value, cvs = decltype(CV)::value;
+          if constexpr (pbs * cvs <= kChannelAccumulators) {
+            ChannelTile<T, pbs, cvs>(in, wt, b, p0, c0, y, relu);
+          } else {
+            BUDVLN_CHECK(false) << pbs << " positions x " << cvs << " packets";
+          }
+        });
+      });
     }
   }
 }
@@ -739,19 +686,6 @@ void ChannelGradTile(const DirectInput<T>& in, const T* dyt, int c, int ky, int 
   }
 }
 
-template <typename T, int CV>
-void ChannelGradTaps(int kb, const DirectInput<T>& in, const T* dyt, int c, int ky, int kx0, int c0,
-                     T* dwt) {
-  switch (kb) {
-    case 1:
-      return ChannelGradTile<T, 1, CV>(in, dyt, c, ky, kx0, c0, dwt);
-    case 2:
-      return ChannelGradTile<T, 2, CV>(in, dyt, c, ky, kx0, c0, dwt);
-    default:
-      return ChannelGradTile<T, 3, CV>(in, dyt, c, ky, kx0, c0, dwt);
-  }
-}
-
 // dyT [Ho*Wo, Cout] of one image's dy [Cout, Ho*Wo], in a per-thread buffer.
 template <typename T>
 const T* TransposeDy(const ConvShape& s, const T* dy) {
@@ -766,7 +700,6 @@ const T* TransposeDy(const ConvShape& s, const T* dy) {
 // dwt [Cin*k*k, Cout] += the weight gradient of one image.
 template <typename T>
 void ChannelWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwt) {
-  static_assert(kGradTapBlock == 3 && kChannelPacketTile == 4, "ChannelGrad*'s cases");
   const DirectInput<T> in = SplitForDirect(s, x);
   const T* dyt = TransposeDy(s, dy);
   const int packets = s.out_c / kLanes<T>;
@@ -776,20 +709,12 @@ void ChannelWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwt)
       for (int ky = 0; ky < s.kernel; ++ky) {
         for (int kx = 0; kx < s.kernel; kx += kGradTapBlock) {
           const int kb = std::min(kGradTapBlock, s.kernel - kx);
-          switch (nv) {
-            case 1:
-              ChannelGradTaps<T, 1>(kb, in, dyt, c, ky, kx, c0, dwt);
-              break;
-            case 2:
-              ChannelGradTaps<T, 2>(kb, in, dyt, c, ky, kx, c0, dwt);
-              break;
-            case 3:
-              ChannelGradTaps<T, 3>(kb, in, dyt, c, ky, kx, c0, dwt);
-              break;
-            default:
-              ChannelGradTaps<T, 4>(kb, in, dyt, c, ky, kx, c0, dwt);
-              break;
-          }
+          WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
+            WithExtent<kGradTapBlock>(kb, [&](auto KB) {
+              ChannelGradTile<T, decltype(KB)::value, decltype(CV)::value>(in, dyt, c, ky, kx, c0,
+                                                                           dwt);
+            });
+          });
         }
       }
     }
@@ -830,25 +755,6 @@ void ChannelInputGradTile(const ConvShape& s, const T* wt, const T* dy, const in
   }
 }
 
-template <typename T, int CV>
-void ChannelInputGradPositions(int pb, const ConvShape& s, const T* wt, const T* dy, const int* pos,
-                               const int* dst, int c0, T* dxt) {
-  switch (pb) {
-    case 1:
-      return ChannelInputGradTile<T, 1, CV>(s, wt, dy, pos, dst, c0, dxt);
-    case 2:
-      return ChannelInputGradTile<T, 2, CV>(s, wt, dy, pos, dst, c0, dxt);
-    case 3:
-      return ChannelInputGradTile<T, 3, CV>(s, wt, dy, pos, dst, c0, dxt);
-    default:
-      if constexpr (4 * CV <= 12) {
-        return ChannelInputGradTile<T, 4, CV>(s, wt, dy, pos, dst, c0, dxt);
-      } else {
-        BUDVLN_CHECK(false) << pb << " positions x " << CV << " packets";
-      }
-  }
-}
-
 template <typename T>
 bool ChannelInputGradApplies(const ConvShape& s) {
   return s.in_c % kLanes<T> == 0;
@@ -879,24 +785,20 @@ void ChannelInputGradImage(const ConvShape& s, const T* wt, const T* dy, T* dx) 
       const T* wk = wt + int64_t{ky * k + kx} * s.out_c * Cin;
       for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
         const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-        const int pb = std::min(4, 12 / nv);
+        const int pb = std::min(kChannelPositionTile, kChannelAccumulators / nv);
         for (int p0 = 0; p0 < n; p0 += pb) {
           const int m = std::min(pb, n - p0);
           const int *pp = pos.data() + p0, *dp = dst.data() + p0;
-          switch (nv) {
-            case 1:
-              ChannelInputGradPositions<T, 1>(m, s, wk, dy, pp, dp, c0, dxt);
-              break;
-            case 2:
-              ChannelInputGradPositions<T, 2>(m, s, wk, dy, pp, dp, c0, dxt);
-              break;
-            case 3:
-              ChannelInputGradPositions<T, 3>(m, s, wk, dy, pp, dp, c0, dxt);
-              break;
-            default:
-              ChannelInputGradPositions<T, 4>(m, s, wk, dy, pp, dp, c0, dxt);
-              break;
-          }
+          WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
+            WithExtent<kChannelPositionTile>(m, [&](auto PB) {
+              constexpr int pbs = decltype(PB)::value, cvs = decltype(CV)::value;
+              if constexpr (pbs * cvs <= kChannelAccumulators) {
+                ChannelInputGradTile<T, pbs, cvs>(s, wk, dy, pp, dp, c0, dxt);
+              } else {
+                BUDVLN_CHECK(false) << pbs << " positions x " << cvs << " packets";
+              }
+            });
+          });
         }
       }
     }
