@@ -73,8 +73,10 @@ class Job:
         path = os.path.join(self.run_dir, "metrics.jsonl")
         if not os.path.exists(path):
             return []
+        # Read while the job appends: a last line without its newline is
+        # still being written, and is left for the next poll.
         with open(path) as f:
-            return [json.loads(l) for l in f if l.strip()]
+            return [json.loads(l) for l in f if l.endswith("\n") and l.strip()]
 
 
 def run_case(bin_, pin, config, mode, n, envs, updates, work, timeout):
