@@ -664,17 +664,17 @@ void ChannelGradTile(const DirectInput<T>& in, const T* dyt, int c, int ky, int 
   for (int t = 0; t < KB; ++t) {
     for (int v = 0; v < CV; ++v) acc[t][v] = ei::pset1<P>(T(0));
   }
-  const T* plane = in.split + int64_t{c} * s.in_h * in.row;
   for (int oy = 0; oy < s.out_h(); ++oy) {
     const int iy0 = oy * s.stride - s.pad;
     if (static_cast<unsigned>(iy0 + ky) >= static_cast<unsigned>(s.in_h)) continue;
-    const T* row = plane + int64_t{iy0} * in.row;
+    // From in.split (an index: row (c, iy0) itself may be the one before the image).
+    const int64_t row = (int64_t{c} * s.in_h + iy0) * in.row;
     for (int ox = 0; ox < wo; ++ox) {
       const T* d = dyt + int64_t{oy * wo + ox} * Cout + c0;
       P dv[CV];
       for (int v = 0; v < CV; ++v) dv[v] = ei::ploadu<P>(d + v * L);
       for (int t = 0; t < KB; ++t) {
-        const P xb = ei::pset1<P>(row[in.at[ky * k + kx0 + t] + ox]);
+        const P xb = ei::pset1<P>(in.split[row + in.at[ky * k + kx0 + t] + ox]);
         for (int v = 0; v < CV; ++v) acc[t][v] = ei::pmadd(dv[v], xb, acc[t][v]);
       }
     }
