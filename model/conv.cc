@@ -609,6 +609,29 @@ void ChannelTile(const DirectInput<T>& in, const T* wt, const T* b, int p0, int 
   }
 }
 
+// The channel kernels' tiles over `positions` positions x `packets` packets
+// of channels, channel packets outer: f(PB, CV, p0, c0) with the tile's
+// extents as std::integral_constant (PB x CV <= kChannelAccumulators), its
+// first position and first channel.
+template <typename T, typename F>
+void ForChannelTiles(int positions, int packets, F&& f) {
+  for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
+    const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
+    const int pb = std::min(kChannelPositionTile, kChannelAccumulators / nv);
+    for (int p0 = 0; p0 < positions; p0 += pb) {
+      WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
+        WithExtent<kChannelPositionTile>(std::min(pb, positions - p0), [&](auto PB) {
+          if constexpr (PB.value * CV.value <= kChannelAccumulators) {
+            f(PB, CV, p0, c0);
+          } else {
+            BUDVLN_CHECK(false) << PB.value << " positions x " << CV.value << " packets";
+          }
+        });
+      });
+    }
+  }
+}
+
 template <typename T>
 bool ChannelDirectApplies(const ConvShape& s) {
   return s.out_c % kLanes<T> == 0;
@@ -618,24 +641,10 @@ bool ChannelDirectApplies(const ConvShape& s) {
 template <typename T>
 void ChannelDirectImage(const ConvShape& s, const T* wt, const T* b, const T* x, T* y, bool relu) {
   const DirectInput<T> in = SplitForDirect(s, x);
-  const int positions = s.out_h() * s.out_w(), packets = s.out_c / kLanes<T>;
-  for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
-    const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-    const int pb = std::min(kChannelPositionTile, kChannelAccumulators / nv);
-    for (int p0 = 0; p0 < positions; p0 += pb) {
-      const int n = std::min(pb, positions - p0);
-      WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
-        WithExtent<kChannelPositionTile>(n, [&](auto PB) {
-          constexpr int pbs = decltype(PB)::value, cvs = decltype(CV)::value;
-          if constexpr (pbs * cvs <= kChannelAccumulators) {
-            ChannelTile<T, pbs, cvs>(in, wt, b, p0, c0, y, relu);
-          } else {
-            BUDVLN_CHECK(false) << pbs << " positions x " << cvs << " packets";
-          }
-        });
-      });
-    }
-  }
+  ForChannelTiles<T>(s.out_h() * s.out_w(), s.out_c / kLanes<T>,
+                     [&](auto PB, auto CV, int p0, int c0) {
+                       ChannelTile<T, PB.value, CV.value>(in, wt, b, p0, c0, y, relu);
+                     });
 }
 
 // ---- Backward across channels (narrow rows) ----------------------------------
@@ -783,24 +792,10 @@ void ChannelInputGradImage(const ConvShape& s, const T* wt, const T* dy, T* dx) 
         }
       }
       const T* wk = wt + int64_t{ky * k + kx} * s.out_c * Cin;
-      for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
-        const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-        const int pb = std::min(kChannelPositionTile, kChannelAccumulators / nv);
-        for (int p0 = 0; p0 < n; p0 += pb) {
-          const int m = std::min(pb, n - p0);
-          const int *pp = pos.data() + p0, *dp = dst.data() + p0;
-          WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
-            WithExtent<kChannelPositionTile>(m, [&](auto PB) {
-              constexpr int pbs = decltype(PB)::value, cvs = decltype(CV)::value;
-              if constexpr (pbs * cvs <= kChannelAccumulators) {
-                ChannelInputGradTile<T, pbs, cvs>(s, wk, dy, pp, dp, c0, dxt);
-              } else {
-                BUDVLN_CHECK(false) << pbs << " positions x " << cvs << " packets";
-              }
-            });
-          });
-        }
-      }
+      ForChannelTiles<T>(n, packets, [&](auto PB, auto CV, int p0, int c0) {
+        ChannelInputGradTile<T, PB.value, CV.value>(s, wk, dy, pos.data() + p0, dst.data() + p0, c0,
+                                                    dxt);
+      });
     }
   }
   for (int c = 0; c < Cin; ++c) {
