@@ -389,7 +389,7 @@ void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx
 
 // dwl [Cout * Cin*k*k, lanes] += the weight gradient of one image (x [Cin,
 // H, W], dy [Cout, Ho, Wo]), each weight's sum still spread over a packet's
-// lanes: the caller reduces them once per chunk of images (AddLaneSums).
+// lanes: Conv2dBackward reduces them once per chunk of images.
 template <typename T>
 void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwl) {
   const DirectInput<T> in = SplitForDirect(s, x);
@@ -884,6 +884,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   const bool direct_dw = rows && K <= kDirectGradMaxTaps;
   const bool channel_dw = !rows && ChannelDirectApplies<T>(s);
   const bool channel_dx = !rows && ChannelInputGradApplies<T>(s);
+  const bool im2col = (params && !direct_dw && !channel_dw) || (dx && !rows && !channel_dx);
   std::vector<T> wt;  // [k*k, Cout, Cin] for channel_dx
   if (dx && channel_dx) {
     const int kk = s.kernel * s.kernel;
@@ -905,7 +906,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   partial.assign(params ? size_t(chunks) * part : 0, T(0));
   T* const partials = partial.data();
   th.For(chunks, [&](int64_t chunk) {
-    T* col = ColScratch<T>(size_t(K) * hw);
+    T* col = im2col ? ColScratch<T>(size_t(K) * hw) : nullptr;
     T* pw = params ? partials + chunk * part : nullptr;
     // The chunk's dW^T [K, Cout] on the channel path, its dW by lanes
     // [Cout * K, lanes] on the direct one.

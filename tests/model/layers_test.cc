@@ -230,21 +230,22 @@ void ExpectConvMatchesDefinition(const ConvShape& s, int N, const std::vector<do
         }
 }
 
-// The backward pass (relu on) against finite differences of the forward.
+// The backward pass against finite differences of the forward (`checks`
+// entries of dx and dw each).
 void ExpectConvGradients(const char* what, const ConvShape& s, int N, std::vector<double>& w,
                          std::vector<double>& b, std::vector<double>& x,
-                         const std::vector<double>& R) {
+                         const std::vector<double>& R, bool relu = true, int checks = 20) {
   std::vector<double> y(N * s.out_size());
   auto loss = [&] {
-    Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), true);
+    Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), relu);
     return Dot(y, R);
   };
   loss();
   std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
   Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), y.data(), dy.data(), dx.data(),
-                         dw.data(), db.data(), true);
-  ExpectGradient((std::string(what) + " dx").c_str(), x.data(), x.size(), dx.data(), loss, 20);
-  ExpectGradient((std::string(what) + " dw").c_str(), w.data(), w.size(), dw.data(), loss, 20);
+                         dw.data(), db.data(), relu);
+  ExpectGradient((std::string(what) + " dx").c_str(), x.data(), x.size(), dx.data(), loss, checks);
+  ExpectGradient((std::string(what) + " dw").c_str(), w.data(), w.size(), dw.data(), loss, checks);
   ExpectGradient((std::string(what) + " db").c_str(), b.data(), b.size(), db.data(), loss);
 }
 
@@ -255,20 +256,7 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
   const int N = 3;
   auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
   auto x = RandomVector(&rng, N * s.in_size()), R = RandomVector(&rng, N * s.out_size());
-  for (bool relu : {false, true}) {
-    std::vector<double> y(N * s.out_size());
-    auto loss = [&] {
-      Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), relu);
-      return Dot(y, R);
-    };
-    loss();
-    std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
-    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), y.data(), dy.data(),
-                           dx.data(), dw.data(), db.data(), relu);
-    ExpectGradient("conv dx", x.data(), x.size(), dx.data(), loss);
-    ExpectGradient("conv dw", w.data(), w.size(), dw.data(), loss);
-    ExpectGradient("conv db", b.data(), b.size(), db.data(), loss);
-  }
+  for (bool relu : {false, true}) ExpectConvGradients("conv", s, N, w, b, x, R, relu, 40);
   // Every output against the definition, for several kernel/stride/padding
   // combinations (edges included).
   for (auto [k, st, pad] : {std::tuple{3, 2, 1}, {4, 2, 2}, {3, 1, 1}, {5, 3, 2}, {1, 1, 0}}) {
