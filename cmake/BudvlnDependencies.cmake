@@ -67,6 +67,23 @@ if(NOT ZLIB_FOUND)
 endif()
 _budvln_record(zlib "${ZLIB_VERSION_STRING}")
 
+# OpenBLAS, the pthread flavour by its own paths (cblas.h of the generic
+# libblas-dev is the reference BLAS's, and the serial flavour is not
+# documented as safe to call from several threads at once).
+find_path(_inc_budvln_dep_openblas openblas_config.h
+  PATHS /usr/include/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH)
+find_library(_lib_budvln_dep_openblas openblas
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH)
+if(NOT _inc_budvln_dep_openblas OR NOT _lib_budvln_dep_openblas)
+  _budvln_missing("OpenBLAS (pthread flavour)" "libopenblas-pthread-dev")
+endif()
+add_library(budvln_dep_openblas INTERFACE IMPORTED GLOBAL)
+target_include_directories(budvln_dep_openblas SYSTEM INTERFACE ${_inc_budvln_dep_openblas})
+target_link_libraries(budvln_dep_openblas INTERFACE ${_lib_budvln_dep_openblas})
+file(STRINGS "${_inc_budvln_dep_openblas}/openblas_config.h" _ob_ver REGEX "OPENBLAS_VERSION ")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" _ob_ver "${_ob_ver}")
+_budvln_record(openblas "${_ob_ver}")
+
 budvln_find_plain(budvln_dep_recast librecast-dev
   HEADER Recast.h PATH_SUFFIX recastnavigation LIBS Recast Detour)
 _budvln_record(recastnavigation "1.x")

@@ -6,8 +6,11 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
+#include <cblas.h>  // OpenBLAS's (the pthread flavour: cmake/BudvlnDependencies.cmake)
+
 #include <Eigen/Core>
 #include <algorithm>
+#include <string>
 
 #include "core/error.h"
 
@@ -28,9 +31,42 @@ constexpr int64_t kParallelMinMacs = int64_t{1} << 18;
 constexpr int kRowTile = 64;
 constexpr int kColTile = 128;
 
+// Which library computes a product: OpenBLAS from these extents up, Eigen
+// below. On the Zen 2 host of docs/benchmarks.md OpenBLAS ran the policy's
+// products at 1.2-1.6x Eigen's speed from M = 12 up (1.6x at 512^3), and
+// lost below (M <= 8: Eigen's matrix-vector kernels; K <= 16: LoRA's rank
+// products). The choice is a function of the shape alone, so a product's
+// result still depends only on its shape and inputs.
+constexpr int kBlasMinM = 12, kBlasMinN = 8, kBlasMinK = 24;
+
+bool UseBlas(int M, int N, int K) { return M >= kBlasMinM && N >= kBlasMinN && K >= kBlasMinK; }
+
+// OpenBLAS computes on its caller's thread: the parallelism is the tiles'
+// (Threads), and a product's sums must not depend on a thread count. Set
+// once, before the first product.
+void BlasSerial() {
+  static const bool once = (openblas_set_num_threads(1), true);
+  (void)once;
+}
+
+void Blas(bool ta, bool tb, int M, int N, int K, const float* A, int lda, const float* B, int ldb,
+          float* C, int ldc, bool acc) {
+  BlasSerial();
+  cblas_sgemm(CblasRowMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans, M, N,
+              K, 1.0f, A, lda, B, ldb, acc ? 1.0f : 0.0f, C, ldc);
+}
+
+void Blas(bool ta, bool tb, int M, int N, int K, const double* A, int lda, const double* B, int ldb,
+          double* C, int ldc, bool acc) {
+  BlasSerial();
+  cblas_dgemm(CblasRowMajor, ta ? CblasTrans : CblasNoTrans, tb ? CblasTrans : CblasNoTrans, M, N,
+              K, 1.0, A, lda, B, ldb, acc ? 1.0 : 0.0, C, ldc);
+}
+
 template <typename T>
 void GemmSerial(bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B, int ldb,
                 T* C, int ldc, bool acc) {
+  if (UseBlas(M, N, K)) return Blas(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
   MMap<T> c(C, M, N, Eigen::OuterStride<>(ldc));
   if (K == 0) {
     if (!acc) c.setZero();
@@ -106,5 +142,9 @@ template void Gemm<double>(const Threads*, bool, bool, int, int, int, const doub
                            const double*, int, double*, int, bool);
 
 const char* SimdInstructionSets() { return Eigen::SimdInstructionSetsInUse(); }
+
+std::string BlasConfig() {
+  return std::string(openblas_get_config()) + " (kernels: " + openblas_get_corename() + ")";
+}
 
 }  // namespace budvln::model

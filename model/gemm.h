@@ -1,16 +1,22 @@
-// Gemm: the one matrix product every layer uses (row-major, Eigen inside).
+// Gemm: the one matrix product every layer uses (row-major; OpenBLAS for
+// products of at least 12 rows, Eigen for the thinner ones, gemm.cc).
 //
-// Keeping Eigen's product in a single translation unit keeps the build fast
-// and gives the benchmarks one place to measure. Large products are cut into
+// Keeping the products in a single translation unit keeps the build fast and
+// gives the benchmarks one place to measure. Large products are cut into
 // output tiles whose sizes depend only on (M, N, K), and the tiles run on the
 // caller's Threads; each output element is computed by exactly one tile, so
-// the result does not depend on the thread count.
+// the result does not depend on the thread count. Which library computes a
+// tile is a function of its shape alone. OpenBLAS is set to compute on its
+// caller's thread (openblas_set_num_threads(1), once per process, at the
+// first product): budvln's parallelism is the tiles'.
 //
 // Thread safety: a pure function of its inputs; concurrent calls must write
-// disjoint outputs.
+// disjoint outputs (OpenBLAS's pthread flavour allows calls from many
+// threads at once).
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "model/threads.h"
 
@@ -47,5 +53,8 @@ inline void GemmTN(const Threads* th, int M, int N, int K, const T* A, const T* 
 
 // The SIMD instruction sets Eigen was compiled for in this binary.
 const char* SimdInstructionSets();
+
+// OpenBLAS's build configuration and the kernels it chose for this CPU.
+std::string BlasConfig();
 
 }  // namespace budvln::model

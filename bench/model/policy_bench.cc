@@ -280,9 +280,11 @@ int main(int argc, char** argv) {
   g_peak_gflops = budvln::model::MeasurePeakGflops();
   std::fprintf(
       stderr,
-      "budvln model bench: ISA (Eigen SIMD) = %s; sgemm 512^3 peak, 1 thread = %.1f GFLOP/s\n",
-      budvln::model::SimdInstructionSets(), g_peak_gflops);
+      "budvln model bench: ISA (Eigen SIMD) = %s; BLAS = %s; sgemm 512^3 peak, 1 thread = %.1f "
+      "GFLOP/s\n",
+      budvln::model::SimdInstructionSets(), budvln::model::BlasConfig().c_str(), g_peak_gflops);
   benchmark::AddCustomContext("eigen_simd", budvln::model::SimdInstructionSets());
+  benchmark::AddCustomContext("blas", budvln::model::BlasConfig());
   benchmark::AddCustomContext("sgemm_peak_gflops_1thread", std::to_string(g_peak_gflops));
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
