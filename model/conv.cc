@@ -86,10 +86,14 @@ const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
   return split;
 }
 
-// col [Cin*k*k, Ho*Wo] from one image x [Cin, H, W].
-template <typename T>
-void Im2Col(const ConvShape& s, const T* x, T* col) {
-  const int ho = s.out_h(), wo = s.out_w(), k = s.kernel, st = s.stride;
+// col [Cin*k*k, Ho*Wo] from one image x [Cin, H, W]. Each output row's
+// inputs are one copy of Wo values: of a compile-time length for the default
+// CNN's row widths (W > 0: a few vector moves where std::copy_n called
+// memmove per row, a tenth of the 8-wide layer's im2col forward pass), of
+// the shape's otherwise (W = 0).
+template <typename T, int W>
+void Im2ColRows(const ConvShape& s, const T* x, T* col) {
+  const int ho = s.out_h(), wo = W > 0 ? W : s.out_w(), k = s.kernel, st = s.stride;
   const PhaseLayout pl(s);
   const T* split = SplitPhases(s, pl, x);
   for (int c = 0; c < s.in_c; ++c) {
@@ -99,15 +103,32 @@ void Im2Col(const ConvShape& s, const T* x, T* col) {
         const int64_t start = pl.Start(st, kx - s.pad);
         for (int oy = 0; oy < ho; ++oy) {
           const int iy = oy * st - s.pad + ky;
-          T* out = row + int64_t{oy} * wo;
+          T* __restrict out = row + int64_t{oy} * wo;
           if (iy < 0 || iy >= s.in_h) {
-            std::fill_n(out, wo, T(0));
+            for (int j = 0; j < wo; ++j) out[j] = T(0);
           } else {
-            std::copy_n(split + (int64_t{c} * s.in_h + iy) * pl.row() + start, wo, out);
+            const T* __restrict in = split + (int64_t{c} * s.in_h + iy) * pl.row() + start;
+            for (int j = 0; j < wo; ++j) out[j] = in[j];
           }
         }
       }
     }
+  }
+}
+
+template <typename T>
+void Im2Col(const ConvShape& s, const T* x, T* col) {
+  switch (s.out_w()) {
+    case 4:
+      return Im2ColRows<T, 4>(s, x, col);
+    case 8:
+      return Im2ColRows<T, 8>(s, x, col);
+    case 16:
+      return Im2ColRows<T, 16>(s, x, col);
+    case 32:
+      return Im2ColRows<T, 32>(s, x, col);
+    default:
+      return Im2ColRows<T, 0>(s, x, col);
   }
 }
 
