@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -50,6 +51,26 @@ T* Scratch(int slot, size_t n) {
   return buf[slot].data();
 }
 
+// Stride 2, rows of W inputs (W > 0: a compile-time width, so the loop of a
+// narrow layer's row, 4 pairs at 8 inputs, is unrolled instead of running
+// as a scalar remainder; W = 0: the shape's width): both phases in one loop
+// that the compiler vectorises (a strided loop per phase stays scalar).
+template <typename T, int W>
+void SplitRowsStride2(const ConvShape& s, const PhaseLayout& pl, const T* x, int64_t rows,
+                      T* split) {
+  const int in_w = W > 0 ? W : s.in_w, pairs = in_w / 2;
+  for (int64_t r = 0; r < rows; ++r) {
+    const T* __restrict in = x + r * in_w;
+    T* __restrict even = split + r * pl.row() + pl.margin;
+    T* __restrict odd = even + pl.len;
+    for (int j = 0; j < pairs; ++j) {
+      even[j] = in[2 * j];
+      odd[j] = in[2 * j + 1];
+    }
+    if (in_w % 2) even[pairs] = in[in_w - 1];
+  }
+}
+
 // Every input row of x [Cin, H, W] split into its phases (PhaseLayout), in a
 // per-thread buffer: [Cin * H, pl.row()], then one row of zeros (what a tap
 // on a padding row reads).
@@ -61,22 +82,28 @@ const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
   // The margins by one fill of the whole buffer (a fill per margin, four per
   // row, cost more than the copy).
   std::fill_n(split, (rows + 1) * pl.row(), T(0));
+  if (st == 2) {
+    switch (s.in_w) {
+      case 8:
+        SplitRowsStride2<T, 8>(s, pl, x, rows, split);
+        break;
+      case 16:
+        SplitRowsStride2<T, 16>(s, pl, x, rows, split);
+        break;
+      case 32:
+        SplitRowsStride2<T, 32>(s, pl, x, rows, split);
+        break;
+      case 64:
+        SplitRowsStride2<T, 64>(s, pl, x, rows, split);
+        break;
+      default:
+        SplitRowsStride2<T, 0>(s, pl, x, rows, split);
+    }
+    return split;
+  }
   for (int64_t r = 0; r < rows; ++r) {
     const T* in = x + r * s.in_w;
     T* out = split + r * pl.row();
-    if (st == 2) {
-      // The default CNN's stride, as one loop of both phases that the
-      // compiler vectorises (a strided loop per phase stays scalar).
-      T* even = out + pl.margin;
-      T* odd = out + pl.len + pl.margin;
-      const int pairs = s.in_w / 2;
-      for (int j = 0; j < pairs; ++j) {
-        even[j] = in[2 * j];
-        odd[j] = in[2 * j + 1];
-      }
-      if (s.in_w % 2) even[pairs] = in[s.in_w - 1];
-      continue;
-    }
     for (int p = 0; p < st; ++p) {
       T* o = out + int64_t{p} * pl.len + pl.margin;
       int j = 0;
@@ -220,6 +247,7 @@ void WithExtent(int n, F&& f) {
 
 constexpr int kMaxChannelTile = 6;  // CB x NV <= 12 accumulators (16 AVX2 registers)
 constexpr int kMaxPacketTile = 2;
+constexpr int kDownRowsTile = 3, kDownRowsChannels = 4;
 
 // What every tile of one image reads: the split input, and per tap the
 // offset of its run inside a split row.
@@ -235,9 +263,11 @@ struct DirectInput {
 
 // Channels co0 .. co0 + CB of NV packets of outputs of one image: packet v
 // starts at output (oy, ox0) + v * step, step being one packet along the row
-// or, for rows of one packet, one output row (a tile of NV rows, all of whose
-// kernel rows lie inside the image). w and b point at channel co0; y at
-// channel co0 of the image's output.
+// or, for rows of one packet, one output row (a tile of NV rows). Every tap
+// is summed, in (c, ky, kx) order: a kernel row outside the image reads the
+// split's zero row (its products add exact zeros), so padding rows need no
+// tile of their own. w and b point at channel co0; y at channel co0 of the
+// image's output.
 enum class Step { kAlongRow, kDownRows };
 template <typename T, int CB, int NV, Step step>
 void DirectTile(const DirectInput<T>& in, const T* w, const T* b, int oy, int ox0, T* y,
@@ -245,25 +275,29 @@ void DirectTile(const DirectInput<T>& in, const T* w, const T* b, int oy, int ox
   using P = Packet<T>;
   namespace ei = Eigen::internal;
   constexpr int L = kLanes<T>;
+  constexpr bool kDown = step == Step::kDownRows;
   const ConvShape& s = in.s;
   const int k = s.kernel, K = s.col_rows(), wo = s.out_w(), hw = s.out_h() * wo;
-  // Kernel rows ky whose input row oy * stride - pad + ky exists.
-  const int iy0 = oy * s.stride - s.pad;
-  const int ky_lo = std::max(0, -iy0), ky_hi = std::min(k, s.in_h - iy0);
-  const int64_t in_step = step == Step::kAlongRow ? L : s.stride * in.row;
-  const int64_t out_step = step == Step::kAlongRow ? L : wo;
+  const int64_t out_step = kDown ? wo : L;
   P acc[CB][NV];
   for (int j = 0; j < CB; ++j) {
     for (int v = 0; v < NV; ++v) acc[j][v] = ei::pset1<P>(T(0));
   }
   for (int c = 0; c < s.in_c; ++c) {
-    const T* plane = in.split + (int64_t{c} * s.in_h + iy0) * in.row + ox0;
-    for (int ky = ky_lo; ky < ky_hi; ++ky) {
+    for (int ky = 0; ky < k; ++ky) {
+      // Packet v's input row: output row oy (+ v down rows), kernel row ky.
+      const T* row[NV];
+      for (int v = 0; v < NV; ++v) {
+        const int iy = (oy + (kDown ? v : 0)) * s.stride - s.pad + ky;
+        row[v] = (iy >= 0 && iy < s.in_h ? in.split + (int64_t{c} * s.in_h + iy) * in.row
+                                         : in.zero_row) +
+                 ox0 + (kDown ? 0 : v * L);
+      }
       const int tap0 = (c * k + ky) * k;
       for (int kx = 0; kx < k; ++kx) {
-        const T* src = plane + in.at[ky * k + kx];
+        const int64_t at = in.at[kx];  // tap (0, kx): its offset within a split row
         P xv[NV];
-        for (int v = 0; v < NV; ++v) xv[v] = ei::ploadu<P>(src + v * in_step);
+        for (int v = 0; v < NV; ++v) xv[v] = ei::ploadu<P>(row[v] + at);
         for (int j = 0; j < CB; ++j) {
           const P wv = ei::pset1<P>(w[j * K + tap0 + kx]);
           for (int v = 0; v < NV; ++v) acc[j][v] = ei::pmadd(xv[v], wv, acc[j][v]);
@@ -315,25 +349,21 @@ template <typename T>
 void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
   const DirectInput<T> in = SplitForDirect(s, x);
   const int packets = s.out_w() / kLanes<T>, K = s.col_rows();
-  for (int co = 0; co < s.out_c; co += kMaxChannelTile) {
-    const int cb = std::min(kMaxChannelTile, s.out_c - co);
+  // Rows of one packet: tiles of kDownRowsTile rows x kDownRowsChannels
+  // channels (3 x 4: 3 input and 4 weight loads per 12 multiply-adds).
+  const int tile_c = packets == 1 ? kDownRowsChannels : kMaxChannelTile;
+  for (int co = 0; co < s.out_c; co += tile_c) {
+    const int cb = std::min(tile_c, s.out_c - co);
     const T* wc = w + int64_t{co} * K;
     T* yc = y + int64_t{co} * s.out_h() * s.out_w();
-    for (int oy = 0; oy < s.out_h();) {
+    for (int oy = 0; oy < s.out_h(); ++oy) {
       if (packets == 1) {
-        // Rows of one packet: tiles of two rows where both rows' kernel rows
-        // are all inside the image.
-        const auto inside = [&](int r) {
-          return r < s.out_h() && r * s.stride - s.pad >= 0 &&
-                 r * s.stride - s.pad + s.kernel <= s.in_h;
-        };
-        if (inside(oy) && inside(oy + 1)) {
-          DirectTileChannels<T, 2, Step::kDownRows>(cb, in, wc, b + co, oy, 0, yc, relu);
-          oy += 2;
-        } else {
-          DirectTileChannels<T, 1, Step::kAlongRow>(cb, in, wc, b + co, oy, 0, yc, relu);
-          oy += 1;
-        }
+        const int rows = std::min(kDownRowsTile, s.out_h() - oy);
+        WithExtent<kDownRowsTile>(rows, [&](auto NV) {
+          DirectTileChannels<T, decltype(NV)::value, Step::kDownRows>(cb, in, wc, b + co, oy, 0, yc,
+                                                                      relu);
+        });
+        oy += rows - 1;
         continue;
       }
       int v = 0;
@@ -344,7 +374,6 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
       if (v < packets) {
         DirectTileChannels<T, 1, Step::kAlongRow>(cb, in, wc, b + co, oy, v * kLanes<T>, yc, relu);
       }
-      ++oy;
     }
   }
 }
@@ -565,56 +594,78 @@ void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
 // last layer) but whose output channels are whole packets: packets run
 // along the output channels instead, over the weights transposed once per
 // call to wt [Cin*k*k, Cout]; a tile of PB positions x CV channel packets
-// sums the taps in the order (c, ky, kx), an input broadcast per position
-// and tap (zero on a padding row). Results go back to channel-major order
-// through a small per-tile transpose.
+// sums the taps in the order (c, ky, kx) in one loop over all of them, an
+// input broadcast per position and tap from the zero-padded image (zero on
+// padding). Results go back to channel-major order through a small
+// per-tile transpose.
 constexpr int kChannelPacketTile = 4;     // CV <= 4 packets of channels
 constexpr int kChannelPositionTile = 4;   // PB <= 4 positions
 constexpr int kChannelAccumulators = 12;  // PB x CV
 
+// The image with `pad` zeros around every plane, [Cin, H + 2 pad, W + 2 pad],
+// in a per-thread buffer: the input of tap (c, ky, kx) at output (oy, ox) is
+// then at PaddedTaps::at[(c * k + ky) * k + kx] + (oy * Wp + ox) * stride,
+// padding included, so a tile's inner loop runs over all taps at once.
+struct PaddedTaps {
+  int hp, wp;               // padded plane extents
+  std::vector<int64_t> at;  // [Cin * k * k]
+  explicit PaddedTaps(const ConvShape& s)
+      : hp(s.in_h + 2 * s.pad), wp(s.in_w + 2 * s.pad), at(size_t(s.col_rows())) {
+    const int k = s.kernel;
+    for (int c = 0; c < s.in_c; ++c) {
+      for (int ky = 0; ky < k; ++ky) {
+        for (int kx = 0; kx < k; ++kx) {
+          at[(c * k + ky) * k + kx] = (int64_t{c} * hp + ky) * wp + kx;
+        }
+      }
+    }
+  }
+};
+
+template <typename T>
+const T* PadPlanes(const ConvShape& s, const PaddedTaps& pt, const T* x) {
+  const int64_t plane = int64_t{pt.hp} * pt.wp;
+  T* padded = Scratch<T>(kSplitSlot, size_t(s.in_c) * plane);
+  std::fill_n(padded, s.in_c * plane, T(0));
+  for (int c = 0; c < s.in_c; ++c) {
+    for (int iy = 0; iy < s.in_h; ++iy) {
+      // A loop, not std::copy_n: a call to memmove per 8-wide row cost more.
+      const T* __restrict in = x + (int64_t{c} * s.in_h + iy) * s.in_w;
+      T* __restrict out = padded + c * plane + int64_t{iy + s.pad} * pt.wp + s.pad;
+      for (int j = 0; j < s.in_w; ++j) out[j] = in[j];
+    }
+  }
+  return padded;
+}
+
 template <typename T, int PB, int CV>
-void ChannelTile(const DirectInput<T>& in, const T* wt, const T* b, int p0, int c0, T* y,
-                 bool relu) {
+void ChannelTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, const T* wt, const T* b,
+                 int p0, int c0, T* y, bool relu) {
   using P = Packet<T>;
   namespace ei = Eigen::internal;
   constexpr int L = kLanes<T>;
-  const ConvShape& s = in.s;
-  const int k = s.kernel, wo = s.out_w(), hw = s.out_h() * wo, Cout = s.out_c;
-  int iy0[PB], ox[PB];
+  const int K = s.col_rows(), wo = s.out_w(), hw = s.out_h() * wo, Cout = s.out_c;
+  const T* x[PB];  // position p's input for tap 0 (padded coordinates)
   for (int p = 0; p < PB; ++p) {
-    const int oy = (p0 + p) / wo;
-    ox[p] = (p0 + p) % wo;
-    iy0[p] = oy * s.stride - s.pad;
+    const int oy = (p0 + p) / wo, ox = (p0 + p) % wo;
+    x[p] = padded + (int64_t{oy} * pt.wp + ox) * s.stride;
   }
   P acc[PB][CV];
   for (int p = 0; p < PB; ++p) {
     for (int v = 0; v < CV; ++v) acc[p][v] = ei::pset1<P>(T(0));
   }
-  for (int c = 0; c < s.in_c; ++c) {
-    for (int ky = 0; ky < k; ++ky) {
-      // Each position's input row for (c, ky), or the zero row on padding,
-      // so the taps below read without a branch.
-      int64_t src[PB];  // from in.split
-      for (int p = 0; p < PB; ++p) {
-        const int iy = iy0[p] + ky;
-        const int64_t row = static_cast<unsigned>(iy) < static_cast<unsigned>(s.in_h)
-                                ? (int64_t{c} * s.in_h + iy) * in.row
-                                : in.zero_row - in.split;
-        src[p] = row + ox[p] - int64_t{ky} * in.row;  // at[] counts ky rows
-      }
-      for (int kx = 0; kx < k; ++kx) {
-        const T* wk = wt + int64_t{(c * k + ky) * k + kx} * Cout + c0;
-        const int64_t at = in.at[ky * k + kx];
-        // PB broadcasts, then one weight packet at a time: PB x CV + PB + 1
-        // registers (16 at 3 x 4 on AVX2).
-        P xb[PB];
-        for (int p = 0; p < PB; ++p) xb[p] = ei::pset1<P>(in.split[src[p] + at]);
-        for (int v = 0; v < CV; ++v) {
-          P wv = ei::ploadu<P>(wk + v * L);
-          KeepInRegister(wv);
-          for (int p = 0; p < PB; ++p) acc[p][v] = ei::pmadd(wv, xb[p], acc[p][v]);
-        }
-      }
+  const T* wk = wt + c0;
+  for (int t = 0; t < K; ++t, wk += Cout) {
+    const int64_t at = pt.at[t];
+    // PB broadcasts, then one weight packet at a time: PB x CV + PB + 1
+    // registers (16 at 3 x 4 on AVX2). No KeepInRegister on the weight
+    // packet: with it GCC 12 spilled an accumulator to the stack, and the
+    // tile ran at 0.78x the speed.
+    P xb[PB];
+    for (int p = 0; p < PB; ++p) xb[p] = ei::pset1<P>(x[p][at]);
+    for (int v = 0; v < CV; ++v) {
+      const P wv = ei::ploadu<P>(wk + v * L);
+      for (int p = 0; p < PB; ++p) acc[p][v] = ei::pmadd(wv, xb[p], acc[p][v]);
     }
   }
   const P zero = ei::pset1<P>(T(0));
@@ -638,10 +689,14 @@ template <typename T, typename F>
 void ForChannelTiles(int positions, int packets, F&& f) {
   for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
     const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-    const int pb = std::min(kChannelPositionTile, kChannelAccumulators / nv);
-    for (int p0 = 0; p0 < positions; p0 += pb) {
+    // Position tiles of near-equal extents (16 positions at 3 per tile:
+    // 3, 3, 3, 3, 2, 2, not a last tile of one).
+    const int most = std::min(kChannelPositionTile, kChannelAccumulators / nv);
+    const int tiles = (positions + most - 1) / most;
+    for (int t = 0, p0 = 0; t < tiles; ++t) {
+      const int pb = positions / tiles + (t < positions % tiles ? 1 : 0);
       WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
-        WithExtent<kChannelPositionTile>(std::min(pb, positions - p0), [&](auto PB) {
+        WithExtent<kChannelPositionTile>(pb, [&](auto PB) {
           if constexpr (PB.value * CV.value <= kChannelAccumulators) {
             f(PB, CV, p0, c0);
           } else {
@@ -649,6 +704,7 @@ void ForChannelTiles(int positions, int packets, F&& f) {
           }
         });
       });
+      p0 += pb;
     }
   }
 }
@@ -660,11 +716,12 @@ bool ChannelDirectApplies(const ConvShape& s) {
 
 // One image: x [Cin, H, W] -> y [Cout, Ho, Wo], wt = W transposed [CKK, Cout].
 template <typename T>
-void ChannelDirectImage(const ConvShape& s, const T* wt, const T* b, const T* x, T* y, bool relu) {
-  const DirectInput<T> in = SplitForDirect(s, x);
+void ChannelDirectImage(const ConvShape& s, const PaddedTaps& pt, const T* wt, const T* b,
+                        const T* x, T* y, bool relu) {
+  const T* padded = PadPlanes(s, pt, x);
   ForChannelTiles<T>(s.out_h() * s.out_w(), s.out_c / kLanes<T>,
                      [&](auto PB, auto CV, int p0, int c0) {
-                       ChannelTile<T, PB.value, CV.value>(in, wt, b, p0, c0, y, relu);
+                       ChannelTile<T, PB.value, CV.value>(s, pt, padded, wt, b, p0, c0, y, relu);
                      });
 }
 
@@ -676,41 +733,42 @@ void ChannelDirectImage(const ConvShape& s, const T* wt, const T* b, const T* x,
 //
 // Weight gradient: dwT [Cin*k*k, Cout] (the transpose of dW, per chunk of
 // images) += x[c, iy, ix] dyT[p, co-packet] for every position p, from dy
-// transposed per image to dyT [Ho*Wo, Cout]. A tile of KB taps (kx0 ..
-// kx0 + KB of one (c, ky)) x CV packets of output channels sums the
-// positions in order in registers and adds to dwT; images are added in
-// order, so the sums do not depend on the thread count.
-constexpr int kGradTapBlock = 3;  // KB x CV <= 12 accumulators
+// transposed per image to dyT [Ho*Wo, Cout]. A tile of KB consecutive taps
+// x CV packets of output channels sums every position in order in
+// registers (from the zero-padded image: a padding input adds an exact
+// zero) and adds to dwT; images are added in order, so the sums do not
+// depend on the thread count. KB = 2: with 3 taps x 4 packets GCC fed dy's
+// packets to every multiply-add from memory (16 registers do not hold 12
+// accumulators, 4 dy packets and a broadcast): 15 loads per 12 multiply-adds.
+constexpr int kGradTapBlock = 2;  // KB x CV accumulators + CV + 1 registers
 
 template <typename T, int KB, int CV>
-void ChannelGradTile(const DirectInput<T>& in, const T* dyt, int c, int ky, int kx0, int c0,
-                     T* dwt) {
+void ChannelGradTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, const T* dyt,
+                     int t0, int c0, T* dwt) {
   using P = Packet<T>;
   namespace ei = Eigen::internal;
   constexpr int L = kLanes<T>;
-  const ConvShape& s = in.s;
-  const int k = s.kernel, wo = s.out_w(), Cout = s.out_c;
+  const int wo = s.out_w(), Cout = s.out_c;
+  int64_t at[KB];
+  for (int t = 0; t < KB; ++t) at[t] = pt.at[t0 + t];
   P acc[KB][CV];
   for (int t = 0; t < KB; ++t) {
     for (int v = 0; v < CV; ++v) acc[t][v] = ei::pset1<P>(T(0));
   }
   for (int oy = 0; oy < s.out_h(); ++oy) {
-    const int iy0 = oy * s.stride - s.pad;
-    if (static_cast<unsigned>(iy0 + ky) >= static_cast<unsigned>(s.in_h)) continue;
-    // From in.split (an index: row (c, iy0) itself may be the one before the image).
-    const int64_t row = (int64_t{c} * s.in_h + iy0) * in.row;
     for (int ox = 0; ox < wo; ++ox) {
+      const T* xp = padded + (int64_t{oy} * pt.wp + ox) * s.stride;
       const T* d = dyt + int64_t{oy * wo + ox} * Cout + c0;
       P dv[CV];
       for (int v = 0; v < CV; ++v) dv[v] = ei::ploadu<P>(d + v * L);
       for (int t = 0; t < KB; ++t) {
-        const P xb = ei::pset1<P>(in.split[row + in.at[ky * k + kx0 + t] + ox]);
+        const P xb = ei::pset1<P>(xp[at[t]]);
         for (int v = 0; v < CV; ++v) acc[t][v] = ei::pmadd(dv[v], xb, acc[t][v]);
       }
     }
   }
   for (int t = 0; t < KB; ++t) {
-    T* g = dwt + int64_t{(c * k + ky) * k + kx0 + t} * Cout + c0;
+    T* g = dwt + int64_t{t0 + t} * Cout + c0;
     for (int v = 0; v < CV; ++v)
       ei::pstoreu(g + v * L, ei::padd(ei::ploadu<P>(g + v * L), acc[t][v]));
   }
@@ -729,24 +787,19 @@ const T* TransposeDy(const ConvShape& s, const T* dy) {
 
 // dwt [Cin*k*k, Cout] += the weight gradient of one image.
 template <typename T>
-void ChannelWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwt) {
-  const DirectInput<T> in = SplitForDirect(s, x);
+void ChannelWeightGradImage(const ConvShape& s, const PaddedTaps& pt, const T* x, const T* dy,
+                            T* dwt) {
+  const T* padded = PadPlanes(s, pt, x);
   const T* dyt = TransposeDy(s, dy);
-  const int packets = s.out_c / kLanes<T>;
+  const int packets = s.out_c / kLanes<T>, K = s.col_rows();
   for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
     const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-    for (int c = 0; c < s.in_c; ++c) {
-      for (int ky = 0; ky < s.kernel; ++ky) {
-        for (int kx = 0; kx < s.kernel; kx += kGradTapBlock) {
-          const int kb = std::min(kGradTapBlock, s.kernel - kx);
-          WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
-            WithExtent<kGradTapBlock>(kb, [&](auto KB) {
-              ChannelGradTile<T, decltype(KB)::value, decltype(CV)::value>(in, dyt, c, ky, kx, c0,
-                                                                           dwt);
-            });
-          });
-        }
-      }
+    for (int t0 = 0; t0 < K; t0 += kGradTapBlock) {
+      WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
+        WithExtent<kGradTapBlock>(std::min(kGradTapBlock, K - t0), [&](auto KB) {
+          ChannelGradTile<T, KB.value, CV.value>(s, pt, padded, dyt, t0, c0, dwt);
+        });
+      });
     }
   }
 }
@@ -863,8 +916,9 @@ void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, con
     for (int co = 0; co < s.out_c; ++co) {
       for (int kk = 0; kk < K; ++kk) wt[size_t(kk) * s.out_c + co] = w[int64_t{co} * K + kk];
     }
+    const PaddedTaps taps(s);
     th.For(N, [&](int64_t i) {
-      ChannelDirectImage(s, wt.data(), b, x + i * s.in_size(), y + i * s.out_size(), relu);
+      ChannelDirectImage(s, taps, wt.data(), b, x + i * s.in_size(), y + i * s.out_size(), relu);
     });
     return;
   }
@@ -906,6 +960,8 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   const bool channel_dw = !rows && ChannelDirectApplies<T>(s);
   const bool channel_dx = !rows && ChannelInputGradApplies<T>(s);
   const bool im2col = (params && !direct_dw && !channel_dw) || (dx && !rows && !channel_dx);
+  std::optional<PaddedTaps> taps;  // for channel_dw
+  if (channel_dw) taps.emplace(s);
   std::vector<T> wt;  // [k*k, Cout, Cin] for channel_dx
   if (dx && channel_dx) {
     const int kk = s.kernel * s.kernel;
@@ -946,7 +1002,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
         if (direct_dw) {
           DirectWeightGradImage(s, xi, dyi, dwt);
         } else if (channel_dw) {
-          ChannelWeightGradImage(s, xi, dyi, dwt);
+          ChannelWeightGradImage(s, *taps, xi, dyi, dwt);
         } else {
           Im2Col(s, xi, col);
           // dW[Cout, CKK] += dy[Cout, HoWo] col[CKK, HoWo]^T
