@@ -242,6 +242,14 @@ def best(d, kind):
     return k, d[k]["steps_per_s"]
 
 
+def paired_ratios(cases):
+    """{N: [processes / threads of repetition 1, 2, ...]}: the two kinds of a
+    repetition ran back to back (in alternating order)."""
+    reps = {(c["mode"], c["n"]): c["consumed_per_s_of_each_repetition"] for c in cases}
+    return {n: [p / t for p, t in zip(reps[("processes", n)], reps[("threads", n)])]
+            for (m, n) in reps if m == "processes" and ("threads", n) in reps}
+
+
 def headline(res, cores):
     """Each headline figure with the limit or peer it is compared to."""
     cases, alone = res["cases"], res["alone"]
@@ -267,12 +275,16 @@ def headline(res, cores):
                      f"SGEMM peak x {threads} thread(s)",
                      alone["sgemm_peak_gflops_per_core"] * threads, None))
     by = {(c["mode"], c["n"]): c["env_steps_consumed_per_s"] for c in cases}
-    ratios = {n: by[("processes", n)] / by[("threads", n)] for (m, n) in by
-              if m == "processes" and by.get(("threads", n))}
-    if ratios:
-        n = min(ratios, key=ratios.get)
-        rows.append((f"Actor processes / actor threads at equal N, the worst N ({n}; all: " +
-                     ", ".join(f"N={k}: {v:.2f}" for k, v in sorted(ratios.items())) + ")",
+    paired = paired_ratios(cases)
+    if paired:
+        # The median of the repetitions' own ratios: the two kinds of a
+        # repetition run back to back, so the machine's drift between
+        # repetitions (tens of percent on a shared VM) cancels in each ratio.
+        med = {n: statistics.median(r) for n, r in paired.items()}
+        n = min(med, key=med.get)
+        rows.append((f"Actor processes / actor threads at equal N, the worst N ({n}; the median "
+                     "of each repetition's ratio, all: " +
+                     ", ".join(f"N={k}: {v:.2f}" for k, v in sorted(med.items())) + ")",
                      by[("processes", n)], f"{n} actor threads", by[("threads", n)], None))
     procs = [c for c in cases if c["mode"] == "processes" and c["weights_latency"]["samples"]]
     if procs:
@@ -330,6 +342,14 @@ def write_markdown(res, path):
                    f"{fmt(lat * 1000 if lat is not None else None, 1)} | {lag} | "
                    f"{c['cpu_used_cores']:.2f} | "
                    f"{', '.join(fmt(v) for v in c['consumed_per_s_of_each_repetition'])} |")
+    paired = paired_ratios(res["cases"])
+    if paired:
+        out += ["", "Processes / threads at equal N, each repetition's own ratio (the two "
+                "kinds of a repetition ran back to back), and their median:", "",
+                "| N | each repetition | median |", "|---:|---|---:|"]
+        for n, r in sorted(paired.items()):
+            out.append(f"| {n} | {', '.join(f'{v:.2f}' for v in r)} | "
+                       f"{statistics.median(r):.2f} |")
     roles = ["render", "env", "inference", "transport", "learner", "other", "idle"]
     out += ["", "## Where the cores' time goes (share of cores x wall time)", "",
             "render, env, inference: the actors' tick sections; transport: the actors' taking "
@@ -387,6 +407,14 @@ def write_plot(res, path):
     ax1.set_ylabel("env steps / s")
     ax1.set_title(f"BudVLN fine-tuning on {res['cores']} cores")
     ax1.legend(fontsize=7)
+    paired = paired_ratios(res["cases"])
+    if paired:
+        out += ["", "Processes / threads at equal N, each repetition's own ratio (the two "
+                "kinds of a repetition ran back to back), and their median:", "",
+                "| N | each repetition | median |", "|---:|---|---:|"]
+        for n, r in sorted(paired.items()):
+            out.append(f"| {n} | {', '.join(f'{v:.2f}' for v in r)} | "
+                       f"{statistics.median(r):.2f} |")
     roles = ["render", "env", "inference", "transport", "learner", "other", "idle"]
     labels = [f"{c['mode'][0]}{c['n']}" for c in res["cases"]]
     bottom = [0.0] * len(labels)

@@ -211,18 +211,20 @@ T* ColScratch(size_t n) {
 // positions stays in registers while the taps are summed, in the fixed order
 // (c, ky, kx), by fused multiply-adds; so an output's value depends on its
 // inputs alone (not on the image count or on the thread count). Taps that
-// fall on the zero padding rows are skipped, those in the padding columns
-// read the split rows' zero margins.
+// fall on the zero padding rows read the split's zero row, those in the
+// padding columns the split rows' zero margins.
 
 template <typename T>
 using Packet = typename Eigen::internal::packet_traits<T>::type;
 template <typename T>
 constexpr int kLanes = Eigen::internal::unpacket_traits<Packet<T>>::size;
 // Left alone, GCC folds a packet used by several multiply-adds of a tile
-// into each of them as a memory operand (in the weight gradient: a load per
-// FMA, CB x KB + CB loads per tile step instead of KB + CB), and the kernels
-// are bound by loads; an empty asm that claims to change the packet makes it
-// keep the packet in a register.
+// into each of them as a memory operand (a load per FMA), and the kernel is
+// bound by loads; an empty asm that claims to change the packet makes it
+// keep the packet in a register. Where a tile needs all 16 AVX2 registers
+// (12 accumulators, 3 operands, the one streamed) the hint made GCC 12 spill
+// to the stack instead, so it is used only where measured faster (the
+// direct input gradient's dy packets).
 template <typename P>
 inline void KeepInRegister(P& p) {
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
@@ -394,7 +396,9 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
 // (3 channels, 27 taps) gains 1.23x, the 144- and 288-tap layers lose
 // 0.89x / 0.83x against Eigen's product with its wider reuse of dy.
 constexpr int kDirectGradMaxTaps = 32;
-constexpr int kGradChannelTile = 4;  // CB x KB = 12 accumulators, + KB + 1 = 16 registers
+// CB x KB = 12 accumulators; GCC feeds the taps to the multiply-adds from
+// memory (the hint on them measured 0.94x: it spilled).
+constexpr int kGradChannelTile = 4;
 
 constexpr int kGradTapTile = 3;
 
@@ -421,7 +425,6 @@ void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx
       P xv[KB];
       for (int t = 0; t < KB; ++t) {
         xv[t] = ei::ploadu<P>(plane + in.at[ky * k + kx0 + t] + v * L);
-        KeepInRegister(xv[t]);
       }
       for (int j = 0; j < CB; ++j) {
         const P dv = ei::ploadu<P>(d + int64_t{j} * hw + v * L);
