@@ -688,19 +688,19 @@ void ChannelTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, cons
 // of channels, channel packets outer: f(PB, CV, p0, c0) with the tile's
 // extents as std::integral_constant (PB x CV <= kChannelAccumulators), its
 // first position and first channel.
-template <typename T, typename F>
+template <typename T, int Accumulators = kChannelAccumulators, typename F>
 void ForChannelTiles(int positions, int packets, F&& f) {
   for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
     const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
     // Position tiles of near-equal extents (16 positions at 3 per tile:
     // 3, 3, 3, 3, 2, 2, not a last tile of one).
-    const int most = std::min(kChannelPositionTile, kChannelAccumulators / nv);
+    const int most = std::min(kChannelPositionTile, Accumulators / nv);
     const int tiles = (positions + most - 1) / most;
     for (int t = 0, p0 = 0; t < tiles; ++t) {
       const int pb = positions / tiles + (t < positions % tiles ? 1 : 0);
       WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
         WithExtent<kChannelPositionTile>(pb, [&](auto PB) {
-          if constexpr (PB.value * CV.value <= kChannelAccumulators) {
+          if constexpr (PB.value * CV.value <= Accumulators) {
             f(PB, CV, p0, c0);
           } else {
             BUDVLN_CHECK(false) << PB.value << " positions x " << CV.value << " packets";
@@ -777,14 +777,37 @@ void ChannelGradTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, 
   }
 }
 
+// dst [cols, rows] = src [rows, cols]^T, both row-major: by L x L blocks of
+// packets (Eigen's ptranspose) where both extents are whole packets, element
+// by element otherwise (the strided scalar loops had been a tenth of the
+// 4x4 layer's backward pass).
+template <typename T>
+void Transpose(int rows, int cols, const T* src, T* dst) {
+  using P = Packet<T>;
+  namespace ei = Eigen::internal;
+  constexpr int L = kLanes<T>;
+  if (rows % L != 0 || cols % L != 0) {
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) dst[int64_t{c} * rows + r] = src[int64_t{r} * cols + c];
+    }
+    return;
+  }
+  for (int r = 0; r < rows; r += L) {
+    for (int c = 0; c < cols; c += L) {
+      ei::PacketBlock<P, L> block;
+      for (int i = 0; i < L; ++i) block.packet[i] = ei::ploadu<P>(src + int64_t{r + i} * cols + c);
+      ei::ptranspose(block);
+      for (int i = 0; i < L; ++i) ei::pstoreu(dst + int64_t{c + i} * rows + r, block.packet[i]);
+    }
+  }
+}
+
 // dyT [Ho*Wo, Cout] of one image's dy [Cout, Ho*Wo], in a per-thread buffer.
 template <typename T>
 const T* TransposeDy(const ConvShape& s, const T* dy) {
   const int hw = s.out_h() * s.out_w();
   T* dyt = Scratch<T>(kDyTSlot, size_t(hw) * s.out_c);
-  for (int co = 0; co < s.out_c; ++co) {
-    for (int p = 0; p < hw; ++p) dyt[int64_t{p} * s.out_c + co] = dy[int64_t{co} * hw + p];
-  }
+  Transpose(s.out_c, hw, dy, dyt);
   return dyt;
 }
 
@@ -813,6 +836,8 @@ void ChannelWeightGradImage(const ConvShape& s, const PaddedTaps& pt, const T* x
 // W[co, c, ky, kx] dy[co, p] over co in registers, over the weights
 // transposed once per call to wt [k*k, Cout, Cin], and adds the result to
 // the inputs the positions read. dx = dxT transposed.
+constexpr int kInputGradAccumulators = 8;
+
 template <typename T, int PB, int CV>
 void ChannelInputGradTile(const ConvShape& s, const T* wt, const T* dy, const int* pos,
                           const int* dst, int c0, T* dxt) {
@@ -830,7 +855,8 @@ void ChannelInputGradTile(const ConvShape& s, const T* wt, const T* dy, const in
     P db[PB];
     for (int p = 0; p < PB; ++p) db[p] = ei::pset1<P>(d[pos[p]]);
     for (int v = 0; v < CV; ++v) {
-      const P wv = ei::ploadu<P>(wk + v * L);
+      P wv = ei::ploadu<P>(wk + v * L);
+      KeepInRegister(wv);
       for (int p = 0; p < PB; ++p) acc[p][v] = ei::pmadd(wv, db[p], acc[p][v]);
     }
   }
@@ -869,15 +895,13 @@ void ChannelInputGradImage(const ConvShape& s, const T* wt, const T* dy, T* dx) 
         }
       }
       const T* wk = wt + int64_t{ky * k + kx} * s.out_c * Cin;
-      ForChannelTiles<T>(n, packets, [&](auto PB, auto CV, int p0, int c0) {
+      ForChannelTiles<T, kInputGradAccumulators>(n, packets, [&](auto PB, auto CV, int p0, int c0) {
         ChannelInputGradTile<T, PB.value, CV.value>(s, wk, dy, pos.data() + p0, dst.data() + p0, c0,
                                                     dxt);
       });
     }
   }
-  for (int c = 0; c < Cin; ++c) {
-    for (int64_t q = 0; q < in_hw; ++q) dx[c * in_hw + q] = dxt[q * Cin + c];
-  }
+  Transpose(static_cast<int>(in_hw), Cin, dxt, dx);
 }
 
 // Per-channel sums of dy [Cout, HoWo] added to db: packet partial sums in
