@@ -407,14 +407,6 @@ def write_plot(res, path):
     ax1.set_ylabel("env steps / s")
     ax1.set_title(f"BudVLN fine-tuning on {res['cores']} cores")
     ax1.legend(fontsize=7)
-    paired = paired_ratios(res["cases"])
-    if paired:
-        out += ["", "Processes / threads at equal N, each repetition's own ratio (the two "
-                "kinds of a repetition ran back to back), and their median:", "",
-                "| N | each repetition | median |", "|---:|---|---:|"]
-        for n, r in sorted(paired.items()):
-            out.append(f"| {n} | {', '.join(f'{v:.2f}' for v in r)} | "
-                       f"{statistics.median(r):.2f} |")
     roles = ["render", "env", "inference", "transport", "learner", "other", "idle"]
     labels = [f"{c['mode'][0]}{c['n']}" for c in res["cases"]]
     bottom = [0.0] * len(labels)

@@ -64,9 +64,8 @@ void Blas(bool ta, bool tb, int M, int N, int K, const double* A, int lda, const
 }
 
 template <typename T>
-void GemmSerial(bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B, int ldb,
-                T* C, int ldc, bool acc) {
-  if (UseBlas(M, N, K)) return Blas(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
+void EigenProduct(bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B, int ldb,
+                  T* C, int ldc, bool acc) {
   MMap<T> c(C, M, N, Eigen::OuterStride<>(ldc));
   if (K == 0) {
     if (!acc) c.setZero();
@@ -99,7 +98,23 @@ void GemmSerial(bool ta, bool tb, int M, int N, int K, const T* A, int lda, cons
   }
 }
 
+template <typename T>
+void GemmSerial(bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B, int ldb,
+                T* C, int ldc, bool acc) {
+  if (UseBlas(M, N, K)) return Blas(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
+  EigenProduct(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
+}
+
 }  // namespace
+
+template <typename T>
+void GemmOn(GemmLibrary lib, bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B,
+            int ldb, T* C, int ldc, bool acc) {
+  BUDVLN_CHECK(M >= 0 && N >= 0 && K >= 0);
+  if (M == 0 || N == 0) return;
+  if (lib == GemmLibrary::kOpenBlas) return Blas(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
+  EigenProduct(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
+}
 
 template <typename T>
 void Gemm(const Threads* threads, bool ta, bool tb, int M, int N, int K, const T* A, int lda,
@@ -140,6 +155,10 @@ template void Gemm<float>(const Threads*, bool, bool, int, int, int, const float
                           const float*, int, float*, int, bool);
 template void Gemm<double>(const Threads*, bool, bool, int, int, int, const double*, int,
                            const double*, int, double*, int, bool);
+template void GemmOn<float>(GemmLibrary, bool, bool, int, int, int, const float*, int, const float*,
+                            int, float*, int, bool);
+template void GemmOn<double>(GemmLibrary, bool, bool, int, int, int, const double*, int,
+                             const double*, int, double*, int, bool);
 
 const char* SimdInstructionSets() { return Eigen::SimdInstructionSetsInUse(); }
 

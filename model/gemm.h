@@ -30,6 +30,14 @@ template <typename T>
 void Gemm(const Threads* threads, bool trans_a, bool trans_b, int M, int N, int K, const T* A,
           int lda, const T* B, int ldb, T* C, int ldc, bool accumulate);
 
+// The two libraries behind Gemm, callable one at a time (one serial product,
+// untiled) for the benchmark that compares them on the policy's shapes
+// (bench/model, BM_GemmLibrary) and for the tests.
+enum class GemmLibrary { kEigen, kOpenBlas };
+template <typename T>
+void GemmOn(GemmLibrary lib, bool trans_a, bool trans_b, int M, int N, int K, const T* A, int lda,
+            const T* B, int ldb, T* C, int ldc, bool accumulate);
+
 // Shorthands for the three products of a linear layer y = x W^T:
 //   forward       Y[M, N]  = X[M, K] W[N, K]^T
 //   input grad    dX[M, K] = dY[M, N] W[N, K]

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -55,8 +56,12 @@ void ReportFlops(benchmark::State& state, double flops_per_iter) {
                                                   benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// Best of 30 rounds of four 512^3 products, one thread, in CPU time (the best
-// round is the least disturbed by other load on a shared machine).
+// The machine's single-precision GEMM peak, which every pct_peak counter is
+// against: best of 30 rounds of four 512^3 products, one thread, in CPU time
+// (the best round is the least disturbed by other load on a shared machine),
+// each one OpenBLAS call (GemmOn), the fastest product measured here: Gemm
+// itself cuts such a product into row tiles of 64, each packing the whole
+// B again (BM_GemmPeak, about 0.88x of it).
 double MeasurePeakGflops() {
   const int n = 512;
   auto a = RandomFloats(size_t(n) * n, 1), b = RandomFloats(size_t(n) * n, 2);
@@ -66,7 +71,8 @@ double MeasurePeakGflops() {
     // CPU time, like the counters of the non-real-time benchmarks below.
     const double t0 = ProcessCpuSeconds();
     for (int i = 0; i < 4; ++i) {
-      GemmNN<float>(nullptr, n, n, n, a.data(), b.data(), c.data(), false);
+      GemmOn<float>(GemmLibrary::kOpenBlas, false, false, n, n, n, a.data(), n, b.data(), n,
+                    c.data(), n, false);
     }
     const double s = ProcessCpuSeconds() - t0;
     if (round > 0) best = std::max(best, 4 * 2.0 * n * n * n / s * 1e-9);  // round 0 warms up
@@ -74,6 +80,7 @@ double MeasurePeakGflops() {
   return best;
 }
 
+// Gemm on n^3 (what the layers get: row tiles of 64, see MeasurePeakGflops).
 void BM_GemmPeak(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   auto a = RandomFloats(size_t(n) * n, 1), b = RandomFloats(size_t(n) * n, 2);
@@ -245,7 +252,52 @@ void BM_LinearLayer(benchmark::State& state) {
   ReportFlops(state, 4.0 * M * in * out);
 }
 
+// Eigen and OpenBLAS, one serial product each (GemmOn), on the policy's
+// products: what set Gemm's choice of library by shape (gemm.cc).
+struct GemmCase {
+  const char* what;
+  bool ta, tb;
+  int M, N, K;
+};
+constexpr GemmCase kGemmCases[] = {
+    {"state_gru.ih_step_B32", false, true, 32, 768, 288},
+    {"state_gru.hh_step_B32", false, true, 32, 768, 256},
+    {"attn_q_step_B32", false, true, 32, 128, 256},
+    {"head.fc1_step_B32", false, true, 32, 256, 384},
+    {"head.fc2_step_B32", false, true, 32, 4, 256},
+    {"state_gru.ih_step_B8", false, true, 8, 768, 288},
+    {"state_gru.ih_step_B12", false, true, 12, 768, 288},
+    {"instr_gru.ih_token", false, true, 1, 192, 64},
+    {"lora_A_rank8_B32", false, true, 32, 8, 288},
+    {"lora_B_rank8_B32", false, true, 32, 768, 8},
+    {"state_gru.ih_dW_T50B32", true, false, 768, 288, 1600},
+    {"state_gru.hh_dh_step_B32", false, false, 32, 256, 768},
+    {"head.fc1_dx_T50B32", false, false, 1600, 384, 256},
+    {"square_512", false, false, 512, 512, 512},
+};
+
+void BM_GemmLibrary(benchmark::State& state) {
+  const auto lib = static_cast<GemmLibrary>(state.range(0));
+  const GemmCase& c = kGemmCases[state.range(1)];
+  state.SetLabel(std::string(lib == GemmLibrary::kEigen ? "eigen " : "openblas ") + c.what);
+  auto a = RandomFloats(size_t(c.M) * c.K, 1), b = RandomFloats(size_t(c.K) * c.N, 2);
+  std::vector<float> y(size_t(c.M) * c.N);
+  const int lda = c.ta ? c.M : c.K, ldb = c.tb ? c.K : c.N;
+  for (auto _ : state) {
+    GemmOn<float>(lib, c.ta, c.tb, c.M, c.N, c.K, a.data(), lda, b.data(), ldb, y.data(), c.N,
+                  false);
+    benchmark::DoNotOptimize(y.data());
+  }
+  ReportFlops(state, 2.0 * c.M * c.N * c.K);
+}
+
 BENCHMARK(BM_GemmPeak)->Arg(256)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GemmLibrary)
+    ->ArgsProduct({{static_cast<int>(GemmLibrary::kEigen),
+                    static_cast<int>(GemmLibrary::kOpenBlas)},
+                   benchmark::CreateDenseRange(0, std::size(kGemmCases) - 1, 1)})
+    ->ArgNames({"library", "case"})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConvLayer)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConvLayerIm2Col)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConvLayerBackward)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);

@@ -1,12 +1,14 @@
-// Gemm against a plain triple loop in double: every transpose combination,
-// with and without accumulation, with leading dimensions wider than the
-// matrices, on shapes below and above the size from which OpenBLAS computes
-// a product instead of Eigen (gemm.cc), and with row tiles.
+// Gemm, and each library behind it alone (GemmOn), against a plain triple
+// loop in double: every transpose combination, with and without
+// accumulation, with leading dimensions wider than the matrices, on shapes
+// below and above the size from which Gemm hands a product to OpenBLAS
+// instead of Eigen (gemm.cc), and with row tiles.
 #include "model/gemm.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "core/rng.h"
@@ -25,8 +27,9 @@ T At(const std::vector<T>& x, bool trans, int ld, int i, int k) {
   return trans ? x[size_t(k) * ld + i] : x[size_t(i) * ld + k];
 }
 
+// lib: which library; none = Gemm itself (its choice by shape, its tiles).
 template <typename T>
-void CheckCase(const Case& c, bool ta, bool tb, bool acc, const Threads* th, T tol) {
+void CheckCase(const Case& c, bool ta, bool tb, bool acc, std::optional<GemmLibrary> lib, T tol) {
   Rng rng(uint64_t(c.M) * 1000003 + uint64_t(c.N) * 1009 + c.K + (ta ? 7 : 0) + (tb ? 13 : 0));
   // Stores one column wider than needed, so ld != the matrix's width.
   const int lda = (ta ? c.M : c.K) + 1, ldb = (tb ? c.K : c.N) + 1, ldc = c.N + 3;
@@ -36,7 +39,11 @@ void CheckCase(const Case& c, bool ta, bool tb, bool acc, const Threads* th, T t
   for (T& v : b) v = T(rng.Uniform(-1, 1));
   for (T& v : y) v = T(rng.Uniform(-1, 1));
   const std::vector<T> before = y;
-  Gemm<T>(th, ta, tb, c.M, c.N, c.K, a.data(), lda, b.data(), ldb, y.data(), ldc, acc);
+  if (lib) {
+    GemmOn<T>(*lib, ta, tb, c.M, c.N, c.K, a.data(), lda, b.data(), ldb, y.data(), ldc, acc);
+  } else {
+    Gemm<T>(nullptr, ta, tb, c.M, c.N, c.K, a.data(), lda, b.data(), ldb, y.data(), ldc, acc);
+  }
   for (int i = 0; i < c.M; ++i) {
     for (int j = 0; j < ldc; ++j) {
       const size_t at = size_t(i) * ldc + j;
@@ -50,7 +57,7 @@ void CheckCase(const Case& c, bool ta, bool tb, bool acc, const Threads* th, T t
       }
       ASSERT_NEAR(double(y[at]), want, double(tol) * std::sqrt(double(c.K) + 1))
           << c.M << "x" << c.N << "x" << c.K << " ta=" << ta << " tb=" << tb << " acc=" << acc
-          << " at " << i << "," << j;
+          << " at " << i << "," << j << " library " << (lib ? static_cast<int>(*lib) : -1);
     }
   }
 }
@@ -65,18 +72,25 @@ const Case kCases[] = {
     {64, 4, 256},   // Eigen: a four-column head
 };
 
+const std::optional<GemmLibrary> kLibraries[] = {std::nullopt, GemmLibrary::kEigen,
+                                                 GemmLibrary::kOpenBlas};
+
 TEST(GemmTest, FloatMatchesATripleLoop) {
-  for (const Case& c : kCases) {
-    for (int mode = 0; mode < 8; ++mode) {
-      CheckCase<float>(c, mode & 1, mode & 2, mode & 4, nullptr, 2e-6f);
+  for (const auto& lib : kLibraries) {
+    for (const Case& c : kCases) {
+      for (int mode = 0; mode < 8; ++mode) {
+        CheckCase<float>(c, mode & 1, mode & 2, mode & 4, lib, 2e-6f);
+      }
     }
   }
 }
 
 TEST(GemmTest, DoubleMatchesATripleLoop) {
-  for (const Case& c : kCases) {
-    for (int mode = 0; mode < 8; ++mode) {
-      CheckCase<double>(c, mode & 1, mode & 2, mode & 4, nullptr, 1e-14);
+  for (const auto& lib : kLibraries) {
+    for (const Case& c : kCases) {
+      for (int mode = 0; mode < 8; ++mode) {
+        CheckCase<double>(c, mode & 1, mode & 2, mode & 4, lib, 1e-14);
+      }
     }
   }
 }
