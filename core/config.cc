@@ -232,6 +232,12 @@ class Loader {
     }
     std::set<std::string> seen;
     for (const auto& kv : node) {
+      // A key must be a plain name: YAML also allows a mapping or a list as
+      // a key ("? {a: 1}: 2"), which as<std::string> would throw on.
+      if (!kv.first.IsScalar()) {
+        Fail("{}: a key{} is not a name (a mapping or a list used as a key)",
+             Where(source_, kv.first), prefix.empty() ? "" : " under '" + prefix + "'");
+      }
       const std::string name = kv.first.as<std::string>();
       const std::string key = prefix.empty() ? name : prefix + "." + name;
       // YAML parsers keep both entries of a repeated key; silently taking

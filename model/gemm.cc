@@ -32,11 +32,12 @@ constexpr int kRowTile = 64;
 constexpr int kColTile = 128;
 
 // Which library computes a product: OpenBLAS from these extents up, Eigen
-// below. On the Zen 2 host of docs/benchmarks.md OpenBLAS ran the policy's
-// products at 1.2-1.6x Eigen's speed from M = 12 up (1.6x at 512^3), and
-// lost below (M <= 8: Eigen's matrix-vector kernels; K <= 16: LoRA's rank
-// products). The choice is a function of the shape alone, so a product's
-// result still depends only on its shape and inputs.
+// below. On the Zen 2 host of docs/benchmarks.md (BM_GemmLibrary) OpenBLAS
+// ran the policy's products at 1.11-1.46x Eigen's speed from M = 12 up
+// (1.48x at 512^3), and lost below (0.95x at 8 rows, 0.90x at 4 columns,
+// 0.61x for a rank-8 LoRA reduction, 0.18x for one row). The choice is a
+// function of the shape alone, so a product's result still depends only on
+// its shape and inputs.
 constexpr int kBlasMinM = 12, kBlasMinN = 8, kBlasMinK = 24;
 
 bool UseBlas(int M, int N, int K) { return M >= kBlasMinM && N >= kBlasMinN && K >= kBlasMinK; }

@@ -143,6 +143,17 @@ TEST_F(ConfigTest, ARepeatedKeyIsAnErrorNotASilentChoice) {
             inner + ":1: duplicate key 'train.lr' (each key may appear once in a mapping)");
 }
 
+// YAML allows a mapping or a list as a key ("? ..."); found by the config
+// fuzzer, where it had escaped as yaml-cpp's conversion exception.
+TEST_F(ConfigTest, AKeyThatIsNotANameIsAnError) {
+  const auto top = Write("? interfaces: []\n");
+  EXPECT_EQ(ErrorOf([&] { Config::Load(schema_, top, {}); }),
+            top + ":1: a key is not a name (a mapping or a list used as a key)");
+  const auto inner = Write("train:\n  ? [lr]\n  : 0.5\n");
+  EXPECT_EQ(ErrorOf([&] { Config::Load(schema_, inner, {}); }),
+            inner + ":2: a key under 'train' is not a name (a mapping or a list used as a key)");
+}
+
 TEST_F(ConfigTest, FarFetchedKeyGetsNoSuggestion) {
   const auto path = Write("completely_different_thing: 1\n");
   EXPECT_EQ(ErrorOf([&] { Config::Load(schema_, path, {}); }),
