@@ -99,6 +99,16 @@ void EigenProduct(bool ta, bool tb, int M, int N, int K, const T* A, int lda, co
   }
 }
 
+// The shape and strides a product needs (OpenBLAS would only print a
+// message for a leading dimension shorter than its row and return).
+void CheckShape(bool ta, bool tb, int M, int N, int K, int lda, int ldb, int ldc) {
+  BUDVLN_CHECK(M >= 0 && N >= 0 && K >= 0) << M << " x " << N << " x " << K;
+  BUDVLN_CHECK(lda >= std::max(1, ta ? M : K) && ldb >= std::max(1, tb ? K : N) &&
+               ldc >= std::max(1, N))
+      << "leading dimensions " << lda << ", " << ldb << ", " << ldc << " for " << M << " x " << N
+      << " x " << K;
+}
+
 template <typename T>
 void GemmSerial(bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B, int ldb,
                 T* C, int ldc, bool acc) {
@@ -111,7 +121,7 @@ void GemmSerial(bool ta, bool tb, int M, int N, int K, const T* A, int lda, cons
 template <typename T>
 void GemmOn(GemmLibrary lib, bool ta, bool tb, int M, int N, int K, const T* A, int lda, const T* B,
             int ldb, T* C, int ldc, bool acc) {
-  BUDVLN_CHECK(M >= 0 && N >= 0 && K >= 0);
+  CheckShape(ta, tb, M, N, K, lda, ldb, ldc);
   if (M == 0 || N == 0) return;
   if (lib == GemmLibrary::kOpenBlas) return Blas(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
   EigenProduct(ta, tb, M, N, K, A, lda, B, ldb, C, ldc, acc);
@@ -120,7 +130,7 @@ void GemmOn(GemmLibrary lib, bool ta, bool tb, int M, int N, int K, const T* A, 
 template <typename T>
 void Gemm(const Threads* threads, bool ta, bool tb, int M, int N, int K, const T* A, int lda,
           const T* B, int ldb, T* C, int ldc, bool acc) {
-  BUDVLN_CHECK(M >= 0 && N >= 0 && K >= 0);
+  CheckShape(ta, tb, M, N, K, lda, ldb, ldc);
   if (M == 0 || N == 0) return;
   const int64_t macs = int64_t{M} * N * K;
   const int row_tiles = (M >= 2 * kRowTile) ? (M + kRowTile - 1) / kRowTile : 1;

@@ -103,6 +103,18 @@ TEST(GemmTest, EmptyReductionZeroesOrKeepsC) {
   EXPECT_EQ(y, std::vector<float>(6, 0.f));
 }
 
+// A leading dimension shorter than its row is a programming error, caught
+// before OpenBLAS (which would only print a message and return).
+TEST(GemmDeathTest, AShortLeadingDimensionAborts) {
+  std::vector<float> a(12), b(12), c(9);
+  EXPECT_DEATH(
+      Gemm<float>(nullptr, false, false, 3, 3, 4, a.data(), 3, b.data(), 3, c.data(), 3, false),
+      "leading dimensions 3, 3, 3 for 3 x 3 x 4");
+  EXPECT_DEATH(GemmOn<float>(GemmLibrary::kOpenBlas, false, true, 3, 3, 4, a.data(), 4, b.data(), 3,
+                             c.data(), 3, false),
+               "leading dimensions");
+}
+
 TEST(GemmTest, NamesItsBlas) {
   EXPECT_NE(BlasConfig().find("OpenBLAS"), std::string::npos) << BlasConfig();
 }
