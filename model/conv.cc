@@ -51,6 +51,17 @@ T* Scratch(int slot, size_t n) {
   return buf[slot].data();
 }
 
+// Runs f(std::integral_constant<int, W>{}) for the W among Widths equal to
+// n, or f(std::integral_constant<int, 0>{}) when none is: a row kernel
+// specialised for the default CNN's widths, with a run-time width (0) for
+// the others.
+template <int... Widths, typename F>
+void WithWidth(int n, F&& f) {
+  if (!((n == Widths && (f(std::integral_constant<int, Widths>{}), true)) || ...)) {
+    f(std::integral_constant<int, 0>{});
+  }
+}
+
 // Stride 2, rows of W inputs (W > 0: a compile-time width, so the loop of a
 // narrow layer's row, 4 pairs at 8 inputs, is unrolled instead of running
 // as a scalar remainder; W = 0: the shape's width): both phases in one loop
@@ -83,22 +94,8 @@ const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
   // row, cost more than the copy).
   std::fill_n(split, (rows + 1) * pl.row(), T(0));
   if (st == 2) {
-    switch (s.in_w) {
-      case 8:
-        SplitRowsStride2<T, 8>(s, pl, x, rows, split);
-        break;
-      case 16:
-        SplitRowsStride2<T, 16>(s, pl, x, rows, split);
-        break;
-      case 32:
-        SplitRowsStride2<T, 32>(s, pl, x, rows, split);
-        break;
-      case 64:
-        SplitRowsStride2<T, 64>(s, pl, x, rows, split);
-        break;
-      default:
-        SplitRowsStride2<T, 0>(s, pl, x, rows, split);
-    }
+    WithWidth<8, 16, 32, 64>(s.in_w,
+                             [&](auto W) { SplitRowsStride2<T, W.value>(s, pl, x, rows, split); });
     return split;
   }
   for (int64_t r = 0; r < rows; ++r) {
@@ -145,18 +142,7 @@ void Im2ColRows(const ConvShape& s, const T* x, T* col) {
 
 template <typename T>
 void Im2Col(const ConvShape& s, const T* x, T* col) {
-  switch (s.out_w()) {
-    case 4:
-      return Im2ColRows<T, 4>(s, x, col);
-    case 8:
-      return Im2ColRows<T, 8>(s, x, col);
-    case 16:
-      return Im2ColRows<T, 16>(s, x, col);
-    case 32:
-      return Im2ColRows<T, 32>(s, x, col);
-    default:
-      return Im2ColRows<T, 0>(s, x, col);
-  }
+  WithWidth<4, 8, 16, 32>(s.out_w(), [&](auto W) { Im2ColRows<T, W.value>(s, x, col); });
 }
 
 // Output columns ox whose input column ox * stride - pad + kx lies inside
@@ -318,10 +304,12 @@ void DirectTile(const DirectInput<T>& in, const T* w, const T* b, int oy, int ox
   }
 }
 
-template <typename T, int NV, Step step>
+// cb channels, 1 <= cb <= MaxCB (the caller's channel tile: only extents it
+// can ask for are instantiated).
+template <typename T, int NV, Step step, int MaxCB = kMaxChannelTile>
 void DirectTileChannels(int cb, const DirectInput<T>& in, const T* w, const T* b, int oy, int ox0,
                         T* y, bool relu) {
-  WithExtent<kMaxChannelTile>(cb, [&](auto CB) {
+  WithExtent<MaxCB>(cb, [&](auto CB) {
     DirectTile<T, decltype(CB)::value, NV, step>(in, w, b, oy, ox0, y, relu);
   });
 }
@@ -362,8 +350,8 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
       if (packets == 1) {
         const int rows = std::min(kDownRowsTile, s.out_h() - oy);
         WithExtent<kDownRowsTile>(rows, [&](auto NV) {
-          DirectTileChannels<T, decltype(NV)::value, Step::kDownRows>(cb, in, wc, b + co, oy, 0, yc,
-                                                                      relu);
+          DirectTileChannels<T, NV.value, Step::kDownRows, kDownRowsChannels>(cb, in, wc, b + co,
+                                                                              oy, 0, yc, relu);
         });
         oy += rows - 1;
         continue;
