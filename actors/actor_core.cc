@@ -147,12 +147,8 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     if (r->policy_reset_pending()) {
       const std::vector<int32_t>& tokens = r->episode().instruction_tokens;
       if (r->task().blind == Blind::kInstruction) {
-        // Every word unknown, the length kept.
-        std::vector<int32_t> blind(tokens.size(), env::kPadIndex);
-        for (size_t k = 0; k < tokens.size(); ++k) {
-          if (tokens[k] != env::kPadIndex) blind[k] = env::kUnkIndex;
-        }
-        policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_, blind);
+        policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_,
+                         env::HideWords(tokens));
       } else {
         policy_.ResetEnv(*threads_, &states_[size_t(i / block_)], i % block_, tokens);
       }

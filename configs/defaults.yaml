@@ -350,3 +350,5 @@ data:
   eval_untrained: false
   # Evaluate without the instruction (every word unknown) or without vision (grey frames), to measure what the agent relies on (none, instruction, vision)
   eval_blind: none
+  # Train (and evaluate) without the instruction or without vision: a unimodal baseline (none, instruction, vision)
+  train_blind: none

@@ -76,6 +76,14 @@ int32_t Vocab::Id(std::string_view word) const {
   return it == index_.end() ? kUnkIndex : it->second;
 }
 
+std::vector<int32_t> HideWords(const std::vector<int32_t>& tokens) {
+  std::vector<int32_t> hidden(tokens.size(), kPadIndex);
+  for (size_t k = 0; k < tokens.size(); ++k) {
+    if (tokens[k] != kPadIndex) hidden[k] = kUnkIndex;
+  }
+  return hidden;
+}
+
 std::vector<int32_t> Vocab::Encode(std::string_view text, int32_t length) const {
   std::vector<int32_t> ids;
   for (const std::string& t : Tokenize(text)) {

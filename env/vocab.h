@@ -24,6 +24,10 @@ inline constexpr const char* kUnkToken = "<UNK>";
 
 std::vector<std::string> Tokenize(std::string_view text);
 
+// The instruction with every word replaced by kUnkIndex and its padding and
+// length kept: what an instruction-blind agent is told (Blind::kInstruction).
+std::vector<int32_t> HideWords(const std::vector<int32_t>& tokens);
+
 class Vocab {
  public:
   Vocab();  // just "<PAD>" and "<UNK>"

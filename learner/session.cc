@@ -130,6 +130,10 @@ const config::Section<DataConfig>& DataConfigSection() {
            .Key("eval_blind", &C::eval_blind,
                 "Evaluate without the instruction (every word unknown) or without vision (grey "
                 "frames), to measure what the agent relies on (none, instruction, vision)",
+                {.choices = {"none", "instruction", "vision"}})
+           .Key("train_blind", &C::train_blind,
+                "Train (and evaluate) without the instruction or without vision: a unimodal "
+                "baseline (none, instruction, vision)",
                 {.choices = {"none", "instruction", "vision"}});
   return *section;
 }
@@ -158,6 +162,12 @@ const env::Dataset& TrainingSession::dataset(const std::string& split) {
     if (it->second.vocab.size() > static_cast<size_t>(model_.vocab_size)) {
       Fail("{}: vocabulary of {} words exceeds model.vocab_size {}", data_.dir,
            it->second.vocab.size(), model_.vocab_size);
+    }
+    // The learner reads instructions only to train on them (Tokens()); the
+    // actors hide their own copies by the tasks' `blind`.
+    if (TrainBlind() == Blind::kInstruction) {
+      for (Episode& e : it->second.episodes)
+        e.instruction_tokens = env::HideWords(e.instruction_tokens);
     }
   }
   return it->second;
@@ -323,6 +333,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
     how.route = RouteOf(method);
     how.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
     how.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
+    how.blind = TrainBlind();
     std::vector<Task> tasks = scheduler.Issue(how, per_update, TaskScheduler::Clock::now());
     const auto inbox_before = InboxCounts(inbox);
     std::vector<Rollout> rollouts;
@@ -423,6 +434,7 @@ void TrainingSession::RunDagger(const std::string& phase) {
     how.dagger_beta = static_cast<float>(std::pow(learner_.dagger_p, it + 1));
     how.temperature = 1.f;  // the policy's own actions are sampled
     how.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
+    how.blind = TrainBlind();
     std::vector<Task> tasks = scheduler.Issue(how, per_iteration, TaskScheduler::Clock::now());
     const auto inbox_before = InboxCounts(inbox);
     std::vector<Rollout> collected;
@@ -536,12 +548,21 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
   run_->AppendMetrics(j.dump());
 }
 
-Blind TrainingSession::EvalBlind() const {
+namespace {
+Blind BlindNamed(const std::string& name) {
   for (int b = 0; b < kNumBlinds; ++b) {
-    if (data_.eval_blind == BlindName(static_cast<Blind>(b))) return static_cast<Blind>(b);
+    if (name == BlindName(static_cast<Blind>(b))) return static_cast<Blind>(b);
   }
   return Blind::kNone;  // unreachable: the config's choices are checked on reading
 }
+}  // namespace
+
+Blind TrainingSession::EvalBlind() const {
+  const Blind eval = BlindNamed(data_.eval_blind);
+  return eval != Blind::kNone ? eval : TrainBlind();
+}
+
+Blind TrainingSession::TrainBlind() const { return BlindNamed(data_.train_blind); }
 
 double TrainingSession::CpuSeconds() const { return cpu_base_ + ProcessCpuSeconds(); }
 

@@ -74,6 +74,11 @@ struct DataConfig {
   // What every evaluation hides from the policy (Blind): "none",
   // "instruction" or "vision"; the checks that an agent uses both.
   std::string eval_blind = "none";
+  // What the run hides from the policy in training and in its own
+  // evaluations (a unimodal baseline, trained without the instruction or
+  // without vision): the tasks carry it to the actors, and the learner's
+  // copy of the instructions is hidden the same way (env::HideWords).
+  std::string train_blind = "none";
 };
 const config::Section<DataConfig>& DataConfigSection();
 
@@ -99,8 +104,11 @@ class TrainingSession {
   void FineTune();
   // Evaluates the current weights; `tag` names the output files.
   EvalSummary Evaluate(const std::string& split, const std::string& tag);
-  // What evaluations hide from the policy (data.eval_blind).
+  // What evaluations hide from the policy: data.eval_blind, or else
+  // data.train_blind (a blind-trained agent is evaluated as it was trained).
   Blind EvalBlind() const;
+  // What training hides from the policy (data.train_blind).
+  Blind TrainBlind() const;
 
   // Loads weights from a checkpoint into the current policy.
   void LoadWeights(const std::string& checkpoint);

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Writes docs/results.md from the runs of scripts/experiments.
+"""Writes docs/results.md from the runs of scripts/experiments (with
+--unimodal ROOT: prints the table of scripts/unimodal's runs instead).
 
 Every number comes from the runs' metrics.jsonl: the final evaluations
 (NE, OS, SR, SPL, nDTW on val_seen and val_unseen, mean and standard
@@ -399,13 +400,60 @@ def ablation(root, table):
     return out
 
 
+def unimodal(root):
+    """The table of scripts/unimodal's runs: the IL agent trained seeing
+    everything, trained without the instruction and without vision, and the
+    first evaluated with either hidden; mean ± sd over seeds."""
+    rows = [("il-none", "pretrained", "none", "instruction and vision"),
+            ("il-instruction", "pretrained", "instruction", "trained without the instruction"),
+            ("il-vision", "pretrained", "vision", "trained without vision"),
+            ("hidden-instruction", "blind-instruction", "instruction",
+             "trained with both, instruction hidden"),
+            ("hidden-vision", "blind-vision", "vision", "trained with both, vision hidden")]
+    got = {}  # (row, split, key) -> {seed: value}
+    commits = set()
+    for name in sorted(os.listdir(root)):
+        d = os.path.join(root, name)
+        if not os.path.exists(os.path.join(d, "done")):
+            continue
+        with open(os.path.join(d, "commit")) as f:
+            commits.add(f.read().strip()[:7])
+        for prefix, tag, blind, _ in rows:
+            if not name.startswith(prefix + "-s"):
+                continue
+            seed = int(name[len(prefix) + 2:].split("-")[0])
+            for j in read_lines(os.path.join(d, "metrics.jsonl")):
+                if j.get("phase") == "eval" and j.get("tag") == tag and j.get("blind") == blind:
+                    for key, _, _ in METRICS:
+                        got.setdefault((prefix, j["split"], key), {})[seed] = j["metrics"][key]
+    out = ["| agent | split | seeds | " + " | ".join(
+        f"{name} {'↑' if up else '↓'}" for _, name, up in METRICS) + " |",
+        "|---|---|---|" + "---|" * len(METRICS)]
+    for split in SPLITS:
+        for prefix, _, _, label in rows:
+            cells = []
+            for key, _, _ in METRICS:
+                v = list(got.get((prefix, split, key), {}).values())
+                cells.append(mean_sd(v, 1.0, 2) if key == "ne" else mean_sd(v, 100.0))
+            n = len(got.get((prefix, split, "sr"), {}))
+            if n:
+                out.append(f"| {label} | {split} | {n} | " + " | ".join(cells) + " |")
+    out.append(f"\n(runs under {root}, commit(s) {', '.join(sorted(commits)) or 'none'})")
+    return "\n".join(out)
+
+
 def main():
     ap = argparse.ArgumentParser()
+    ap.add_argument("--unimodal", metavar="ROOT",
+                    help="print the table of scripts/unimodal's runs under ROOT instead")
     ap.add_argument("--root", default="runs/experiments")
     ap.add_argument("--out", default="docs/results.md")
     ap.add_argument("--note", action="append", default=[],
                     help="a fact about how the runs were made, listed at the end (repeatable)")
     a = ap.parse_args()
+    if a.unimodal:
+        print(unimodal(a.unimodal))
+        return
     commits = set()
     table = {}
     costs = {}

@@ -6,7 +6,7 @@ add_dependencies(budvln_test_apps budvln)
 # Whole training runs (tens of seconds each): *_slow, so not under ASan.
 budvln_test(apps_slow
   SRCS train_test.cc distributed_test.cc
-  DEPS budvln::core budvln_transport_testkit
+  DEPS budvln::core budvln::env budvln_transport_testkit
   TIMEOUT 900)
 add_dependencies(budvln_test_apps_slow budvln budvln_transport_peer)
 # A bad peer for the distributed tests: publishes rollouts of unknown tasks.

@@ -18,6 +18,7 @@
 
 #include "core/rng.h"
 #include "core/run_dir.h"
+#include "env/dataset.h"
 #include "run_fixture.h"
 #include "testing.h"
 
@@ -278,6 +279,55 @@ TEST_F(TrainTest, APretrainedCheckpointIsASharedStart) {
                 " --set run.name=c --set pretrain.checkpoint=/nonexistent/x.ckpt");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("/nonexistent/x.ckpt"), std::string::npos) << r.err;
+}
+
+// A unimodal baseline (data.train_blind=instruction) learns nothing from the
+// words: trained and evaluated on a copy of the dataset whose every word is
+// another one, it ends with the same weights and the same evaluations, while
+// the agent that is told the instructions does not.
+TEST_F(TrainTest, AnInstructionBlindRunIsTheSameWhateverTheWords) {
+  testing::TempDir other;
+  for (const std::string& split : env::ListSplits(data_->path().string())) {
+    env::Dataset d = env::ReadDataset(data_->path().string(), split);
+    const auto words = static_cast<int32_t>(d.vocab.size()) - 2;  // PAD and UNK stay
+    for (Episode& e : d.episodes) {
+      for (int32_t& t : e.instruction_tokens) {
+        if (t >= 2) t = 2 + (t - 2 + 1) % words;
+      }
+    }
+    env::WriteDataset(d, other.path().string());
+  }
+  const fs::path config = WriteConfig("eval_splits: [val_unseen], eval_max_episodes: 4",
+                                      "transport: {backend: memory}\n"
+                                      "actors: {in_process: 1, envs: 4}\n"
+                                      "pretrain: {updates: 4, instructions_per_update: 4}\n"
+                                      "learner: {updates: 0}\n");
+  auto run = [&](const std::string& name, const std::string& blind, const fs::path& data) {
+    const auto r =
+        RunBudvln("train --config " + config.string() + " --set run.name=" + name +
+                  " --set data.train_blind=" + blind + " --set data.dir=" + data.string());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return std::pair(ReadFile(runs_.path() / name / "pretrained.ckpt"),
+                     ReadFile(runs_.path() / name / "eval_pretrained_val_unseen.jsonl"));
+  };
+  const auto blind = run("blind", "instruction", data_->path());
+  const auto blind_other = run("blind_other", "instruction", other.path());
+  EXPECT_TRUE(blind.first == blind_other.first) << "the words reached the learner";
+  EXPECT_EQ(blind.second, blind_other.second) << "the words reached the actors";
+  const auto told = run("told", "none", data_->path());
+  const auto told_other = run("told_other", "none", other.path());
+  EXPECT_FALSE(told.first == told_other.first);
+  EXPECT_FALSE(told.first == blind.first);
+  for (const auto& j : Metrics("blind")) {
+    if (j["phase"] == "eval") {
+      EXPECT_EQ(j["blind"], "instruction");
+    }
+  }
+  for (const auto& j : Metrics("told")) {
+    if (j["phase"] == "eval") {
+      EXPECT_EQ(j["blind"], "none");
+    }
+  }
 }
 
 TEST_F(TrainTest, CtrlCCheckpointsStopsCleanlyAndResumeFinishesTheSameRun) {
