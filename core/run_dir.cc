@@ -85,8 +85,12 @@ RunDir RunDir::Open(const std::string& root, const std::string& name, Mode mode,
   RunDir dir(path);
   const std::string yaml = config.ToYaml();
   if (mode == Mode::kResume) {
+    // Read through the schema, so a key added since the run began takes its
+    // default (what the run did before the key existed) instead of making
+    // every older run unresumable; a key since removed is an Error naming it.
     const fs::path stored = path / "config.yaml";
-    if (fs::exists(stored) && ReadFile(stored) != yaml) {
+    if (fs::exists(stored) &&
+        config::Config::Load(config.schema(), stored.string(), {}).ToYaml() != yaml) {
       Fail(
           "cannot resume '{}': its config.yaml differs from the effective config (compare with "
           "'budvln config show')",

@@ -60,6 +60,31 @@ TEST_F(RunDirTest, ResumeNeedsAnExistingDirWithTheSameConfig) {
   EXPECT_THROW(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, other), Error);
 }
 
+// A run made before a key existed resumes: the key takes its default. A
+// stored key the schema no longer has is an error naming it.
+TEST_F(RunDirTest, ResumeFillsKeysAddedSinceTheRunBegan) {
+  config::Config cfg(schema_);
+  RunDir::Open(root_.string(), "r", RunDir::Mode::kCreate, cfg);
+  const fs::path stored = root_ / "r" / "config.yaml";
+  config::Schema older;
+  RunConfigSection().Declare(&older);
+  config::Schema newer = older;
+  newer.Add({"run.added_later", config::Type::kInt, int64_t{7}, "a key of a later version"});
+  const config::Config now(newer);
+  ASSERT_NE(now.ToYaml(), ReadFile(stored));
+  EXPECT_NO_THROW(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, now));
+  EXPECT_EQ(ReadFile(stored), now.ToYaml());  // rewritten with the key
+  const config::Config changed = config::Config::Load(newer, "", {"run.added_later=8"});
+  EXPECT_THROW(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, changed), Error);
+  // Back to the older schema: the stored file now has a key it does not know.
+  try {
+    RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("added_later"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(RunDirTest, RewindKeepsTheFirstLinesAndCountsThem) {
   config::Config cfg(schema_);
   {
