@@ -159,8 +159,9 @@ void Run(Job job, const TrainArgs& a) {
   auto learner_transport = transport::Transport::Create(transport_config, "learner");
   learner::LoopOptions loop_options;
   loop_options.stop_requested = &stop;
-  loop_options.actor_timeout_seconds =
-      learner::LearnerConfigSection().Read(cfg).actor_timeout_seconds;
+  const auto learner_cfg = learner::LearnerConfigSection().Read(cfg);
+  loop_options.actor_timeout_seconds = learner_cfg.actor_timeout_seconds;
+  loop_options.wait_for_actors_seconds = learner_cfg.wait_for_actors_seconds;
   // Remote actors may start long after the learner: it waits for them.
   if (job == Job::kLearner) loop_options.wait_for_actors_seconds = 0;
   learner::LearnerLoop loop(learner_transport.get(), loop_options);

@@ -324,6 +324,8 @@ learner:
   lease_seconds: 120.0
   # An actor silent this long is gone: its tasks are re-issued at once (keep above actors.heartbeat_seconds)
   actor_timeout_seconds: 10.0
+  # A round of `budvln train`/`pretrain`/`eval` with no live actor fails after this (`budvln learner` waits for actors as long as it takes)
+  wait_for_actors_seconds: 60.0
 pretrain:
   # IL optimizer steps of the pretraining phase
   updates: 150

@@ -100,6 +100,10 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
            .Key("actor_timeout_seconds", &C::actor_timeout_seconds,
                 "An actor silent this long is gone: its tasks are re-issued at once "
                 "(keep above actors.heartbeat_seconds)",
+                {.min = 0.1})
+           .Key("wait_for_actors_seconds", &C::wait_for_actors_seconds,
+                "A round of `budvln train`/`pretrain`/`eval` with no live actor fails after this "
+                "(`budvln learner` waits for actors as long as it takes)",
                 {.min = 0.1});
   return *section;
 }

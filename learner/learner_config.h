@@ -53,7 +53,8 @@ struct LearnerConfig {
   int eval_every = 0;     // updates between evaluations (0: only at the end)
   int checkpoint_every = 25;
   double lease_seconds = 120;
-  double actor_timeout_seconds = 10;  // no heartbeat this long: gone, its tasks re-issued
+  double actor_timeout_seconds = 10;    // no heartbeat this long: gone, its tasks re-issued
+  double wait_for_actors_seconds = 60;  // a round with no live actor fails after this
 };
 const config::Section<LearnerConfig>& LearnerConfigSection();
 

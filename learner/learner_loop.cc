@@ -16,6 +16,9 @@ using std::chrono::milliseconds;
 constexpr milliseconds kPoll{0};
 constexpr milliseconds kTake{20};
 constexpr milliseconds kWriteTimeout{1000};
+// Polls inside a round are tens of milliseconds apart; a longer gap is time
+// the learner was busy elsewhere or not running at all (LoopOptions).
+constexpr milliseconds kUnpolled{1000};
 
 std::chrono::steady_clock::duration Seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -47,9 +50,15 @@ void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
   rollouts_->set_max_policy_version(version);
 }
 
-void LearnerLoop::PollStatus() {
+Clock::duration LearnerLoop::PollStatus() {
   Status s;
   const auto now = Clock::now();
+  Clock::duration unpolled{0};
+  if (last_poll_ != Clock::time_point{} && now - last_poll_ > kUnpolled) {
+    unpolled = now - last_poll_;
+    for (auto& [id, a] : actors_) a.last_seen += unpolled;
+  }
+  last_poll_ = now;
   while (status_->Take(&s, transport::After(kPoll)) == transport::ReadResult::kOk) {
     Accumulate(s);
     auto found = actors_.find(s.actor_run_id);
@@ -87,6 +96,7 @@ void LearnerLoop::PollStatus() {
       ++it;
     }
   }
+  return unpolled;
 }
 
 void LearnerLoop::Accumulate(const Status& s) {
@@ -170,7 +180,9 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
   Rollout r;
   while (done < tasks.size()) {
     if (options_.stop_requested && options_.stop_requested->load()) throw Interrupted();
-    PollStatus();
+    // Of a gap in polling, only what came after last_alive was counted.
+    const auto unpolled = PollStatus();
+    last_alive += std::min(unpolled, Clock::now() - last_alive);
     // Tasks held by actors that are gone go out again now, not at lease end.
     for (auto a = assigned_.begin(); a != assigned_.end();) {
       if (actors_.count(a->second) != 0) {

@@ -52,6 +52,11 @@ struct LiveActor {
 // its identity fields are unused.
 using ActorTotals = Status;
 
+// Actor liveness counts only time the learner spends polling: a gap
+// between two polls longer than a second (a long update, or the whole
+// process stopped and continued: SIGSTOP, a suspended VM) moves every
+// actor's deadline and the no-actor clock by the gap, so in-process actors,
+// stopped with the learner, are not declared gone the moment it continues.
 struct LoopOptions {
   double actor_timeout_seconds = 10;    // no heartbeat for this long: the actor is gone
   double wait_for_actors_seconds = 60;  // a round with no live actor fails after this (0: never)
@@ -113,7 +118,10 @@ class LearnerLoop {
   transport::RejectCounts bad_samples() const;
 
  private:
-  void PollStatus();
+  // Reads heartbeats and drops actors past their deadline; returns the gap
+  // since the previous poll when it exceeded kUnpolled (every deadline has
+  // been moved by it), else zero.
+  std::chrono::steady_clock::duration PollStatus();
   uint64_t NextControlSequence();
   void Accumulate(const Status& s);
   bool Dispatch(Task* task);  // false: no actor with a free slot
@@ -134,6 +142,7 @@ class LearnerLoop {
   std::vector<double> latencies_;
   uint64_t control_sequence_ = 0;
   std::chrono::steady_clock::time_point last_log_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_poll_{};  // none yet
 };
 
 }  // namespace budvln::learner

@@ -330,6 +330,54 @@ TEST_F(TrainTest, AnInstructionBlindRunIsTheSameWhateverTheWords) {
   }
 }
 
+// A run whose whole process is stopped (SIGSTOP: a suspended VM, a
+// scheduler's preemption) longer than the actor timeout and the no-actor
+// wait, then continued, carries on where it was: the time it was stopped
+// does not count against its in-process actors. It ends as the run never
+// stopped.
+TEST_F(TrainTest, ARunStoppedAndContinuedCarriesOn) {
+  const fs::path config = WriteConfig("eval_splits: [val_unseen], eval_max_episodes: 4",
+                                      "transport: {backend: memory}\n"
+                                      "actors: {in_process: 1, envs: 4, heartbeat_seconds: 0.2}\n"
+                                      "pretrain: {updates: 30, instructions_per_update: 4}\n"
+                                      "learner: {updates: 0, actor_timeout_seconds: 0.5, "
+                                      "wait_for_actors_seconds: 1}\n");
+  auto r = RunBudvln("train --config " + config.string() + " --set run.name=whole");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string bin = (testing::BinaryDir() / "budvln").string();
+  const fs::path log = runs_.path() / "stopped.err";
+  const auto started = RunShell(
+      "{ " + bin + " train --config " + config.string() + " --set run.name=stopped >/dev/null 2>" +
+      log.string() + "; echo $? >" + log.string() + ".code; } >/dev/null 2>&1 & echo $!");
+  // $! is the subshell; the budvln process is its child.
+  const std::string shell = std::to_string(std::stoi(started.out));
+  auto updates = [&] {
+    std::ifstream in(runs_.path() / "stopped" / "metrics.jsonl");
+    int n = 0;
+    for (std::string line; std::getline(in, line);) n += line.find("\"pretrain\"") != line.npos;
+    return n;
+  };
+  for (int pause = 0; pause < 3; ++pause) {
+    const int at = 5 + 8 * pause;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+    while (updates() < at && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_GE(updates(), at) << ReadFile(log);
+    std::string pid = RunShell("pgrep -P " + shell).out;
+    pid.erase(pid.find_last_not_of(" \n") + 1);
+    ASSERT_FALSE(pid.empty());
+    RunShell("kill -STOP " + pid + "; sleep 3; kill -CONT " + pid);
+  }
+  RunShell("while kill -0 " + shell + " 2>/dev/null; do sleep 0.05; done");
+  EXPECT_EQ(ReadFile(log.string() + ".code"), "0\n") << ReadFile(log);
+  for (const char* file : {"pretrained.ckpt", "eval_pretrained_val_unseen.jsonl"}) {
+    EXPECT_TRUE(ReadFile(runs_.path() / "whole" / file) ==
+                ReadFile(runs_.path() / "stopped" / file))
+        << file << " differs";
+  }
+}
+
 TEST_F(TrainTest, CtrlCCheckpointsStopsCleanlyAndResumeFinishesTheSameRun) {
   const std::string body =
       "transport: {backend: memory}\n"
