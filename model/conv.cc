@@ -368,91 +368,6 @@ void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* 
   }
 }
 
-// ---- Direct weight gradient (backward) ---------------------------------------
-//
-// dW[co, c, ky, kx] += sum over (oy, ox) of dy[co, oy, ox] x[c, iy, ix]: for
-// the shapes of the direct forward, the inputs of a tap along an output row
-// are again one run of the split image, so the sum runs over packets of
-// positions without im2col. A tile of CB output channels x KB taps (kx ..
-// kx + KB of one (c, ky)) keeps one packet accumulator per weight and adds
-// it to the chunk's packet of that weight; the lanes are reduced once per
-// chunk (Eigen's predux, a fixed order): images in order, whatever the
-// thread count.
-//
-// It pays only where im2col's product is thin: measured on the default CNN
-// (BM_ConvLayerBackward, medians of 7 alternated runs, AVX2), the first layer
-// (3 channels, 27 taps) gains 1.23x, the 144- and 288-tap layers lose
-// 0.89x / 0.83x against Eigen's product with its wider reuse of dy.
-constexpr int kDirectGradMaxTaps = 32;
-// CB x KB = 12 accumulators; GCC feeds the taps to the multiply-adds from
-// memory (the hint on them measured 0.94x: it spilled).
-constexpr int kGradChannelTile = 4;
-
-constexpr int kGradTapTile = 3;
-
-template <typename T, int CB, int KB>
-void DirectGradTile(const DirectInput<T>& in, const T* dy, int c, int ky, int kx0, T* dwl) {
-  using P = Packet<T>;
-  namespace ei = Eigen::internal;
-  constexpr int L = kLanes<T>;
-  const ConvShape& s = in.s;
-  const int k = s.kernel, K = s.col_rows(), wo = s.out_w(), hw = s.out_h() * wo;
-  const int packets = wo / L;
-  P acc[CB][KB];
-  for (int j = 0; j < CB; ++j) {
-    for (int t = 0; t < KB; ++t) acc[j][t] = ei::pset1<P>(T(0));
-  }
-  // Output rows whose input row oy * stride - pad + ky exists.
-  const int oy_lo = std::max(0, (s.pad - ky + s.stride - 1) / s.stride);
-  const int oy_hi = std::min(s.out_h(), (s.in_h - 1 + s.pad - ky) / s.stride + 1);
-  for (int oy = oy_lo; oy < oy_hi; ++oy) {
-    const int iy0 = oy * s.stride - s.pad;
-    const T* plane = in.split + (int64_t{c} * s.in_h + iy0) * in.row;
-    const T* d = dy + int64_t{oy} * wo;
-    for (int v = 0; v < packets; ++v) {
-      P xv[KB];
-      for (int t = 0; t < KB; ++t) {
-        xv[t] = ei::ploadu<P>(plane + in.at[ky * k + kx0 + t] + v * L);
-      }
-      for (int j = 0; j < CB; ++j) {
-        const P dv = ei::ploadu<P>(d + int64_t{j} * hw + v * L);
-        for (int t = 0; t < KB; ++t) acc[j][t] = ei::pmadd(dv, xv[t], acc[j][t]);
-      }
-    }
-  }
-  for (int j = 0; j < CB; ++j) {
-    for (int t = 0; t < KB; ++t) {
-      T* g = dwl + (int64_t{j} * K + (c * k + ky) * k + kx0 + t) * L;
-      ei::pstoreu(g, ei::padd(ei::ploadu<P>(g), acc[j][t]));
-    }
-  }
-}
-
-// dwl [Cout * Cin*k*k, lanes] += the weight gradient of one image (x [Cin,
-// H, W], dy [Cout, Ho, Wo]), each weight's sum still spread over a packet's
-// lanes: Conv2dBackward reduces them once per chunk of images.
-template <typename T>
-void DirectWeightGradImage(const ConvShape& s, const T* x, const T* dy, T* dwl) {
-  const DirectInput<T> in = SplitForDirect(s, x);
-  const int hw = s.out_h() * s.out_w();
-  for (int co = 0; co < s.out_c; co += kGradChannelTile) {
-    const int cb = std::min(kGradChannelTile, s.out_c - co);
-    const T* d = dy + int64_t{co} * hw;
-    T* g = dwl + int64_t{co} * s.col_rows() * kLanes<T>;
-    for (int c = 0; c < s.in_c; ++c) {
-      for (int ky = 0; ky < s.kernel; ++ky) {
-        for (int kx = 0; kx < s.kernel; kx += kGradTapTile) {
-          WithExtent<kGradTapTile>(std::min(kGradTapTile, s.kernel - kx), [&](auto KB) {
-            WithExtent<kGradChannelTile>(cb, [&](auto CB) {
-              DirectGradTile<T, decltype(CB)::value, decltype(KB)::value>(in, d, c, ky, kx, g);
-            });
-          });
-        }
-      }
-    }
-  }
-}
-
 // ---- Direct input gradient (backward) ----------------------------------------
 //
 // dx[c, iy, ix] = sum over taps and co of W[co, c, ky, kx] dy[co, oy, ox]:
@@ -716,11 +631,13 @@ void ChannelDirectImage(const ConvShape& s, const PaddedTaps& pt, const T* wt, c
                      });
 }
 
-// ---- Backward across channels (narrow rows) ----------------------------------
+// ---- Backward across channels ------------------------------------------------
 //
-// The backward pass of the shapes the channel-vectorised forward serves (the
-// 4x4 last layer: 16 positions per image, so im2col's per-image products are
-// 32 x 288 x 16 and spend their time packing). Packets run along channels.
+// Kernels with packets along channels: the weight gradient of every shape
+// whose output channels are whole packets, and the input gradient of the
+// narrow-row shapes the channel-vectorised forward serves (the 4x4 last
+// layer: 16 positions per image, so im2col's per-image products are 32 x
+// 288 x 16 and spend their time packing).
 //
 // Weight gradient: dwT [Cin*k*k, Cout] (the transpose of dW, per chunk of
 // images) += x[c, iy, ix] dyT[p, co-packet] for every position p, from dy
@@ -728,10 +645,20 @@ void ChannelDirectImage(const ConvShape& s, const PaddedTaps& pt, const T* wt, c
 // x CV packets of output channels sums every position in order in
 // registers (from the zero-padded image: a padding input adds an exact
 // zero) and adds to dwT; images are added in order, so the sums do not
-// depend on the thread count. KB = 2: with 3 taps x 4 packets GCC fed dy's
-// packets to every multiply-add from memory (16 registers do not hold 12
-// accumulators, 4 dy packets and a broadcast): 15 loads per 12 multiply-adds.
-constexpr int kGradTapBlock = 2;  // KB x CV accumulators + CV + 1 registers
+// depend on the thread count. Per position a tile loads CV dy packets and
+// KB broadcasts for KB x CV multiply-adds, all operands in registers: CV =
+// 2, KB = 6 (12 accumulators, 2 dy packets, a broadcast: 15 of the 16 AVX2
+// registers). With 3 taps x 4 packets (17 registers) GCC fed dy's packets
+// to every multiply-add from memory. The first layer (3 channels, 27 taps,
+// 32x32 positions) had its own kernel along rows, each tap's input a packet
+// of the phase-split image: 4 channels x 3 taps, but GCC took the taps from
+// memory in every multiply-add (16 loads per 12 multiply-adds), 1.5x slower
+// than this one (session 11, BM_ConvLayerBackward/0).
+constexpr int kMaxGradTapBlock = 6;
+constexpr int kGradPacketTile = 2;
+// KB taps for CV packets: KB x CV accumulators + CV + 1 registers <= 16
+// (and at most kMaxGradTapBlock).
+constexpr int GradTapBlock(int cv) { return std::min(kMaxGradTapBlock, (16 - 1 - cv) / cv); }
 
 template <typename T, int KB, int CV>
 void ChannelGradTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, const T* dyt,
@@ -806,14 +733,22 @@ void ChannelWeightGradImage(const ConvShape& s, const PaddedTaps& pt, const T* x
   const T* padded = PadPlanes(s, pt, x);
   const T* dyt = TransposeDy(s, dy);
   const int packets = s.out_c / kLanes<T>, K = s.col_rows();
-  for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
-    const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-    for (int t0 = 0; t0 < K; t0 += kGradTapBlock) {
-      WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
-        WithExtent<kGradTapBlock>(std::min(kGradTapBlock, K - t0), [&](auto KB) {
-          ChannelGradTile<T, KB.value, CV.value>(s, pt, padded, dyt, t0, c0, dwt);
+  for (int cv = 0; cv < packets; cv += kGradPacketTile) {
+    const int nv = std::min(kGradPacketTile, packets - cv), c0 = cv * kLanes<T>;
+    // Tap blocks of near-equal extents (27 taps at 6 per block: 6, 6, 5, 5, 5).
+    const int most = GradTapBlock(nv), blocks = (K + most - 1) / most;
+    for (int b = 0, t0 = 0; b < blocks; ++b) {
+      const int kb = K / blocks + (b < K % blocks ? 1 : 0);
+      WithExtent<kGradPacketTile>(nv, [&](auto CV) {
+        WithExtent<kMaxGradTapBlock>(kb, [&](auto KB) {
+          if constexpr (KB.value <= GradTapBlock(CV.value)) {
+            ChannelGradTile<T, KB.value, CV.value>(s, pt, padded, dyt, t0, c0, dwt);
+          } else {
+            BUDVLN_CHECK(false) << KB.value << " taps x " << CV.value << " packets";
+          }
         });
       });
+      t0 += kb;
     }
   }
 }
@@ -966,15 +901,14 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   const int hw = s.out_h() * s.out_w(), K = s.col_rows();
   const int chunks = (N + kGradChunk - 1) / kGradChunk;
   const bool params = dw != nullptr || db != nullptr;
-  // Which kernel computes each part (conv.h): rows of whole packets take the
-  // direct kernels (the weight gradient only up to kDirectGradMaxTaps),
-  // narrow rows with whole packets of channels the channel ones, the rest
-  // im2col's products.
+  // Which kernel computes each part (conv.h): the weight gradient of whole
+  // packets of output channels the channel kernel, the input gradient of
+  // rows of whole packets the direct one, of narrow rows with whole packets
+  // of input channels the channel one; the rest im2col's products.
   const bool rows = ConvForwardIsDirect<T>(s);
-  const bool direct_dw = rows && K <= kDirectGradMaxTaps;
-  const bool channel_dw = !rows && ChannelDirectApplies<T>(s);
+  const bool channel_dw = ChannelDirectApplies<T>(s);
   const bool channel_dx = !rows && ChannelInputGradApplies<T>(s);
-  const bool im2col = (params && !direct_dw && !channel_dw) || (dx && !rows && !channel_dx);
+  const bool im2col = (params && !channel_dw) || (dx && !rows && !channel_dx);
   std::optional<PaddedTaps> taps;  // for channel_dw
   if (channel_dw) taps.emplace(s);
   std::vector<T> wt;  // [k*k, Cout, Cin] for channel_dx
@@ -1000,13 +934,11 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   th.For(chunks, [&](int64_t chunk) {
     T* col = im2col ? ColScratch<T>(size_t(K) * hw) : nullptr;
     T* pw = params ? partials + chunk * part : nullptr;
-    // The chunk's dW^T [K, Cout] on the channel path, its dW by lanes
-    // [Cout * K, lanes] on the direct one.
+    // The chunk's dW^T [K, Cout] on the channel path.
     T* dwt = nullptr;
-    const size_t dwt_size = size_t(K) * s.out_c * (direct_dw ? kLanes<T> : 1);
-    if (params && (channel_dw || direct_dw)) {
-      dwt = Scratch<T>(kGradTSlot, dwt_size);
-      std::fill_n(dwt, dwt_size, T(0));
+    if (params && channel_dw) {
+      dwt = Scratch<T>(kGradTSlot, size_t(K) * s.out_c);
+      std::fill_n(dwt, size_t(K) * s.out_c, T(0));
     }
     const int end = std::min<int>(N, (chunk + 1) * kGradChunk);
     for (int i = chunk * kGradChunk; i < end; ++i) {
@@ -1014,9 +946,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
       const T* xi = x + int64_t{i} * s.in_size();
       if (relu) ReluBackward<T>(s.out_size(), y + int64_t{i} * s.out_size(), dyi);
       if (params) {
-        if (direct_dw) {
-          DirectWeightGradImage(s, xi, dyi, dwt);
-        } else if (channel_dw) {
+        if (channel_dw) {
           ChannelWeightGradImage(s, *taps, xi, dyi, dwt);
         } else {
           Im2Col(s, xi, col);
@@ -1038,12 +968,7 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
         }
       }
     }
-    if (dwt && direct_dw) {
-      using P = Packet<T>;
-      for (int64_t j = 0; j < s.weight_size(); ++j) {
-        pw[j] += Eigen::internal::predux(Eigen::internal::ploadu<P>(dwt + j * kLanes<T>));
-      }
-    } else if (dwt) {
+    if (dwt) {
       for (int co = 0; co < s.out_c; ++co) {
         for (int kk = 0; kk < K; ++kk) pw[int64_t{co} * K + kk] += dwt[int64_t{kk} * s.out_c + co];
       }

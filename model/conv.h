@@ -50,10 +50,11 @@ void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* 
 // dy [N, Cout, Ho, Wo] (overwritten: the ReLU mask is applied in place when
 // relu) -> dx [N, Cin, H, W] (overwritten; null to skip), dw [Cout, Cin*k*k]
 // and db [Cout] accumulated (null when frozen). y is the forward output.
-// Shapes of the row-vectorised forward take direct kernels for dx and (up to
-// 32 taps) dw; narrow rows with whole packets of output (for dw) or input
-// (for dx) channels take kernels vectorised across channels; the rest
-// im2col's products. dw and db are summed per chunk of 32 images, chunks in
+// dw takes a kernel vectorised across output channels whenever they are
+// whole packets (every layer of the default CNN); dx a direct kernel for
+// shapes of the row-vectorised forward, one vectorised across input
+// channels for narrow rows with whole packets of them; the rest im2col's
+// products. dw and db are summed per chunk of 32 images, chunks in
 // order: the same for any thread count.
 template <typename T>
 void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, const T* x,

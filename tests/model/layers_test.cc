@@ -281,9 +281,9 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
 // Shapes whose output rows are 16 wide take the direct convolution (16 is a
 // whole number of packets of doubles and floats on AVX2 and AVX-512): every
 // output against the definition, padding rows and columns included, then the
-// backward pass against finite differences of that forward (with the direct
-// weight gradient where there are at most 32 taps: 3x3 and 1x1 over 3
-// channels, 5x5 over one, which tiles its taps 3 + 2; im2col's otherwise).
+// backward pass against finite differences of that forward (the direct
+// input gradient; the weight gradient of 8 channels takes the channel
+// kernel where they are whole packets, im2col's product on AVX-512).
 TEST(ConvTest, DirectConvolutionMatchesTheDefinitionAndItsGradient) {
   Rng rng(9);
   struct Case {
@@ -321,19 +321,23 @@ TEST(ConvTest, ChannelDirectConvolutionMatchesTheDefinitionAndItsGradient) {
                                                        {16, 9, 6, 3, 2, 1},
                                                        {16, 7, 5, 3, 2, 1},
                                                        {16, 5, 6, 5, 2, 2}}) {
-    ConvShape s;
-    s.in_c = in_c, s.in_h = in_h, s.in_w = in_w, s.out_c = 16;
-    s.kernel = kernel, s.stride = stride, s.pad = pad;
-    ASSERT_NE(s.out_w() % 8, 0);
-    // (The 16-channel shapes are never the row path, whatever the packet width.)
-    if (in_c == 16) {
-      ASSERT_FALSE(ConvForwardIsDirect<double>(s));
+    // 16 output channels: tiles of 2 packets (and 4 of doubles on AVX2); 4:
+    // of one packet of doubles on AVX2 (im2col's path on AVX-512).
+    for (int out_c : {16, 4}) {
+      ConvShape s;
+      s.in_c = in_c, s.in_h = in_h, s.in_w = in_w, s.out_c = out_c;
+      s.kernel = kernel, s.stride = stride, s.pad = pad;
+      ASSERT_NE(s.out_w() % 8, 0);
+      // (The 16-channel shapes are never the row path, whatever the packet width.)
+      if (in_c == 16) {
+        ASSERT_FALSE(ConvForwardIsDirect<double>(s));
+      }
+      const int N = 2;
+      auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
+      auto x = RandomVector(&rng, N * s.in_size()), R = RandomVector(&rng, N * s.out_size());
+      ExpectConvMatchesDefinition(s, N, w, b, x);
+      ExpectConvGradients("channel conv", s, N, w, b, x, R);
     }
-    const int N = 2;
-    auto w = RandomVector(&rng, s.weight_size()), b = RandomVector(&rng, s.out_c);
-    auto x = RandomVector(&rng, N * s.in_size()), R = RandomVector(&rng, N * s.out_size());
-    ExpectConvMatchesDefinition(s, N, w, b, x);
-    ExpectConvGradients("channel conv", s, N, w, b, x, R);
   }
 }
 
