@@ -31,6 +31,18 @@ using testing::RunShell;
 
 class TrainTest : public RunTest {
  protected:
+  // A pretraining-only run of `updates` IL updates of 4 demonstrations over
+  // the memory transport (one actor thread of 4 envs), evaluated on 4
+  // val_unseen episodes; `actors` and `learner` are more keys of those
+  // sections (YAML flow style, e.g. ", heartbeat_seconds: 0.2").
+  fs::path WritePretrainConfig(int updates, const std::string& actors = "",
+                               const std::string& learner = "") {
+    std::string body = "transport: {backend: memory}\n";
+    body += "actors: {in_process: 1, envs: 4" + actors + "}\n";
+    body += "pretrain: {updates: " + std::to_string(updates) + ", instructions_per_update: 4}\n";
+    body += "learner: {updates: 0" + learner + "}\n";
+    return WriteConfig("eval_splits: [val_unseen], eval_max_episodes: 4", body);
+  }
   void ExpectKilledRunEndsLikeTheWholeOne(const std::string& body,
                                           const std::vector<std::string>& files);
 };
@@ -246,11 +258,7 @@ TEST_F(TrainTest, DaggerAggregatesItsIterationsWithinTheMemoryBudget) {
 }
 
 TEST_F(TrainTest, APretrainedCheckpointIsASharedStart) {
-  const fs::path config = WriteConfig("eval_splits: [val_unseen], eval_max_episodes: 4",
-                                      "transport: {backend: memory}\n"
-                                      "actors: {in_process: 1, envs: 4}\n"
-                                      "pretrain: {updates: 6, instructions_per_update: 4}\n"
-                                      "learner: {updates: 0}\n");
+  const fs::path config = WritePretrainConfig(6);
   auto r = RunBudvln("train --config " + config.string() + " --set run.name=a");
   ASSERT_EQ(r.code, 0) << r.err;
   const fs::path a = runs_.path() / "a", b = runs_.path() / "b";
@@ -297,11 +305,7 @@ TEST_F(TrainTest, AnInstructionBlindRunIsTheSameWhateverTheWords) {
     }
     env::WriteDataset(d, other.path().string());
   }
-  const fs::path config = WriteConfig("eval_splits: [val_unseen], eval_max_episodes: 4",
-                                      "transport: {backend: memory}\n"
-                                      "actors: {in_process: 1, envs: 4}\n"
-                                      "pretrain: {updates: 4, instructions_per_update: 4}\n"
-                                      "learner: {updates: 0}\n");
+  const fs::path config = WritePretrainConfig(4);
   auto run = [&](const std::string& name, const std::string& blind, const fs::path& data) {
     const auto r =
         RunBudvln("train --config " + config.string() + " --set run.name=" + name +
@@ -336,12 +340,8 @@ TEST_F(TrainTest, AnInstructionBlindRunIsTheSameWhateverTheWords) {
 // does not count against its in-process actors. It ends as the run never
 // stopped.
 TEST_F(TrainTest, ARunStoppedAndContinuedCarriesOn) {
-  const fs::path config = WriteConfig("eval_splits: [val_unseen], eval_max_episodes: 4",
-                                      "transport: {backend: memory}\n"
-                                      "actors: {in_process: 1, envs: 4, heartbeat_seconds: 0.2}\n"
-                                      "pretrain: {updates: 30, instructions_per_update: 4}\n"
-                                      "learner: {updates: 0, actor_timeout_seconds: 0.5, "
-                                      "wait_for_actors_seconds: 1}\n");
+  const fs::path config = WritePretrainConfig(
+      30, ", heartbeat_seconds: 0.2", ", actor_timeout_seconds: 0.5, wait_for_actors_seconds: 1");
   auto r = RunBudvln("train --config " + config.string() + " --set run.name=whole");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string bin = (testing::BinaryDir() / "budvln").string();
