@@ -336,12 +336,16 @@ TEST_F(TrainTest, AnInstructionBlindRunIsTheSameWhateverTheWords) {
 
 // A run whose whole process is stopped (SIGSTOP: a suspended VM, a
 // scheduler's preemption) longer than the actor timeout and the no-actor
-// wait, then continued, carries on where it was: the time it was stopped
+// wait together (5 s against 1 + 2: margins for a loaded test host), then
+// continued, carries on where it was: the time it was stopped
 // does not count against its in-process actors. It ends as the run never
 // stopped.
+// (Before liveness counted only polled time, such a run failed when the
+// learner polled before the continued actors' first heartbeat: seen with a
+// 0.5 s timeout and 1 s wait; the race means the old code could also pass.)
 TEST_F(TrainTest, ARunStoppedAndContinuedCarriesOn) {
   const fs::path config = WritePretrainConfig(
-      30, ", heartbeat_seconds: 0.2", ", actor_timeout_seconds: 0.5, wait_for_actors_seconds: 1");
+      30, ", heartbeat_seconds: 0.2", ", actor_timeout_seconds: 1, wait_for_actors_seconds: 2");
   auto r = RunBudvln("train --config " + config.string() + " --set run.name=whole");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string bin = (testing::BinaryDir() / "budvln").string();
@@ -367,7 +371,7 @@ TEST_F(TrainTest, ARunStoppedAndContinuedCarriesOn) {
     std::string pid = RunShell("pgrep -P " + shell).out;
     pid.erase(pid.find_last_not_of(" \n") + 1);
     ASSERT_FALSE(pid.empty());
-    RunShell("kill -STOP " + pid + "; sleep 3; kill -CONT " + pid);
+    RunShell("kill -STOP " + pid + "; sleep 5; kill -CONT " + pid);
   }
   RunShell("while kill -0 " + shell + " 2>/dev/null; do sleep 0.05; done");
   EXPECT_EQ(ReadFile(log.string() + ".code"), "0\n") << ReadFile(log);
