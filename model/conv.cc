@@ -587,6 +587,19 @@ void ChannelTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, cons
   }
 }
 
+// f(first, extent) over blocks covering [0, n) in order, as few as blocks
+// of at most `most` allow and of near-equal extents (16 at 3 per block: 3,
+// 3, 3, 3, 2, 2, not a last block of one).
+template <typename F>
+void ForEvenBlocks(int n, int most, F&& f) {
+  const int blocks = (n + most - 1) / most;
+  for (int b = 0, first = 0; b < blocks; ++b) {
+    const int extent = n / blocks + (b < n % blocks ? 1 : 0);
+    f(first, extent);
+    first += extent;
+  }
+}
+
 // The channel kernels' tiles over `positions` positions x `packets` packets
 // of channels, channel packets outer: f(PB, CV, p0, c0) with the tile's
 // extents as std::integral_constant (PB x CV <= kChannelAccumulators), its
@@ -595,12 +608,8 @@ template <typename T, int Accumulators = kChannelAccumulators, typename F>
 void ForChannelTiles(int positions, int packets, F&& f) {
   for (int cv = 0; cv < packets; cv += kChannelPacketTile) {
     const int nv = std::min(kChannelPacketTile, packets - cv), c0 = cv * kLanes<T>;
-    // Position tiles of near-equal extents (16 positions at 3 per tile:
-    // 3, 3, 3, 3, 2, 2, not a last tile of one).
     const int most = std::min(kChannelPositionTile, Accumulators / nv);
-    const int tiles = (positions + most - 1) / most;
-    for (int t = 0, p0 = 0; t < tiles; ++t) {
-      const int pb = positions / tiles + (t < positions % tiles ? 1 : 0);
+    ForEvenBlocks(positions, most, [&](int p0, int pb) {
       WithExtent<kChannelPacketTile>(nv, [&](auto CV) {
         WithExtent<kChannelPositionTile>(pb, [&](auto PB) {
           if constexpr (PB.value * CV.value <= Accumulators) {
@@ -610,8 +619,7 @@ void ForChannelTiles(int positions, int packets, F&& f) {
           }
         });
       });
-      p0 += pb;
-    }
+    });
   }
 }
 
@@ -654,11 +662,10 @@ void ChannelDirectImage(const ConvShape& s, const PaddedTaps& pt, const T* wt, c
 // of the phase-split image: 4 channels x 3 taps, but GCC took the taps from
 // memory in every multiply-add (16 loads per 12 multiply-adds), 1.5x slower
 // than this one (session 11, BM_ConvLayerBackward/0).
-constexpr int kMaxGradTapBlock = 6;
-constexpr int kGradPacketTile = 2;
-// KB taps for CV packets: KB x CV accumulators + CV + 1 registers <= 16
-// (and at most kMaxGradTapBlock).
-constexpr int GradTapBlock(int cv) { return std::min(kMaxGradTapBlock, (16 - 1 - cv) / cv); }
+constexpr int kGradPacketTile = 2;  // CV <= 2 packets of output channels
+constexpr int kGradTapBlock = 6;    // KB <= 6 taps
+static_assert(kGradTapBlock * kGradPacketTile + kGradPacketTile + 1 <= 16,
+              "a weight-gradient tile must fit the 16 AVX2 registers");
 
 template <typename T, int KB, int CV>
 void ChannelGradTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, const T* dyt,
@@ -735,21 +742,14 @@ void ChannelWeightGradImage(const ConvShape& s, const PaddedTaps& pt, const T* x
   const int packets = s.out_c / kLanes<T>, K = s.col_rows();
   for (int cv = 0; cv < packets; cv += kGradPacketTile) {
     const int nv = std::min(kGradPacketTile, packets - cv), c0 = cv * kLanes<T>;
-    // Tap blocks of near-equal extents (27 taps at 6 per block: 6, 6, 5, 5, 5).
-    const int most = GradTapBlock(nv), blocks = (K + most - 1) / most;
-    for (int b = 0, t0 = 0; b < blocks; ++b) {
-      const int kb = K / blocks + (b < K % blocks ? 1 : 0);
+    // Tap blocks of near-equal extents (27 taps: 6, 6, 5, 5, 5).
+    ForEvenBlocks(K, kGradTapBlock, [&](int t0, int kb) {
       WithExtent<kGradPacketTile>(nv, [&](auto CV) {
-        WithExtent<kMaxGradTapBlock>(kb, [&](auto KB) {
-          if constexpr (KB.value <= GradTapBlock(CV.value)) {
-            ChannelGradTile<T, KB.value, CV.value>(s, pt, padded, dyt, t0, c0, dwt);
-          } else {
-            BUDVLN_CHECK(false) << KB.value << " taps x " << CV.value << " packets";
-          }
+        WithExtent<kGradTapBlock>(kb, [&](auto KB) {
+          ChannelGradTile<T, KB.value, CV.value>(s, pt, padded, dyt, t0, c0, dwt);
         });
       });
-      t0 += kb;
-    }
+    });
   }
 }
 
