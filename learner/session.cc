@@ -115,6 +115,16 @@ const config::Section<PretrainConfig>& PretrainConfigSection() {
   return *section;
 }
 
+namespace {
+// The names of the Blind values, the choices of data.eval_blind and
+// data.train_blind.
+std::vector<std::string> BlindChoices() {
+  std::vector<std::string> names;
+  for (int b = 0; b < kNumBlinds; ++b) names.push_back(BlindName(static_cast<Blind>(b)));
+  return names;
+}
+}  // namespace
+
 const config::Section<DataConfig>& DataConfigSection() {
   using C = DataConfig;
   static const auto* section =
@@ -130,11 +140,11 @@ const config::Section<DataConfig>& DataConfigSection() {
            .Key("eval_blind", &C::eval_blind,
                 "Evaluate without the instruction (every word unknown) or without vision (grey "
                 "frames), to measure what the agent relies on (none, instruction, vision)",
-                {.choices = {"none", "instruction", "vision"}})
+                {.choices = BlindChoices()})
            .Key("train_blind", &C::train_blind,
                 "Train (and evaluate) without the instruction or without vision: a unimodal "
                 "baseline (none, instruction, vision)",
-                {.choices = {"none", "instruction", "vision"}});
+                {.choices = BlindChoices()});
   return *section;
 }
 
@@ -166,8 +176,9 @@ const env::Dataset& TrainingSession::dataset(const std::string& split) {
     // The learner reads instructions only to train on them (Tokens()); the
     // actors hide their own copies by the tasks' `blind`.
     if (TrainBlind() == Blind::kInstruction) {
-      for (Episode& e : it->second.episodes)
+      for (Episode& e : it->second.episodes) {
         e.instruction_tokens = env::HideWords(e.instruction_tokens);
+      }
     }
   }
   return it->second;
