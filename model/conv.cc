@@ -42,12 +42,32 @@ struct PhaseLayout {
 
 // Per-thread grow-only buffers, by use (a slot is never held by two users
 // at once; the backward pass's channel path holds the last three while the
-// split is rebuilt per image).
-enum ScratchSlot { kSplitSlot, kDyTSlot, kGradTSlot, kDxTSlot, kScratchSlots };
+// image is padded again per image).
+enum ScratchSlot { kSplitGradSlot, kDyTSlot, kGradTSlot, kDxTSlot, kScratchSlots };
 template <typename T>
 T* Scratch(int slot, size_t n) {
   thread_local std::vector<T> buf[kScratchSlots];
   if (buf[slot].size() < n) buf[slot].resize(n);
+  return buf[slot].data();
+}
+
+// Per-thread buffers of an image laid out with zero padding (the phase
+// split's margins and zero row, the padded planes' borders), by use. A
+// buffer is zeroed only when the shape differs from the one it was last
+// zeroed for: every image of one shape writes the same data runs in full
+// and never the padding, so a thread's next image of that shape (the rest
+// of the batch) finds the zeros in place (a fill of the whole buffer per
+// image wrote more than the split's copy of the data).
+enum PaddedSlot { kSplitPadded, kPlanesPadded, kPaddedSlots };
+template <typename T>
+T* ZeroPadded(int slot, size_t n, const ConvShape& s) {
+  thread_local std::vector<T> buf[kPaddedSlots];
+  thread_local std::optional<ConvShape> zeroed_for[kPaddedSlots];
+  if (buf[slot].size() < n || zeroed_for[slot] != s) {
+    if (buf[slot].size() < n) buf[slot].resize(n);
+    std::fill_n(buf[slot].data(), n, T(0));
+    zeroed_for[slot] = s;
+  }
   return buf[slot].data();
 }
 
@@ -89,10 +109,7 @@ template <typename T>
 const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
   const int st = s.stride;
   const int64_t rows = int64_t{s.in_c} * s.in_h;
-  T* split = Scratch<T>(kSplitSlot, size_t(rows + 1) * pl.row());
-  // The margins by one fill of the whole buffer (a fill per margin, four per
-  // row, cost more than the copy).
-  std::fill_n(split, (rows + 1) * pl.row(), T(0));
+  T* split = ZeroPadded<T>(kSplitPadded, size_t(rows + 1) * pl.row(), s);
   if (st == 2) {
     WithWidth<8, 16, 32, 64>(s.in_w,
                              [&](auto W) { SplitRowsStride2<T, W.value>(s, pl, x, rows, split); });
@@ -233,9 +250,21 @@ void WithExtent(int n, F&& f) {
   (std::make_integer_sequence<int, Max>{});
 }
 
+// f(first, extent) over blocks covering [0, n) in order, as few as blocks
+// of at most `most` allow and of near-equal extents (16 at 3 per block: 3,
+// 3, 3, 3, 2, 2, not a last block of one).
+template <typename F>
+void ForEvenBlocks(int n, int most, F&& f) {
+  const int blocks = (n + most - 1) / most;
+  for (int b = 0, first = 0; b < blocks; ++b) {
+    const int extent = n / blocks + (b < n % blocks ? 1 : 0);
+    f(first, extent);
+    first += extent;
+  }
+}
+
 constexpr int kMaxChannelTile = 6;  // CB x NV <= 12 accumulators (16 AVX2 registers)
 constexpr int kMaxPacketTile = 2;
-constexpr int kDownRowsTile = 3, kDownRowsChannels = 4;
 
 // What every tile of one image reads: the split input, and per tap the
 // offset of its run inside a split row.
@@ -252,44 +281,59 @@ struct DirectInput {
 // Channels co0 .. co0 + CB of NV packets of outputs of one image: packet v
 // starts at output (oy, ox0) + v * step, step being one packet along the row
 // or, for rows of one packet, one output row (a tile of NV rows). Every tap
-// is summed, in (c, ky, kx) order: a kernel row outside the image reads the
-// split's zero row (its products add exact zeros), so padding rows need no
-// tile of their own. w and b point at channel co0; y at channel co0 of the
-// image's output.
+// is summed, in (c, ky, kx) order. `rows` is the image's row table for
+// output row oy (RowTable): rows[v * R + c * k + ky] is the split row that
+// kernel row (c, ky) of packet v's output row reads, the zero row when it
+// lies in the padding (its products add exact zeros), so padding rows need
+// no tile of their own; along a row every packet reads rows[c * k + ky].
+// One loop over the R = Cin * k kernel rows, the k taps of a row unrolled
+// when k is a compile-time KX (the default 3: 12 multiply-adds, NV input
+// loads and CB weight broadcasts per tap, nothing else), the run-time
+// kernel size otherwise (KX = 0). KK > 0 is the weight row's length K =
+// Cin * k * k at compile time (the default CNN's three row-vectorised
+// layers): every broadcast is then one base pointer and a constant offset
+// and the loop over the kernel rows has a constant count (with a run-time
+// K, GCC kept an index register per channel and spilled the tap offsets;
+// docs/benchmarks.md, session 12, has the measurements). w and b point at
+// channel co0; y at channel co0 of the image's output.
 enum class Step { kAlongRow, kDownRows };
-template <typename T, int CB, int NV, Step step>
-void DirectTile(const DirectInput<T>& in, const T* w, const T* b, int oy, int ox0, T* y,
-                bool relu) {
+template <typename T, int CB, int NV, Step step, int KX, int KK>
+void DirectTile(const DirectInput<T>& in, const T* const* rows, const T* w, const T* b, int oy,
+                int ox0, T* y, bool relu) {
+  static_assert(KK == 0 || (KX > 0 && KK % (KX * KX) == 0), "a compile-time K needs k");
   using P = Packet<T>;
   namespace ei = Eigen::internal;
   constexpr int L = kLanes<T>;
   constexpr bool kDown = step == Step::kDownRows;
   const ConvShape& s = in.s;
-  const int k = s.kernel, K = s.col_rows(), wo = s.out_w(), hw = s.out_h() * wo;
+  const int k = KX > 0 ? KX : s.kernel, K = KK > 0 ? KK : s.col_rows();
+  const int wo = s.out_w(), hw = s.out_h() * wo;
+  const int R = KK > 0 ? KK / KX : s.in_c * k;
   const int64_t out_step = kDown ? wo : L;
+  // Tap (0, kx)'s offset within a split row, + ox0 (+ the packet's place
+  // along the row).
+  int64_t at[KX > 0 ? KX : 1][NV];
+  const auto offset = [&](int kx, int v) { return in.at[kx] + ox0 + (kDown ? 0 : v * L); };
+  if constexpr (KX > 0) {
+    for (int kx = 0; kx < KX; ++kx) {
+      for (int v = 0; v < NV; ++v) at[kx][v] = offset(kx, v);
+    }
+  }
   P acc[CB][NV];
   for (int j = 0; j < CB; ++j) {
     for (int v = 0; v < NV; ++v) acc[j][v] = ei::pset1<P>(T(0));
   }
-  for (int c = 0; c < s.in_c; ++c) {
-    for (int ky = 0; ky < k; ++ky) {
-      // Packet v's input row: output row oy (+ v down rows), kernel row ky.
-      const T* row[NV];
+  for (int r = 0; r < R; ++r) {
+    const T* wr = w + int64_t{r} * k;  // channel j's weight of tap (r, kx): wr[j * K + kx]
+    for (int kx = 0; kx < k; ++kx) {
+      P xv[NV];
       for (int v = 0; v < NV; ++v) {
-        const int iy = (oy + (kDown ? v : 0)) * s.stride - s.pad + ky;
-        row[v] = (iy >= 0 && iy < s.in_h ? in.split + (int64_t{c} * s.in_h + iy) * in.row
-                                         : in.zero_row) +
-                 ox0 + (kDown ? 0 : v * L);
+        const T* row = rows[kDown ? v * R + r : r];
+        xv[v] = ei::ploadu<P>(row + (KX > 0 ? at[kx][v] : offset(kx, v)));
       }
-      const int tap0 = (c * k + ky) * k;
-      for (int kx = 0; kx < k; ++kx) {
-        const int64_t at = in.at[kx];  // tap (0, kx): its offset within a split row
-        P xv[NV];
-        for (int v = 0; v < NV; ++v) xv[v] = ei::ploadu<P>(row[v] + at);
-        for (int j = 0; j < CB; ++j) {
-          const P wv = ei::pset1<P>(w[j * K + tap0 + kx]);
-          for (int v = 0; v < NV; ++v) acc[j][v] = ei::pmadd(xv[v], wv, acc[j][v]);
-        }
+      for (int j = 0; j < CB; ++j) {
+        const P wv = ei::pset1<P>(wr[int64_t{j} * K + kx]);
+        for (int v = 0; v < NV; ++v) acc[j][v] = ei::pmadd(xv[v], wv, acc[j][v]);
       }
     }
   }
@@ -304,13 +348,23 @@ void DirectTile(const DirectInput<T>& in, const T* w, const T* b, int oy, int ox
   }
 }
 
-// cb channels, 1 <= cb <= MaxCB (the caller's channel tile: only extents it
-// can ask for are instantiated).
-template <typename T, int NV, Step step, int MaxCB = kMaxChannelTile>
-void DirectTileChannels(int cb, const DirectInput<T>& in, const T* w, const T* b, int oy, int ox0,
-                        T* y, bool relu) {
-  WithExtent<MaxCB>(cb, [&](auto CB) {
-    DirectTile<T, decltype(CB)::value, NV, step>(in, w, b, oy, ox0, y, relu);
+// cb channels, 1 <= cb <= kMaxChannelTile; 3 taps per kernel row unrolled, and in
+// single precision the default CNN's weight-row lengths at compile time.
+template <typename T, int NV, Step step>
+void DirectTileChannels(int cb, const DirectInput<T>& in, const T* const* rows, const T* w,
+                        const T* b, int oy, int ox0, T* y, bool relu) {
+  WithExtent<kMaxChannelTile>(cb, [&](auto CB) {
+    const auto tile = [&](auto KX, auto KK) {
+      DirectTile<T, CB.value, NV, step, KX.value, KK.value>(in, rows, w, b, oy, ox0, y, relu);
+    };
+    using Zero = std::integral_constant<int, 0>;
+    using Three = std::integral_constant<int, 3>;
+    if (in.s.kernel != 3) return tile(Zero{}, Zero{});
+    if constexpr (std::is_same_v<T, float>) {
+      WithWidth<27, 144, 288>(in.s.col_rows(), [&](auto KK) { tile(Three{}, KK); });
+    } else {
+      tile(Three{}, Zero{});
+    }
   });
 }
 
@@ -334,37 +388,64 @@ DirectInput<T> SplitForDirect(const ConvShape& s, const T* x) {
                         split + int64_t{s.in_c} * s.in_h * pl.row()};
 }
 
-// One image: x [Cin, H, W] -> y [Cout, Ho, Wo].
+// The split rows that output rows oy .. oy + n read, n <= kMaxPacketTile:
+// table[v * R + c * k + ky] for output row oy + v (R = Cin * k), the zero
+// row for a kernel row in the padding (the tap offsets, DirectInput::at,
+// count from kernel row 0).
+template <typename T>
+void RowTable(const DirectInput<T>& in, int oy, int n, const T** table) {
+  const ConvShape& s = in.s;
+  const int R = s.in_c * s.kernel;
+  for (int v = 0; v < n; ++v) {
+    for (int c = 0; c < s.in_c; ++c) {
+      for (int ky = 0; ky < s.kernel; ++ky) {
+        const int iy = (oy + v) * s.stride - s.pad + ky;
+        table[v * R + c * s.kernel + ky] =
+            iy >= 0 && iy < s.in_h ? in.split + (int64_t{c} * s.in_h + iy) * in.row : in.zero_row;
+      }
+    }
+  }
+}
+
+// One image: x [Cin, H, W] -> y [Cout, Ho, Wo]. Output rows outer (a row
+// table per row, or per two rows of one packet), channel tiles inner, of
+// near-equal extents (32 channels: 6, 6, 5, 5, 5, 5, not five of 6 and a
+// tile of 2 with a third of the accumulators). Rows of one packet (the
+// 8-wide layer) take tiles of two rows, so every tile has the same 2
+// packets x 6 channels: tiles of 3 rows x 4 channels (12 accumulators, 3
+// inputs and a weight: all 16 registers) had GCC fold every input into
+// each of its 4 multiply-adds as a memory operand (16 loads per 12):
+// slower than the kernel before the row tables (0.67-0.95x, paired by
+// bench/ab/conv_ab.sh; docs/benchmarks.md, session 12).
 template <typename T>
 void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
   const DirectInput<T> in = SplitForDirect(s, x);
-  const int packets = s.out_w() / kLanes<T>, K = s.col_rows();
-  // Rows of one packet: tiles of kDownRowsTile rows x kDownRowsChannels
-  // channels (3 x 4: 3 input and 4 weight loads per 12 multiply-adds).
-  const int tile_c = packets == 1 ? kDownRowsChannels : kMaxChannelTile;
-  for (int co = 0; co < s.out_c; co += tile_c) {
-    const int cb = std::min(tile_c, s.out_c - co);
-    const T* wc = w + int64_t{co} * K;
-    T* yc = y + int64_t{co} * s.out_h() * s.out_w();
-    for (int oy = 0; oy < s.out_h(); ++oy) {
-      if (packets == 1) {
-        const int rows = std::min(kDownRowsTile, s.out_h() - oy);
-        WithExtent<kDownRowsTile>(rows, [&](auto NV) {
-          DirectTileChannels<T, NV.value, Step::kDownRows, kDownRowsChannels>(cb, in, wc, b + co,
-                                                                              oy, 0, yc, relu);
-        });
-        oy += rows - 1;
-        continue;
+  const int packets = s.out_w() / kLanes<T>, K = s.col_rows(), hw = s.out_h() * s.out_w();
+  const bool down = packets == 1;
+  thread_local std::vector<const T*> table;
+  table.resize(size_t(kMaxPacketTile) * s.in_c * s.kernel);
+  for (int oy = 0; oy < s.out_h();) {
+    const int n = down ? std::min(kMaxPacketTile, s.out_h() - oy) : 1;
+    RowTable(in, oy, n, table.data());
+    ForEvenBlocks(s.out_c, kMaxChannelTile, [&](int co, int cb) {
+      const T* wc = w + int64_t{co} * K;
+      T* yc = y + int64_t{co} * hw;
+      if (n == kMaxPacketTile) {  // two rows of one packet
+        DirectTileChannels<T, kMaxPacketTile, Step::kDownRows>(cb, in, table.data(), wc, b + co, oy,
+                                                               0, yc, relu);
+        return;
       }
-      int v = 0;
+      int v = 0;  // (a last row of one packet: the loop below, once)
       for (; v + kMaxPacketTile <= packets; v += kMaxPacketTile) {
-        DirectTileChannels<T, kMaxPacketTile, Step::kAlongRow>(cb, in, wc, b + co, oy,
+        DirectTileChannels<T, kMaxPacketTile, Step::kAlongRow>(cb, in, table.data(), wc, b + co, oy,
                                                                v * kLanes<T>, yc, relu);
       }
       if (v < packets) {
-        DirectTileChannels<T, 1, Step::kAlongRow>(cb, in, wc, b + co, oy, v * kLanes<T>, yc, relu);
+        DirectTileChannels<T, 1, Step::kAlongRow>(cb, in, table.data(), wc, b + co, oy,
+                                                  v * kLanes<T>, yc, relu);
       }
-    }
+    });
+    oy += n;
   }
 }
 
@@ -427,7 +508,7 @@ template <typename T>
 void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
   const PhaseLayout pl(s);
   const int64_t rows = int64_t{s.in_c} * s.in_h;
-  T* dsplit = Scratch<T>(kSplitSlot, size_t(rows) * pl.row());
+  T* dsplit = Scratch<T>(kSplitGradSlot, size_t(rows) * pl.row());
   std::fill_n(dsplit, rows * pl.row(), T(0));
   const DirectInput<T> g{s, dsplit, pl.row(), TapOffsets(s, pl)};
   const int packets = s.out_w() / kLanes<T>;
@@ -531,8 +612,7 @@ struct PaddedTaps {
 template <typename T>
 const T* PadPlanes(const ConvShape& s, const PaddedTaps& pt, const T* x) {
   const int64_t plane = int64_t{pt.hp} * pt.wp;
-  T* padded = Scratch<T>(kSplitSlot, size_t(s.in_c) * plane);
-  std::fill_n(padded, s.in_c * plane, T(0));
+  T* padded = ZeroPadded<T>(kPlanesPadded, size_t(s.in_c) * plane, s);
   for (int c = 0; c < s.in_c; ++c) {
     for (int iy = 0; iy < s.in_h; ++iy) {
       // A loop, not std::copy_n: a call to memmove per 8-wide row cost more.
@@ -584,19 +664,6 @@ void ChannelTile(const ConvShape& s, const PaddedTaps& pt, const T* padded, cons
       ei::pstoreu(lanes, out);
       for (int l = 0; l < L; ++l) y[int64_t{c0 + v * L + l} * hw + p0 + p] = lanes[l];
     }
-  }
-}
-
-// f(first, extent) over blocks covering [0, n) in order, as few as blocks
-// of at most `most` allow and of near-equal extents (16 at 3 per block: 3,
-// 3, 3, 3, 2, 2, not a last block of one).
-template <typename F>
-void ForEvenBlocks(int n, int most, F&& f) {
-  const int blocks = (n + most - 1) / most;
-  for (int b = 0, first = 0; b < blocks; ++b) {
-    const int extent = n / blocks + (b < n % blocks ? 1 : 0);
-    f(first, extent);
-    first += extent;
   }
 }
 

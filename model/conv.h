@@ -25,6 +25,7 @@ struct ConvShape {
   int64_t weight_size() const { return int64_t{out_c} * col_rows(); }
   // Multiply-adds of one image's forward pass.
   int64_t macs() const { return weight_size() * out_h() * out_w(); }
+  bool operator==(const ConvShape&) const = default;
 };
 
 // x [N, Cin, H, W] -> y [N, Cout, Ho, Wo]; w [Cout, Cin, k, k], b [Cout].
