@@ -31,7 +31,12 @@ LearnerLoop::LearnerLoop(transport::Transport* transport, const LoopOptions& opt
       weights_(transport->MakeWriter<Weights>()),
       control_(transport->MakeWriter<Control>()),
       rollouts_(transport->MakeReader<Rollout>()),
-      status_(transport->MakeReader<Status>()) {}
+      status_(transport->MakeReader<Status>()),
+      last_log_(Now()) {}
+
+Clock::time_point LearnerLoop::Now() const {
+  return options_.clock ? options_.clock() : Clock::now();
+}
 
 transport::RejectCounts LearnerLoop::bad_samples() const {
   return transport::SumRejected({rollouts_->stats(), status_->stats()});
@@ -50,9 +55,8 @@ void LearnerLoop::Publish(const model::Policy& policy, uint64_t version) {
   rollouts_->set_max_policy_version(version);
 }
 
-Clock::duration LearnerLoop::PollStatus() {
+Clock::duration LearnerLoop::PollStatus(Clock::time_point now) {
   Status s;
-  const auto now = Clock::now();
   Clock::duration unpolled{0};
   if (last_poll_ != Clock::time_point{} && now - last_poll_ > kUnpolled) {
     unpolled = now - last_poll_;
@@ -175,27 +179,29 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
   std::vector<bool> have(tasks.size(), false);
   std::deque<Task> unsent(tasks.begin(), tasks.end());
   size_t done = 0;
-  auto last_alive = Clock::now();
-  auto last_progress = Clock::now();
+  auto last_alive = Now();
+  auto last_progress = last_alive;
   Rollout r;
   while (done < tasks.size()) {
     if (options_.stop_requested && options_.stop_requested->load()) throw Interrupted();
+    // One reading of the clock per pass: a pause that falls anywhere in a
+    // pass is seen by the next pass's poll, before any deadline is judged.
+    const auto now = Now();
     // Of a gap in polling, only what came after last_alive was counted.
-    const auto unpolled = PollStatus();
-    last_alive += std::min(unpolled, Clock::now() - last_alive);
+    const auto unpolled = PollStatus(now);
+    last_alive += std::min(unpolled, now - last_alive);
     // Tasks held by actors that are gone go out again now, not at lease end.
     for (auto a = assigned_.begin(); a != assigned_.end();) {
       if (actors_.count(a->second) != 0) {
         ++a;
         continue;
       }
-      if (auto t = scheduler->Reissue(a->first, Clock::now())) {
+      if (auto t = scheduler->Reissue(a->first, now)) {
         unsent.push_back(*t);
         ++resent_;
       }
       a = assigned_.erase(a);
     }
-    const auto now = Clock::now();
     if (!actors_.empty()) last_alive = now;
     if (options_.wait_for_actors_seconds > 0 &&
         now - last_alive > Seconds(options_.wait_for_actors_seconds)) {
@@ -210,7 +216,7 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
         LogActors();
       }
     }
-    for (const Task& t : scheduler->Expired(Clock::now())) {
+    for (const Task& t : scheduler->Expired(now)) {
       auto a = assigned_.find(t.task_id);
       if (a != assigned_.end()) {
         auto live = actors_.find(a->second);
@@ -245,7 +251,7 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
     have[it->second] = true;
     out[it->second] = std::move(r);
     ++done;
-    last_progress = Clock::now();
+    last_progress = now;
     if (on_progress) on_progress(done, tasks.size());
   }
   return out;

@@ -64,6 +64,10 @@ struct LoopOptions {
   double republish_seconds = 5;         // a round without progress re-sends the weights
   // When set and true, Round() throws Interrupted (Ctrl-C). Not owned.
   const std::atomic<bool>* stop_requested = nullptr;
+  // The loop's time for heartbeats, leases and the no-actor wait; empty:
+  // std::chrono::steady_clock::now. Tests pass a clock they move by hand
+  // (a pause of the process is a jump of it). Called on the loop's thread.
+  std::function<std::chrono::steady_clock::time_point()> clock;
 };
 
 // Round() was interrupted by LoopOptions::stop_requested; nothing of the
@@ -118,10 +122,11 @@ class LearnerLoop {
   transport::RejectCounts bad_samples() const;
 
  private:
-  // Reads heartbeats and drops actors past their deadline; returns the gap
-  // since the previous poll when it exceeded kUnpolled (every deadline has
-  // been moved by it), else zero.
-  std::chrono::steady_clock::duration PollStatus();
+  std::chrono::steady_clock::time_point Now() const;
+  // Reads heartbeats and drops actors past their deadline at `now`; returns
+  // the gap since the previous poll when it exceeded kUnpolled (every
+  // deadline has been moved by it), else zero.
+  std::chrono::steady_clock::duration PollStatus(std::chrono::steady_clock::time_point now);
   uint64_t NextControlSequence();
   void Accumulate(const Status& s);
   bool Dispatch(Task* task);  // false: no actor with a free slot
@@ -141,7 +146,7 @@ class LearnerLoop {
   uint64_t resent_ = 0;
   std::vector<double> latencies_;
   uint64_t control_sequence_ = 0;
-  std::chrono::steady_clock::time_point last_log_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_log_;     // Now() at construction
   std::chrono::steady_clock::time_point last_poll_{};  // none yet
 };
 

@@ -6,8 +6,10 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -156,26 +158,63 @@ class DistributedTest : public RunTest {
   }
 };
 
+// The Fast DDS shared-memory files that `pids` map, sampled every 50 ms
+// while the object lives: what those processes created, whatever other
+// tests on the host (which kill processes, leaving files until they clean
+// up) do meanwhile.
+class ShmSampler {
+ public:
+  explicit ShmSampler(std::vector<pid_t> pids)
+      : thread_([this, pids = std::move(pids)] {
+          while (!stop_.load()) {
+            for (pid_t pid : pids) {
+              const auto mapped = transport::testing::ShmGuard::MappedBy(pid);
+              std::lock_guard<std::mutex> lock(mu_);
+              seen_.insert(mapped.begin(), mapped.end());
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+          }
+        }) {}
+  ~ShmSampler() { Stop(); }
+  std::set<std::string> Stop() {
+    stop_.store(true);
+    if (thread_.joinable()) thread_.join();
+    std::lock_guard<std::mutex> lock(mu_);
+    return seen_;
+  }
+
+ private:
+  std::mutex mu_;
+  std::set<std::string> seen_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   Reference();
-  const std::set<std::string> shm_before = transport::testing::ShmGuard::List();
   const std::string common = Args("processes", Dds());
   Process learner = Start("learner" + common, "learner");
   Process a1 = Start("actor" + common, "actor1");
   Process a2 = Start("actor --envs 2" + common, "actor2");
+  ShmSampler shm({learner.pid, a1.pid, a2.pid});
   ASSERT_NO_FATAL_FAILURE(
       WaitForTheRun(learner, "learner", {{&a1, "actor1"}, {&a2, "actor2"}}, "processes"));
+  const std::set<std::string> ours = shm.Stop();
   ExpectSameAsReference("processes");
   ExpectEachTaskCountedOnce("processes");
   const std::string actor_log = ReadFile(runs_.path() / "actor1.err");
   EXPECT_NE(actor_log.find("joined learner"), std::string::npos) << actor_log;
-  // Processes that ended cleanly leave no Fast DDS shared-memory files
-  // (files that other tests' live processes map are theirs).
-  std::set<std::string> added;
+  // Processes that ended cleanly leave none of the Fast DDS shared-memory
+  // files they mapped (unless a live process, another test's, maps it too).
+  // Only theirs count: another test's killed processes leave files until
+  // that test cleans up (session 12: this test failed on six files of one
+  // participant while ActorsKilledAtRandomMomentsAndReplaced ran beside it).
+  EXPECT_FALSE(ours.empty()) << "no shared-memory file seen: the check would be vacuous";
+  std::set<std::string> remaining;
   for (const std::string& f : transport::testing::ShmGuard::List()) {
-    if (shm_before.count(f) == 0) added.insert(f);
+    if (ours.count(f) != 0) remaining.insert(f);
   }
-  for (const std::string& f : transport::testing::ShmGuard::Unmapped(added)) {
+  for (const std::string& f : transport::testing::ShmGuard::Unmapped(remaining)) {
     ADD_FAILURE() << "left behind: " << f;
   }
 }

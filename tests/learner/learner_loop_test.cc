@@ -1,0 +1,217 @@
+// LearnerLoop::Round against actors played by the test over the in-memory
+// transport, on a clock the test moves (LoopOptions::clock): actor liveness,
+// the re-sending of a gone actor's tasks, the no-actor wait, and a pause of
+// the whole learner process (a jump of its clock with no poll in between).
+#include "learner/learner_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "transport/transport.h"
+
+namespace budvln::learner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+// The loop's clock: starts at a fixed time and moves only when told (or by
+// `step` on every reading); counts the readings so a test can wait for the
+// loop to look at it.
+class TestClock {
+ public:
+  explicit TestClock(Clock::duration step = {}) : step_(step.count()) {}
+  Clock::time_point Read() {
+    reads_.fetch_add(1);
+    return Clock::time_point(Clock::duration(now_.fetch_add(step_) + step_));
+  }
+  void Jump(Clock::duration d) { now_.fetch_add(d.count()); }
+  int64_t reads() const { return reads_.load(); }
+
+ private:
+  std::atomic<Clock::rep> now_{Clock::duration(std::chrono::hours(1)).count()};
+  Clock::rep step_;
+  std::atomic<int64_t> reads_{0};
+};
+
+transport::TransportConfig Memory() {
+  transport::TransportConfig c;
+  c.backend = "memory";
+  c.domain_id = 7;
+  return c;
+}
+
+// An answer to a GRO task the inbox accepts: a group of short trajectories.
+Rollout Answer(const Task& t) {
+  Rollout r;
+  r.task_id = t.task_id;
+  r.actor_run_id = t.actor_run_id;
+  r.split = t.split;
+  r.episode_id = t.episode_id;
+  r.policy_version = t.policy_version;
+  r.kind = RolloutKind::kGroup;
+  for (int i = 0; i < t.group_size; ++i) {
+    Trajectory traj;
+    traj.steps.resize(4);
+    for (auto& s : traj.steps) s.action = Action::kForward;
+    traj.observations.kind = ObsKind::kFeatures;
+    traj.observations.dim = 2;
+    traj.observations.features.assign(8, 0.5f);
+    traj.temperature = t.temperature;
+    r.trajectories.push_back(std::move(traj));
+  }
+  return r;
+}
+
+// An actor on its own thread: heartbeats (1 slot) every 5 ms of real time
+// while `beating`, and calls `on_task` with each task addressed to it,
+// answering it when that returns true.
+class TestActor {
+ public:
+  using OnTask = std::function<bool(const Task&)>;
+  TestActor(transport::Transport* t, uint64_t run_id)
+      : run_id_(run_id),
+        status_(t->MakeWriter<Status>()),
+        rollouts_(t->MakeWriter<Rollout>()),
+        tasks_(t->MakeReader<Task>()) {}
+  ~TestActor() {
+    stop_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+
+  void Start(OnTask on_task = [](const Task&) { return true; }) {
+    thread_ = std::thread([this, on_task] {
+      Status s;
+      s.actor_run_id = run_id_;
+      s.host = "test";
+      s.pid = 1;
+      s.slots = 1;
+      Task task;
+      while (!stop_.load()) {
+        if (beating.load()) {
+          s.wall_seconds += 0.005;
+          status_->Write(s, milliseconds(100));
+        }
+        if (tasks_->Take(&task, milliseconds(5)) != transport::ReadResult::kOk) continue;
+        if (task.actor_run_id != run_id_) continue;
+        ++received;
+        if (on_task(task)) rollouts_->Write(Answer(task), milliseconds(1000));
+      }
+    });
+  }
+
+  std::atomic<bool> beating{true};
+  std::atomic<int> received{0};
+
+ private:
+  uint64_t run_id_;
+  std::unique_ptr<transport::Writer<Status>> status_;
+  std::unique_ptr<transport::Writer<Rollout>> rollouts_;
+  std::unique_ptr<transport::Reader<Task>> tasks_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+struct LoopFixture {
+  explicit LoopFixture(TestClock* clock, double wait_for_actors = 2)
+      : transport(transport::Transport::Create(Memory(), "learner")),
+        scheduler("train", {1, 2, 3, 4}, 1, seconds(600)),
+        inbox(InboxConfig{}, &scheduler) {
+    options.actor_timeout_seconds = 1;
+    options.wait_for_actors_seconds = wait_for_actors;
+    options.log_actors_seconds = 0;
+    options.clock = [clock] { return clock->Read(); };
+  }
+  std::vector<Task> Tasks(TestClock* clock, int n) {
+    return scheduler.Issue(Protocol::kGro, n, clock->Read());
+  }
+  std::unique_ptr<transport::Transport> transport;
+  TaskScheduler scheduler;
+  RolloutInbox inbox;
+  LoopOptions options;
+};
+
+// The learner process is stopped for 5 s (timeout 1 s, no-actor wait 2 s)
+// between handing out a task and its answer, the actor too (no heartbeat
+// between): when it continues, the gap is not held against the actor. The
+// answer waits until the loop has read its clock twice after the jump, so
+// the jump is judged before the round can end. (Checked to fail, the
+// actor gone and the task re-sent, without the loop moving its deadlines
+// by such a gap.)
+TEST(LearnerLoopTest, APauseOfTheWholeProcessLosesNoActor) {
+  TestClock clock;
+  LoopFixture f(&clock);
+  LearnerLoop loop(f.transport.get(), f.options);
+  TestActor actor(f.transport.get(), 0xA);
+  actor.Start([&](const Task&) {
+    actor.beating.store(false);
+    const int64_t seen = clock.reads();
+    clock.Jump(seconds(5));
+    // (At most 10 s: a loop that failed the round reads it no more.)
+    for (int i = 0; i < 10000 && clock.reads() < seen + 2; ++i) {
+      std::this_thread::sleep_for(milliseconds(1));
+    }
+    return true;
+  });
+  const auto tasks = f.Tasks(&clock, 1);
+  const auto out = loop.Round(tasks, &f.scheduler, &f.inbox, {});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].task_id, tasks[0].task_id);
+  EXPECT_EQ(loop.resent_tasks(), 0u);
+  EXPECT_EQ(loop.actors().count(0xA), 1u);
+  EXPECT_EQ(actor.received.load(), 1);
+}
+
+// Time that passes while the loop polls (50 ms of its clock per reading:
+// no gap of a second) counts: the actor that took the task and fell silent
+// is gone after its timeout, the task goes to the other actor (heartbeating
+// only from then on, so the first one got the task), and the round ends
+// with that actor's answer.
+TEST(LearnerLoopTest, TheTaskOfAnActorThatFellSilentGoesToAnother) {
+  TestClock clock(milliseconds(50));
+  LoopFixture f(&clock, /*wait_for_actors=*/30);
+  LearnerLoop loop(f.transport.get(), f.options);
+  TestActor silent(f.transport.get(), 0xA), other(f.transport.get(), 0xB);
+  other.beating.store(false);
+  silent.Start([&](const Task&) {
+    silent.beating.store(false);
+    other.beating.store(true);
+    return false;  // never answers
+  });
+  other.Start();
+  const auto tasks = f.Tasks(&clock, 1);
+  const auto out = loop.Round(tasks, &f.scheduler, &f.inbox, {});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].task_id, tasks[0].task_id);
+  EXPECT_EQ(out[0].actor_run_id, 0xBu);
+  EXPECT_EQ(loop.resent_tasks(), 1u);
+  EXPECT_EQ(loop.actors().count(0xA), 0u);
+  EXPECT_EQ(loop.actors().count(0xB), 1u);
+  EXPECT_EQ(silent.received.load(), 1);
+  EXPECT_EQ(other.received.load(), 1);
+}
+
+// With no actor alive for wait_for_actors_seconds of the loop's clock, the
+// round fails with a message that says what to do.
+TEST(LearnerLoopTest, ARoundWithoutActorsFailsAfterTheWait) {
+  TestClock clock(milliseconds(50));
+  LoopFixture f(&clock, /*wait_for_actors=*/2);
+  LearnerLoop loop(f.transport.get(), f.options);
+  try {
+    loop.Round(f.Tasks(&clock, 1), &f.scheduler, &f.inbox, {});
+    FAIL() << "the round returned without any actor";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no actor has been alive for 2 s"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace budvln::learner
