@@ -287,15 +287,14 @@ struct DirectInput {
 // lies in the padding (its products add exact zeros), so padding rows need
 // no tile of their own; along a row every packet reads rows[c * k + ky].
 // One loop over the R = Cin * k kernel rows, the k taps of a row unrolled
-// when k is a compile-time KX (the default 3: 12 multiply-adds, NV input
-// loads and CB weight broadcasts per tap, nothing else), the run-time
+// when k is a compile-time KX (the default 3: per tap CB x NV multiply-adds,
+// NV input loads and CB weight broadcasts, nothing else), the run-time
 // kernel size otherwise (KX = 0). KK > 0 is the weight row's length K =
 // Cin * k * k at compile time (the default CNN's three row-vectorised
 // layers): every broadcast is then one base pointer and a constant offset
 // and the loop over the kernel rows has a constant count (with a run-time
-// K, GCC kept an index register per channel and spilled the tap offsets;
-// docs/benchmarks.md, session 12, has the measurements). w and b point at
-// channel co0; y at channel co0 of the image's output.
+// K, GCC kept an index register per channel and spilled the tap offsets).
+// w and b point at channel co0; y at channel co0 of the image's output.
 enum class Step { kAlongRow, kDownRows };
 template <typename T, int CB, int NV, Step step, int KX, int KK>
 void DirectTile(const DirectInput<T>& in, const T* const* rows, const T* w, const T* b, int oy,
