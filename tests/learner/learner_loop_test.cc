@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "task_answers.h"
 #include "transport/transport.h"
 
 namespace budvln::learner {
@@ -48,28 +49,6 @@ transport::TransportConfig Memory() {
   return c;
 }
 
-// An answer to a GRO task the inbox accepts: a group of short trajectories.
-Rollout Answer(const Task& t) {
-  Rollout r;
-  r.task_id = t.task_id;
-  r.actor_run_id = t.actor_run_id;
-  r.split = t.split;
-  r.episode_id = t.episode_id;
-  r.policy_version = t.policy_version;
-  r.kind = RolloutKind::kGroup;
-  for (int i = 0; i < t.group_size; ++i) {
-    Trajectory traj;
-    traj.steps.resize(4);
-    for (auto& s : traj.steps) s.action = Action::kForward;
-    traj.observations.kind = ObsKind::kFeatures;
-    traj.observations.dim = 2;
-    traj.observations.features.assign(8, 0.5f);
-    traj.temperature = t.temperature;
-    r.trajectories.push_back(std::move(traj));
-  }
-  return r;
-}
-
 // An actor on its own thread: heartbeats (1 slot) every 5 ms of real time
 // while `beating`, and calls `on_task` with each task addressed to it,
 // answering it when that returns true.
@@ -102,7 +81,8 @@ class TestActor {
         if (tasks_->Take(&task, milliseconds(5)) != transport::ReadResult::kOk) continue;
         if (task.actor_run_id != run_id_) continue;
         ++received;
-        if (on_task(task)) rollouts_->Write(Answer(task), milliseconds(1000));
+        if (on_task(task))
+          rollouts_->Write(testing::GroupAnswer(task, task.policy_version), milliseconds(1000));
       }
     });
   }

@@ -2,24 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "task_answers.h"
+
 namespace budvln::learner {
 namespace {
 
 using std::chrono::seconds;
 
-Trajectory MakeTrajectory(int steps, bool labelled, float temperature = 0.4f) {
-  Trajectory t;
-  t.steps.resize(static_cast<size_t>(steps));
-  for (auto& s : t.steps) {
-    s.action = Action::kForward;
-    if (labelled) s.label = 1;
-  }
-  t.observations.kind = ObsKind::kFeatures;
-  t.observations.dim = 8;
-  t.observations.features.assign(static_cast<size_t>(steps) * 8, 0.5f);
-  t.temperature = temperature;
-  return t;
-}
+using testing::FeatureTrajectory;
 
 class InboxTest : public ::testing::Test {
  protected:
@@ -27,21 +17,12 @@ class InboxTest : public ::testing::Test {
     tasks_ = scheduler_.Issue(Protocol::kGro, 4, TaskScheduler::Clock::now());
   }
 
-  Rollout Group(const Task& t, uint64_t version) {
-    Rollout r;
-    r.task_id = t.task_id;
-    r.split = t.split;
-    r.episode_id = t.episode_id;
-    r.policy_version = version;
-    r.kind = RolloutKind::kGroup;
-    for (int i = 0; i < t.group_size; ++i) r.trajectories.push_back(MakeTrajectory(5, false));
-    return r;
-  }
+  Rollout Group(const Task& t, uint64_t version) { return testing::GroupAnswer(t, version); }
 
   Rollout Rect(const Task& t, uint64_t version, int prefix) {
     Rollout r = Group(t, version);
     r.kind = RolloutKind::kRectification;
-    r.trajectories.assign(1, MakeTrajectory(6, false));
+    r.trajectories.assign(1, FeatureTrajectory(6, false));
     r.prefix_length = prefix;
     for (int s = prefix; s < 6; ++s) r.trajectories[0].steps[static_cast<size_t>(s)].label = 2;
     return r;
