@@ -342,7 +342,8 @@ TEST_F(TrainTest, AnInstructionBlindRunIsTheSameWhateverTheWords) {
 // stopped.
 // (Before liveness counted only polled time, such a run failed when the
 // learner polled before the continued actors' first heartbeat: seen with a
-// 0.5 s timeout and 1 s wait; the race means the old code could also pass.)
+// 0.5 s timeout and 1 s wait; the race means the old code could also pass.
+// tests/learner/learner_loop_test.cc pins it down on a clock it moves.)
 TEST_F(TrainTest, ARunStoppedAndContinuedCarriesOn) {
   const fs::path config = WritePretrainConfig(
       30, ", heartbeat_seconds: 0.2", ", actor_timeout_seconds: 1, wait_for_actors_seconds: 2");
