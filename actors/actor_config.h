@@ -11,6 +11,16 @@ namespace budvln::actors {
 
 struct ActorConfig {
   int in_process = 2;  // actors `budvln train` runs as threads of its own process
+  // false: `budvln train` and its in-process actors meet over the in-memory
+  // transport, private to the process (no network, no DDS; transport.* is
+  // not used); true: over transport.*, so `budvln actor` processes can join.
+  bool external = false;
+  // The run a `budvln actor` process serves: its run.name, or its 32-hex
+  // run id (`budvln learner` prints both); empty: the first learner heard.
+  std::string join;
+  // How long `budvln actor` waits for the learner of the run it joins
+  // before giving up (0: forever).
+  double join_wait_seconds = 0;
   int envs = 8;        // M: env copies stepped together, one batched policy call per step
   int threads = 1;     // threads of this actor (render, env stepping and inference)
   // Rows of one batched policy call. The M envs are stepped in blocks of

@@ -213,7 +213,7 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     }
     if (!r) continue;
     r->policy_version = weights_version_;
-    r->actor_run_id = actor_run_id_;
+    r->actor_id = actor_id_;
     ++counters_.rollouts;
     out->push_back(std::move(*r));
   }

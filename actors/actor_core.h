@@ -72,7 +72,7 @@ class ActorCore {
   bool Offer(const Task& task);
 
   // One step of every active runner; appends finished rollouts (stamped with
-  // the policy version and `actor_run_id`) to *out.
+  // the policy version and `actor_id`) to *out.
   void Tick(std::vector<Rollout>* out);
 
   // Runs tasks to completion, offering them in order as slots free up.
@@ -85,7 +85,7 @@ class ActorCore {
   uint64_t weights_version() const { return weights_version_; }
   model::Policy& policy() { return policy_; }
 
-  void set_actor_run_id(uint64_t id) { actor_run_id_ = id; }
+  void set_actor_id(uint64_t id) { actor_id_ = id; }
   const ActorCounters& counters() const;
 
  private:
@@ -106,7 +106,7 @@ class ActorCore {
   int block_ = 1;                                      // rows per policy call
   std::vector<model::Policy::InferenceState> states_;  // one per block
   uint64_t weights_version_ = 0;
-  uint64_t actor_run_id_ = 0;
+  uint64_t actor_id_ = 0;
   std::vector<Slot> slots_;
   std::vector<EpisodeRunner*> runners_;
   // Per-tick buffers, sized once.

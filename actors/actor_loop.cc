@@ -21,17 +21,19 @@ double Seconds(transport::Clock::duration d) { return std::chrono::duration<doub
 }  // namespace
 
 ActorLoop::ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
-                     uint64_t run_id)
+                     uint64_t actor_id, const RunId& run)
     : config_(config),
       core_(core),
-      run_id_(run_id),
-      tasks_(transport->MakeReader<Task>()),
-      weights_(transport->MakeReader<Weights>()),
-      control_(transport->MakeReader<Control>()),
-      rollouts_(transport->MakeWriter<Rollout>()),
-      status_(transport->MakeWriter<Status>()),
+      actor_id_(actor_id),
+      run_(run),
+      tasks_(transport->MakeReader<Task>(run)),
+      weights_(transport->MakeReader<Weights>(run)),
+      control_(transport->MakeReader<Control>(run)),
+      rollouts_(transport->MakeWriter<Rollout>(run)),
+      status_(transport->MakeWriter<Status>(run)),
       started_(transport::Clock::now()) {
-  core_->set_actor_run_id(run_id_);
+  BUDVLN_CHECK(actor_id_ != 0 && run_.valid());
+  core_->set_actor_id(actor_id_);
 }
 
 void ActorLoop::Heartbeat(bool force) {
@@ -41,7 +43,7 @@ void ActorLoop::Heartbeat(bool force) {
   last_heartbeat_ = now;
   const ActorCounters& c = core_->counters();
   Status s;
-  s.actor_run_id = run_id_;
+  s.actor_id = actor_id_;
   s.host = HostName();
   s.pid = static_cast<int32_t>(getpid());
   s.slots = draining_ ? 0 : core_->slots();
@@ -86,14 +88,14 @@ void ActorLoop::DrainWeights() {
       const uint64_t v = next_weights_.version;
       if (!weights_stale_ && installed > 0 && v > installed + 1) {
         weights_skipped_ += v - installed - 1;
-        spdlog::debug("actor {:016x}: weights v{} after v{}: {} version(s) skipped", run_id_, v,
+        spdlog::debug("actor {:016x}: weights v{} after v{}: {} version(s) skipped", actor_id_, v,
                       installed, v - installed - 1);
       }
       weights_stale_ = false;
       weights_latency_ = next_weights_latency_;
       Heartbeat(true);  // the learner learns at once that this actor has them
     } catch (const Error& e) {
-      spdlog::error("actor {:016x}: {}", run_id_, e.what());
+      spdlog::error("actor {:016x}: {}", actor_id_, e.what());
     }
     have_next_ = false;
   }
@@ -103,8 +105,8 @@ void ActorLoop::DrainTasks(milliseconds wait) {
   Task t;
   auto deadline = transport::After(wait);
   while (tasks_->Take(&t, deadline) == transport::ReadResult::kOk) {
-    if (t.actor_run_id == 0 || t.actor_run_id == run_id_) {
-      spdlog::debug("actor {:016x}: task {} (version {})", run_id_, t.task_id, t.policy_version);
+    if (t.actor_id == 0 || t.actor_id == actor_id_) {
+      spdlog::debug("actor {:016x}: task {} (version {})", actor_id_, t.task_id, t.policy_version);
       pending_.push_back(t);
     }
     deadline = transport::After(kPoll);
@@ -117,9 +119,10 @@ void ActorLoop::DrainControl() {
     if (c.sequence <= control_sequence_) continue;
     control_sequence_ = c.sequence;
     if (c.command == ControlCommand::kStop) draining_ = true;
-    if (c.command == ControlCommand::kRun && !c.argument.empty() && c.argument != learner_) {
-      spdlog::info("actor {:016x}: {} learner {}", run_id_,
-                   learner_.empty() ? "joined" : "the learner restarted:", c.argument);
+    if (c.command == ControlCommand::kRun && !c.learner.empty() && c.learner != learner_) {
+      spdlog::info("actor {:016x}: {} learner {} of run {} ({})", actor_id_,
+                   learner_.empty() ? "joined" : "the learner restarted:", c.learner, c.run_name,
+                   run_.Short());
       if (!learner_.empty()) {
         // A restarted learner resumes from a checkpoint: its versions may be
         // below ours and its tasks are new. Drop the old learner's queue and
@@ -129,7 +132,7 @@ void ActorLoop::DrainControl() {
         pending_.clear();
         weights_stale_ = true;
       }
-      learner_ = c.argument;
+      learner_ = c.learner;
     }
   }
 }
@@ -146,7 +149,7 @@ bool ActorLoop::Send(const Rollout& r) {
       case transport::WriteResult::kClosed:
         return false;
       case transport::WriteResult::kTooLarge:
-        spdlog::error("actor {:016x}: rollout of task {} exceeds the topic's size limit", run_id_,
+        spdlog::error("actor {:016x}: rollout of task {} exceeds the topic's size limit", actor_id_,
                       r.task_id);
         return false;
     }

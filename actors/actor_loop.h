@@ -1,13 +1,17 @@
-// ActorLoop: an ActorCore connected to the topics (DESIGN.md data flow).
+// ActorLoop: an ActorCore connected to the topics of one run (the data flow
+// of docs/design.md). The loop is bound to that run for good: its endpoints
+// are the run's (transport.h), so it never hears another run's tasks,
+// weights or control, and another run's stop does not stop it.
 //
 //   weights  -> newest version kept; applied only while the core is idle, so
 //               every rollout comes from one version
 //   tasks    -> those addressed to this actor (or to anyone) wait in a queue
 //               until the weights they name have arrived, then fill free slots
 //   control  -> kStop: finish the running tasks, send their rollouts, return;
-//               kRun: the learner announcing itself (logged: whom we joined);
-//               a different learner than before is a restart: the queue is
-//               dropped and tasks wait for the new learner's weights
+//               kRun: the run's learner announcing itself (logged: whom we
+//               joined); another learner process of the same run is that
+//               learner restarted (--resume): the queue is dropped and tasks
+//               wait for the restarted learner's weights
 //   Tick()   -> rollouts written (retried while the topic applies back-pressure)
 //   status   <- heartbeat every actors.heartbeat_seconds: run id, slots,
 //               weights version, counters; the last one, on leaving, has
@@ -33,15 +37,17 @@ namespace budvln::actors {
 
 class ActorLoop {
  public:
-  // `run_id`: this actor's identity (fresh and random per process start).
+  // `actor_id`: this actor's identity within the run (fresh and random per
+  // start, non-zero); `run`: the run it serves (valid).
   ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
-            uint64_t run_id);
+            uint64_t actor_id, const RunId& run);
 
   // Serves until Stop() or a kStop control message; returns the rollouts sent.
   uint64_t Run();
   void Stop() { stop_.store(true); }
 
-  uint64_t run_id() const { return run_id_; }
+  uint64_t actor_id() const { return actor_id_; }
+  const RunId& run() const { return run_; }
 
  private:
   void Heartbeat(bool force);
@@ -52,7 +58,8 @@ class ActorLoop {
 
   ActorConfig config_;
   ActorCore* core_;
-  uint64_t run_id_;
+  uint64_t actor_id_;
+  RunId run_;
   std::unique_ptr<transport::Reader<Task>> tasks_;
   std::unique_ptr<transport::Reader<Weights>> weights_;
   std::unique_ptr<transport::Reader<Control>> control_;
@@ -68,7 +75,7 @@ class ActorLoop {
   std::atomic<bool> stop_{false};
   bool draining_ = false;  // a kStop arrived: no new tasks
   uint64_t control_sequence_ = 0;
-  std::string learner_;         // who the learner said it is (kRun control)
+  std::string learner_;         // who the run's learner said it is (kRun control)
   bool weights_stale_ = false;  // the core's weights are a previous learner's
   uint64_t sent_ = 0;
   transport::Clock::time_point last_heartbeat_{};

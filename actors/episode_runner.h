@@ -116,7 +116,7 @@ class EpisodeRunner {
   // Returns the action executed.
   Action Advance(const TickInput& in);
 
-  // The finished rollout (policy_version and actor_run_id left for the
+  // The finished rollout (policy_version and actor_id left for the
   // caller); the runner becomes idle.
   Rollout TakeRollout();
 

@@ -1,8 +1,11 @@
 // `budvln actor --config X [--envs M] [--threads T]`: one actor process. It
-// joins the learner's domain (transport.*), announces itself with a fresh
-// random run id, heartbeats, and serves the tasks addressed to it until the
-// learner says stop or Ctrl-C. Start any number of them, on any host that
-// reaches the learner, before or after it.
+// joins the learner's domain (transport.*), binds to one run (actors.join:
+// a run name or id; empty: the first learner it hears), announces itself
+// with a fresh random actor id, heartbeats, and serves the tasks of that
+// run addressed to it until the run's learner says stop or Ctrl-C. It never
+// switches runs: other runs on the domain are logged once and ignored, and
+// only a restarted learner of the same run (--resume) rebinds it. Start any
+// number of them, on any host that reaches the learner, before or after it.
 //
 // The datasets and scenes are read from data.dir / env.scenes_dir when a task
 // first names a split, so an actor can start before the learner has
@@ -16,6 +19,7 @@
 #include <chrono>
 #include <map>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "actors/actor_config.h"
@@ -26,6 +30,7 @@
 #include "apps/signals.h"
 #include "core/log.h"
 #include "core/run_dir.h"
+#include "core/run_id.h"
 #include "env/dataset.h"
 #include "env/render/render_config.h"
 #include "env/scene_cache.h"
@@ -42,6 +47,47 @@ struct ActorArgs {
   int envs = 0;     // 0: actors.envs
   int threads = 0;  // 0: actors.threads
 };
+
+// The run this actor serves: the one actors.join names, by id (no need to
+// hear it first) or by name, else the first learner heard on the domain.
+// A learner is heard through its control messages (transient-local, so one
+// that started earlier is heard at once); a run whose last word was stop is
+// passed over. Throws ExitStatus 130 on Ctrl-C and Error after
+// actors.join_wait_seconds without a learner of the run.
+RunId FindRun(transport::Transport& transport, const actors::ActorConfig& c,
+              const std::atomic<bool>& stop) {
+  if (const auto id = RunId::Parse(c.join)) {
+    spdlog::info("actor: serving run {} (actors.join)", id->Hex());
+    return *id;
+  }
+  auto control = transport.MakeReader<Control>(RunId{});  // every run's
+  const auto started = std::chrono::steady_clock::now();
+  const auto wait = std::chrono::duration<double>(c.join_wait_seconds);
+  std::set<RunId> passed;
+  Control msg;
+  while (!stop.load()) {
+    if (control->Take(&msg, std::chrono::milliseconds(100)) != transport::ReadResult::kOk) {
+      if (c.join_wait_seconds > 0 && std::chrono::steady_clock::now() - started > wait) {
+        Fail("actors.join: no learner of {} heard in {} s (is it running on this domain?)",
+             c.join.empty() ? std::string("any run") : "run '" + c.join + "'",
+             c.join_wait_seconds);
+      }
+      continue;
+    }
+    const RunId run = control->last_run();
+    const bool named = c.join.empty() || msg.run_name == c.join;
+    if (named && msg.command != ControlCommand::kStop) {
+      spdlog::info("actor: serving run {} (id {}) of learner {}", msg.run_name, run.Hex(),
+                   msg.learner);
+      return run;
+    }
+    if (passed.insert(run).second) {
+      spdlog::info("actor: ignoring run {} (id {}) on the domain: {}", msg.run_name, run.Hex(),
+                   named ? "its learner has stopped" : "actors.join names '" + c.join + "'");
+    }
+  }
+  throw ExitStatus{130};
+}
 
 void RunActor(const ActorArgs& a) {
   const config::Config cfg = LoadConfig(a.config);
@@ -64,7 +110,8 @@ void RunActor(const ActorArgs& a) {
   };
   env::SceneCache scenes(env_config.scenes_dir, env::NavMeshConfigSection().Read(cfg));
   const std::atomic<bool>& stop = InstallStopSignals();
-  auto transport = transport::Transport::Create(transport_config, "actor");
+  auto transport =
+      transport::Transport::Create(transport_config, fmt::format("actor pid {}", ::getpid()));
   // --threads is the process's whole oneTBB budget. Without this cap the
   // first Embree scene build starts a worker per core, which later spins
   // (sched_yield) next to the actor: measured with 8 actor processes on 2
@@ -75,10 +122,12 @@ void RunActor(const ActorArgs& a) {
   actors::ActorCore core(actor_config, model::ModelConfigSection().Read(cfg), env_config,
                          env::RenderConfigSection().Read(cfg),
                          actors::TriggerConfigSection().Read(cfg), lookup, &scenes, &threads);
-  const uint64_t run_id = std::random_device{}() * 0x9e3779b97f4a7c15ull ^ std::random_device{}();
-  actors::ActorLoop loop(actor_config, &core, transport.get(), run_id | 1);
-  spdlog::info("actor {:016x} (pid {}): {} envs, {} threads, {} transport on domain {}",
-               loop.run_id(), ::getpid(), actor_config.envs, actor_config.threads,
+  const RunId run = FindRun(*transport, actor_config, stop);
+  const uint64_t actor_id =
+      std::random_device{}() * 0x9e3779b97f4a7c15ull ^ std::random_device{}();
+  actors::ActorLoop loop(actor_config, &core, transport.get(), actor_id | 1, run);
+  spdlog::info("actor {:016x} (pid {}) of run {}: {} envs, {} threads, {} transport on domain {}",
+               loop.actor_id(), ::getpid(), run.Short(), actor_config.envs, actor_config.threads,
                transport_config.backend, transport_config.domain_id);
 
   std::atomic<bool> done{false};
@@ -101,7 +150,7 @@ void RunActor(const ActorArgs& a) {
   }
   done.store(true);
   watcher.join();
-  spdlog::info("actor {:016x} leaves after {} rollouts", loop.run_id(), sent);
+  spdlog::info("actor {:016x} leaves after {} rollouts", loop.actor_id(), sent);
   if (stop.load()) throw ExitStatus{130};
 }
 

@@ -8,6 +8,12 @@
 //   eval:     --checkpoint C --split S
 //   learner:  train without actor threads: actor processes join over DDS
 //
+// The run's identity (core/run_id.h) comes from its directory: a new run
+// gets a new id, --resume keeps it. The in-process actors are bound to it
+// when they are made; with actors.external false (the default) they and the
+// learner meet over the in-memory transport, private to this process, so a
+// one-process run needs no network and no other run can reach it.
+//
 // Ctrl-C (or SIGTERM): the learner commits a checkpoint of the last finished
 // update, tells the actors to stop, and exits with 130; `--resume` continues.
 #include <tbb/global_control.h>
@@ -143,7 +149,7 @@ void Run(Job job, const TrainArgs& a) {
                     : a.overwrite ? RunDir::Mode::kOverwrite
                                   : RunDir::Mode::kCreate;
   RunDir run = RunDir::Open(run_cfg.root, run_cfg.name, mode, cfg);
-  spdlog::info("run directory {}", run.path().string());
+  spdlog::info("run {} (id {}) in {}", run_cfg.name, run.run_id().Hex(), run.path().string());
 
   // Datasets the actors and the learner read (immutable from here on).
   std::map<std::string, env::Dataset> datasets;
@@ -155,8 +161,18 @@ void Run(Job job, const TrainArgs& a) {
   for (const auto& s : splits) datasets.emplace(s, env::ReadDataset(data.dir, s));
 
   const std::atomic<bool>& stop = InstallStopSignals();
-  const auto transport_config = transport::TransportConfigFor(cfg, "learner");
-  auto learner_transport = transport::Transport::Create(transport_config, "learner");
+  // `budvln learner` always serves actor processes; the other jobs only
+  // when actors.external asks for it.
+  const bool external = job == Job::kLearner || actors::ActorConfigSection().Read(cfg).external;
+  transport::TransportConfig transport_config, actor_transport;
+  if (external) {
+    transport_config = transport::TransportConfigFor(cfg, "learner");
+    actor_transport = transport::TransportConfigFor(cfg, "actor");
+  } else {
+    transport_config.backend = actor_transport.backend = "memory";
+  }
+  auto learner_transport =
+      transport::Transport::Create(transport_config, fmt::format("learner {}", run_cfg.name));
   learner::LoopOptions loop_options;
   loop_options.stop_requested = &stop;
   const auto learner_cfg = learner::LearnerConfigSection().Read(cfg);
@@ -164,15 +180,21 @@ void Run(Job job, const TrainArgs& a) {
   loop_options.wait_for_actors_seconds = learner_cfg.wait_for_actors_seconds;
   // Remote actors may start long after the learner: it waits for them.
   if (job == Job::kLearner) loop_options.wait_for_actors_seconds = 0;
-  learner::LearnerLoop loop(learner_transport.get(), loop_options);
-  LocalActors actors(cfg, &datasets);
+  learner::LearnerLoop loop(learner_transport.get(), run.run_id(), run_cfg.name, loop_options);
+  LocalActors actors(cfg, &datasets, actor_transport, run.run_id());
   model::Threads threads(run_cfg.threads);
   learner::TrainingSession session(cfg, &run, &loop, &threads);
   if (job != Job::kLearner) actors.Start();
   loop.Announce(fmt::format("{} pid {} ({})", HostName(), ::getpid(), run.path().string()));
   if (job == Job::kLearner) {
-    spdlog::info("learner on {} domain {}: waiting for actors ('budvln actor --config ...')",
-                 transport_config.backend, transport_config.domain_id);
+    spdlog::info(
+        "learner of run {} (id {}) on {} domain {}: waiting for actors ('budvln actor --config "
+        "... --set actors.join={}')",
+        run_cfg.name, run.run_id().Hex(), transport_config.backend, transport_config.domain_id,
+        run_cfg.name);
+  } else if (!external) {
+    spdlog::info("{} in-process actors over the in-memory transport (actors.external: false)",
+                 actors::ActorConfigSection().Read(cfg).in_process);
   }
   try {
     RunJobs(job, a, cfg, data, session, run, loop, actors);

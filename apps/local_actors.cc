@@ -10,12 +10,13 @@
 namespace budvln::apps {
 
 LocalActors::LocalActors(const config::Config& config,
-                         const std::map<std::string, env::Dataset>* datasets)
-    : config_(config), datasets_(datasets) {
+                         const std::map<std::string, env::Dataset>* datasets,
+                         const transport::TransportConfig& transport, const RunId& run)
+    : config_(config), datasets_(datasets), transport_(transport), run_(run) {
   const auto env_config = env::EnvConfigSection().Read(config);
   scenes_ = std::make_unique<env::SceneCache>(env_config.scenes_dir,
                                               env::NavMeshConfigSection().Read(config));
-  // Run ids identify actor processes, not experiments: fresh every start.
+  // Actor ids tell the run's actors apart: fresh every start.
   next_seed_ = std::random_device{}();
 }
 
@@ -36,7 +37,6 @@ void LocalActors::Start() {
   const auto env_config = env::EnvConfigSection().Read(config_);
   const auto render_config = env::RenderConfigSection().Read(config_);
   const auto triggers = actors::TriggerConfigSection().Read(config_);
-  const auto transport_config = transport::TransportConfigFor(config_, "actor");
   actors::EpisodeLookup lookup = [this](const std::string& split, int64_t id) -> const Episode& {
     auto it = datasets_->find(split);
     if (it == datasets_->end()) Fail("no split '{}' loaded", split);
@@ -47,14 +47,14 @@ void LocalActors::Start() {
   actors_.resize(static_cast<size_t>(actor_config.in_process));
   for (size_t i = 0; i < actors_.size(); ++i) {
     Actor& a = actors_[i];
-    a.transport = transport::Transport::Create(transport_config, "actor");
+    a.transport = transport::Transport::Create(transport_, "actor");
     a.threads = std::make_unique<model::Threads>(actor_config.threads);
     a.core =
         std::make_unique<actors::ActorCore>(actor_config, model_config, env_config, render_config,
                                             triggers, lookup, scenes_.get(), a.threads.get());
     std::mt19937_64 gen(next_seed_++);
     a.loop = std::make_unique<actors::ActorLoop>(actor_config, a.core.get(), a.transport.get(),
-                                                 gen() | 1);
+                                                 gen() | 1, run_);
     a.thread = std::thread([loop = a.loop.get()] {
       try {
         loop->Run();

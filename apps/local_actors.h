@@ -1,8 +1,9 @@
 // LocalActors: N actors as threads of this process, each with its own
-// transport participant (DDS or the in-memory twin, as configured), sharing
-// one SceneCache and the datasets (both immutable once loaded).
+// transport participant (the in-memory twin, or DDS with actors.external),
+// sharing one SceneCache and the datasets (both immutable once loaded).
+// They are bound to the learner's run when they are made, for good.
 //
-// Start() launches them (each with a fresh random run id); Stop() and the
+// Start() launches them (each with a fresh random actor id); Stop() and the
 // destructor stop and join them (shutdown order: Stop() every loop, join,
 // destroy loops and cores, then the transports). They serve every phase as
 // they are: tasks say what to record.
@@ -26,8 +27,10 @@ namespace budvln::apps {
 
 class LocalActors {
  public:
-  // `datasets`: split -> dataset, read-only while actors run.
-  LocalActors(const config::Config& config, const std::map<std::string, env::Dataset>* datasets);
+  // `datasets`: split -> dataset, read-only while actors run; `transport`:
+  // how they reach the learner; `run`: the learner's run.
+  LocalActors(const config::Config& config, const std::map<std::string, env::Dataset>* datasets,
+              const transport::TransportConfig& transport, const RunId& run);
   ~LocalActors();
 
   void Start();
@@ -44,6 +47,8 @@ class LocalActors {
 
   const config::Config& config_;
   const std::map<std::string, env::Dataset>* datasets_;
+  transport::TransportConfig transport_;
+  RunId run_;
   std::unique_ptr<env::SceneCache> scenes_;
   std::vector<Actor> actors_;
   uint64_t next_seed_;

@@ -244,6 +244,12 @@ gen:
 actors:
   # Actors that `budvln train` runs as threads of its own process
   in_process: 2
+  # false: `budvln train` and its in-process actors meet over an in-memory transport private to the process (no network; transport.* unused); true: over transport.*, so `budvln actor` processes can join the run too
+  external: false
+  # The run a `budvln actor` process serves: the learner's run.name or its 32-hex run id (both printed by `budvln learner`); empty: the first learner heard on the domain. An actor never switches runs
+  join: ""
+  # How long `budvln actor` waits to hear the learner of the run it joins (0: forever)
+  join_wait_seconds: 0.0
   # M: env copies per actor, stepped with one batched policy call
   envs: 8
   # Threads per actor (render, env stepping, inference)

@@ -8,6 +8,10 @@
 // in radians. Dataset coordinates are double (they round-trip R2R-CE files
 // exactly); per-step poses in rollouts are float (compact on the wire).
 //
+// Every record travels inside one run (core/run_id.h): the run's id is in the
+// header of each message (transport/codec.h), not in these structs, and the
+// transport delivers a record only to endpoints of the same run.
+//
 // Observations of a trajectory are kept as one contiguous block (not one
 // buffer per step) so a trajectory crosses the transport in one copy and the
 // learner can view all its frames as one tensor.
@@ -102,9 +106,10 @@ struct Task {
   // weights waits for this version before starting the task, so a rollout
   // depends only on (policy_version, seed). 0: whatever the actor has.
   uint64_t policy_version = 0;
-  // The actor the task is addressed to (its Status.actor_run_id): every actor
-  // reads the tasks topic and takes only its own. 0: any actor may take it.
-  uint64_t actor_run_id = 0;
+  // The actor the task is addressed to (its Status.actor_id): every actor of
+  // the run reads the tasks topic and takes only its own. 0: any actor of
+  // the run may take it.
+  uint64_t actor_id = 0;
   // How to run it, so an actor needs no learner settings: the sampling
   // temperature of group members (kGro), DAgger and stochastic evaluation
   // (0: greedy); the group size G and the route (kGro).
@@ -207,7 +212,7 @@ inline constexpr int kNumRolloutKinds = 5;
 
 struct Rollout {
   uint64_t task_id = 0;
-  uint64_t actor_run_id = 0;    // random per actor process start
+  uint64_t actor_id = 0;        // random per actor start (Status::actor_id)
   uint64_t policy_version = 0;  // weights version that produced it
   std::string split;
   int64_t episode_id = 0;
@@ -246,15 +251,21 @@ struct Control {
   ControlCommand command = ControlCommand::kRun;
   uint64_t weights_version = 0;  // kEvaluate: the version to evaluate
   std::string argument;          // free-form detail, e.g. the split to evaluate
+  // The run's name (run.name of the learner), so an actor started with
+  // `actors.join: NAME` can find the run's id among the runs on a domain.
+  std::string run_name;
+  // Who the learner process is ("host pid P (run directory)"): a different
+  // value with the same run id is that run's learner restarted (--resume).
+  std::string learner;
 };
 
 // How many reasons a reader has to drop a received sample (the reasons are
 // transport::RejectReason, transport/reject.h).
-inline constexpr int kNumRejectReasons = 9;
+inline constexpr int kNumRejectReasons = 10;
 
 // Heartbeat of an actor.
 struct Status {
-  uint64_t actor_run_id = 0;
+  uint64_t actor_id = 0;  // random per actor start: which actor of the run this is
   std::string host;
   int32_t pid = 0;
   int32_t slots = 0;             // tasks the actor can hold at once (its env copies)

@@ -1,6 +1,7 @@
 #include "core/run_dir.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <sstream>
@@ -83,6 +84,17 @@ RunDir RunDir::Open(const std::string& root, const std::string& name, Mode mode,
   if (ec) Fail("cannot create run directory '{}': {}", path.string(), ec.message());
 
   RunDir dir(path);
+  const fs::path id_file = path / "run_id";
+  if (mode == Mode::kResume && fs::exists(id_file)) {
+    std::string text = ReadFile(id_file);
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+    const auto id = RunId::Parse(text);
+    if (!id) Fail("{}: not a run id (expected 32 hex digits, not all zero)", id_file.string());
+    dir.run_id_ = *id;
+  } else {
+    dir.run_id_ = RunId::Random();
+    WriteFileAtomic(id_file, dir.run_id_.Hex() + "\n");
+  }
   const std::string yaml = config.ToYaml();
   if (mode == Mode::kResume) {
     // Read through the schema, so a key added since the run began takes its

@@ -1,10 +1,17 @@
-// A run directory: runs/<name>/ holding the effective config.yaml, the log
-// file (log.txt) and metrics.jsonl, plus whatever the run writes (checkpoints,
-// evaluation results, plots).
+// A run directory: runs/<name>/ holding the effective config.yaml, the run's
+// identity (run_id: 32 hex digits, core/run_id.h), the log file (log.txt) and
+// metrics.jsonl, plus whatever the run writes (checkpoints, evaluation
+// results, plots).
+//
+// Identity: creating a directory (kCreate, or kOverwrite, which empties it
+// first) makes a new random run id; kResume reuses the stored one, so a
+// resumed learner is recognised by its actors as the same run. (A directory
+// made before run ids existed gets one on its first resume.)
 //
 // An existing run directory is never overwritten unless the caller asks:
 // kCreate fails if it exists, kOverwrite empties it first, kResume reuses it
-// (and requires it to exist).
+// (and requires it to exist). A run_id file that is not 32 hex digits is an
+// Error naming it.
 //
 // Thread safety: RunDir is not thread-safe except AppendMetrics, which may be
 // called from any thread.
@@ -16,6 +23,7 @@
 #include <string>
 
 #include "core/config.h"
+#include "core/run_id.h"
 
 namespace budvln {
 
@@ -40,6 +48,8 @@ class RunDir {
                      const config::Config& config);
 
   const std::filesystem::path& path() const { return path_; }
+  // The run's identity (never all-zero).
+  const RunId& run_id() const { return run_id_; }
   std::filesystem::path File(const std::string& name) const { return path_ / name; }
 
   // Appends one JSON object (one line) to metrics.jsonl and flushes it.
@@ -58,6 +68,7 @@ class RunDir {
  private:
   explicit RunDir(std::filesystem::path path);
   std::filesystem::path path_;
+  RunId run_id_;
   std::unique_ptr<std::mutex> metrics_mu_;
   std::ofstream metrics_;     // guarded by *metrics_mu_
   size_t metrics_lines_ = 0;  // guarded by *metrics_mu_

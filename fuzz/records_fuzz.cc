@@ -1,24 +1,54 @@
 // Every wire record decoder (transport/codec.h) on arbitrary bytes: no crash,
 // no leak, no undefined behaviour; what decodes re-encodes to the same bytes
 // (decoding is exact, so a record that passed validation is canonical).
+// The same bytes also reach a typed reader of one run (endpoints.h) over the
+// in-memory link: it delivers them only if they decode and carry its run,
+// else counts them under exactly one reason, whatever the run id says.
 #include <cstdint>
 #include <cstdlib>
 #include <span>
 #include <vector>
 
 #include "transport/codec.h"
+#include "transport/endpoints.h"
+#include "transport/memory_link.h"
 
 namespace {
+
+using budvln::RunId;
+namespace transport = budvln::transport;
+
+constexpr RunId kReaderRun{0x7e57000000000001ull, 0xa1};  // the seeds' run
 
 template <typename R>
 void DecodeAndCheck(std::span<const uint8_t> in) {
   R record;
-  if (budvln::transport::Decode(in, &record)) return;  // rejected: fine
-  std::vector<uint8_t> again;
-  budvln::transport::Encode(record, &again);
-  if (again.size() != in.size() || !std::equal(again.begin(), again.end(), in.begin())) {
-    std::abort();  // accepted bytes that are not the encoding of what they decode to
+  RunId run;
+  const bool valid = !transport::Decode(in, &record, &run);
+  if (valid) {
+    std::vector<uint8_t> again;
+    transport::Encode(record, run, &again);
+    if (again.size() != in.size() || !std::equal(again.begin(), again.end(), in.begin())) {
+      std::abort();  // accepted bytes that are not the encoding of what they decode to
+    }
+    if (transport::PeekRun(in) != run) std::abort();  // the header's run, read two ways
   }
+  // Through a reader of kReaderRun.
+  auto link = transport::MakeMemoryLink(0);
+  const transport::Topic topic = transport::TopicOf<R>::kTopic;
+  auto writer = link->OpenWriter(topic, "fuzz");
+  transport::Reader<R> reader(link->OpenReader(topic, "fuzz"), kReaderRun);
+  if (writer->Write(in, transport::After(std::chrono::milliseconds(0))) !=
+      transport::WriteResult::kOk) {
+    return;  // larger than the topic allows: never sent
+  }
+  R taken;
+  const bool delivered = reader.Take(&taken, std::chrono::milliseconds(0)) ==
+                         transport::ReadResult::kOk;
+  const transport::ReaderStats stats = reader.stats();
+  if (stats.delivered + stats.total_rejected() != 1) std::abort();  // counted exactly once
+  if (delivered && !(valid && run == kReaderRun)) std::abort();     // another run's, delivered
+  if (delivered && reader.last_run() != kReaderRun) std::abort();
 }
 
 }  // namespace

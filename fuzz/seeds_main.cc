@@ -1,5 +1,6 @@
 // Writes the records fuzzer's seed corpus: one encoding of each record kind
-// (and of a few shapes of rollout) into the directory given as argv[1].
+// (and of a few shapes of rollout, and two of another run) into the
+// directory given as argv[1].
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -9,10 +10,13 @@
 
 namespace {
 
+// Seeds of the readers' run (budvln::transport::testing::kTestRun, the
+// fuzzer's reader run) and of another one.
 template <typename R>
-void Write(const std::string& dir, const std::string& name, const R& record) {
+void Write(const std::string& dir, const std::string& name, const R& record,
+           const budvln::RunId& run = budvln::transport::testing::kTestRun) {
   std::vector<uint8_t> bytes;
-  budvln::transport::Encode(record, &bytes);
+  budvln::transport::Encode(record, run, &bytes);
   FILE* f = std::fopen((dir + "/" + name).c_str(), "wb");
   if (f == nullptr) return;
   std::fwrite(bytes.data(), 1, bytes.size(), f);
@@ -35,5 +39,7 @@ int main(int argc, char** argv) {
   Write(dir, "weights", t::MakeWeights(&rng, 64, 3));
   Write(dir, "status", t::MakeStatus(&rng));
   Write(dir, "control", t::MakeControl(&rng));
+  Write(dir, "control_other_run", t::MakeControl(&rng), t::kOtherRun);
+  Write(dir, "task_other_run", t::MakeTask(&rng), t::kOtherRun);
   return 0;
 }

@@ -10,13 +10,14 @@
 
 namespace budvln::learner {
 
-DaggerAggregate::DaggerAggregate(size_t budget_bytes) : budget_(budget_bytes) {}
+DaggerAggregate::DaggerAggregate(size_t budget_bytes, const RunId& run)
+    : budget_(budget_bytes), run_(run) {}
 
 void DaggerAggregate::Add(const std::vector<Rollout>& rollouts) {
   std::vector<uint8_t> encoded;
   for (const Rollout& r : rollouts) {
     if (r.kind != RolloutKind::kDagger || r.trajectories.empty()) continue;
-    transport::Encode(r, &encoded);
+    transport::Encode(r, run_, &encoded);
     items_.push_back({r, encoded.size()});
     bytes_ += encoded.size();
   }
@@ -55,7 +56,7 @@ std::string DaggerAggregate::Serialize() const {
   put(items_.size());
   std::vector<uint8_t> encoded;
   for (const Item& item : items_) {
-    transport::Encode(item.rollout, &encoded);
+    transport::Encode(item.rollout, run_, &encoded);
     put(encoded.size());
     blob.append(reinterpret_cast<const char*>(encoded.data()), encoded.size());
   }

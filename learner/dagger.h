@@ -24,12 +24,14 @@
 #include <vector>
 
 #include "core/records.h"
+#include "core/run_id.h"
 
 namespace budvln::learner {
 
 class DaggerAggregate {
  public:
-  explicit DaggerAggregate(size_t budget_bytes);
+  // `run`: the run whose rollouts it holds (their encoding names it).
+  DaggerAggregate(size_t budget_bytes, const RunId& run);
 
   // Adds DAgger rollouts (kind kDagger; others are ignored) in order, then
   // evicts the oldest while over budget. A single rollout larger than the
@@ -57,6 +59,7 @@ class DaggerAggregate {
   void Evict();
 
   size_t budget_;
+  RunId run_;
   std::deque<Item> items_;
   size_t bytes_ = 0;
   uint64_t evicted_ = 0;

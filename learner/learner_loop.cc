@@ -25,13 +25,16 @@ std::chrono::steady_clock::duration Seconds(double s) {
 }
 }  // namespace
 
-LearnerLoop::LearnerLoop(transport::Transport* transport, const LoopOptions& options)
+LearnerLoop::LearnerLoop(transport::Transport* transport, const RunId& run, std::string run_name,
+                         const LoopOptions& options)
     : options_(options),
-      tasks_(transport->MakeWriter<Task>()),
-      weights_(transport->MakeWriter<Weights>()),
-      control_(transport->MakeWriter<Control>()),
-      rollouts_(transport->MakeReader<Rollout>()),
-      status_(transport->MakeReader<Status>()),
+      run_(run),
+      run_name_(std::move(run_name)),
+      tasks_(transport->MakeWriter<Task>(run)),
+      weights_(transport->MakeWriter<Weights>(run)),
+      control_(transport->MakeWriter<Control>(run)),
+      rollouts_(transport->MakeReader<Rollout>(run)),
+      status_(transport->MakeReader<Status>(run)),
       last_log_(Now()) {}
 
 Clock::time_point LearnerLoop::Now() const {
@@ -65,11 +68,11 @@ Clock::duration LearnerLoop::PollStatus(Clock::time_point now) {
   last_poll_ = now;
   while (status_->Take(&s, transport::After(kPoll)) == transport::ReadResult::kOk) {
     Accumulate(s);
-    auto found = actors_.find(s.actor_run_id);
+    auto found = actors_.find(s.actor_id);
     if (found == actors_.end()) {
       if (s.slots == 0) continue;  // a leaving (or forgotten) actor's last words
-      found = actors_.try_emplace(s.actor_run_id).first;
-      spdlog::info("actor {:016x} joined from {} (pid {}, {} slots)", s.actor_run_id, s.host, s.pid,
+      found = actors_.try_emplace(s.actor_id).first;
+      spdlog::info("actor {:016x} joined from {} (pid {}, {} slots)", s.actor_id, s.host, s.pid,
                    s.slots);
     }
     LiveActor& a = found->second;
@@ -104,7 +107,7 @@ Clock::duration LearnerLoop::PollStatus(Clock::time_point now) {
 }
 
 void LearnerLoop::Accumulate(const Status& s) {
-  Status& prev = last_status_[s.actor_run_id];
+  Status& prev = last_status_[s.actor_id];
   // Heartbeats of one actor carry non-decreasing counters; an older sample
   // arriving late adds nothing.
   auto add = [](auto now, auto before, auto* total) {
@@ -158,7 +161,7 @@ bool LearnerLoop::Dispatch(Task* task) {
     }
   }
   if (best == nullptr) return false;
-  task->actor_run_id = best_id;
+  task->actor_id = best_id;
   task->policy_version = published_;
   if (tasks_->Write(*task, kWriteTimeout) != transport::WriteResult::kOk) {
     spdlog::debug("task {} not written (back-pressure)", task->task_id);
@@ -243,7 +246,7 @@ std::vector<Rollout> LearnerLoop::Round(std::vector<Task> tasks, TaskScheduler* 
       assigned_.erase(a);
     }
     if (v == Verdict::kMalformed) spdlog::warn("rollout of task {} rejected: {}", r.task_id, why);
-    spdlog::debug("rollout of task {} from actor {:016x}: {}", r.task_id, r.actor_run_id,
+    spdlog::debug("rollout of task {} from actor {:016x}: {}", r.task_id, r.actor_id,
                   VerdictName(v));
     if (v != Verdict::kAccepted) continue;
     auto it = index.find(r.task_id);
@@ -267,19 +270,24 @@ uint64_t LearnerLoop::NextControlSequence() {
   return control_sequence_;
 }
 
-void LearnerLoop::Announce(const std::string& who) {
-  Control c;
+void LearnerLoop::SendControl(Control c) {
   c.sequence = NextControlSequence();
-  c.command = ControlCommand::kRun;
-  c.argument = who;
+  c.run_name = run_name_;
+  c.learner = who_;
   control_->Write(c, kWriteTimeout);
+}
+
+void LearnerLoop::Announce(const std::string& who) {
+  who_ = who;
+  Control c;
+  c.command = ControlCommand::kRun;
+  SendControl(c);
 }
 
 void LearnerLoop::StopActors() {
   Control c;
-  c.sequence = NextControlSequence();
   c.command = ControlCommand::kStop;
-  control_->Write(c, kWriteTimeout);
+  SendControl(c);
   // The learner usually exits next: make sure the command has left.
   if (!control_->Flush(transport::After(kWriteTimeout))) {
     spdlog::warn("the stop command may not have reached every actor");

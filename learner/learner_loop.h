@@ -10,6 +10,10 @@
 //   Update    -> Trainer (one optimizer step), version += 1
 //   Publish   -> weights (version, architecture hash, canonical buffer)
 //
+// The loop serves one run (core/run_id.h): its endpoints are that run's
+// (transport.h), so it hears only actors bound to the run, and every
+// control message it sends names the run and this learner process.
+//
 // Rounds are synchronous: the tasks of a round name the published weights
 // version, actors start them only with that version, and the learner updates
 // once the whole round is in. So a run depends only on its seed and config,
@@ -79,7 +83,11 @@ class Interrupted : public Error {
 
 class LearnerLoop {
  public:
-  LearnerLoop(transport::Transport* transport, const LoopOptions& options);
+  // `run`: the run's id (valid); `run_name`: its name (run.name), which
+  // actors started with `actors.join: NAME` look for.
+  LearnerLoop(transport::Transport* transport, const RunId& run, std::string run_name,
+              const LoopOptions& options);
+  const RunId& run() const { return run_; }
 
   // Broadcasts the policy's weights as `version` (and keeps a copy, re-sent
   // while a round makes no progress).
@@ -94,8 +102,10 @@ class LearnerLoop {
   std::vector<Rollout> Round(std::vector<Task> tasks, TaskScheduler* scheduler, RolloutInbox* inbox,
                              const std::function<void(size_t done, size_t total)>& on_progress);
 
-  // Tells every actor who the learner is (`who`: host, pid, run), so actors
-  // can say whom they joined; also marks a restarted learner.
+  // Tells the run's actors who the learner is (`who`: host, pid, run
+  // directory), so actors can say whom they joined; a different `who` of
+  // the same run is a restarted learner (--resume). Also what actors not
+  // yet bound to a run hear (`budvln actor` without actors.join).
   void Announce(const std::string& who);
   // Tells every actor to finish and exit.
   void StopActors();
@@ -131,7 +141,13 @@ class LearnerLoop {
   void Accumulate(const Status& s);
   bool Dispatch(Task* task);  // false: no actor with a free slot
 
+  // Fills the run's name and this learner into a control message and sends it.
+  void SendControl(Control c);
+
   LoopOptions options_;
+  RunId run_;
+  std::string run_name_;
+  std::string who_;  // Announce()'s argument
   std::unique_ptr<transport::Writer<Task>> tasks_;
   std::unique_ptr<transport::Writer<Weights>> weights_;
   std::unique_ptr<transport::Writer<Control>> control_;

@@ -112,10 +112,15 @@ Status ActorTotalsFromJson(const nlohmann::json& j, const std::string& source) {
   t.seconds_transport = Get<double>(seconds, "transport", ssource);
   t.wall_seconds = Get<double>(seconds, "wall", ssource);
   // Since wire version 4; a run state written before has neither (zero).
+  // A reason added since the state was written (foreign_run: version 5)
+  // is zero too.
   if (j.contains("rejected_samples")) {
     const auto rejected = Get<nlohmann::json>(j, "rejected_samples", source);
     for (int i = 0; i < kNumRejectReasons; ++i) {
       const std::string name(transport::RejectReasonName(static_cast<transport::RejectReason>(i)));
+      if (!rejected.contains(name) && i == static_cast<int>(transport::RejectReason::kForeignRun)) {
+        continue;
+      }
       t.rejected_samples[i] = Get<uint64_t>(rejected, name.c_str(), source + ": rejected_samples");
     }
   }
@@ -170,7 +175,7 @@ std::optional<RunState> RunStateStore::Load() const {
   if (j.contains("actors_last")) {
     for (const auto& a : Get<nlohmann::json>(j, "actors_last", source)) {
       const std::string asource = source + ": actors_last";
-      s.actor_last[Get<uint64_t>(a, "actor_run_id", asource)] =
+      s.actor_last[Get<uint64_t>(a, "actor_id", asource)] =
           ActorTotalsFromJson(Get<nlohmann::json>(a, "counters", asource), asource);
     }
   }
@@ -224,7 +229,7 @@ void RunStateStore::Save(RunState* state, const std::string& base, const std::st
                       {"actors_last", nlohmann::json::array()},
                       {"phase", nullptr}};
   for (const auto& [id, last] : state->actor_last) {
-    j["actors_last"].push_back({{"actor_run_id", id}, {"counters", ActorTotalsJson(last)}});
+    j["actors_last"].push_back({{"actor_id", id}, {"counters", ActorTotalsJson(last)}});
   }
   if (state->phase) {
     const PhaseProgress& p = *state->phase;

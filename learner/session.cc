@@ -408,7 +408,7 @@ void TrainingSession::RunDagger(const std::string& phase) {
   optim.total_steps = planned;
   optim.warmup_steps = std::min(optim.warmup_steps, std::max(1, planned / 10));
   Trainer trainer(learner_, optim, MakePolicy(freeze), nullptr, threads_);
-  DaggerAggregate aggregate(static_cast<size_t>(learner_.dagger_memory_mb) << 20);
+  DaggerAggregate aggregate(static_cast<size_t>(learner_.dagger_memory_mb) << 20, run_->run_id());
 
   const env::Dataset& train = dataset("train");
   std::vector<int64_t> ids;

@@ -35,7 +35,7 @@ Task TaskScheduler::Make(const Task& how, int64_t episode_id) {
   t.seed = MixSeed(seed_, t.task_id);
   t.attempt = 0;
   t.policy_version = 0;
-  t.actor_run_id = 0;
+  t.actor_id = 0;
   return t;
 }
 

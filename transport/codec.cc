@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/error.h"
+
 #include "transport/internal/byte_io.h"
 
 namespace budvln::transport {
@@ -14,14 +16,17 @@ using internal::WireError;
 
 constexpr float kLogprobSlack = 1e-4f;  // log-probabilities are <= 0 up to rounding
 
-void PutHeader(Topic topic, ByteSink* s) {
+void PutHeader(Topic topic, const RunId& run, ByteSink* s) {
+  BUDVLN_CHECK(run.valid());
   s->Put<uint32_t>(kWireMagic);
   s->Put<uint16_t>(kWireVersion);
   s->Put<uint8_t>(static_cast<uint8_t>(topic));
   s->Put<uint8_t>(0);
+  s->Put<uint64_t>(run.hi);
+  s->Put<uint64_t>(run.lo);
 }
 
-void GetHeader(Topic topic, ByteSource* s) {
+RunId GetHeader(Topic topic, ByteSource* s) {
   if (s->remaining() < kWireHeaderBytes) Reject(RejectReason::kTruncated, "header");
   if (s->Get<uint32_t>("magic") != kWireMagic) Reject(RejectReason::kBadHeader, "magic");
   if (s->Get<uint16_t>("version") != kWireVersion) Reject(RejectReason::kWrongVersion, "version");
@@ -29,6 +34,11 @@ void GetHeader(Topic topic, ByteSource* s) {
     Reject(RejectReason::kBadHeader, "topic");
   }
   if (s->Get<uint8_t>("reserved") != 0) Reject(RejectReason::kBadHeader, "reserved");
+  RunId run;
+  run.hi = s->Get<uint64_t>("run id");
+  run.lo = s->Get<uint64_t>("run id");
+  if (!run.valid()) Reject(RejectReason::kBadHeader, "run id");
+  return run;
 }
 
 template <typename E>
@@ -175,11 +185,13 @@ void GetTrajectory(ByteSource* s, Trajectory* t) {
 }
 
 template <typename R, typename Body>
-std::optional<RejectReason> DecodeWith(std::span<const uint8_t> in, R* out, Body body) {
+std::optional<RejectReason> DecodeWith(std::span<const uint8_t> in, R* out, RunId* run,
+                                       Body body) {
   if (in.size() > Spec(TopicOf<R>::kTopic).max_message_bytes) return RejectReason::kOversized;
   try {
     ByteSource s(in);
-    GetHeader(TopicOf<R>::kTopic, &s);
+    const RunId header_run = GetHeader(TopicOf<R>::kTopic, &s);
+    if (run != nullptr) *run = header_run;
     body(&s, out);
     if (s.remaining() != 0) Reject(RejectReason::kOversized, "trailing bytes");
   } catch (const WireError& e) {
@@ -190,10 +202,10 @@ std::optional<RejectReason> DecodeWith(std::span<const uint8_t> in, R* out, Body
 
 }  // namespace
 
-void Encode(const Task& r, std::vector<uint8_t>* out) {
+void Encode(const Task& r, const RunId& run, std::vector<uint8_t>* out) {
   out->clear();
   ByteSink s(out);
-  PutHeader(Topic::kTasks, &s);
+  PutHeader(Topic::kTasks, run, &s);
   s.Put<uint64_t>(r.task_id);
   s.PutString(r.split);
   s.Put<int64_t>(r.episode_id);
@@ -202,7 +214,7 @@ void Encode(const Task& r, std::vector<uint8_t>* out) {
   s.Put<uint32_t>(r.attempt);
   s.Put<float>(r.dagger_beta);
   s.Put<uint64_t>(r.policy_version);
-  s.Put<uint64_t>(r.actor_run_id);
+  s.Put<uint64_t>(r.actor_id);
   s.Put<float>(r.temperature);
   s.Put<int32_t>(r.group_size);
   s.Put<uint8_t>(static_cast<uint8_t>(r.route));
@@ -210,8 +222,8 @@ void Encode(const Task& r, std::vector<uint8_t>* out) {
   s.Put<uint8_t>(static_cast<uint8_t>(r.blind));
 }
 
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
-  return DecodeWith(in, out, [](ByteSource* s, Task* r) {
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out, RunId* run) {
+  return DecodeWith(in, out, run, [](ByteSource* s, Task* r) {
     r->task_id = s->Get<uint64_t>("task_id");
     s->GetString(&r->split, WireLimits::kMaxString, "split");
     r->episode_id = s->Get<int64_t>("episode_id");
@@ -223,7 +235,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
       Reject(RejectReason::kNonFinite, "dagger_beta");
     }
     r->policy_version = s->Get<uint64_t>("policy_version");
-    r->actor_run_id = s->Get<uint64_t>("actor_run_id");
+    r->actor_id = s->Get<uint64_t>("actor_id");
     r->temperature = s->Get<float>("temperature");
     if (!std::isfinite(r->temperature) || r->temperature < 0) {
       Reject(RejectReason::kNonFinite, "temperature");
@@ -239,7 +251,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out) {
   });
 }
 
-void Encode(const Rollout& r, std::vector<uint8_t>* out) {
+void Encode(const Rollout& r, const RunId& run, std::vector<uint8_t>* out) {
   out->clear();
   size_t bytes = 256;
   for (const Trajectory& t : r.trajectories) {
@@ -248,9 +260,9 @@ void Encode(const Rollout& r, std::vector<uint8_t>* out) {
   }
   out->reserve(bytes);
   ByteSink s(out);
-  PutHeader(Topic::kRollouts, &s);
+  PutHeader(Topic::kRollouts, run, &s);
   s.Put<uint64_t>(r.task_id);
-  s.Put<uint64_t>(r.actor_run_id);
+  s.Put<uint64_t>(r.actor_id);
   s.Put<uint64_t>(r.policy_version);
   s.PutString(r.split);
   s.Put<int64_t>(r.episode_id);
@@ -261,10 +273,10 @@ void Encode(const Rollout& r, std::vector<uint8_t>* out) {
   for (const Trajectory& t : r.trajectories) PutTrajectory(t, &s);
 }
 
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Rollout* out) {
-  return DecodeWith(in, out, [](ByteSource* s, Rollout* r) {
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Rollout* out, RunId* run) {
+  return DecodeWith(in, out, run, [](ByteSource* s, Rollout* r) {
     r->task_id = s->Get<uint64_t>("task_id");
-    r->actor_run_id = s->Get<uint64_t>("actor_run_id");
+    r->actor_id = s->Get<uint64_t>("actor_id");
     r->policy_version = s->Get<uint64_t>("policy_version");
     s->GetString(&r->split, WireLimits::kMaxString, "split");
     r->episode_id = s->Get<int64_t>("episode_id");
@@ -283,19 +295,19 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Rollout* out) {
   });
 }
 
-void Encode(const Weights& r, std::vector<uint8_t>* out) {
+void Encode(const Weights& r, const RunId& run, std::vector<uint8_t>* out) {
   out->clear();
   out->reserve(kWireHeaderBytes + 40 + r.parameters.size() * sizeof(float));
   ByteSink s(out);
-  PutHeader(Topic::kWeights, &s);
+  PutHeader(Topic::kWeights, run, &s);
   s.Put<uint64_t>(r.version);
   s.Put<uint64_t>(r.architecture_hash);
   s.Put<double>(r.published_at);
   s.PutArray(r.parameters.data(), r.parameters.size());
 }
 
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Weights* out) {
-  return DecodeWith(in, out, [](ByteSource* s, Weights* r) {
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Weights* out, RunId* run) {
+  return DecodeWith(in, out, run, [](ByteSource* s, Weights* r) {
     r->version = s->Get<uint64_t>("version");
     r->architecture_hash = s->Get<uint64_t>("architecture_hash");
     r->published_at = s->Get<double>("published_at");
@@ -305,11 +317,11 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Weights* out) {
   });
 }
 
-void Encode(const Status& r, std::vector<uint8_t>* out) {
+void Encode(const Status& r, const RunId& run, std::vector<uint8_t>* out) {
   out->clear();
   ByteSink s(out);
-  PutHeader(Topic::kStatus, &s);
-  s.Put<uint64_t>(r.actor_run_id);
+  PutHeader(Topic::kStatus, run, &s);
+  s.Put<uint64_t>(r.actor_id);
   s.PutString(r.host);
   s.Put<int32_t>(r.pid);
   s.Put<int32_t>(r.slots);
@@ -325,9 +337,9 @@ void Encode(const Status& r, std::vector<uint8_t>* out) {
   s.Put<uint64_t>(r.weights_skipped);
 }
 
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
-  return DecodeWith(in, out, [](ByteSource* s, Status* r) {
-    r->actor_run_id = s->Get<uint64_t>("actor_run_id");
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out, RunId* run) {
+  return DecodeWith(in, out, run, [](ByteSource* s, Status* r) {
+    r->actor_id = s->Get<uint64_t>("actor_id");
     s->GetString(&r->host, WireLimits::kMaxString, "host");
     r->pid = s->Get<int32_t>("pid");
     r->slots = s->Get<int32_t>("slots");
@@ -359,22 +371,26 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out) {
   });
 }
 
-void Encode(const Control& r, std::vector<uint8_t>* out) {
+void Encode(const Control& r, const RunId& run, std::vector<uint8_t>* out) {
   out->clear();
   ByteSink s(out);
-  PutHeader(Topic::kControl, &s);
+  PutHeader(Topic::kControl, run, &s);
   s.Put<uint64_t>(r.sequence);
   s.Put<uint8_t>(static_cast<uint8_t>(r.command));
   s.Put<uint64_t>(r.weights_version);
   s.PutString(r.argument);
+  s.PutString(r.run_name);
+  s.PutString(r.learner);
 }
 
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Control* out) {
-  return DecodeWith(in, out, [](ByteSource* s, Control* r) {
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Control* out, RunId* run) {
+  return DecodeWith(in, out, run, [](ByteSource* s, Control* r) {
     r->sequence = s->Get<uint64_t>("sequence");
     r->command = GetEnum<ControlCommand>(s, kNumControlCommands, "command");
     r->weights_version = s->Get<uint64_t>("weights_version");
     s->GetString(&r->argument, WireLimits::kMaxString, "argument");
+    s->GetString(&r->run_name, WireLimits::kMaxString, "run_name");
+    s->GetString(&r->learner, WireLimits::kMaxString, "learner");
   });
 }
 
@@ -392,10 +408,26 @@ std::optional<Topic> PeekTopic(std::span<const uint8_t> in) {
   }
 }
 
+std::optional<RunId> PeekRun(std::span<const uint8_t> in) {
+  if (in.size() < kWireHeaderBytes) return std::nullopt;
+  try {
+    ByteSource s(in);
+    if (s.Get<uint32_t>("magic") != kWireMagic) return std::nullopt;
+    if (s.Get<uint16_t>("version") != kWireVersion) return std::nullopt;
+    s.Get<uint16_t>("topic and reserved");
+    RunId run;
+    run.hi = s.Get<uint64_t>("run id");
+    run.lo = s.Get<uint64_t>("run id");
+    return run;
+  } catch (const WireError&) {
+    return std::nullopt;
+  }
+}
+
 std::string_view RejectReasonName(RejectReason reason) {
   static constexpr std::string_view kNames[kNumRejectReasons] = {
       "bad_header", "wrong_version", "truncated",          "oversized", "shape_mismatch",
-      "non_finite", "bad_enum",      "bad_policy_version", "incomplete"};
+      "non_finite", "bad_enum",      "bad_policy_version", "incomplete", "foreign_run"};
   const int i = static_cast<int>(reason);
   return i >= 0 && i < kNumRejectReasons ? kNames[i] : "unknown";
 }

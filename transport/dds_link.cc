@@ -32,11 +32,11 @@ uint64_t NewStreamId() {
 
 class DdsWriter final : public ByteWriter {
  public:
-  DdsWriter(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec)
+  DdsWriter(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec, const std::string& partition)
       : spec_(spec),
         stream_(NewStreamId()),
-        w_(internal::CreateChunkWriter(p, internal::DataTopic(spec))) {
-    if (spec.keep_all) gate_ = std::make_unique<internal::FlowGate>(p, spec, stream_);
+        w_(internal::CreateChunkWriter(p, internal::DataTopic(spec, partition))) {
+    if (spec.keep_all) gate_ = std::make_unique<internal::FlowGate>(p, spec, stream_, partition);
   }
 
   WriteResult Write(std::span<const uint8_t> message, Deadline deadline) override {
@@ -117,16 +117,16 @@ class DdsWriter final : public ByteWriter {
 
 class DdsReader final : public ByteReader {
  public:
-  DdsReader(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec)
+  DdsReader(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec, const std::string& partition)
       : spec_(spec), assembler_(spec.max_message_bytes) {
-    r_ = internal::CreateChunkReader(p, internal::DataTopic(spec), [this] {
+    r_ = internal::CreateChunkReader(p, internal::DataTopic(spec, partition), [this] {
       std::lock_guard<std::mutex> lock(mu_);
       pending_ = true;
       cv_.notify_all();
     });
     // After the data reader, so its discovery starts first (the gate copes
     // with either order: flow_control.h).
-    if (spec.keep_all) credits_ = std::make_unique<internal::CreditSender>(p, spec);
+    if (spec.keep_all) credits_ = std::make_unique<internal::CreditSender>(p, spec, partition);
   }
   ~DdsReader() override { r_.reset(); }  // no callback runs after this
 
@@ -214,11 +214,13 @@ class DdsLink final : public Link {
     po.profiles_file = o.profiles_file;
     participant_ = internal::CreateParticipant(po);
   }
-  std::unique_ptr<ByteWriter> OpenWriter(Topic topic) override {
-    return std::make_unique<DdsWriter>(participant_, Spec(topic));
+  std::unique_ptr<ByteWriter> OpenWriter(Topic topic, const std::string& partition) override {
+    BUDVLN_CHECK(!partition.empty());
+    return std::make_unique<DdsWriter>(participant_, Spec(topic), partition);
   }
-  std::unique_ptr<ByteReader> OpenReader(Topic topic) override {
-    return std::make_unique<DdsReader>(participant_, Spec(topic));
+  std::unique_ptr<ByteReader> OpenReader(Topic topic, const std::string& partition) override {
+    BUDVLN_CHECK(!partition.empty());
+    return std::make_unique<DdsReader>(participant_, Spec(topic), partition);
   }
   std::string_view backend() const override { return "dds"; }
 

@@ -2,6 +2,7 @@
 
 #include <type_traits>
 
+#include "core/error.h"
 #include "transport/codec.h"
 
 namespace budvln::transport {
@@ -13,16 +14,20 @@ uint64_t ReaderStats::total_rejected() const {
 }
 
 template <typename R>
-Writer<R>::Writer(std::unique_ptr<ByteWriter> bytes) : bytes_(std::move(bytes)) {}
+Writer<R>::Writer(std::unique_ptr<ByteWriter> bytes, const RunId& run)
+    : bytes_(std::move(bytes)), run_(run) {
+  BUDVLN_CHECK(run_.valid());
+}
 
 template <typename R>
 WriteResult Writer<R>::Write(const R& record, Deadline deadline) {
-  Encode(record, &scratch_);
+  Encode(record, run_, &scratch_);
   return bytes_->Write(scratch_, deadline);
 }
 
 template <typename R>
-Reader<R>::Reader(std::unique_ptr<ByteReader> bytes) : bytes_(std::move(bytes)) {}
+Reader<R>::Reader(std::unique_ptr<ByteReader> bytes, const RunId& run)
+    : bytes_(std::move(bytes)), run_(run) {}
 
 RejectCounts SumRejected(std::initializer_list<ReaderStats> readers) {
   RejectCounts n{};
@@ -52,13 +57,20 @@ ReadResult Reader<R>::Take(R* out, Deadline deadline) {
   for (;;) {
     const ReadResult r = bytes_->Take(&scratch_, deadline);
     if (r != ReadResult::kOk) return r;
-    std::optional<RejectReason> why = Decode(scratch_, out);
+    std::optional<RejectReason> why;
+    // Another run's message is not decoded at all (a zero run id is left to
+    // Decode, which calls it malformed).
+    const std::optional<RunId> run = PeekRun(scratch_);
+    if (run_.valid() && run && run->valid() && *run != run_) why = RejectReason::kForeignRun;
+    RunId decoded_run;
+    if (!why) why = Decode(scratch_, out, &decoded_run);
     if (!why) {
       const Version v = CheckVersion(*out);
       if (v == Version::kDuplicate) continue;
       if (v == Version::kBad) why = RejectReason::kBadPolicyVersion;
     }
     if (!why) {
+      last_run_ = decoded_run;
       delivered_.fetch_add(1, std::memory_order_relaxed);
       return ReadResult::kOk;
     }

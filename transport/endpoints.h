@@ -1,9 +1,19 @@
 // Typed writers and readers of records, over any Link (link.h).
 //
-//   Writer<R>::Write(record)  encode (codec.h) -> ByteWriter::Write
-//   Reader<R>::Take(&record)  ByteReader::Take -> validate + decode -> record
-//                             a bad sample is dropped, counted by reason, and
-//                             Take goes on waiting for a good one
+//   Writer<R>::Write(record)  encode (codec.h) as a message of the writer's
+//                             run -> ByteWriter::Write
+//   Reader<R>::Take(&record)  ByteReader::Take -> run check, validate +
+//                             decode -> record; a bad sample is dropped,
+//                             counted by reason, and Take goes on waiting for
+//                             a good one
+//
+// Runs: a Writer stamps every message with its run id (core/run_id.h). A
+// Reader of a run delivers only that run's messages: another run's is
+// dropped and counted as kForeignRun (the partitions of transport.h keep
+// them off the wire; this catches what a peer writes into the partition
+// anyway). A Reader made for no run (an invalid RunId) delivers every run's
+// messages and says whose each was (last_run()): an actor that has not yet
+// chosen a run listens for learners that way.
 //
 // Validation is the same for every implementation. On top of codec.h's
 // checks, Reader<Weights> drops weights whose version is older than the
@@ -30,6 +40,7 @@
 #include <vector>
 
 #include "core/records.h"
+#include "core/run_id.h"
 #include "transport/link.h"
 #include "transport/reject.h"
 
@@ -47,7 +58,8 @@ RejectCounts SumRejected(std::initializer_list<ReaderStats> readers);
 template <typename R>
 class Writer {
  public:
-  explicit Writer(std::unique_ptr<ByteWriter> bytes);
+  // `run` must be valid.
+  Writer(std::unique_ptr<ByteWriter> bytes, const RunId& run);
   // Encodes and sends one record (see ByteWriter::Write).
   WriteResult Write(const R& record, Deadline deadline);
   WriteResult Write(const R& record, std::chrono::milliseconds timeout) {
@@ -65,13 +77,15 @@ class Writer {
 
  private:
   std::unique_ptr<ByteWriter> bytes_;
+  const RunId run_;
   std::vector<uint8_t> scratch_;  // encoding buffer, reused
 };
 
 template <typename R>
 class Reader {
  public:
-  explicit Reader(std::unique_ptr<ByteReader> bytes);
+  // `run`: the run whose messages it delivers; invalid (RunId{}): every run's.
+  Reader(std::unique_ptr<ByteReader> bytes, const RunId& run);
   // The next valid record into *out. *out is unspecified unless kOk.
   ReadResult Take(R* out, Deadline deadline);
   ReadResult Take(R* out, std::chrono::milliseconds timeout) { return Take(out, After(timeout)); }
@@ -81,6 +95,8 @@ class Reader {
     return bytes_->WaitForWriters(n, deadline);
   }
   void Close() { bytes_->Close(); }
+  // The run of the record the last kOk Take() delivered (the Take thread only).
+  const RunId& last_run() const { return last_run_; }
   // Rollouts only: drop rollouts claiming a policy version above `v`.
   void set_max_policy_version(uint64_t v) { max_policy_version_.store(v); }
   // Weights only: accept any version next (the learner restarted from a
@@ -95,6 +111,8 @@ class Reader {
   Version CheckVersion(const R& record);
 
   std::unique_ptr<ByteReader> bytes_;
+  const RunId run_;               // invalid: any run
+  RunId last_run_;                // Take thread only
   std::vector<uint8_t> scratch_;  // received bytes, reused
   std::atomic<uint64_t> delivered_{0};
   std::array<std::atomic<uint64_t>, kNumRejectReasons> rejected_{};

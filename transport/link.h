@@ -5,6 +5,13 @@
 // topics.h, with the semantics written there. Implementations split and
 // reassemble messages as they need; callers always see whole messages.
 //
+// Partitions (the DDS mechanism): every endpoint is opened in one partition,
+// a name or a pattern (fnmatch(3) wildcards: '*', '?', '[...]'); a writer
+// and a reader meet only when their partitions match, i.e. are equal or one
+// is a pattern the other's name matches. Endpoints of other partitions are
+// invisible: never matched, never counted, never handed a message, as if on
+// another domain. Runs use one partition each (transport.h, RunPartition).
+//
 // Ownership: endpoints keep what they need of their Link alive (shared
 // state), so endpoints and Links may be destroyed in any order. Destroying an
 // endpoint unmatches it from its peers.
@@ -78,11 +85,16 @@ class ByteReader {
   virtual void Close() = 0;
 };
 
+// Whether endpoints in partitions `a` and `b` meet (see the top of this file).
+bool PartitionsMatch(const std::string& a, const std::string& b);
+
 class Link {
  public:
   virtual ~Link() = default;
-  virtual std::unique_ptr<ByteWriter> OpenWriter(Topic topic) = 0;
-  virtual std::unique_ptr<ByteReader> OpenReader(Topic topic) = 0;
+  // `partition` must not be empty. Throws Error when the endpoint cannot be
+  // made (DDS: e.g. not granted by the security permissions).
+  virtual std::unique_ptr<ByteWriter> OpenWriter(Topic topic, const std::string& partition) = 0;
+  virtual std::unique_ptr<ByteReader> OpenReader(Topic topic, const std::string& partition) = 0;
   // "dds" or "memory".
   virtual std::string_view backend() const = 0;
 };

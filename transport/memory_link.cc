@@ -1,5 +1,6 @@
 #include "transport/memory_link.h"
 
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -17,12 +18,14 @@ using Message = std::shared_ptr<const std::vector<uint8_t>>;
 struct WriterState;
 
 struct ReaderQueue {
+  std::string partition;  // immutable
   std::deque<std::pair<const WriterState*, Message>> messages;  // guarded by Channel::mu
   std::map<const WriterState*, size_t> per_writer;  // queued messages; guarded by Channel::mu
   bool closed = false;                              // guarded by Channel::mu
 };
 
 struct WriterState {
+  std::string partition;        // immutable
   std::deque<Message> history;  // transient-local: newest `depth`; guarded by Channel::mu
   bool closed = false;          // guarded by Channel::mu
 };
@@ -59,6 +62,11 @@ std::shared_ptr<Domain> AttachDomain(int domain_id) {
   return d;
 }
 
+// Whether a writer and a reader of one channel meet (their partitions match).
+bool Meet(const WriterState& w, const ReaderQueue& r) {
+  return PartitionsMatch(w.partition, r.partition);
+}
+
 void PopFront(ReaderQueue* r) {
   const auto it = r->per_writer.find(r->messages.front().first);
   if (it != r->per_writer.end() && --it->second == 0) r->per_writer.erase(it);
@@ -67,8 +75,9 @@ void PopFront(ReaderQueue* r) {
 
 class MemoryWriter final : public ByteWriter {
  public:
-  MemoryWriter(std::shared_ptr<Domain> domain, Topic topic)
+  MemoryWriter(std::shared_ptr<Domain> domain, Topic topic, const std::string& partition)
       : domain_(std::move(domain)), ch_(*domain_->channels[static_cast<int>(topic)]) {
+    state_.partition = partition;
     std::lock_guard<std::mutex> lock(ch_.mu);
     ch_.writers.insert(&state_);
     ch_.changed.notify_all();
@@ -95,6 +104,7 @@ class MemoryWriter final : public ByteWriter {
       const auto room = [&] {
         if (state_.closed) return true;
         for (const ReaderQueue* r : ch_.readers) {
+          if (!Meet(state_, *r)) continue;
           const auto it = r->per_writer.find(&state_);
           if (!r->closed && it != r->per_writer.end() && it->second >= depth) return false;
         }
@@ -104,7 +114,7 @@ class MemoryWriter final : public ByteWriter {
     }
     if (state_.closed) return WriteResult::kClosed;
     for (ReaderQueue* r : ch_.readers) {
-      if (r->closed) continue;
+      if (r->closed || !Meet(state_, *r)) continue;
       r->messages.emplace_back(&state_, msg);
       ++r->per_writer[&state_];
       if (!ch_.spec.keep_all && r->messages.size() > depth) PopFront(r);
@@ -122,7 +132,8 @@ class MemoryWriter final : public ByteWriter {
 
   int MatchedReaders() const override {
     std::lock_guard<std::mutex> lock(ch_.mu);
-    return static_cast<int>(ch_.readers.size());
+    return static_cast<int>(std::count_if(ch_.readers.begin(), ch_.readers.end(),
+                                          [&](const ReaderQueue* r) { return Meet(state_, *r); }));
   }
 
   void Close() override {
@@ -139,11 +150,13 @@ class MemoryWriter final : public ByteWriter {
 
 class MemoryReader final : public ByteReader {
  public:
-  MemoryReader(std::shared_ptr<Domain> domain, Topic topic)
+  MemoryReader(std::shared_ptr<Domain> domain, Topic topic, const std::string& partition)
       : domain_(std::move(domain)), ch_(*domain_->channels[static_cast<int>(topic)]) {
+    queue_.partition = partition;
     std::lock_guard<std::mutex> lock(ch_.mu);
     if (ch_.spec.transient_local) {
       for (const WriterState* w : ch_.writers) {
+        if (!Meet(*w, queue_)) continue;
         for (const Message& m : w->history) {
           queue_.messages.emplace_back(w, m);
           ++queue_.per_writer[w];
@@ -176,7 +189,8 @@ class MemoryReader final : public ByteReader {
 
   int MatchedWriters() const override {
     std::lock_guard<std::mutex> lock(ch_.mu);
-    return static_cast<int>(ch_.writers.size());
+    return static_cast<int>(std::count_if(ch_.writers.begin(), ch_.writers.end(),
+                                          [&](const WriterState* w) { return Meet(*w, queue_); }));
   }
   uint64_t incomplete() const override { return 0; }
 
@@ -195,11 +209,13 @@ class MemoryReader final : public ByteReader {
 class MemoryLink final : public Link {
  public:
   explicit MemoryLink(int domain_id) : domain_(AttachDomain(domain_id)) {}
-  std::unique_ptr<ByteWriter> OpenWriter(Topic topic) override {
-    return std::make_unique<MemoryWriter>(domain_, topic);
+  std::unique_ptr<ByteWriter> OpenWriter(Topic topic, const std::string& partition) override {
+    BUDVLN_CHECK(!partition.empty());
+    return std::make_unique<MemoryWriter>(domain_, topic, partition);
   }
-  std::unique_ptr<ByteReader> OpenReader(Topic topic) override {
-    return std::make_unique<MemoryReader>(domain_, topic);
+  std::unique_ptr<ByteReader> OpenReader(Topic topic, const std::string& partition) override {
+    BUDVLN_CHECK(!partition.empty());
+    return std::make_unique<MemoryReader>(domain_, topic, partition);
   }
   std::string_view backend() const override { return "memory"; }
 

@@ -9,7 +9,8 @@
 //   transient-local: each writer keeps its newest `depth` messages and hands
 //                    them to readers that join later
 //
-// Different domain ids never see each other. Messages are shared immutably
+// Different domain ids never see each other; within a domain, endpoints meet
+// only when their partitions match (link.h). Messages are shared immutably
 // between readers (one copy per write, one per take). Nothing is chunked, so
 // incomplete() is always 0.
 //

@@ -14,7 +14,8 @@
 namespace budvln::transport {
 
 enum class RejectReason : uint8_t {
-  kBadHeader = 0,     // wrong magic or a record kind other than the topic's
+  kBadHeader = 0,     // wrong magic, a record kind other than the topic's, or
+                      // a zero run id
   kWrongVersion,      // wire schema version this build does not speak
   kTruncated,         // shorter than its own declared sizes
   kOversized,         // larger than the topic's limit, a count beyond a limit,
@@ -25,9 +26,12 @@ enum class RejectReason : uint8_t {
   kBadPolicyVersion,  // weights not newer than the last delivered, or a rollout
                       // from a policy version newer than the learner published
   kIncomplete,        // a chunked message whose chunks did not all arrive
+  kForeignRun,        // a well-formed message of another run than the reader's
+                      // (the DDS partitions keep those off the wire: this
+                      // counts only a peer that writes into the run's partition)
 };
 // core/records.h sizes Status::rejected_samples by kNumRejectReasons.
-static_assert(static_cast<int>(RejectReason::kIncomplete) + 1 == kNumRejectReasons);
+static_assert(static_cast<int>(RejectReason::kForeignRun) + 1 == kNumRejectReasons);
 
 // Stable lower-case name, e.g. "non_finite" (used in metrics lines and logs).
 std::string_view RejectReasonName(RejectReason reason);

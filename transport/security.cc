@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/run_dir.h"
 #include "transport/topics.h"
+#include "transport/transport.h"
 
 extern char** environ;
 
@@ -127,7 +128,9 @@ std::string TopicList(const std::vector<std::string>& topics) {
 }
 
 // The topics an identity publishes and subscribes to (credits of a keep-all
-// topic are written by its readers: "<topic>/flow").
+// topic are written by its readers: "<topic>/flow"), in the partitions of
+// runs (transport.h): Fast DDS checks every partition of an endpoint against
+// the rule's partitions, and a rule without any allows only the default one.
 std::string Grant(const std::string& identity, int valid_days) {
   const bool learner = identity == "learner";
   const std::string tasks(Spec(Topic::kTasks).name), rollouts(Spec(Topic::kRollouts).name),
@@ -151,10 +154,12 @@ std::string Grant(const std::string& identity, int valid_days) {
         <publish>
           <topics>
 {4}          </topics>
+          <partitions><partition>{6}</partition></partitions>
         </publish>
         <subscribe>
           <topics>
 {5}          </topics>
+          <partitions><partition>{6}</partition></partitions>
         </subscribe>
       </allow_rule>
       <default>DENY</default>
@@ -162,7 +167,7 @@ std::string Grant(const std::string& identity, int valid_days) {
 )",
                      identity, Subject(identity), Iso(now - 3600),
                      Iso(now + std::time_t{86400} * valid_days), TopicList(publish),
-                     TopicList(subscribe));
+                     TopicList(subscribe), kAnyRunPartition);
 }
 
 const char* kGovernance = R"(<?xml version="1.0" encoding="UTF-8"?>

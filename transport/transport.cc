@@ -38,6 +38,16 @@ const config::Section<TransportConfig>& TransportConfigSection() {
   return *section;
 }
 
+std::string RunPartition(const RunId& run) {
+  BUDVLN_CHECK(run.valid());
+  return std::string(kRunPartitionPrefix) + run.Hex();
+}
+
+std::optional<RunId> RunOfPartition(std::string_view partition) {
+  if (!partition.starts_with(kRunPartitionPrefix)) return std::nullopt;
+  return RunId::Parse(partition.substr(kRunPartitionPrefix.size()));
+}
+
 std::string ParticipantProfileName(const std::string& profile) {
   if (profile == "default") return "budvln_participant";
   if (profile == "loopback") return "budvln_participant_loopback";

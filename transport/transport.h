@@ -3,9 +3,17 @@
 //
 //   auto t = transport::Transport::Create(transport::TransportConfigSection().Read(config),
 //                                         "learner");
-//   auto tasks = t->MakeWriter<Task>();        // learner -> actors
-//   auto rollouts = t->MakeReader<Rollout>();  // actors -> learner
+//   auto tasks = t->MakeWriter<Task>(run.run_id());        // learner -> actors
+//   auto rollouts = t->MakeReader<Rollout>(run.run_id());  // actors -> learner
 //   rollouts->Take(&rollout, std::chrono::milliseconds(100));
+//
+// Runs are isolated: every endpoint belongs to one run (core/run_id.h) and
+// is made in that run's partition (RunPartition), so runs sharing a domain,
+// a host and a profile never match each other's endpoints, and on top of
+// that readers drop messages stamped with another run's id (endpoints.h).
+// A reader for no run (RunId{}) is made in the pattern partition that
+// matches every run's (kAnyRunPartition): it hears every learner on the
+// domain, which is how `budvln actor` finds the run it serves.
 //
 // backend "dds": one Fast DDS participant on transport.domain_id, QoS from
 // the XML profiles (configs/dds/budvln.xml, built in; transport.profiles_file
@@ -26,11 +34,13 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/config.h"
+#include "core/run_id.h"
 #include "transport/endpoints.h"
 #include "transport/link.h"
 #include "transport/security.h"
@@ -69,6 +79,14 @@ const config::Section<TransportConfig>& TransportConfigSection();
 // section). Throws Error naming a bad key or a missing security file.
 TransportConfig TransportConfigFor(const config::Config& config, std::string_view role);
 
+// The partition of a run's endpoints: "budvln-run-" and the id's 32 hex
+// digits. kAnyRunPartition is the pattern that matches all of them.
+inline constexpr std::string_view kRunPartitionPrefix = "budvln-run-";
+inline constexpr std::string_view kAnyRunPartition = "budvln-run-*";
+std::string RunPartition(const RunId& run);
+// The run a partition name belongs to; nullopt for any other name.
+std::optional<RunId> RunOfPartition(std::string_view partition);
+
 class Transport {
  public:
   // Throws Error on a bad backend, profile, profiles file or domain id.
@@ -77,13 +95,19 @@ class Transport {
                                            std::string_view participant_name = "budvln");
   explicit Transport(std::unique_ptr<Link> link) : link_(std::move(link)) {}
 
+  // An endpoint of run `run` (which must be valid) in its partition.
   template <typename R>
-  std::unique_ptr<Writer<R>> MakeWriter() {
-    return std::make_unique<Writer<R>>(link_->OpenWriter(TopicOf<R>::kTopic));
+  std::unique_ptr<Writer<R>> MakeWriter(const RunId& run) {
+    return std::make_unique<Writer<R>>(link_->OpenWriter(TopicOf<R>::kTopic, RunPartition(run)),
+                                       run);
   }
+  // A reader of run `run`, or of every run when `run` is invalid.
   template <typename R>
-  std::unique_ptr<Reader<R>> MakeReader() {
-    return std::make_unique<Reader<R>>(link_->OpenReader(TopicOf<R>::kTopic));
+  std::unique_ptr<Reader<R>> MakeReader(const RunId& run) {
+    return std::make_unique<Reader<R>>(
+        link_->OpenReader(TopicOf<R>::kTopic,
+                          run.valid() ? RunPartition(run) : std::string(kAnyRunPartition)),
+        run);
   }
   Link& link() { return *link_; }
 

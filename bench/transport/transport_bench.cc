@@ -92,7 +92,7 @@ void BM_Codec(benchmark::State& state) {
   std::vector<uint8_t> bytes;
   Rollout out;
   for (auto _ : state) {
-    Encode(r, &bytes);
+    Encode(r, testing::kTestRun, &bytes);
     benchmark::DoNotOptimize(Decode(bytes, &out));
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
@@ -102,7 +102,7 @@ void BM_Codec(benchmark::State& state) {
 // --- rollouts: one writer (thread or process) to one reader ---------------
 
 void WriteForever(Transport* t, int payload, const std::atomic<bool>* stop) {
-  auto w = t->MakeWriter<Rollout>();
+  auto w = t->MakeWriter<Rollout>(testing::kTestRun);
   Rollout r = MakePayload(payload, 2);
   while (!stop->load()) {
     ++r.task_id;
@@ -122,7 +122,7 @@ size_t TakeRollouts(benchmark::State& state, Reader<Rollout>* reader) {
     }
   }
   std::vector<uint8_t> bytes;
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   for (auto _ : state) {
     if (reader->Take(&r, milliseconds(20000)) != ReadResult::kOk) {
       state.SkipWithError("stalled");
@@ -139,7 +139,7 @@ void BM_RolloutThroughput(benchmark::State& state) {
   const int payload = static_cast<int>(state.range(2));
   const int domain = BenchDomain();
   auto learner = Transport::Create(Config(backend, domain), "bench-learner");
-  auto reader = learner->MakeReader<Rollout>();
+  auto reader = learner->MakeReader<Rollout>(testing::kTestRun);
   std::atomic<bool> stop{false};
   std::thread writer;
   std::unique_ptr<Transport> actor;
@@ -188,7 +188,7 @@ void BM_SecuredRollouts(benchmark::State& state) {
     ac.security = IdentityFiles({.enabled = true, .dir = SecurityDir()}, "actor-1");
   }
   auto learner = Transport::Create(lc, "bench-learner");
-  auto reader = learner->MakeReader<Rollout>();
+  auto reader = learner->MakeReader<Rollout>(testing::kTestRun);
   auto actor = Transport::Create(ac, "bench-actor");
   std::atomic<bool> stop{false};
   std::thread writer(WriteForever, actor.get(), payload, &stop);
@@ -209,8 +209,8 @@ void BM_WeightBroadcast(benchmark::State& state) {
   const bool process = state.range(1) == 1;
   const int domain = BenchDomain();
   auto learner = Transport::Create(Config("dds", domain), "bench-learner");
-  auto w = learner->MakeWriter<Weights>();
-  auto acks = learner->MakeReader<Task>();  // process mode: peers ack with task_id = version
+  auto w = learner->MakeWriter<Weights>(testing::kTestRun);
+  auto acks = learner->MakeReader<Task>(testing::kTestRun);  // process mode: peers ack with task_id = version
   std::atomic<uint64_t> got_total{0};
   std::atomic<bool> stop{false};
   std::vector<std::thread> threads;
@@ -221,7 +221,7 @@ void BM_WeightBroadcast(benchmark::State& state) {
     } else {
       threads.emplace_back([&] {
         auto t = Transport::Create(Config("dds", domain), "bench-actor");
-        auto r = t->MakeReader<Weights>();
+        auto r = t->MakeReader<Weights>(testing::kTestRun);
         Weights got;
         while (!stop.load()) {
           if (r->Take(&got, milliseconds(50)) == ReadResult::kOk) got_total.fetch_add(1);
@@ -281,8 +281,8 @@ int PeerMain(char** argv) {
     WriteForever(t.get(), std::atoi(argv[3]), &g_stop);
     return 0;
   }
-  auto r = t->MakeReader<Weights>();
-  auto ack = t->MakeWriter<Task>();
+  auto r = t->MakeReader<Weights>(testing::kTestRun);
+  auto ack = t->MakeWriter<Task>(testing::kTestRun);
   Weights got;
   while (!g_stop) {
     if (r->Take(&got, milliseconds(50)) != ReadResult::kOk) continue;

@@ -1,5 +1,6 @@
 // ActorLoop over the in-memory transport: what its heartbeats say about the
-// samples it dropped and the weight versions it never ran.
+// samples it dropped and the weight versions it never ran, and that an actor
+// bound to one run never takes another run's tasks, weights or stop.
 #include "actors/actor_loop.h"
 
 #include <gtest/gtest.h>
@@ -17,6 +18,10 @@ namespace {
 using std::chrono::milliseconds;
 using transport::RejectReason;
 
+// The run the actor of these tests serves, and another run on its domain.
+constexpr RunId kRun{0x51, 0x52};
+constexpr RunId kOtherRun{0x61, 0x62};
+
 class ActorLoopTest : public ActorCoreTest {
  protected:
   ActorLoopTest() {
@@ -24,12 +29,12 @@ class ActorLoopTest : public ActorCoreTest {
     tc.backend = "memory";
     tc.domain_id = 7;
     transport_ = transport::Transport::Create(tc, "test");
-    weights_ = transport_->MakeWriter<Weights>();
-    status_ = transport_->MakeReader<Status>();
+    weights_ = transport_->MakeWriter<Weights>(kRun);
+    status_ = transport_->MakeReader<Status>(kRun);
     core_ = Make(2, &one_);
     config_.heartbeat_seconds = 0.01;
     config_.task_wait_seconds = 0.01;
-    loop_ = std::make_unique<ActorLoop>(config_, core_.get(), transport_.get(), 42);
+    loop_ = std::make_unique<ActorLoop>(config_, core_.get(), transport_.get(), 42, kRun);
     thread_ = std::thread([this] { loop_->Run(); });
   }
   ~ActorLoopTest() override {
@@ -99,6 +104,46 @@ TEST_F(ActorLoopTest, HeartbeatsCountWeightVersionsNeverRun) {
   ASSERT_EQ(weights_->Write(Version(4), milliseconds(1000)), transport::WriteResult::kOk);
   const Status s = WaitForStatus([](const Status& s) { return s.weights_version == 4; });
   EXPECT_EQ(s.weights_skipped, 2u);
+}
+
+// Another run on the same domain publishes weights, a task for any actor and
+// a stop: the actor hears none of it (the partitions), and a sample stamped
+// with the other run that is written into this run's partition anyway is
+// counted as foreign and dropped. Then its own run's weights arrive and are
+// installed, so the actor was listening all along, and it is still serving.
+TEST_F(ActorLoopTest, AnotherRunsTasksWeightsAndStopNeverReachIt) {
+  ASSERT_TRUE(weights_->WaitForReaders(1, transport::After(std::chrono::seconds(10))));
+  auto other_weights = transport_->MakeWriter<Weights>(kOtherRun);
+  auto other_tasks = transport_->MakeWriter<Task>(kOtherRun);
+  auto other_control = transport_->MakeWriter<Control>(kOtherRun);
+  auto other_status = transport_->MakeReader<Status>(kOtherRun);
+  EXPECT_EQ(other_weights->MatchedReaders(), 0) << "another run's writer met this run's actor";
+  Weights theirs = Version(7);
+  ASSERT_EQ(other_weights->Write(theirs, milliseconds(1000)), transport::WriteResult::kOk);
+  Task task;
+  task.split = "train";
+  task.protocol = Protocol::kEval;
+  ASSERT_EQ(other_tasks->Write(task, milliseconds(1000)), transport::WriteResult::kOk);
+  Control stop;
+  stop.sequence = 1;
+  stop.command = ControlCommand::kStop;
+  ASSERT_EQ(other_control->Write(stop, milliseconds(1000)), transport::WriteResult::kOk);
+  // A foreign run id inside this run's partition.
+  transport::Writer<Weights> intruder(
+      transport_->link().OpenWriter(transport::Topic::kWeights, transport::RunPartition(kRun)),
+      kOtherRun);
+  ASSERT_EQ(intruder.Write(Version(8), milliseconds(1000)), transport::WriteResult::kOk);
+  WaitForStatus([](const Status& s) {
+    return s.rejected_samples[static_cast<int>(RejectReason::kForeignRun)] == 1;
+  });
+  ASSERT_EQ(weights_->Write(Version(2), milliseconds(1000)), transport::WriteResult::kOk);
+  const Status s = WaitForStatus([](const Status& s) { return s.weights_version == 2; });
+  EXPECT_GT(s.slots, 0) << "another run's stop drained this actor";
+  EXPECT_EQ(s.rollouts, 0u) << "the actor took another run's task";
+  EXPECT_EQ(s.episodes, 0u) << "the actor ran another run's task";
+  Status heard;
+  EXPECT_EQ(other_status->Take(&heard, milliseconds(300)), transport::ReadResult::kTimeout)
+      << "another run heard this actor's heartbeat";
 }
 
 }  // namespace

@@ -10,6 +10,8 @@
 namespace budvln::learner {
 namespace {
 
+const RunId kRun{0x1234, 0x5678};  // the run whose rollouts the aggregates hold
+
 Rollout DaggerRollout(uint64_t task_id, int steps) {
   Rollout r;
   r.task_id = task_id;
@@ -28,7 +30,7 @@ Rollout DaggerRollout(uint64_t task_id, int steps) {
 
 size_t EncodedSize(const Rollout& r) {
   std::vector<uint8_t> bytes;
-  transport::Encode(r, &bytes);
+  transport::Encode(r, kRun, &bytes);
   return bytes.size();
 }
 
@@ -40,7 +42,7 @@ std::vector<Rollout> Iteration(uint64_t first_id, int n) {
 
 TEST(DaggerAggregate, KeepsEveryIterationWithinTheBudgetAndEvictsTheOldestFirst) {
   const size_t one = EncodedSize(DaggerRollout(1, 10));
-  DaggerAggregate a(10 * one);
+  DaggerAggregate a(10 * one, kRun);
   a.Add(Iteration(1, 4));
   a.Add(Iteration(5, 4));
   EXPECT_EQ(a.size(), 8u);
@@ -58,7 +60,7 @@ TEST(DaggerAggregate, KeepsEveryIterationWithinTheBudgetAndEvictsTheOldestFirst)
 }
 
 TEST(DaggerAggregate, IgnoresRolloutsThatAreNotDaggerOrEmpty) {
-  DaggerAggregate a(1 << 20);
+  DaggerAggregate a(1 << 20, kRun);
   std::vector<Rollout> in = Iteration(1, 2);
   in[0].kind = RolloutKind::kEval;
   in[1].trajectories.clear();
@@ -67,7 +69,7 @@ TEST(DaggerAggregate, IgnoresRolloutsThatAreNotDaggerOrEmpty) {
 }
 
 TEST(DaggerAggregate, AnEpochVisitsEachOnceInBatchesAndDependsOnlyOnItsSeed) {
-  DaggerAggregate a(1 << 20);
+  DaggerAggregate a(1 << 20, kRun);
   a.Add(Iteration(1, 11));
   const auto e1 = a.Epoch(42, 4);
   ASSERT_EQ(e1.size(), 3u);  // 4 + 4 + 3
@@ -92,17 +94,17 @@ TEST(DaggerAggregate, AnEpochVisitsEachOnceInBatchesAndDependsOnlyOnItsSeed) {
 
 TEST(DaggerAggregate, SerializeRestoreRoundTripsAndBrokenBlobsNameTheSource) {
   const size_t one = EncodedSize(DaggerRollout(1, 10));
-  DaggerAggregate a(3 * one);
+  DaggerAggregate a(3 * one, kRun);
   a.Add(Iteration(1, 5));
   const std::string blob = a.Serialize();
-  DaggerAggregate b(3 * one);
+  DaggerAggregate b(3 * one, kRun);
   b.Restore(blob, "agg.bin");
   EXPECT_EQ(b.size(), a.size());
   EXPECT_EQ(b.bytes(), a.bytes());
   EXPECT_EQ(b.evicted(), 2u);
   EXPECT_EQ(b.Serialize(), blob);
   auto error_of = [&](const std::string& bad) {
-    DaggerAggregate c(1 << 20);
+    DaggerAggregate c(1 << 20, kRun);
     c.Add(Iteration(50, 1));
     try {
       c.Restore(bad, "agg.bin");

@@ -42,6 +42,10 @@ class TestClock {
   std::atomic<int64_t> reads_{0};
 };
 
+// The run of the loops and actors of these tests, and another one.
+constexpr RunId kRun{0x11, 0x22};
+constexpr RunId kOtherRun{0x33, 0x44};
+
 transport::TransportConfig Memory() {
   transport::TransportConfig c;
   c.backend = "memory";
@@ -55,11 +59,11 @@ transport::TransportConfig Memory() {
 class TestActor {
  public:
   using OnTask = std::function<bool(const Task&)>;
-  TestActor(transport::Transport* t, uint64_t run_id)
-      : run_id_(run_id),
-        status_(t->MakeWriter<Status>()),
-        rollouts_(t->MakeWriter<Rollout>()),
-        tasks_(t->MakeReader<Task>()) {}
+  TestActor(transport::Transport* t, uint64_t actor_id, const RunId& run = kRun)
+      : actor_id_(actor_id),
+        status_(t->MakeWriter<Status>(run)),
+        rollouts_(t->MakeWriter<Rollout>(run)),
+        tasks_(t->MakeReader<Task>(run)) {}
   ~TestActor() {
     stop_.store(true);
     if (thread_.joinable()) thread_.join();
@@ -68,7 +72,7 @@ class TestActor {
   void Start(OnTask on_task = [](const Task&) { return true; }) {
     thread_ = std::thread([this, on_task] {
       Status s;
-      s.actor_run_id = run_id_;
+      s.actor_id = actor_id_;
       s.host = "test";
       s.pid = 1;
       s.slots = 1;
@@ -79,7 +83,7 @@ class TestActor {
           status_->Write(s, milliseconds(100));
         }
         if (tasks_->Take(&task, milliseconds(5)) != transport::ReadResult::kOk) continue;
-        if (task.actor_run_id != run_id_) continue;
+        if (task.actor_id != actor_id_) continue;
         ++received;
         if (on_task(task))
           rollouts_->Write(testing::GroupAnswer(task, task.policy_version), milliseconds(1000));
@@ -91,7 +95,7 @@ class TestActor {
   std::atomic<int> received{0};
 
  private:
-  uint64_t run_id_;
+  uint64_t actor_id_;
   std::unique_ptr<transport::Writer<Status>> status_;
   std::unique_ptr<transport::Writer<Rollout>> rollouts_;
   std::unique_ptr<transport::Reader<Task>> tasks_;
@@ -128,7 +132,7 @@ struct LoopFixture {
 TEST(LearnerLoopTest, APauseOfTheWholeProcessLosesNoActor) {
   TestClock clock;
   LoopFixture f(&clock);
-  LearnerLoop loop(f.transport.get(), f.options);
+  LearnerLoop loop(f.transport.get(), kRun, "test", f.options);
   TestActor actor(f.transport.get(), 0xA);
   actor.Start([&](const Task&) {
     actor.beating.store(false);
@@ -157,7 +161,7 @@ TEST(LearnerLoopTest, APauseOfTheWholeProcessLosesNoActor) {
 TEST(LearnerLoopTest, TheTaskOfAnActorThatFellSilentGoesToAnother) {
   TestClock clock(milliseconds(50));
   LoopFixture f(&clock, /*wait_for_actors=*/30);
-  LearnerLoop loop(f.transport.get(), f.options);
+  LearnerLoop loop(f.transport.get(), kRun, "test", f.options);
   TestActor silent(f.transport.get(), 0xA), other(f.transport.get(), 0xB);
   other.beating.store(false);
   silent.Start([&](const Task&) {
@@ -170,7 +174,7 @@ TEST(LearnerLoopTest, TheTaskOfAnActorThatFellSilentGoesToAnother) {
   const auto out = loop.Round(tasks, &f.scheduler, &f.inbox, {});
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].task_id, tasks[0].task_id);
-  EXPECT_EQ(out[0].actor_run_id, 0xBu);
+  EXPECT_EQ(out[0].actor_id, 0xBu);
   EXPECT_EQ(loop.resent_tasks(), 1u);
   EXPECT_EQ(loop.actors().count(0xA), 0u);
   EXPECT_EQ(loop.actors().count(0xB), 1u);
@@ -183,7 +187,7 @@ TEST(LearnerLoopTest, TheTaskOfAnActorThatFellSilentGoesToAnother) {
 TEST(LearnerLoopTest, ARoundWithoutActorsFailsAfterTheWait) {
   TestClock clock(milliseconds(50));
   LoopFixture f(&clock, /*wait_for_actors=*/2);
-  LearnerLoop loop(f.transport.get(), f.options);
+  LearnerLoop loop(f.transport.get(), kRun, "test", f.options);
   try {
     loop.Round(f.Tasks(&clock, 1), &f.scheduler, &f.inbox, {});
     FAIL() << "the round returned without any actor";

@@ -27,7 +27,7 @@ inline Trajectory FeatureTrajectory(int steps, bool labelled, float temperature 
 inline Rollout GroupAnswer(const Task& t, uint64_t version) {
   Rollout r;
   r.task_id = t.task_id;
-  r.actor_run_id = t.actor_run_id;
+  r.actor_id = t.actor_id;
   r.split = t.split;
   r.episode_id = t.episode_id;
   r.policy_version = version;

@@ -87,7 +87,7 @@ TEST(TaskSchedulerTest, AReissuedTaskRunsExactlyAsFirstIssued) {
   how.route = GroRoute::kNeverGroup;
   how.observations = ObsKind::kFeatures;
   how.dagger_beta = 0.25f;
-  how.actor_run_id = 99;  // identity fields of the prototype are ignored
+  how.actor_id = 99;  // identity fields of the prototype are ignored
   const auto t0 = Clock::now();
   const auto tasks = s.Issue(how, 2, t0);
   const auto each = s.IssueEach(how, {Ids(4)[3]}, t0);
@@ -106,7 +106,7 @@ TEST(TaskSchedulerTest, AReissuedTaskRunsExactlyAsFirstIssued) {
     EXPECT_EQ(t.route, GroRoute::kNeverGroup);
     EXPECT_EQ(t.observations, ObsKind::kFeatures);
     EXPECT_EQ(t.dagger_beta, 0.25f);
-    EXPECT_EQ(t.actor_run_id, 0u);
+    EXPECT_EQ(t.actor_id, 0u);
     EXPECT_EQ(t.split, "val_unseen");
   }
   EXPECT_EQ(reissued->attempt, 2u);  // expired once, then re-issued

@@ -18,11 +18,11 @@ using testing::Same;
 template <typename R>
 void ExpectRoundTrip(const R& r) {
   std::vector<uint8_t> bytes, again;
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   R back;
   ASSERT_EQ(Decode(bytes, &back), std::nullopt);
   EXPECT_TRUE(Same(r, back));
-  Encode(back, &again);
+  Encode(back, testing::kTestRun, &again);
   EXPECT_EQ(bytes, again);
   EXPECT_EQ(PeekTopic(bytes), TopicOf<R>::kTopic);
 }
@@ -39,11 +39,36 @@ TEST(Codec, EveryRecordKindRoundTrips) {
   ExpectRoundTrip(testing::MakeControl(&rng));
 }
 
+// The header carries the run: Decode and PeekRun read it back; a zero run id
+// is malformed; PeekRun needs this build's magic and version.
+TEST(Codec, TheRunIdTravelsInTheHeader) {
+  Rng rng(6);
+  std::vector<uint8_t> bytes;
+  Encode(testing::MakeControl(&rng), testing::kOtherRun, &bytes);
+  Control c;
+  RunId run;
+  ASSERT_EQ(Decode(bytes, &c, &run), std::nullopt);
+  EXPECT_EQ(run, testing::kOtherRun);
+  EXPECT_EQ(PeekRun(bytes), testing::kOtherRun);
+  auto zero = bytes;
+  std::fill(zero.begin() + 8, zero.begin() + 24, uint8_t{0});
+  EXPECT_EQ(Decode(zero, &c), RejectReason::kBadHeader);
+  EXPECT_EQ(PeekRun(zero), RunId{});
+  auto half = bytes;  // only the low half zero: a valid id
+  std::fill(half.begin() + 16, half.begin() + 24, uint8_t{0});
+  ASSERT_EQ(Decode(half, &c, &run), std::nullopt);
+  EXPECT_EQ(run, (RunId{testing::kOtherRun.hi, 0}));
+  auto old = bytes;
+  old[4] = 4;  // the schema before run ids
+  EXPECT_EQ(PeekRun(old), std::nullopt);
+  EXPECT_EQ(PeekRun(std::span(bytes.data(), kWireHeaderBytes - 1)), std::nullopt);
+}
+
 TEST(Codec, PixelTrajectoryIsCompact) {
   Rng rng(2);
   const Rollout r = MakeRollout(&rng, ObsKind::kPixels, 1, 60);
   std::vector<uint8_t> bytes;
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   const size_t pixels = 60 * 64 * 64 * 3;  // 737,280
   EXPECT_GE(bytes.size(), pixels);
   // 35 B of step columns and 12 B of position per step, plus fixed fields.
@@ -53,7 +78,7 @@ TEST(Codec, PixelTrajectoryIsCompact) {
 TEST(Codec, EveryTruncationIsRejected) {
   Rng rng(3);
   std::vector<uint8_t> bytes;
-  Encode(MakeRollout(&rng, ObsKind::kFeatures, 2, 3, 0, 4), &bytes);
+  Encode(MakeRollout(&rng, ObsKind::kFeatures, 2, 3, 0, 4), testing::kTestRun, &bytes);
   for (size_t n = 0; n < bytes.size(); ++n) {
     Rollout out;
     const auto why = Decode(std::span(bytes.data(), n), &out);
@@ -65,7 +90,7 @@ TEST(Codec, EveryTruncationIsRejected) {
 TEST(Codec, RejectsWithTheRightReason) {
   Rng rng(4);
   std::vector<uint8_t> good;
-  Encode(testing::MakeWeights(&rng, 16, 1), &good);
+  Encode(testing::MakeWeights(&rng, 16, 1), testing::kTestRun, &good);
   Weights w;
 
   auto bad = good;
@@ -101,53 +126,53 @@ TEST(Codec, RejectsBadRolloutContents) {
 
   Rollout r = base;
   r.trajectories[0].steps[1].logprobs[2] = std::nanf("");
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kNonFinite);
 
   r = base;
   r.trajectories[0].steps[0].logprobs[0] = -INFINITY;  // an impossible action is fine
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), std::nullopt);
 
   r = base;
   r.trajectories[0].steps[2].action = static_cast<Action>(7);
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kBadEnum);
 
   r = base;
   r.trajectories[0].observations.pixels.pop_back();  // 4 x 8 x 8 x 3 - 1 bytes
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kShapeMismatch);
 
   r = base;
   r.trajectories[0].positions.pop_back();
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kShapeMismatch);
 
   r = base;
   r.prefix_length = 2;  // only rectification rollouts have a prefix
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kShapeMismatch);
   r.kind = RolloutKind::kRectification;
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), std::nullopt);
 
   r = base;
   r.trajectories.resize(WireLimits::kMaxTrajectories + 1);
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kOversized);
 
   r = base;
   r.trajectories[0].metrics.distance_to_goal = INFINITY;  // unreachable goal: allowed
   r.trajectories[0].metrics.spl = INFINITY;               // not a distance: rejected
-  Encode(r, &bytes);
+  Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kNonFinite);
 }
 
 TEST(Codec, RandomCorruptionNeverCrashes) {
   Rng rng(6);
   std::vector<uint8_t> good;
-  Encode(MakeRollout(&rng, ObsKind::kFeatures, 2, 6, 0, 8), &good);
+  Encode(MakeRollout(&rng, ObsKind::kFeatures, 2, 6, 0, 8), testing::kTestRun, &good);
   int rejected = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     auto bad = good;
@@ -165,17 +190,17 @@ TEST(Codec, TaskAndControlValidation) {
   std::vector<uint8_t> bytes;
   Task t = testing::MakeTask(&rng);
   t.dagger_beta = 1.5f;
-  Encode(t, &bytes);
+  Encode(t, testing::kTestRun, &bytes);
   Task tout;
   EXPECT_EQ(Decode(bytes, &tout), RejectReason::kNonFinite);
   t.dagger_beta = 0.5f;
   t.protocol = static_cast<Protocol>(9);
-  Encode(t, &bytes);
+  Encode(t, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &tout), RejectReason::kBadEnum);
 
   Control c = testing::MakeControl(&rng);
   c.command = static_cast<ControlCommand>(kNumControlCommands);
-  Encode(c, &bytes);
+  Encode(c, testing::kTestRun, &bytes);
   Control cout;
   EXPECT_EQ(Decode(bytes, &cout), RejectReason::kBadEnum);
   EXPECT_EQ(RejectReasonName(RejectReason::kBadPolicyVersion), "bad_policy_version");

@@ -43,8 +43,8 @@ class Conformance : public ::testing::TestWithParam<std::string> {
 
 template <typename R>
 void ExpectRoundTrip(Transport* a, Transport* b, const R& record) {
-  auto w = a->MakeWriter<R>();
-  auto r = b->MakeReader<R>();
+  auto w = a->MakeWriter<R>(testing::kTestRun);
+  auto r = b->MakeReader<R>(testing::kTestRun);
   ASSERT_TRUE(w->WaitForReaders(1, After(kMatch)));
   ASSERT_TRUE(r->WaitForWriters(1, After(kMatch)));
   ASSERT_EQ(w->Write(record, kArrive), WriteResult::kOk);
@@ -52,8 +52,8 @@ void ExpectRoundTrip(Transport* a, Transport* b, const R& record) {
   ASSERT_EQ(r->Take(&got, kArrive), ReadResult::kOk);
   EXPECT_TRUE(Same(record, got));
   std::vector<uint8_t> sent, received;
-  Encode(record, &sent);
-  Encode(got, &received);
+  Encode(record, testing::kTestRun, &sent);
+  Encode(got, testing::kTestRun, &received);
   EXPECT_EQ(sent, received);
   EXPECT_EQ(r->stats().delivered, 1u);
   EXPECT_EQ(r->stats().total_rejected(), 0u);
@@ -73,8 +73,8 @@ TEST_P(Conformance, EveryRecordKindRoundTrips) {
 
 TEST_P(Conformance, KeepAllBlocksWhenTheReaderIsFullAndLosesNothing) {
   auto a = Make(domain_, "a"), b = Make(domain_, "b");
-  auto w = a->MakeWriter<Task>();
-  auto r = b->MakeReader<Task>();
+  auto w = a->MakeWriter<Task>(testing::kTestRun);
+  auto r = b->MakeReader<Task>(testing::kTestRun);
   ASSERT_TRUE(w->WaitForReaders(1, After(kMatch)));
   Rng rng(12);
   // The reader takes nothing: the writer may be `depth` messages ahead of it,
@@ -107,13 +107,13 @@ TEST_P(Conformance, KeepAllBlocksWhenTheReaderIsFullAndLosesNothing) {
 
 TEST_P(Conformance, LateJoiningReaderGetsTheLatestWeights) {
   auto learner = Make(domain_, "learner");
-  auto w = learner->MakeWriter<Weights>();
+  auto w = learner->MakeWriter<Weights>(testing::kTestRun);
   Rng rng(13);
   for (uint64_t v = 1; v <= 3; ++v) {
     ASSERT_EQ(w->Write(testing::MakeWeights(&rng, 300'000, v), kArrive), WriteResult::kOk);
   }
   auto actor = Make(domain_, "actor");
-  auto r = actor->MakeReader<Weights>();
+  auto r = actor->MakeReader<Weights>(testing::kTestRun);
   Weights got;
   uint64_t last = 0;
   int delivered = 0;
@@ -154,8 +154,8 @@ TEST_P(Conformance, LateJoiningReaderGetsTheLatestWeights) {
 
 TEST_P(Conformance, MalformedSamplesAreCountedWhileGoodOnesFlow) {
   auto a = Make(domain_, "actor"), b = Make(domain_, "learner");
-  auto w = a->MakeWriter<Rollout>();
-  auto r = b->MakeReader<Rollout>();
+  auto w = a->MakeWriter<Rollout>(testing::kTestRun);
+  auto r = b->MakeReader<Rollout>(testing::kTestRun);
   r->set_max_policy_version(100);
   ASSERT_TRUE(w->WaitForReaders(1, After(kMatch)));
   // The learner takes as the samples come (more than a window of them).
@@ -175,7 +175,7 @@ TEST_P(Conformance, MalformedSamplesAreCountedWhileGoodOnesFlow) {
     ro.policy_version = 5;
     ro.trajectories[0].steps[0].logprobs[0] = -1.2345f;
     ASSERT_EQ(w->Write(ro, kArrive), WriteResult::kOk);
-    Encode(ro, &good);
+    Encode(ro, testing::kTestRun, &good);
   };
   const auto send_raw = [&](const std::vector<uint8_t>& bytes) {
     ASSERT_EQ(w->bytes().Write(bytes, After(kArrive)), WriteResult::kOk);
@@ -230,9 +230,9 @@ TEST_P(Conformance, MalformedSamplesAreCountedWhileGoodOnesFlow) {
 TEST_P(Conformance, TwoDomainsDoNotSeeEachOther) {
   const int other = testing::FreshDomainId();  // reserved: no concurrent test uses it
   auto a = Make(domain_, "a"), b = Make(other, "b"), c = Make(domain_, "c");
-  auto w = a->MakeWriter<Control>();
-  auto wrong = b->MakeReader<Control>();
-  auto right = c->MakeReader<Control>();
+  auto w = a->MakeWriter<Control>(testing::kTestRun);
+  auto wrong = b->MakeReader<Control>(testing::kTestRun);
+  auto right = c->MakeReader<Control>(testing::kTestRun);
   ASSERT_TRUE(w->WaitForReaders(1, After(kMatch)));
   Control ctl;
   ctl.command = ControlCommand::kStop;
@@ -244,11 +244,124 @@ TEST_P(Conformance, TwoDomainsDoNotSeeEachOther) {
   EXPECT_EQ(w->MatchedReaders(), 1);
 }
 
+// Two runs on one domain, in one process each side: every endpoint of a run
+// matches only the other side's endpoint of the same run (the partitions),
+// for a keep-all topic with its credit topic (tasks) and a transient-local
+// one (weights), so nothing of run B ever reaches a reader of run A.
+TEST_P(Conformance, TwoRunsOnOneDomainDoNotSeeEachOther) {
+  const RunId run_a = testing::kTestRun, run_b = testing::kOtherRun;
+  auto learners = Make(domain_, "learners"), actors = Make(domain_, "actors");
+  auto tasks_a = learners->MakeWriter<Task>(run_a), tasks_b = learners->MakeWriter<Task>(run_b);
+  auto weights_a = learners->MakeWriter<Weights>(run_a);
+  auto weights_b = learners->MakeWriter<Weights>(run_b);
+  Rng rng(21);
+  // Written before the readers exist: transient-local hands each its own run's.
+  ASSERT_EQ(weights_a->Write(testing::MakeWeights(&rng, 8, 1), kArrive), WriteResult::kOk);
+  ASSERT_EQ(weights_b->Write(testing::MakeWeights(&rng, 8, 2), kArrive), WriteResult::kOk);
+  auto in_a = actors->MakeReader<Task>(run_a), in_b = actors->MakeReader<Task>(run_b);
+  auto w_in_a = actors->MakeReader<Weights>(run_a), w_in_b = actors->MakeReader<Weights>(run_b);
+  ASSERT_TRUE(tasks_a->WaitForReaders(1, After(kMatch)));
+  ASSERT_TRUE(tasks_b->WaitForReaders(1, After(kMatch)));
+  for (int i = 0; i < 3; ++i) {
+    Task t = testing::MakeTask(&rng);
+    t.task_id = 100 + i;
+    ASSERT_EQ(tasks_a->Write(t, kArrive), WriteResult::kOk);
+    t.task_id = 200 + i;
+    ASSERT_EQ(tasks_b->Write(t, kArrive), WriteResult::kOk);
+  }
+  Task t;
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(in_a->Take(&t, kArrive), ReadResult::kOk);
+    EXPECT_EQ(t.task_id, 100u + i);
+    EXPECT_EQ(in_a->last_run(), run_a);
+    ASSERT_EQ(in_b->Take(&t, kArrive), ReadResult::kOk);
+    EXPECT_EQ(t.task_id, 200u + i);
+  }
+  EXPECT_EQ(in_a->Take(&t, kSilence), ReadResult::kTimeout);
+  EXPECT_EQ(in_b->Take(&t, kSilence), ReadResult::kTimeout);
+  Weights w;
+  ASSERT_EQ(w_in_a->Take(&w, kArrive), ReadResult::kOk);
+  EXPECT_EQ(w.version, 1u);
+  ASSERT_EQ(w_in_b->Take(&w, kArrive), ReadResult::kOk);
+  EXPECT_EQ(w.version, 2u);
+  EXPECT_EQ(w_in_a->Take(&w, kSilence), ReadResult::kTimeout);
+  // Matched counts see one run only; nothing was counted as foreign.
+  EXPECT_EQ(tasks_a->MatchedReaders(), 1);
+  EXPECT_EQ(in_b->MatchedWriters(), 1);
+  EXPECT_EQ(in_a->stats().total_rejected() + w_in_a->stats().total_rejected(), 0u);
+}
+
+// A reader of no run (how `budvln actor` finds a learner) hears every run
+// and says whose each message was.
+TEST_P(Conformance, AReaderOfEveryRunHearsEachAndNamesIt) {
+  auto learners = Make(domain_, "learners"), actor = Make(domain_, "actor");
+  auto any = actor->MakeReader<Control>(RunId{});
+  auto a = learners->MakeWriter<Control>(testing::kTestRun);
+  auto b = learners->MakeWriter<Control>(testing::kOtherRun);
+  ASSERT_TRUE(a->WaitForReaders(1, After(kMatch)));
+  ASSERT_TRUE(b->WaitForReaders(1, After(kMatch)));
+  Control c;
+  c.run_name = "a";
+  ASSERT_EQ(a->Write(c, kArrive), WriteResult::kOk);
+  ASSERT_EQ(any->Take(&c, kArrive), ReadResult::kOk);
+  EXPECT_EQ(c.run_name, "a");
+  EXPECT_EQ(any->last_run(), testing::kTestRun);
+  c.run_name = "b";
+  ASSERT_EQ(b->Write(c, kArrive), WriteResult::kOk);
+  ASSERT_EQ(any->Take(&c, kArrive), ReadResult::kOk);
+  EXPECT_EQ(c.run_name, "b");
+  EXPECT_EQ(any->last_run(), testing::kOtherRun);
+}
+
+// A message stamped with another run but written into this run's partition
+// (a peer that bypasses the typed endpoints) is counted and dropped; one
+// with a zero run id is malformed.
+TEST_P(Conformance, AForeignOrZeroRunIdInTheRunsPartitionIsCountedAndDropped) {
+  auto a = Make(domain_, "peer"), b = Make(domain_, "learner");
+  auto mine = b->MakeReader<Status>(testing::kTestRun);
+  auto bytes =
+      a->link().OpenWriter(Topic::kStatus, RunPartition(testing::kTestRun));
+  Writer<Status> foreign(a->link().OpenWriter(Topic::kStatus, RunPartition(testing::kTestRun)),
+                         testing::kOtherRun);
+  auto ours = a->MakeWriter<Status>(testing::kTestRun);
+  ASSERT_TRUE(ours->WaitForReaders(1, After(kMatch)));
+  ASSERT_TRUE(foreign.WaitForReaders(1, After(kMatch)));
+  ASSERT_TRUE(bytes->WaitForReaders(1, After(kMatch)));
+  Rng rng(5);
+  std::vector<uint8_t> zero_run;
+  Encode(testing::MakeStatus(&rng), testing::kTestRun, &zero_run);
+  std::fill(zero_run.begin() + 8, zero_run.begin() + 24, uint8_t{0});
+  Status s = testing::MakeStatus(&rng);
+  // Status is best-effort: repeat until each kind has been seen once.
+  ReaderStats st;
+  for (int k = 0; k < 100; ++k) {
+    ASSERT_EQ(foreign.Write(s, milliseconds(0)), WriteResult::kOk);
+    ASSERT_EQ(bytes->Write(zero_run, After(milliseconds(0))), WriteResult::kOk);
+    std::this_thread::sleep_for(milliseconds(20));
+    Status got;
+    EXPECT_EQ(mine->Take(&got, milliseconds(0)), ReadResult::kTimeout);
+    st = mine->stats();
+    if (st.rejected[static_cast<int>(RejectReason::kForeignRun)] > 0 &&
+        st.rejected[static_cast<int>(RejectReason::kBadHeader)] > 0) {
+      break;
+    }
+  }
+  EXPECT_GT(st.rejected[static_cast<int>(RejectReason::kForeignRun)], 0u);
+  EXPECT_GT(st.rejected[static_cast<int>(RejectReason::kBadHeader)], 0u);
+  EXPECT_EQ(st.delivered, 0u);
+  bool arrived = false;
+  for (int k = 0; k < 100 && !arrived; ++k) {
+    ASSERT_EQ(ours->Write(s, milliseconds(0)), WriteResult::kOk);
+    arrived = mine->Take(&s, milliseconds(50)) == ReadResult::kOk;
+  }
+  EXPECT_TRUE(arrived) << "the run's own heartbeat did not get through";
+}
+
 TEST_P(Conformance, CloseUnblocksTakeAndWrite) {
   auto a = Make(domain_, "a"), b = Make(domain_, "b");
-  auto r = b->MakeReader<Status>();
-  auto tasks_w = a->MakeWriter<Task>();
-  auto tasks_r = b->MakeReader<Task>();
+  auto r = b->MakeReader<Status>(testing::kTestRun);
+  auto tasks_w = a->MakeWriter<Task>(testing::kTestRun);
+  auto tasks_r = b->MakeReader<Task>(testing::kTestRun);
   ASSERT_TRUE(tasks_w->WaitForReaders(1, After(kMatch)));
   std::thread closer([&] {
     std::this_thread::sleep_for(milliseconds(100));
@@ -270,8 +383,8 @@ TEST_P(Conformance, CloseUnblocksTakeAndWrite) {
 
 TEST_P(Conformance, StatusIsKeepLastAndNeverBlocks) {
   auto a = Make(domain_, "actor"), b = Make(domain_, "learner");
-  auto w = a->MakeWriter<Status>();
-  auto r = b->MakeReader<Status>();
+  auto w = a->MakeWriter<Status>(testing::kTestRun);
+  auto r = b->MakeReader<Status>(testing::kTestRun);
   ASSERT_TRUE(w->WaitForReaders(1, After(kMatch)));
   ASSERT_TRUE(r->WaitForWriters(1, After(kMatch)));
   Rng rng(15);
@@ -290,6 +403,7 @@ TEST_P(Conformance, StatusIsKeepLastAndNeverBlocks) {
     last = s.episodes;
     ++got;
   }
+  EXPECT_GE(got, 1) << "nothing arrived: the keep-last check below would be vacuous";
   EXPECT_LE(got, Spec(Topic::kStatus).depth);  // the reader kept the newest only
   // Best-effort: a heartbeat repeated gets through.
   bool arrived = false;

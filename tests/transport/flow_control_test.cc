@@ -17,6 +17,8 @@ namespace budvln::transport::internal {
 namespace {
 
 using std::chrono::milliseconds;
+// Every endpoint of these tests is in one partition (link.h).
+const std::string kPartition = "budvln-test";
 
 bool WaitMatched(const DdsChunkWriter& w, int n) {
   const auto deadline = After(milliseconds(5000));
@@ -57,8 +59,8 @@ struct GatedWriter {
   GatedWriter(Topic topic, uint64_t stream_id)
       : spec(Spec(topic)),
         p(CreateParticipant(LoopbackOptions())),
-        data(CreateChunkWriter(p, DataTopic(spec))),
-        gate(p, spec, stream_id) {
+        data(CreateChunkWriter(p, DataTopic(spec, kPartition))),
+        gate(p, spec, stream_id, kPartition) {
     h.stream_id = stream_id;
     h.count = 1;
     h.message_size = payload.size();
@@ -100,9 +102,9 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
   ASSERT_TRUE(spec.keep_all);
 
   // Reader A is complete and keeps up; reader B so far is only its credits.
-  auto a_data = CreateChunkReader(w.p, DataTopic(spec), [] {});
-  CreditSender a_credits(w.p, spec);
-  CreditSender b_credits(w.p, spec);
+  auto a_data = CreateChunkReader(w.p, DataTopic(spec, kPartition), [] {});
+  CreditSender a_credits(w.p, spec, kPartition);
+  CreditSender b_credits(w.p, spec, kPartition);
   ASSERT_TRUE(WaitMatched(*w.data, 1));
   // Both credit topics are discovered on their own schedule: until the gate
   // has heard B, nothing holds it shut (CI once sent 4 * depth messages
@@ -126,7 +128,7 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
   EXPECT_GE(sent, spec.depth);
 
   // B's data reader matches: from now on B receives; the gate opens.
-  auto b_data = CreateChunkReader(w.p, DataTopic(spec), [] {});
+  auto b_data = CreateChunkReader(w.p, DataTopic(spec, kPartition), [] {});
   std::thread matcher([&] { ASSERT_TRUE(WaitMatched(*w.data, 2)); });
   EXPECT_TRUE(send(milliseconds(10000)));
   matcher.join();
@@ -146,8 +148,8 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
 TEST(FlowGate, AnIdleReaderStaysLiveThroughItsKeepAlives) {
   GatedWriter w(Topic::kRollouts, 9);
   ASSERT_TRUE(w.spec.keep_all);
-  auto reader = CreateChunkReader(w.p, DataTopic(w.spec), [] {});
-  CreditSender credits(w.p, w.spec);
+  auto reader = CreateChunkReader(w.p, DataTopic(w.spec, kPartition), [] {});
+  CreditSender credits(w.p, w.spec, kPartition);
   ASSERT_TRUE(WaitMatched(*w.data, 1));
   ASSERT_TRUE(WaitHeard(&w.gate, 1));
   ASSERT_TRUE(w.Offer(milliseconds(10000)));

@@ -47,7 +47,7 @@ TEST(MultiProcess, TenThousandRolloutsFromFourWritersArriveExactlyOnce) {
   config.domain_id = domain;
   config.profile = "loopback";
   auto learner = Transport::Create(config, "learner");
-  auto reader = learner->MakeReader<Rollout>();
+  auto reader = learner->MakeReader<Rollout>(testing::kTestRun);
 
   const std::string peer = BUDVLN_TRANSPORT_PEER;
   const std::string d = std::to_string(domain), w = std::to_string(kWritersPerProcess),
@@ -103,7 +103,7 @@ TEST(MultiProcess, SharedMemoryOffCrossesProcessesWithoutSharedMemoryFiles) {
     config.profile = "loopback";
     config.shared_memory = shared;
     auto learner = Transport::Create(config, "learner");
-    auto reader = learner->MakeReader<Rollout>();
+    auto reader = learner->MakeReader<Rollout>(testing::kTestRun);
     std::vector<std::string> args = {BUDVLN_TRANSPORT_PEER, std::to_string(config.domain_id), "1",
                                      "200", "0"};
     if (!shared) args.push_back("noshm");

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     std::vector<int> failed(writers, 0);
     for (int w = 0; w < writers; ++w) {
       threads.emplace_back([&, w] {
-        auto writer = t->MakeWriter<Rollout>();
+        auto writer = t->MakeWriter<Rollout>(testing::kTestRun);
         if (!writer->WaitForReaders(1, After(std::chrono::seconds(20)))) {
           failed[w] = 1;
           return;

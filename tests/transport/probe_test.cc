@@ -19,8 +19,8 @@ TEST(Probe, ProbeListsParticipantsAndTopics) {
   config.domain_id = domain;
   config.profile = "loopback";
   auto learner = Transport::Create(config, "learner-under-probe");
-  auto weights = learner->MakeWriter<Weights>();
-  auto rollouts = learner->MakeReader<Rollout>();
+  auto weights = learner->MakeWriter<Weights>(testing::kTestRun);
+  auto rollouts = learner->MakeReader<Rollout>(testing::kTestRun);
   const auto r = budvln::testing::RunBudvln(
       "transport probe --listen-ms 8000 --set transport.profile=loopback --set "
       "transport.domain_id=" +

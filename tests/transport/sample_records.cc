@@ -14,7 +14,7 @@ Task MakeTask(Rng* rng) {
   t.attempt = static_cast<uint32_t>(rng->UniformInt(3));
   t.dagger_beta = static_cast<float>(rng->Uniform());
   t.policy_version = rng->UniformInt(50);
-  t.actor_run_id = rng->Next();
+  t.actor_id = rng->Next();
   t.temperature = static_cast<float>(rng->Uniform());
   t.group_size = static_cast<int32_t>(1 + rng->UniformInt(8));
   t.route = static_cast<GroRoute>(rng->UniformInt(kNumGroRoutes));
@@ -26,7 +26,7 @@ Task MakeTask(Rng* rng) {
 Rollout MakeRollout(Rng* rng, ObsKind kind, int trajectories, int steps, int side, int dim) {
   Rollout r;
   r.task_id = rng->Next();
-  r.actor_run_id = rng->Next();
+  r.actor_id = rng->Next();
   r.policy_version = rng->UniformInt(1000);
   r.split = "train";
   r.episode_id = static_cast<int64_t>(rng->UniformInt(100000));
@@ -89,7 +89,7 @@ Weights MakeWeights(Rng* rng, size_t parameters, uint64_t version) {
 
 Status MakeStatus(Rng* rng) {
   Status s;
-  s.actor_run_id = rng->Next();
+  s.actor_id = rng->Next();
   s.host = "host-" + std::to_string(rng->UniformInt(100));
   s.pid = static_cast<int32_t>(rng->UniformInt(60000));
   s.slots = static_cast<int32_t>(rng->UniformInt(16));
@@ -118,6 +118,8 @@ Control MakeControl(Rng* rng) {
   c.command = static_cast<ControlCommand>(rng->UniformInt(kNumControlCommands));
   c.weights_version = rng->UniformInt(100);
   c.argument = "val_unseen";
+  c.run_name = "run-" + std::to_string(rng->UniformInt(100));
+  c.learner = "host pid " + std::to_string(rng->UniformInt(100000)) + " (runs/x)";
   return c;
 }
 
@@ -154,7 +156,7 @@ bool Same(const Task& a, const Task& b) {
   return a.task_id == b.task_id && a.split == b.split && a.episode_id == b.episode_id &&
          a.protocol == b.protocol && a.seed == b.seed && a.attempt == b.attempt &&
          a.dagger_beta == b.dagger_beta && a.policy_version == b.policy_version &&
-         a.actor_run_id == b.actor_run_id && a.temperature == b.temperature &&
+         a.actor_id == b.actor_id && a.temperature == b.temperature &&
          a.group_size == b.group_size && a.route == b.route && a.observations == b.observations &&
          a.blind == b.blind;
 }
@@ -164,7 +166,7 @@ bool Same(const Rollout& a, const Rollout& b) {
   for (size_t i = 0; i < a.trajectories.size(); ++i) {
     if (!SameTrajectory(a.trajectories[i], b.trajectories[i])) return false;
   }
-  return a.task_id == b.task_id && a.actor_run_id == b.actor_run_id &&
+  return a.task_id == b.task_id && a.actor_id == b.actor_id &&
          a.policy_version == b.policy_version && a.split == b.split &&
          a.episode_id == b.episode_id && a.kind == b.kind && a.prefix_length == b.prefix_length &&
          a.probe_end == b.probe_end;
@@ -176,7 +178,7 @@ bool Same(const Weights& a, const Weights& b) {
 }
 
 bool Same(const Status& a, const Status& b) {
-  return a.actor_run_id == b.actor_run_id && a.host == b.host && a.pid == b.pid &&
+  return a.actor_id == b.actor_id && a.host == b.host && a.pid == b.pid &&
          a.slots == b.slots && a.weights_version == b.weights_version &&
          a.env_steps == b.env_steps && a.episodes == b.episodes && a.rollouts == b.rollouts &&
          a.rejected_samples == b.rejected_samples && a.wall_seconds == b.wall_seconds &&
@@ -190,7 +192,8 @@ bool Same(const Status& a, const Status& b) {
 
 bool Same(const Control& a, const Control& b) {
   return a.sequence == b.sequence && a.command == b.command &&
-         a.weights_version == b.weights_version && a.argument == b.argument;
+         a.weights_version == b.weights_version && a.argument == b.argument &&
+         a.run_name == b.run_name && a.learner == b.learner;
 }
 
 }  // namespace budvln::transport::testing

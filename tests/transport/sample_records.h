@@ -7,8 +7,14 @@
 
 #include "core/records.h"
 #include "core/rng.h"
+#include "core/run_id.h"
 
 namespace budvln::transport::testing {
+
+// The run of the records these tests send (any valid id would do), and one
+// that is not it.
+inline constexpr RunId kTestRun{0x7e57'0000'0000'0001ull, 0x0000'0000'0000'00a1ull};
+inline constexpr RunId kOtherRun{0x7e57'0000'0000'0002ull, 0x0000'0000'0000'00b2ull};
 
 Task MakeTask(Rng* rng);
 // A rollout of `trajectories` trajectories of `steps` steps each, with

@@ -71,10 +71,10 @@ TEST_F(SecurityTest, InitKeepsPrivateKeysPrivate) {
 TEST_F(SecurityTest, TheRunsIdentitiesExchangeEveryTopic) {
   auto learner = Make(Run(), "learner");
   auto actor = Make(Run(), "actor-1");
-  auto weights = learner->MakeWriter<Weights>();
-  auto weights_in = actor->MakeReader<Weights>();
-  auto rollouts = actor->MakeWriter<Rollout>();
-  auto rollouts_in = learner->MakeReader<Rollout>();
+  auto weights = learner->MakeWriter<Weights>(testing::kTestRun);
+  auto weights_in = actor->MakeReader<Weights>(testing::kTestRun);
+  auto rollouts = actor->MakeWriter<Rollout>(testing::kTestRun);
+  auto rollouts_in = learner->MakeReader<Rollout>(testing::kTestRun);
   ASSERT_TRUE(weights->WaitForReaders(1, After(kMatch)));
   ASSERT_TRUE(rollouts->WaitForReaders(1, After(kMatch)));
   Rng rng(3);
@@ -92,16 +92,16 @@ TEST_F(SecurityTest, TheRunsIdentitiesExchangeEveryTopic) {
 
 TEST_F(SecurityTest, AnIntruderWithItsOwnCaIsNeverMatched) {
   auto learner = Make(Run(), "learner");
-  auto weights = learner->MakeWriter<Weights>();
-  auto rollouts_in = learner->MakeReader<Rollout>();
+  auto weights = learner->MakeWriter<Weights>(testing::kTestRun);
+  auto rollouts_in = learner->MakeReader<Rollout>(testing::kTestRun);
   // Its own CA signs its certificate, governance and permissions: all valid
   // to itself, none to the run.
   auto intruder = Make(Intruder(), "actor-1");
-  auto fake = intruder->MakeWriter<Rollout>();
-  auto spy = intruder->MakeReader<Weights>();
+  auto fake = intruder->MakeWriter<Rollout>(testing::kTestRun);
+  auto spy = intruder->MakeReader<Weights>(testing::kTestRun);
   // A legitimate actor joins meanwhile: the run works while the intruder is there.
   auto actor = Make(Run(), "actor-1");
-  auto weights_in = actor->MakeReader<Weights>();
+  auto weights_in = actor->MakeReader<Weights>(testing::kTestRun);
   ASSERT_TRUE(weights->WaitForReaders(1, After(kMatch)));
   std::this_thread::sleep_for(kSilence);
   EXPECT_EQ(weights->MatchedReaders(), 1) << "the intruder's reader matched the weights";
@@ -120,7 +120,7 @@ TEST_F(SecurityTest, AnIntruderWithItsOwnCaIsNeverMatched) {
 TEST_F(SecurityTest, AnActorIdentityMayNotPublishWeights) {
   auto actor = Make(Run(), "actor-1");
   try {
-    auto w = actor->MakeWriter<Weights>();
+    auto w = actor->MakeWriter<Weights>(testing::kTestRun);
     FAIL() << "an actor identity created a weights writer";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("budvln/weights"), std::string::npos) << e.what();
@@ -128,7 +128,7 @@ TEST_F(SecurityTest, AnActorIdentityMayNotPublishWeights) {
   }
   // Nor may the learner publish rollouts.
   auto learner = Make(Run(), "learner");
-  EXPECT_THROW(learner->MakeWriter<Rollout>(), Error);
+  EXPECT_THROW(learner->MakeWriter<Rollout>(testing::kTestRun), Error);
 }
 
 TEST_F(SecurityTest, ARevokedIdentityIsRefused) {
@@ -141,7 +141,7 @@ TEST_F(SecurityTest, ARevokedIdentityIsRefused) {
   EXPECT_NE(ReadFile(dir / "permissions.p7s"), kept_permissions);
   EXPECT_EQ(ReadFile(dir / "permissions.xml").find("CN=actor-2"), std::string::npos);
   auto learner = Make(dir, "learner");
-  auto weights = learner->MakeWriter<Weights>();
+  auto weights = learner->MakeWriter<Weights>(testing::kTestRun);
   // actor-2 still holds its certificate, the old signed permissions and the
   // old CRL: to itself it is valid.
   budvln::testing::WriteText(dir / "permissions_old.p7s", kept_permissions);
@@ -154,9 +154,9 @@ TEST_F(SecurityTest, ARevokedIdentityIsRefused) {
   c.security->permissions = (dir / "permissions_old.p7s").string();
   c.security->crl = (dir / "crl_old.pem").string();
   auto revoked = Transport::Create(c, "actor-2");
-  auto spy = revoked->MakeReader<Weights>();
+  auto spy = revoked->MakeReader<Weights>(testing::kTestRun);
   auto actor = Make(dir, "actor-1");
-  auto weights_in = actor->MakeReader<Weights>();
+  auto weights_in = actor->MakeReader<Weights>(testing::kTestRun);
   ASSERT_TRUE(weights->WaitForReaders(1, After(kMatch)));
   std::this_thread::sleep_for(kSilence);
   EXPECT_EQ(weights->MatchedReaders(), 1) << "the revoked identity matched";

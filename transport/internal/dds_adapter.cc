@@ -220,9 +220,6 @@ class DdsParticipant {
     dds::TypeSupport small(new wire::SmallChunkPubSubType());
     big.register_type(p_, TypeName<wire::BigChunk>());
     small.register_type(p_, TypeName<wire::SmallChunk>());
-    pub_ = p_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-    sub_ = p_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-    BUDVLN_CHECK(pub_ != nullptr && sub_ != nullptr);
   }
   ~DdsParticipant() {
     p_->delete_contained_entities();
@@ -240,22 +237,51 @@ class DdsParticipant {
     }
     return t;
   }
-  dds::Publisher* publisher() { return pub_; }
+  // The publisher (subscriber) of one partition: DDS sets partitions on
+  // publishers and subscribers, so each partition gets one of each, made on
+  // first use and kept until the participant goes.
+  dds::Publisher* PublisherFor(const std::string& partition) {
+    std::lock_guard<std::mutex> lock(mu_);
+    dds::Publisher*& pub = publishers_[partition];
+    if (pub == nullptr) {
+      dds::PublisherQos qos = dds::PUBLISHER_QOS_DEFAULT;
+      qos.partition().push_back(partition.c_str());
+      pub = p_->create_publisher(qos);
+      if (pub == nullptr) {
+        Fail("transport: cannot create a DDS publisher in partition '{}'{}", partition,
+             DenialHint());
+      }
+    }
+    return pub;
+  }
+  dds::Subscriber* SubscriberFor(const std::string& partition) {
+    std::lock_guard<std::mutex> lock(mu_);
+    dds::Subscriber*& sub = subscribers_[partition];
+    if (sub == nullptr) {
+      dds::SubscriberQos qos = dds::SUBSCRIBER_QOS_DEFAULT;
+      qos.partition().push_back(partition.c_str());
+      sub = p_->create_subscriber(qos);
+      if (sub == nullptr) {
+        Fail("transport: cannot create a DDS subscriber in partition '{}'{}", partition,
+             DenialHint());
+      }
+    }
+    return sub;
+  }
   // Why an entity could not be created, when security may be the reason.
   const char* DenialHint() const {
     return secured_ ? " (security: not granted to this identity by the run's permissions?)" : "";
   }
-  dds::Subscriber* subscriber() { return sub_; }
   bool shared_memory() const { return shared_memory_; }
 
  private:
   dds::DomainParticipant* p_;
   bool secured_;
   bool shared_memory_;
-  dds::Publisher* pub_ = nullptr;
-  dds::Subscriber* sub_ = nullptr;
   std::mutex mu_;
-  std::map<std::string, dds::Topic*> topics_;  // guarded by mu_
+  std::map<std::string, dds::Topic*> topics_;            // guarded by mu_
+  std::map<std::string, dds::Publisher*> publishers_;    // by partition; guarded by mu_
+  std::map<std::string, dds::Subscriber*> subscribers_;  // by partition; guarded by mu_
 };
 
 std::shared_ptr<DdsParticipant> CreateParticipant(const ParticipantOptions& options) {
@@ -271,20 +297,20 @@ std::string ProfileName(const std::string& profile, bool writer) {
 template <typename Sample>
 class ChunkWriter final : public DdsChunkWriter {
  public:
-  ChunkWriter(std::shared_ptr<DdsParticipant> p, const ChunkTopic& topic) : p_(std::move(p)) {
+  ChunkWriter(std::shared_ptr<DdsParticipant> p, const ChunkTopic& topic)
+      : p_(std::move(p)), pub_(p_->PublisherFor(topic.partition)) {
     dds::DataWriterQos qos;
     const std::string profile = ProfileName(topic.profile, true);
-    if (p_->publisher()->get_datawriter_qos_from_profile(profile, qos) !=
-        ReturnCode_t::RETCODE_OK) {
+    if (pub_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_writer profile '{}' in the loaded profiles", profile);
     }
     if (!p_->shared_memory()) qos.data_sharing().off();
-    w_ = p_->publisher()->create_datawriter(p_->TopicFor(topic), qos);
+    w_ = pub_->create_datawriter(p_->TopicFor(topic), qos);
     if (w_ == nullptr) {
       Fail("transport: cannot create the DDS writer of '{}'{}", topic.name, p_->DenialHint());
     }
   }
-  ~ChunkWriter() override { p_->publisher()->delete_datawriter(w_); }
+  ~ChunkWriter() override { pub_->delete_datawriter(w_); }
 
   Result Write(const ChunkHeader& h, std::span<const uint8_t> payload) override {
     sample_.stream_id(h.stream_id);
@@ -313,6 +339,7 @@ class ChunkWriter final : public DdsChunkWriter {
 
  private:
   std::shared_ptr<DdsParticipant> p_;
+  dds::Publisher* pub_;  // owned by *p_
   dds::DataWriter* w_ = nullptr;
   Sample sample_;
 };
@@ -331,23 +358,22 @@ class ChunkReader final : public DdsChunkReader {
  public:
   ChunkReader(std::shared_ptr<DdsParticipant> p, const ChunkTopic& topic,
               std::function<void()> on_data)
-      : p_(std::move(p)), listener_(std::move(on_data)) {
+      : p_(std::move(p)), sub_(p_->SubscriberFor(topic.partition)), listener_(std::move(on_data)) {
     dds::DataReaderQos qos;
     const std::string profile = ProfileName(topic.profile, false);
-    if (p_->subscriber()->get_datareader_qos_from_profile(profile, qos) !=
-        ReturnCode_t::RETCODE_OK) {
+    if (sub_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_reader profile '{}' in the loaded profiles", profile);
     }
     if (!p_->shared_memory()) qos.data_sharing().off();
-    r_ = p_->subscriber()->create_datareader(p_->TopicFor(topic), qos, &listener_,
-                                             dds::StatusMask::data_available());
+    r_ = sub_->create_datareader(p_->TopicFor(topic), qos, &listener_,
+                                 dds::StatusMask::data_available());
     if (r_ == nullptr) {
       Fail("transport: cannot create the DDS reader of '{}'{}", topic.name, p_->DenialHint());
     }
   }
   ~ChunkReader() override {
     r_->set_listener(nullptr);
-    p_->subscriber()->delete_datareader(r_);
+    sub_->delete_datareader(r_);
   }
 
   bool TakeNext(ChunkHeader* h, std::vector<uint8_t>* payload) override {
@@ -372,6 +398,7 @@ class ChunkReader final : public DdsChunkReader {
 
  private:
   std::shared_ptr<DdsParticipant> p_;
+  dds::Subscriber* sub_;  // owned by *p_
   CallbackListener listener_;
   dds::DataReader* r_ = nullptr;
   Sample sample_;
@@ -379,12 +406,12 @@ class ChunkReader final : public DdsChunkReader {
 
 }  // namespace
 
-ChunkTopic DataTopic(const TopicSpec& spec) {
-  return {std::string(spec.name), spec.big_chunks, std::string(spec.profile)};
+ChunkTopic DataTopic(const TopicSpec& spec, const std::string& partition) {
+  return {std::string(spec.name), spec.big_chunks, std::string(spec.profile), partition};
 }
 
-ChunkTopic FlowTopic(const TopicSpec& spec) {
-  return {std::string(spec.name) + "/flow", false, "budvln_flow"};
+ChunkTopic FlowTopic(const TopicSpec& spec, const std::string& partition) {
+  return {std::string(spec.name) + "/flow", false, "budvln_flow", partition};
 }
 
 std::unique_ptr<DdsChunkWriter> CreateChunkWriter(std::shared_ptr<DdsParticipant> participant,
@@ -423,13 +450,15 @@ EndpointQos ProfileQos(const TopicSpec& spec, bool writer, const std::string& pr
   const std::string profile = ProfileName(std::string(spec.profile), writer);
   if (writer) {
     dds::DataWriterQos qos;
-    if (p.publisher()->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    if (p.PublisherFor("profiles")->get_datawriter_qos_from_profile(profile, qos) !=
+        ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_writer profile '{}'", profile);
     }
     fill(qos);
   } else {
     dds::DataReaderQos qos;
-    if (p.subscriber()->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    if (p.SubscriberFor("profiles")->get_datareader_qos_from_profile(profile, qos) !=
+        ReturnCode_t::RETCODE_OK) {
       Fail("transport: no DDS data_reader profile '{}'", profile);
     }
     fill(qos);
@@ -457,13 +486,15 @@ class ProbeListener final : public dds::DomainParticipantListener {
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
     Record(GuidString(info.info.guid()), info.info.topicName().to_string(),
-           info.info.typeName().to_string(), false, info.status == Info::DISCOVERED_READER);
+           info.info.typeName().to_string(), info.info.m_qos.m_partition.names(), false,
+           info.status == Info::DISCOVERED_READER);
   }
   void on_publisher_discovery(dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
     Record(GuidString(info.info.guid()), info.info.topicName().to_string(),
-           info.info.typeName().to_string(), true, info.status == Info::DISCOVERED_WRITER);
+           info.info.typeName().to_string(), info.info.m_qos.m_partition.names(), true,
+           info.status == Info::DISCOVERED_WRITER);
   }
 
   ProbeReport Report() {
@@ -475,8 +506,8 @@ class ProbeListener final : public dds::DomainParticipantListener {
   }
 
  private:
-  void Record(const std::string& guid, std::string topic, std::string type, bool writer,
-              bool discovered) {
+  void Record(const std::string& guid, std::string topic, std::string type,
+              std::vector<std::string> partitions, bool writer, bool discovered) {
     std::lock_guard<std::mutex> lock(mu_);
     if (!discovered) {
       endpoints_.erase(guid);
@@ -484,7 +515,8 @@ class ProbeListener final : public dds::DomainParticipantListener {
     }
     // The participant part of an endpoint GUID is everything before the entity id.
     const std::string participant = guid.substr(0, guid.rfind('|'));
-    endpoints_[guid] = {std::move(topic), std::move(type), participant, writer};
+    endpoints_[guid] = {std::move(topic), std::move(type), participant, std::move(partitions),
+                        writer};
   }
 
   std::mutex mu_;

@@ -76,16 +76,19 @@ class DdsChunkReader {
   virtual int Matched() const = 0;
 };
 
-// A DDS topic of chunks: its name, its chunk type and the XML profile base
-// name of its endpoints (<profile>_writer / <profile>_reader).
+// A DDS topic of chunks: its name, its chunk type, the XML profile base
+// name of its endpoints (<profile>_writer / <profile>_reader) and the
+// partition an endpoint is made in (link.h).
 struct ChunkTopic {
   std::string name;
   bool big_chunks = false;  // BigChunk (1 MiB) or SmallChunk (16 KiB)
   std::string profile;
+  std::string partition;
 };
-ChunkTopic DataTopic(const TopicSpec& spec);
-// The credit topic of a keep-all topic (flow_control.h).
-ChunkTopic FlowTopic(const TopicSpec& spec);
+ChunkTopic DataTopic(const TopicSpec& spec, const std::string& partition);
+// The credit topic of a keep-all topic (flow_control.h), in the partition of
+// its data endpoints.
+ChunkTopic FlowTopic(const TopicSpec& spec, const std::string& partition);
 
 // Throw Error when the topic's profiles are missing or the entity cannot be
 // created. on_data is called (on a Fast DDS thread) whenever samples arrive.
@@ -110,6 +113,7 @@ EndpointQos ProfileQos(const TopicSpec& spec, bool writer, const std::string& pr
 // What a probe participant saw on a domain.
 struct DiscoveredEndpoint {
   std::string topic, type, participant_guid;
+  std::vector<std::string> partitions;
   bool writer = false;
 };
 struct DiscoveredParticipant {

@@ -15,10 +15,11 @@ uint64_t NewReaderId() {
 }
 }  // namespace
 
-CreditSender::CreditSender(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec)
+CreditSender::CreditSender(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec,
+                           const std::string& partition)
     : depth_(spec.depth),
       reader_id_(NewReaderId()),
-      writer_(CreateChunkWriter(std::move(participant), FlowTopic(spec))) {
+      writer_(CreateChunkWriter(std::move(participant), FlowTopic(spec, partition))) {
   refresher_ = std::thread([this] { RefreshLoop(); });
 }
 
@@ -90,9 +91,9 @@ void CreditSender::RefreshLoop() {
 }
 
 FlowGate::FlowGate(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec,
-                   uint64_t stream)
+                   uint64_t stream, const std::string& partition)
     : depth_(spec.depth), stream_(stream), matched_changed_(Clock::now()) {
-  reader_ = CreateChunkReader(std::move(participant), FlowTopic(spec), [this] {
+  reader_ = CreateChunkReader(std::move(participant), FlowTopic(spec, partition), [this] {
     std::lock_guard<std::mutex> lock(signal_mu_);
     pending_ = true;
     cv_.notify_all();

@@ -35,6 +35,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "transport/internal/dds_adapter.h"
@@ -50,7 +51,9 @@ inline constexpr auto kHelloGrace = std::chrono::seconds(3);
 
 class CreditSender {
  public:
-  CreditSender(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec);
+  // `partition`: that of the data reader it serves.
+  CreditSender(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec,
+               const std::string& partition);
   ~CreditSender();  // stops the refresh thread
 
   // The message `message_id` of `stream` was delivered to the caller.
@@ -75,7 +78,9 @@ class CreditSender {
 
 class FlowGate {
  public:
-  FlowGate(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec, uint64_t stream);
+  // `partition`: that of the data writer it gates.
+  FlowGate(std::shared_ptr<DdsParticipant> participant, const TopicSpec& spec, uint64_t stream,
+           const std::string& partition);
 
   enum class Wait { kOpen, kTimeout, kClosed };
   // Blocks until message `message_id` of this writer's stream may be sent
