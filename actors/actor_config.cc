@@ -17,9 +17,10 @@ const config::Section<ActorConfig>& ActorConfigSection() {
                 "The run a `budvln actor` process serves: the learner's run.name or its 32-hex run "
                 "id (both printed by `budvln learner`); empty: the first learner heard on the "
                 "domain. An actor never switches runs")
-           .Key("join_wait_seconds", &C::join_wait_seconds,
-                "How long `budvln actor` waits to hear the learner of the run it joins (0: forever)",
-                {.min = 0})
+           .Key(
+               "join_wait_seconds", &C::join_wait_seconds,
+               "How long `budvln actor` waits to hear the learner of the run it joins (0: forever)",
+               {.min = 0})
            .Key("envs", &C::envs, "M: env copies per actor, stepped with one batched policy call",
                 {.min = 1, .max = 1024})
            .Key("threads", &C::threads, "Threads per actor (render, env stepping, inference)",

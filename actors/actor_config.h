@@ -21,8 +21,8 @@ struct ActorConfig {
   // How long `budvln actor` waits for the learner of the run it joins
   // before giving up (0: forever).
   double join_wait_seconds = 0;
-  int envs = 8;        // M: env copies stepped together, one batched policy call per step
-  int threads = 1;     // threads of this actor (render, env stepping and inference)
+  int envs = 8;     // M: env copies stepped together, one batched policy call per step
+  int threads = 1;  // threads of this actor (render, env stepping and inference)
   // Rows of one batched policy call. The M envs are stepped in blocks of
   // exactly this many rows (the last one padded), so the floating-point work
   // for a row, and hence a rollout, never depends on M.

@@ -69,8 +69,7 @@ RunId FindRun(transport::Transport& transport, const actors::ActorConfig& c,
     if (control->Take(&msg, std::chrono::milliseconds(100)) != transport::ReadResult::kOk) {
       if (c.join_wait_seconds > 0 && std::chrono::steady_clock::now() - started > wait) {
         Fail("actors.join: no learner of {} heard in {} s (is it running on this domain?)",
-             c.join.empty() ? std::string("any run") : "run '" + c.join + "'",
-             c.join_wait_seconds);
+             c.join.empty() ? std::string("any run") : "run '" + c.join + "'", c.join_wait_seconds);
       }
       continue;
     }
@@ -123,8 +122,7 @@ void RunActor(const ActorArgs& a) {
                          env::RenderConfigSection().Read(cfg),
                          actors::TriggerConfigSection().Read(cfg), lookup, &scenes, &threads);
   const RunId run = FindRun(*transport, actor_config, stop);
-  const uint64_t actor_id =
-      std::random_device{}() * 0x9e3779b97f4a7c15ull ^ std::random_device{}();
+  const uint64_t actor_id = std::random_device{}() * 0x9e3779b97f4a7c15ull ^ std::random_device{}();
   actors::ActorLoop loop(actor_config, &core, transport.get(), actor_id | 1, run);
   spdlog::info("actor {:016x} (pid {}) of run {}: {} envs, {} threads, {} transport on domain {}",
                loop.actor_id(), ::getpid(), run.Short(), actor_config.envs, actor_config.threads,

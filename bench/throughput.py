@@ -95,8 +95,9 @@ def run_case(bin_, pin, config, mode, n, envs, updates, work, timeout):
     else:
         job.start([bin_, "learner"] + common + dds, os.path.join(work, name + ".err"))
         for i in range(n):
-            job.start([bin_, "actor", "--config", config, "--envs", str(envs), "--threads", "1"] +
-                      dds, os.path.join(work, f"{name}.actor{i}.err"))
+            job.start([bin_, "actor", "--config", config, "--envs", str(envs), "--threads", "1",
+                       "--set", f"actors.join={name}"] + dds,
+                      os.path.join(work, f"{name}.actor{i}.err"))
     cpu, start = {}, time.time()
     learner = job.procs[0]
     while learner.poll() is None:

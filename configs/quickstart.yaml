@@ -1,7 +1,9 @@
 # The quickstart run: `budvln train --config configs/quickstart.yaml`.
-# One process: the learner and actors.in_process actor threads meet over DDS
-# (loopback profile); the quickstart dataset is generated into data.dir on the
-# first run. Every key and its default: configs/defaults.yaml.
+# One process: the learner and actors.in_process actor threads meet over the
+# in-memory transport (actors.external: false); the transport section is for
+# `budvln learner` and `budvln actor` (scripts/launch-local), which meet over
+# DDS (loopback profile). The quickstart dataset is generated into data.dir
+# on the first run. Every key and its default: configs/defaults.yaml.
 run:
   name: quickstart
   seed: 1

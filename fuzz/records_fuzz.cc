@@ -43,8 +43,8 @@ void DecodeAndCheck(std::span<const uint8_t> in) {
     return;  // larger than the topic allows: never sent
   }
   R taken;
-  const bool delivered = reader.Take(&taken, std::chrono::milliseconds(0)) ==
-                         transport::ReadResult::kOk;
+  const bool delivered =
+      reader.Take(&taken, std::chrono::milliseconds(0)) == transport::ReadResult::kOk;
   const transport::ReaderStats stats = reader.stats();
   if (stats.delivered + stats.total_rejected() != 1) std::abort();  // counted exactly once
   if (delivered && !(valid && run == kReaderRun)) std::abort();     // another run's, delivered

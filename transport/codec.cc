@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "core/error.h"
-
 #include "transport/internal/byte_io.h"
 
 namespace budvln::transport {
@@ -185,8 +184,7 @@ void GetTrajectory(ByteSource* s, Trajectory* t) {
 }
 
 template <typename R, typename Body>
-std::optional<RejectReason> DecodeWith(std::span<const uint8_t> in, R* out, RunId* run,
-                                       Body body) {
+std::optional<RejectReason> DecodeWith(std::span<const uint8_t> in, R* out, RunId* run, Body body) {
   if (in.size() > Spec(TopicOf<R>::kTopic).max_message_bytes) return RejectReason::kOversized;
   try {
     ByteSource s(in);
@@ -426,7 +424,7 @@ std::optional<RunId> PeekRun(std::span<const uint8_t> in) {
 
 std::string_view RejectReasonName(RejectReason reason) {
   static constexpr std::string_view kNames[kNumRejectReasons] = {
-      "bad_header", "wrong_version", "truncated",          "oversized", "shape_mismatch",
+      "bad_header", "wrong_version", "truncated",          "oversized",  "shape_mismatch",
       "non_finite", "bad_enum",      "bad_policy_version", "incomplete", "foreign_run"};
   const int i = static_cast<int>(reason);
   return i >= 0 && i < kNumRejectReasons ? kNames[i] : "unknown";

@@ -60,13 +60,10 @@ void Encode(const Control& r, const RunId& run, std::vector<uint8_t>* out);
 // std::nullopt on success (and *run, when given, is the message's run);
 // else why the bytes are not a valid record.
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out, RunId* run = nullptr);
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Rollout* out,
-                                   RunId* run = nullptr);
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Weights* out,
-                                   RunId* run = nullptr);
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Rollout* out, RunId* run = nullptr);
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Weights* out, RunId* run = nullptr);
 std::optional<RejectReason> Decode(std::span<const uint8_t> in, Status* out, RunId* run = nullptr);
-std::optional<RejectReason> Decode(std::span<const uint8_t> in, Control* out,
-                                   RunId* run = nullptr);
+std::optional<RejectReason> Decode(std::span<const uint8_t> in, Control* out, RunId* run = nullptr);
 
 // The topic named in a buffer's header, if it has a well-formed header.
 std::optional<Topic> PeekTopic(std::span<const uint8_t> in);

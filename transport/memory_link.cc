@@ -18,7 +18,7 @@ using Message = std::shared_ptr<const std::vector<uint8_t>>;
 struct WriterState;
 
 struct ReaderQueue {
-  std::string partition;  // immutable
+  std::string partition;                                        // immutable
   std::deque<std::pair<const WriterState*, Message>> messages;  // guarded by Channel::mu
   std::map<const WriterState*, size_t> per_writer;  // queued messages; guarded by Channel::mu
   bool closed = false;                              // guarded by Channel::mu

@@ -33,8 +33,9 @@ ProbeResult ProbeDomain(const TransportConfig& config, std::chrono::milliseconds
   std::sort(r.participants.begin(), r.participants.end(), [](const auto& a, const auto& b) {
     return a.name < b.name || (a.name == b.name && a.guid < b.guid);
   });
-  std::map<std::string, std::string> names;  // participant guid -> name
-  for (const auto& p : report.participants) names[p.guid] = p.name;
+  // Participant GUID prefix (an endpoint's GUID up to its entity id) -> name.
+  std::map<std::string, std::string> names;
+  for (const auto& p : report.participants) names[p.guid.substr(0, p.guid.rfind('|'))] = p.name;
   const auto name_of = [&](const std::string& guid) {
     const auto it = names.find(guid);
     return it != names.end() && !it->second.empty() ? it->second : guid;
@@ -61,7 +62,8 @@ ProbeResult ProbeDomain(const TransportConfig& config, std::chrono::milliseconds
   }
   for (auto& [name, t] : topics) r.topics.push_back(std::move(t));
   for (auto& [id, who] : runs) {
-    r.runs.push_back({id, {who.first.begin(), who.first.end()}, {who.second.begin(), who.second.end()}});
+    r.runs.push_back(
+        {id, {who.first.begin(), who.first.end()}, {who.second.begin(), who.second.end()}});
   }
   r.unbound.assign(unbound.begin(), unbound.end());
   return r;
@@ -73,10 +75,11 @@ std::string FormatProbe(const ProbeResult& r, int domain_id) {
     s += fmt::format("  participant {:<24} {}\n", p.name, p.guid);
   s += fmt::format("{} run(s)\n", r.runs.size());
   for (const auto& run : r.runs) {
-    s += fmt::format("  run {}: learner {}; {} actor(s){}{}\n", run.id.Hex(),
-                     run.learners.empty() ? "(none heard)" : fmt::format("{}", fmt::join(run.learners, ", ")),
-                     run.actors.size(), run.actors.empty() ? "" : ": ",
-                     fmt::format("{}", fmt::join(run.actors, ", ")));
+    s += fmt::format(
+        "  run {}: learner {}; {} actor(s){}{}\n", run.id.Hex(),
+        run.learners.empty() ? "(none heard)" : fmt::format("{}", fmt::join(run.learners, ", ")),
+        run.actors.size(), run.actors.empty() ? "" : ": ",
+        fmt::format("{}", fmt::join(run.actors, ", ")));
   }
   if (!r.unbound.empty()) {
     s += fmt::format("{} actor(s) not yet bound to a run: {}\n", r.unbound.size(),

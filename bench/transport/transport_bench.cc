@@ -210,7 +210,8 @@ void BM_WeightBroadcast(benchmark::State& state) {
   const int domain = BenchDomain();
   auto learner = Transport::Create(Config("dds", domain), "bench-learner");
   auto w = learner->MakeWriter<Weights>(testing::kTestRun);
-  auto acks = learner->MakeReader<Task>(testing::kTestRun);  // process mode: peers ack with task_id = version
+  auto acks = learner->MakeReader<Task>(
+      testing::kTestRun);  // process mode: peers ack with task_id = version
   std::atomic<uint64_t> got_total{0};
   std::atomic<bool> stop{false};
   std::vector<std::thread> threads;

@@ -1,7 +1,9 @@
 // The learner and actors as separate processes over Fast DDS (loopback):
 // the same run as with actor threads, bit for bit; actors killed with
 // SIGKILL at random moments and replaced; the learner killed and resumed
-// while its actors keep running.
+// while its actors keep running; runs that share a domain (in-process
+// actors over DDS, and learner + actor processes) each ending exactly as
+// alone; a run made anew in the same directory is another run.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -123,19 +125,30 @@ class DistributedTest : public RunTest {
     ASSERT_TRUE(fs::exists(runs_.path() / name / "finetuned.ckpt")) << Tail(learner_log);
   }
 
-  // The same run with actor threads over the in-memory transport.
-  void Reference() {
+  // The same run with actor threads over the in-memory transport, as run
+  // `name` (`sets`: more --set options, e.g. another seed).
+  void Reference(const std::string& name = "threads", const std::string& sets = "") {
     const auto r = RunBudvln("train --config " + Config("transport: {backend: memory}\n").string() +
-                             " --set run.name=threads");
+                             " --set run.name=" + name + sets);
     ASSERT_EQ(r.code, 0) << r.err;
   }
 
-  void ExpectSameAsReference(const std::string& name) {
-    const fs::path a = runs_.path() / "threads", b = runs_.path() / name;
+  void ExpectSameAsReference(const std::string& name, const std::string& reference = "threads") {
+    const fs::path a = runs_.path() / reference, b = runs_.path() / name;
     for (const char* file : {"pretrained.ckpt", "finetuned.ckpt", "eval_budvln_val_unseen.jsonl"}) {
-      EXPECT_TRUE(ReadFile(a / file) == ReadFile(b / file)) << file << " differs";
+      EXPECT_TRUE(ReadFile(a / file) == ReadFile(b / file)) << file << " of " << name << " differs";
     }
-    EXPECT_EQ(Timeless(Metrics("threads")), Timeless(Metrics(name)));
+    EXPECT_EQ(Timeless(Metrics(reference)), Timeless(Metrics(name))) << name;
+  }
+
+  // The actor id an actor process logged at its start ("actor <16 hex> (pid").
+  std::string ActorId(const std::string& log) const {
+    const std::string text = ReadFile(runs_.path() / (log + ".err"));
+    for (size_t p = text.find("actor "); p != std::string::npos; p = text.find("actor ", p + 1)) {
+      if (text.compare(p + 22, 6, " (pid ") == 0) return text.substr(p + 6, 16);
+    }
+    ADD_FAILURE() << log << " logged no actor id";
+    return "no actor id";
   }
 
   // Every evaluation episode once, and one accepted rollout per task.
@@ -295,16 +308,110 @@ TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
   EXPECT_NE(actor_log.find("the learner restarted"), std::string::npos) << actor_log;
 }
 
+// Two runs at the same time on one domain and profile, with other seeds
+// and lengths: first as two `budvln train` processes whose in-process actors
+// use DDS (actors.external), then as two learners with an actor process
+// each, bound by run name. Each ends exactly as it does alone; the shorter
+// run's stop does not stop the longer one's actors; neither learner lists
+// the other's actors. (Before run ids, the actors of one run served the
+// other's learner and the second run to end failed with "no actor".)
+TEST_F(DistributedTest, TwoRunsOnOneDomainAtOnceEachEndAsAlone) {
+  const std::string shorter = " --set run.seed=6 --set learner.updates=4";
+  Reference("solo_a");
+  Reference("solo_b", shorter);
+  const std::string dds = Dds();
+  {
+    const std::string external = " --set actors.external=true";
+    Process a = Start("train" + Args("inproc_a", dds) + external, "inproc_a");
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    Process b = Start("train" + Args("inproc_b", dds) + external + shorter, "inproc_b");
+    ASSERT_TRUE(b.Wait(std::chrono::seconds(600))) << Tail("inproc_b");
+    ASSERT_TRUE(a.Wait(std::chrono::seconds(600))) << Tail("inproc_a");
+  }
+  ExpectSameAsReference("inproc_a", "solo_a");
+  ExpectSameAsReference("inproc_b", "solo_b");
+
+  const std::string a_args = Args("proc_a", dds) + " --set actors.join=proc_a";
+  const std::string b_args = Args("proc_b", dds) + shorter + " --set actors.join=proc_b";
+  // Actors first: each waits for the run it names while the other run's
+  // learner is already announcing itself.
+  Process actor_a = Start("actor" + a_args, "actor_a");
+  Process actor_b = Start("actor" + b_args, "actor_b");
+  Process learner_b = Start("learner" + b_args, "learner_b");
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  Process learner_a = Start("learner" + a_args, "learner_a");
+  ASSERT_NO_FATAL_FAILURE(WaitForTheRun(learner_b, "learner_b", {{&actor_b, "actor_b"}}, "proc_b"));
+  EXPECT_TRUE(actor_a.Alive()) << "run b's end stopped run a's actor";
+  ASSERT_NO_FATAL_FAILURE(WaitForTheRun(learner_a, "learner_a", {{&actor_a, "actor_a"}}, "proc_a"));
+  ExpectSameAsReference("proc_a", "solo_a");
+  ExpectSameAsReference("proc_b", "solo_b");
+  const std::string log_a = ReadFile(runs_.path() / "learner_a.err");
+  const std::string log_b = ReadFile(runs_.path() / "learner_b.err");
+  EXPECT_NE(log_a.find(ActorId("actor_a") + " joined"), std::string::npos) << log_a;
+  EXPECT_EQ(log_a.find(ActorId("actor_b")), std::string::npos) << "run a listed b's actor";
+  EXPECT_EQ(log_b.find(ActorId("actor_a")), std::string::npos) << "run b listed a's actor";
+  const std::string actor_log = ReadFile(runs_.path() / "actor_a.err");
+  EXPECT_NE(actor_log.find("ignoring run proc_b"), std::string::npos) << actor_log;
+  EXPECT_EQ(actor_log.find("the learner restarted"), std::string::npos) << actor_log;
+}
+
+// A learner killed and started again with --overwrite in the same directory
+// is a new run (a new id): the actor bound to the old run's id never serves
+// it, while an actor joining by the run's name does, and the new run ends as
+// a solo run.
+TEST_F(DistributedTest, ARunMadeAnewInTheSameDirectoryIsAnotherRun) {
+  Reference();
+  const std::string common = Args("anew", Dds());
+  const fs::path run = runs_.path() / "anew";
+  Process learner = Start("learner" + common, "learner0");
+  const auto deadline = Clock::now() + std::chrono::minutes(2);
+  while (!fs::exists(run / "run_id") && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(fs::exists(run / "run_id")) << Tail("learner0");
+  std::string old_id = ReadFile(run / "run_id");
+  old_id.pop_back();  // the newline
+  Process old_actor = Start("actor" + common + " --set actors.join=" + old_id, "old_actor");
+  while (ReadFile(runs_.path() / "old_actor.err").find("joined learner") == std::string::npos &&
+         Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(learner.Alive()) << "the run ended before the learner could be killed";
+  learner.Kill();
+  ASSERT_TRUE(learner.Wait(std::chrono::seconds(10)));
+  learner = Start("learner --overwrite" + common, "learner1");
+  Process new_actor = Start("actor" + common + " --set actors.join=anew", "new_actor");
+  ASSERT_NO_FATAL_FAILURE(WaitForTheRun(learner, "learner1", {{&new_actor, "new_actor"}}, "anew"));
+  ExpectSameAsReference("anew");
+  std::string new_id = ReadFile(run / "run_id");
+  new_id.pop_back();
+  EXPECT_NE(new_id, old_id);
+  const std::string old_log = ReadFile(runs_.path() / "old_actor.err");
+  EXPECT_NE(old_log.find("joined learner"), std::string::npos) << old_log;
+  EXPECT_EQ(old_log.find("the learner restarted"), std::string::npos) << old_log;
+  EXPECT_EQ(old_log.find("leaves after"), std::string::npos) << "the new run stopped the old actor";
+  EXPECT_TRUE(old_actor.Alive());
+  EXPECT_EQ(ReadFile(runs_.path() / "learner1.err").find(ActorId("old_actor")), std::string::npos)
+      << "the new run listed the old run's actor";
+}
+
 TEST_F(DistributedTest, ABadPeerOnTheDomainIsCountedAndChangesNothing) {
   Reference();
   const int domain = Domain();
   const std::string common = Args("peer", Dds(domain));
   Process learner = Start("learner" + common, "learner");
   Process actor = Start("actor" + common, "actor1");
+  const fs::path id_file = runs_.path() / "peer" / "run_id";
+  const auto deadline = Clock::now() + std::chrono::minutes(2);
+  while (!fs::exists(id_file) && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::string run_id = ReadFile(id_file);
+  run_id.pop_back();  // the newline
   // Rollouts of tasks nobody issued, many claiming future policy versions,
-  // from two writers, while the run goes on.
+  // from two writers of the run, while the run goes on.
   const auto r = RunShell(std::string(BUDVLN_TRANSPORT_PEER) + " " + std::to_string(domain) +
-                          " 2 150 1000000000");
+                          " 2 150 1000000000 run=" + run_id);
   EXPECT_EQ(r.code, 0) << r.err;
   ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail("learner");
   EXPECT_TRUE(actor.Wait(std::chrono::seconds(30))) << Tail("actor1");

@@ -111,6 +111,50 @@ TEST_F(RunDirTest, RewindKeepsTheFirstLinesAndCountsThem) {
             "{\"u\":1}\n{\"u\":2}\n{\"u\":3}\n{\"u\":4}\n");
 }
 
+// A run's identity: made with the directory, kept by --resume, new with
+// --overwrite; a directory from before run ids gets one; a broken run_id
+// file is an error naming it.
+TEST_F(RunDirTest, ARunKeepsItsIdAcrossResumesAndANewRunGetsANewOne) {
+  config::Config cfg(schema_);
+  const RunId first = RunDir::Open(root_.string(), "r", RunDir::Mode::kCreate, cfg).run_id();
+  EXPECT_TRUE(first.valid());
+  EXPECT_EQ(ReadFile(root_ / "r" / "run_id"), first.Hex() + "\n");
+  EXPECT_EQ(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg).run_id(), first);
+  const RunId second = RunDir::Open(root_.string(), "r", RunDir::Mode::kOverwrite, cfg).run_id();
+  EXPECT_NE(second, first);
+  EXPECT_EQ(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg).run_id(), second);
+  EXPECT_NE(RunDir::Open(root_.string(), "other", RunDir::Mode::kCreate, cfg).run_id(), second);
+  fs::remove(root_ / "r" / "run_id");  // made before run ids
+  const RunId adopted = RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg).run_id();
+  EXPECT_TRUE(adopted.valid());
+  EXPECT_EQ(RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg).run_id(), adopted);
+  for (const char* broken : {"", "xyz", "00000000000000000000000000000000"}) {
+    WriteFileAtomic(root_ / "r" / "run_id", broken);
+    try {
+      RunDir::Open(root_.string(), "r", RunDir::Mode::kResume, cfg);
+      ADD_FAILURE() << "'" << broken << "' accepted as a run id";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("run_id"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(RunIdTest, ParsesWhatItPrintsAndNothingElse) {
+  const RunId id = RunId::Random();
+  EXPECT_EQ(id.Hex().size(), 32u);
+  EXPECT_EQ(RunId::Parse(id.Hex()), id);
+  EXPECT_EQ(id.Short(), id.Hex().substr(0, 8));
+  const RunId known{0x0123456789abcdefull, 0xfedcba9876543210ull};
+  EXPECT_EQ(known.Hex(), "0123456789abcdeffedcba9876543210");
+  EXPECT_EQ(RunId::Parse("0123456789ABCDEFfedcba9876543210"), known);
+  for (const char* bad :
+       {"", "0123", "0123456789abcdeffedcba987654321g", "0123456789abcdeffedcba98765432100",
+        "00000000000000000000000000000000"}) {
+    EXPECT_EQ(RunId::Parse(bad), std::nullopt) << bad;
+  }
+  EXPECT_NE(RunId::Random(), RunId::Random());
+}
+
 TEST_F(RunDirTest, RejectsPathLikeNames) {
   config::Config cfg(schema_);
   EXPECT_THROW(RunDir::Open(root_.string(), "../x", RunDir::Mode::kCreate, cfg), Error);

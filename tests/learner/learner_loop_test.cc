@@ -197,5 +197,37 @@ TEST(LearnerLoopTest, ARoundWithoutActorsFailsAfterTheWait) {
   }
 }
 
+// Two loops of different runs on one domain: each hears only its own run's
+// actor (heartbeats, rollouts), so each round is answered by its own actor
+// only, and neither lists the other's. A heartbeat stamped with the other
+// run in this run's partition is counted as foreign, not an actor.
+TEST(LearnerLoopTest, ALoopHearsOnlyTheActorsOfItsRun) {
+  TestClock clock(milliseconds(1));
+  LoopFixture f(&clock);
+  LoopFixture g(&clock);  // the other run's scheduler and inbox, same domain
+  LearnerLoop mine(f.transport.get(), kRun, "mine", f.options);
+  LearnerLoop theirs(g.transport.get(), kOtherRun, "theirs", g.options);
+  TestActor my_actor(f.transport.get(), 5, kRun);
+  TestActor their_actor(g.transport.get(), 6, kOtherRun);
+  transport::Writer<Status> intruder(
+      f.transport->link().OpenWriter(transport::Topic::kStatus, transport::RunPartition(kRun)),
+      kOtherRun);
+  Status fake;
+  fake.actor_id = 7;
+  fake.slots = 4;
+  ASSERT_EQ(intruder.Write(fake, milliseconds(100)), transport::WriteResult::kOk);
+  my_actor.Start();
+  their_actor.Start();
+  EXPECT_EQ(mine.Round(f.Tasks(&clock, 3), &f.scheduler, &f.inbox, {}).size(), 3u);
+  EXPECT_EQ(theirs.Round(g.Tasks(&clock, 2), &g.scheduler, &g.inbox, {}).size(), 2u);
+  EXPECT_EQ(my_actor.received.load(), 3);
+  EXPECT_EQ(their_actor.received.load(), 2);
+  ASSERT_EQ(mine.actors().size(), 1u);
+  EXPECT_EQ(mine.actors().begin()->first, 5u);
+  ASSERT_EQ(theirs.actors().size(), 1u);
+  EXPECT_EQ(theirs.actors().begin()->first, 6u);
+  EXPECT_EQ(mine.bad_samples()[static_cast<int>(transport::RejectReason::kForeignRun)], 1u);
+}
+
 }  // namespace
 }  // namespace budvln::learner

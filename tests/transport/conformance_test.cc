@@ -319,8 +319,7 @@ TEST_P(Conformance, AReaderOfEveryRunHearsEachAndNamesIt) {
 TEST_P(Conformance, AForeignOrZeroRunIdInTheRunsPartitionIsCountedAndDropped) {
   auto a = Make(domain_, "peer"), b = Make(domain_, "learner");
   auto mine = b->MakeReader<Status>(testing::kTestRun);
-  auto bytes =
-      a->link().OpenWriter(Topic::kStatus, RunPartition(testing::kTestRun));
+  auto bytes = a->link().OpenWriter(Topic::kStatus, RunPartition(testing::kTestRun));
   Writer<Status> foreign(a->link().OpenWriter(Topic::kStatus, RunPartition(testing::kTestRun)),
                          testing::kOtherRun);
   auto ours = a->MakeWriter<Status>(testing::kTestRun);

@@ -1,9 +1,11 @@
 // A helper process for multi-process transport tests: joins a DDS domain
 // (loopback profile) and publishes rollouts from several writer threads.
 //
-//   budvln_transport_peer <domain> <writers> <per_writer> <first_task_id> [noshm]
+//   budvln_transport_peer <domain> <writers> <per_writer> <first_task_id> [noshm] [run=HEX]
 //
 // noshm: transport.shared_memory off (UDP only, no data-sharing).
+// run=HEX: the rollouts are of that run (32 hex digits), in its partition;
+// default: testing::kTestRun.
 // Writer w publishes task ids first + w * per_writer + i, i = 0..per_writer-1,
 // in order, retrying every write that times out (back-pressure), after its
 // reader has matched. Exits 0 when all are written, 1 on any failure.
@@ -19,15 +21,28 @@
 int main(int argc, char** argv) {
   using namespace budvln;
   using namespace budvln::transport;
-  if (argc != 5 && !(argc == 6 && std::string(argv[5]) == "noshm")) {
-    std::fprintf(stderr, "usage: %s <domain> <writers> <per_writer> <first_task_id> [noshm]\n",
+  bool shared_memory = true, usage = argc < 5;
+  RunId run = testing::kTestRun;
+  for (int i = 5; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "noshm") {
+      shared_memory = false;
+    } else if (arg.starts_with("run=") && RunId::Parse(arg.substr(4))) {
+      run = *RunId::Parse(arg.substr(4));
+    } else {
+      usage = true;
+    }
+  }
+  if (usage) {
+    std::fprintf(stderr,
+                 "usage: %s <domain> <writers> <per_writer> <first_task_id> [noshm] [run=HEX]\n",
                  argv[0]);
     return 2;
   }
   TransportConfig config;
   config.domain_id = std::atoi(argv[1]);
   config.profile = "loopback";
-  config.shared_memory = argc == 5;
+  config.shared_memory = shared_memory;
   const int writers = std::atoi(argv[2]);
   const int per_writer = std::atoi(argv[3]);
   const uint64_t first = std::strtoull(argv[4], nullptr, 10);
@@ -37,7 +52,7 @@ int main(int argc, char** argv) {
     std::vector<int> failed(writers, 0);
     for (int w = 0; w < writers; ++w) {
       threads.emplace_back([&, w] {
-        auto writer = t->MakeWriter<Rollout>(testing::kTestRun);
+        auto writer = t->MakeWriter<Rollout>(run);
         if (!writer->WaitForReaders(1, After(std::chrono::seconds(20)))) {
           failed[w] = 1;
           return;

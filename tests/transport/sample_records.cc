@@ -178,9 +178,9 @@ bool Same(const Weights& a, const Weights& b) {
 }
 
 bool Same(const Status& a, const Status& b) {
-  return a.actor_id == b.actor_id && a.host == b.host && a.pid == b.pid &&
-         a.slots == b.slots && a.weights_version == b.weights_version &&
-         a.env_steps == b.env_steps && a.episodes == b.episodes && a.rollouts == b.rollouts &&
+  return a.actor_id == b.actor_id && a.host == b.host && a.pid == b.pid && a.slots == b.slots &&
+         a.weights_version == b.weights_version && a.env_steps == b.env_steps &&
+         a.episodes == b.episodes && a.rollouts == b.rollouts &&
          a.rejected_samples == b.rejected_samples && a.wall_seconds == b.wall_seconds &&
          a.oracle_steps == b.oracle_steps && a.groups == b.groups &&
          a.rectifications == b.rectifications && a.probe_ends == b.probe_ends &&
