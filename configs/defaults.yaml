@@ -12,7 +12,7 @@ run:
 transport:
   # How processes meet: dds (Fast DDS) or memory (one process only)
   backend: dds
-  # DDS domain id; experiments on different ids are isolated
+  # DDS domain id (runs sharing one are kept apart by their run partitions)
   domain_id: 0
   # DDS participant profile: default (UDP + SHM, multicast discovery) or loopback (127.0.0.1 only)
   profile: default

@@ -17,7 +17,7 @@ const config::Section<TransportConfig>& TransportConfigSection() {
                  "How processes meet: dds (Fast DDS) or memory (one process only)",
                  {.choices = {"dds", "memory"}})
            .Key("domain_id", &TransportConfig::domain_id,
-                "DDS domain id; experiments on different ids are isolated", {0, 232})
+                "DDS domain id (runs sharing one are kept apart by their run partitions)", {0, 232})
            .Key("profile", &TransportConfig::profile,
                 "DDS participant profile: default (UDP + SHM, multicast discovery) or loopback "
                 "(127.0.0.1 only)",

@@ -50,7 +50,7 @@ namespace budvln::transport {
 
 struct TransportConfig {
   std::string backend = "dds";  // "dds" or "memory"
-  int domain_id = 0;            // experiments on different domain ids never meet
+  int domain_id = 0;            // participants of different domain ids never meet
   // Participant profile: "default" (UDPv4 + SHM, multicast discovery) or
   // "loopback" (127.0.0.1 only, unicast discovery; for tests and one host).
   std::string profile = "default";

@@ -395,6 +395,16 @@ TEST_F(DistributedTest, ARunMadeAnewInTheSameDirectoryIsAnotherRun) {
       << "the new run listed the old run's actor";
 }
 
+// An actor waiting for a run that never appears gives up after
+// actors.join_wait_seconds with one line naming the key and the run.
+TEST_F(DistributedTest, AnActorWhoseRunNeverAppearsGivesUpWithOneLine) {
+  const auto r = RunBudvln("actor" + Args("nobody", Dds()) +
+                           " --set actors.join=nobody --set actors.join_wait_seconds=1");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("actors.join: no learner of run 'nobody' heard in 1 s"), std::string::npos)
+      << r.err;
+}
+
 TEST_F(DistributedTest, ABadPeerOnTheDomainIsCountedAndChangesNothing) {
   Reference();
   const int domain = Domain();

@@ -241,32 +241,12 @@ class DdsParticipant {
   // publishers and subscribers, so each partition gets one of each, made on
   // first use and kept until the participant goes.
   dds::Publisher* PublisherFor(const std::string& partition) {
-    std::lock_guard<std::mutex> lock(mu_);
-    dds::Publisher*& pub = publishers_[partition];
-    if (pub == nullptr) {
-      dds::PublisherQos qos = dds::PUBLISHER_QOS_DEFAULT;
-      qos.partition().push_back(partition.c_str());
-      pub = p_->create_publisher(qos);
-      if (pub == nullptr) {
-        Fail("transport: cannot create a DDS publisher in partition '{}'{}", partition,
-             DenialHint());
-      }
-    }
-    return pub;
+    return InPartition(&publishers_, partition, dds::PUBLISHER_QOS_DEFAULT, "publisher",
+                       [&](const auto& qos) { return p_->create_publisher(qos); });
   }
   dds::Subscriber* SubscriberFor(const std::string& partition) {
-    std::lock_guard<std::mutex> lock(mu_);
-    dds::Subscriber*& sub = subscribers_[partition];
-    if (sub == nullptr) {
-      dds::SubscriberQos qos = dds::SUBSCRIBER_QOS_DEFAULT;
-      qos.partition().push_back(partition.c_str());
-      sub = p_->create_subscriber(qos);
-      if (sub == nullptr) {
-        Fail("transport: cannot create a DDS subscriber in partition '{}'{}", partition,
-             DenialHint());
-      }
-    }
-    return sub;
+    return InPartition(&subscribers_, partition, dds::SUBSCRIBER_QOS_DEFAULT, "subscriber",
+                       [&](const auto& qos) { return p_->create_subscriber(qos); });
   }
   // Why an entity could not be created, when security may be the reason.
   const char* DenialHint() const {
@@ -275,6 +255,24 @@ class DdsParticipant {
   bool shared_memory() const { return shared_memory_; }
 
  private:
+  // The entity of `cache` for `partition`, made with `defaults` plus the
+  // partition by `create` when there is none yet.
+  template <typename Entity, typename Qos, typename Create>
+  Entity* InPartition(std::map<std::string, Entity*>* cache, const std::string& partition, Qos qos,
+                      const char* what, Create create) {
+    std::lock_guard<std::mutex> lock(mu_);
+    Entity*& entity = (*cache)[partition];
+    if (entity == nullptr) {
+      qos.partition().push_back(partition.c_str());
+      entity = create(qos);
+      if (entity == nullptr) {
+        Fail("transport: cannot create a DDS {} in partition '{}'{}", what, partition,
+             DenialHint());
+      }
+    }
+    return entity;
+  }
+
   dds::DomainParticipant* p_;
   bool secured_;
   bool shared_memory_;
