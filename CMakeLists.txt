@@ -1,5 +1,5 @@
 # budvln: a C++ actor-learner trainer for vision-language navigation.
-# Layout and dependency direction: docs/design.md (mirror of shared/DESIGN.md).
+# Layout and dependency direction: docs/design.md.
 cmake_minimum_required(VERSION 3.25)
 project(budvln VERSION 0.1.0 LANGUAGES CXX C)
 

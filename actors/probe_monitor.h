@@ -1,5 +1,5 @@
 // The four failure triggers of the BudVLN greedy probe (paper section 3.4,
-// REFERENCE.md section 2) and the progress book-keeping the rollback needs.
+// docs/reference.md "The BudVLN method") and the progress book-keeping the rollback needs.
 //
 // A ProbeMonitor watches one probe trajectory step by step. It knows the
 // reference path (start, waypoints, goal) and is told, after every action,

@@ -6,7 +6,7 @@
 # module's source folder. That root is a PUBLIC include directory of M's target
 # and nothing else, so a module sees exactly the headers of the modules it links
 # (transitively). The dependency lists below are the dependency direction of
-# DESIGN.md; `env` including "model/..." fails to compile, and so does `actors`
+# docs/design.md; `env` including "model/..." fails to compile, and so does `actors`
 # including "learner/..." (tests/layering checks both).
 
 set(BUDVLN_WARNINGS -Wall -Wextra -Werror -Wno-missing-field-initializers)
@@ -62,7 +62,7 @@ function(budvln_library module)
   budvln_apply_flags(${target})
 endfunction()
 
-# The module graph of DESIGN.md, checked by tests/layering: for every module,
+# The module graph of docs/design.md, checked by tests/layering: for every module,
 # the modules whose headers it may see (itself and the layers below it).
 set(BUDVLN_MODULES core env model transport actors learner)
 set(BUDVLN_SEES_core core)

@@ -1,9 +1,9 @@
-// The records actors, learner and transport share (DESIGN.md "Records"):
+// The records actors, learner and transport share (docs/design.md "Records"):
 // plain structs with no behaviour. Env produces Episodes and metrics, actors
 // produce Rollouts, the learner consumes them and produces Tasks and Weights,
 // transport moves all of them between processes.
 //
-// Conventions (REFERENCE.md section 1): Y is up; yaw 0 faces -Z; a positive yaw
+// Conventions (docs/reference.md "The task"): Y is up; yaw 0 faces -Z; a positive yaw
 // turns left (counter-clockwise seen from above); distances in metres, angles
 // in radians. Dataset coordinates are double (they round-trip R2R-CE files
 // exactly); per-step poses in rollouts are float (compact on the wire).
@@ -200,7 +200,7 @@ struct Trajectory {
   float temperature = 1.f;
 };
 
-// What a rollout carries (DESIGN.md "Who does what in BudVLN").
+// What a rollout carries (docs/design.md "Who does what in BudVLN").
 enum class RolloutKind : uint8_t {
   kGroup = 0,          // GRPO: G trajectories from one start, the greedy probe first
   kRectification = 1,  // the probe's prefix up to the anchor + the oracle continuation
@@ -235,7 +235,7 @@ struct Weights {
   std::vector<float> parameters;  // one flat buffer
 };
 
-// What the learner tells every actor (DESIGN.md "control" topic). Each command
+// What the learner tells every actor (docs/design.md "control" topic). Each command
 // supersedes the previous one; `sequence` increases with every command so an
 // actor can tell a new command from a repeat.
 enum class ControlCommand : uint8_t {

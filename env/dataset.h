@@ -1,4 +1,4 @@
-// Dataset files in the R2R_VLNCE_v1-3 schema (REFERENCE.md "Dataset files"),
+// Dataset files in the R2R_VLNCE_v1-3 schema (docs/reference.md "Dataset files"),
 // field for field:
 //
 //   <root>/<split>/<split>.json.gz     {"episodes": [...], "instruction_vocab": {...}}

@@ -1,7 +1,7 @@
 // The config keys of env, declared once (docs/design.md "Config keys are
 // declared once"): the agent and episode rules under "env", the navmesh build
 // parameters under "env.navmesh". Defaults are the VLN-CE / habitat-sim values
-// of REFERENCE.md section 1; apps/schema.cc adds both sections to the schema.
+// of docs/reference.md "The task"; apps/schema.cc adds both sections to the schema.
 //
 // Thread safety: the sections are built once on first use (thread-safe static
 // initialisation) and immutable afterwards; the structs are plain values.

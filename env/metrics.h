@@ -1,4 +1,4 @@
-// VLN-CE metrics (REFERENCE.md section 1, "Metrics") and their aggregation.
+// VLN-CE metrics (docs/reference.md "Metrics") and their aggregation.
 //
 // An EpisodeTracker accumulates what the metrics need while an episode runs
 // (the Env owns one); EpisodeMetrics are then computed exactly as habitat-lab

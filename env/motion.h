@@ -1,4 +1,4 @@
-// Agent motion on the navmesh (REFERENCE.md section 1): a pose is a navmesh
+// Agent motion on the navmesh (docs/reference.md "The task"): a pose is a navmesh
 // point plus a yaw; MOVE_FORWARD slides along walls (Detour
 // moveAlongSurface) and is a collision when the agent moved less than
 // commanded; turns change the yaw only.

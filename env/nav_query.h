@@ -1,7 +1,7 @@
 // NavQuery: Detour queries on a shared NavMesh (snap, islands, geodesic
 // distance and path, random points, sliding moves).
 //
-// Geodesic distance follows REFERENCE.md: snap both points to the navmesh;
+// Geodesic distance follows docs/reference.md: snap both points to the navmesh;
 // +infinity if either does not snap or they lie on different islands; else A*
 // over polygons plus the string-pulled path, and the distance is the sum of
 // that path's 3-D segment lengths.

@@ -1,4 +1,4 @@
-// The oracle: VLN-CE's shortest-path follower (REFERENCE.md section 1).
+// The oracle: VLN-CE's shortest-path follower (docs/reference.md "The task").
 //
 // From any pose it takes the next point of the geodesic path to its target,
 // turns (left or right, whichever is shorter) until the heading is within one

@@ -3,7 +3,7 @@
 // read-only, by every env, renderer and thread that uses it (see SceneCache in
 // scene_cache.h; files in scene_io.h); nothing here changes after loading.
 //
-// Coordinates follow REFERENCE.md: Y up, metres; the floor of a house is
+// Coordinates follow docs/reference.md: Y up, metres; the floor of a house is
 // usually at y = 0.
 #pragma once
 

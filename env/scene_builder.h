@@ -2,7 +2,7 @@
 // walls and door openings. Used by tests (hand-built scenes with known
 // answers), the renderer's tests and the house generator.
 //
-// Geometry conventions (REFERENCE.md): Y up, metres. Every face is wound
+// Geometry conventions (docs/reference.md): Y up, metres. Every face is wound
 // counter-clockwise seen from its front, so (v1 - v0) x (v2 - v0) points out
 // of solids, up out of floors and down out of ceilings. Recast treats only
 // upward-facing triangles as walkable, so ceilings never become navmesh.

@@ -1,6 +1,6 @@
 // The instruction vocabulary of an R2R_VLNCE_v1-3 dataset and tokenisation.
 //
-// Token ids index word_list; PAD is 0 and UNK is 1 (REFERENCE.md), so
+// Token ids index word_list; PAD is 0 and UNK is 1 (docs/reference.md), so
 // word_list starts with "<PAD>", "<UNK>" (any spelling is accepted when reading). Tokenize() is
 // habitat-lab's VocabDict.tokenize: lower-case, " 's" split off, "," and "?" removed, then the text
 // is split into runs of word characters (letters, digits, '_', '-') and runs of other characters,

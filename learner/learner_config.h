@@ -1,5 +1,5 @@
 // The learner's config keys ("learner.*"), declared once. The method switch
-// selects protocols and objectives (DESIGN.md: ablations are configuration):
+// selects protocols and objectives (docs/design.md: ablations are configuration):
 //
 //   method      protocol per task   objective per rollout
 //   il          Demo                IL (inflection-weighted CE)

@@ -1,4 +1,4 @@
-// LearnerLoop: the learner's side of the data flow (DESIGN.md), over any
+// LearnerLoop: the learner's side of the data flow (docs/design.md), over any
 // Transport (DDS or the in-memory twin).
 //
 //   status   -> ActorRegistry: live actors, their slots, last heartbeat

@@ -1,5 +1,5 @@
 // Hands out tasks to actors and keeps track of them until their rollout
-// arrives (DESIGN.md: tasks are leased and re-issued if the actor dies).
+// arrives (docs/design.md: tasks are leased and re-issued if the actor dies).
 //
 //   Issue(protocol, n)  -> n new tasks over the next episodes of the split,
 //                          each leased until now + lease

@@ -220,7 +220,7 @@ def claims(table, costs):
     return out
 
 
-# What the paper sets (section 4.1 and REFERENCE.md section 2) against what
+# What the paper sets (section 4.1 and docs/reference.md "The BudVLN method") against what
 # these runs used (read from the runs' merged config.yaml), and why.
 HYPER = [
     ("fine-tuning learning rate", "5e-7 (AdamW, LoRA on a 7B model)", "pretrain.finetune_lr",

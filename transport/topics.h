@@ -1,4 +1,4 @@
-// The five topics of DESIGN.md "Transport" and the semantics both
+// The five topics of docs/design.md "Transport" and the semantics both
 // implementations (Fast DDS and the in-memory twin) give them.
 //
 // | topic    | from -> to        | reliability  | history            | durability      |

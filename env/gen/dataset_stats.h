@@ -1,6 +1,6 @@
 // Statistics of a dataset's splits (path length, ground-truth steps,
 // instruction length, vocabulary use), compared with the R2R-CE figures of
-// REFERENCE.md section 1, as text and as one PNG of histograms.
+// docs/reference.md "Dataset files", as text and as one PNG of histograms.
 //
 // Thread safety: pure functions of their arguments.
 #pragma once
@@ -14,14 +14,14 @@
 
 namespace budvln::env::gen {
 
-// R2R-CE reference figures (REFERENCE.md section 1).
+// R2R-CE reference figures (docs/reference.md "Dataset files").
 inline constexpr double kR2rMeanPathM = 10.0;
 inline constexpr double kR2rMeanSteps = 56.0;
 inline constexpr double kR2rMeanWords = 29.0;
 struct R2rSplitSize {
   const char* split;
   int64_t episodes;
-  int64_t scenes;  // -1 when REFERENCE.md does not give it
+  int64_t scenes;  // -1 when docs/reference.md does not give it
 };
 inline constexpr R2rSplitSize kR2rSplitSizes[] = {
     {"train", 10819, 61}, {"val_seen", 778, 53}, {"val_unseen", 1839, 11}, {"test", 3408, -1}};

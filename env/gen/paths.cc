@@ -65,7 +65,7 @@ bool Draw(const House& house, const GenConfig& config, Env* env, Rng* rng, PathP
   const EpisodeMetrics m = env->Metrics();
   if (env->end_reason() != EndReason::kStop || m.success != 1.0) return false;
   p.gt_locations = env->positions();
-  // Every forward step of the oracle must move the agent (REFERENCE.md: the
+  // Every forward step of the oracle must move the agent (docs/reference.md: the
   // gt file has forward_steps + 1 locations).
   if (static_cast<int32_t>(p.gt_locations.size()) != p.gt_forward_steps + 1) return false;
   *out = std::move(p);

@@ -22,7 +22,7 @@ namespace budvln::env::gen {
 
 struct PathPlan {
   Vec3d start{};
-  double start_yaw = 0;  // radians, REFERENCE.md convention
+  double start_yaw = 0;  // radians, docs/reference.md convention
   Vec3d goal{};
   double geodesic = 0;               // start-to-goal geodesic distance (m)
   std::vector<Vec3f> geodesic_path;  // the string-pulled path, start to goal

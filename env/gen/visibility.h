@@ -19,7 +19,7 @@ class EmbreeScene;
 
 namespace budvln::env::gen {
 
-// The camera height of the agent above its feet (REFERENCE.md: 1.25 m).
+// The camera height of the agent above its feet (docs/reference.md: 1.25 m).
 inline constexpr float kEyeHeight = 1.25f;
 // Objects farther than this are never visible (m).
 inline constexpr float kMaxSightDistance = 12.f;

@@ -1,4 +1,4 @@
-// The pinhole camera both backends share (REFERENCE.md section 1): mounted
+// The pinhole camera both backends share (docs/reference.md "The task"): mounted
 // camera_height_m above the agent's feet, looking along the agent's heading
 // (yaw 0 faces -Z, a positive yaw turns left), level (no pitch or roll).
 //

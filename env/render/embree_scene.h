@@ -3,7 +3,7 @@
 // only header that includes Embree's, so users of env never see Embree types.
 //
 // Thread safety: immutable after construction. Embree allows any number of
-// threads to trace one committed scene at once (REFERENCE.md section 4); the
+// threads to trace one committed scene at once (docs/reference.md "Rendering"); the
 // scene is never modified or re-committed after the constructor.
 #pragma once
 

@@ -25,7 +25,7 @@ struct RenderConfig {
   int height = 64;
   // Horizontal field of view; the vertical one follows from the aspect ratio.
   double hfov_deg = 90.0;
-  // Camera above the agent's feet (REFERENCE.md section 1).
+  // Camera above the agent's feet (docs/reference.md "The task").
   double camera_height_m = 1.25;
   // Nothing nearer than this is drawn (both backends clip at the same plane).
   double near_m = 0.05;

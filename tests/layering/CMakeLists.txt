@@ -1,4 +1,4 @@
-# Checks that the build enforces DESIGN.md's dependency direction.
+# Checks that the build enforces docs/design.md's dependency direction.
 #
 # For every module M, a probe translation unit is compiled with exactly the
 # include directories M's own code gets (it links budvln::M). It asserts at
@@ -15,7 +15,7 @@ foreach(m IN LISTS BUDVLN_MODULES)
     if(other IN_LIST BUDVLN_SEES_${m})
       string(APPEND body "#if !__has_include(\"${other}/CMakeLists.txt\")\n#error \"${m} must see ${other}\"\n#endif\n")
     else()
-      string(APPEND body "#if __has_include(\"${other}/CMakeLists.txt\")\n#error \"${m} must not see ${other} (DESIGN.md dependency direction)\"\n#endif\n")
+      string(APPEND body "#if __has_include(\"${other}/CMakeLists.txt\")\n#error \"${m} must not see ${other} (docs/design.md dependency direction)\"\n#endif\n")
     endif()
   endforeach()
   string(APPEND body "int budvln_layering_probe_${m}() { return 0; }\n")

@@ -1,5 +1,5 @@
 // Thread-count determinism: 1 and 2 threads give bitwise-equal logits,
-// gradients, optimizer updates and inference outputs (STYLE.md habit 12).
+// gradients, optimizer updates and inference outputs (one thread and N threads must agree bitwise).
 #include <gtest/gtest.h>
 
 #include "model/adamw.h"

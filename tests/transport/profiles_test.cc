@@ -1,5 +1,5 @@
 // The XML profiles (configs/dds/budvln.xml, built in) give every topic the
-// QoS of topics.h and DESIGN.md's table, and a bad profile choice is an Error.
+// QoS of topics.h and docs/design.md's table, and a bad profile choice is an Error.
 #include <gtest/gtest.h>
 
 #include <cstdlib>

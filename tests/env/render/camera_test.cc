@@ -21,7 +21,7 @@ struct Size {
   double hfov_deg;
 };
 constexpr Size kSizes[] = {{64, 64, 90.0}, {224, 224, 90.0}, {640, 480, 79.0}};
-constexpr double kCameraHeight = 1.25;  // REFERENCE.md section 1
+constexpr double kCameraHeight = 1.25;  // docs/reference.md "The task"
 // Rows whose ray passes this close (in slope) to the wall's top or bottom
 // edge are not judged: which side they fall on is a rounding question.
 constexpr double kSlopeTie = 1e-3;
