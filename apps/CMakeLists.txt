@@ -5,6 +5,7 @@ configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/build_
 
 add_library(budvln_apps STATIC
   cli.cc
+  cmd_compare.cc
   cmd_config.cc
   cmd_dataset.cc
   cmd_dataset_stats.cc
@@ -17,6 +18,7 @@ add_library(budvln_apps STATIC
   signals.cc
   local_actors.cc
   cmd_version.cc
+  eval_report.cc
   schema.cc)
 budvln_include_root(apps ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(budvln_apps PUBLIC ${BUDVLN_ROOT_apps} ${CMAKE_CURRENT_BINARY_DIR}/generated)

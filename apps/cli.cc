@@ -50,6 +50,7 @@ config::Config LoadConfig(const ConfigArgs& args) {
 void RegisterAllCommands(CLI::App* app) {
   RegisterVersionCommand(app);
   RegisterConfigCommand(app);
+  RegisterCompareCommand(app);
   RegisterTransportCommand(app);
   RegisterGenerateCommand(app);
   RegisterDatasetCommand(app);

@@ -27,6 +27,7 @@ config::Config LoadConfig(const ConfigArgs& args);
 // Subcommand registration, one function per cmd_*.cc.
 void RegisterVersionCommand(CLI::App* app);
 void RegisterConfigCommand(CLI::App* app);
+void RegisterCompareCommand(CLI::App* app);
 void RegisterTransportCommand(CLI::App* app);
 void RegisterGenerateCommand(CLI::App* app);
 void RegisterDatasetCommand(CLI::App* app);

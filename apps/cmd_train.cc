@@ -25,6 +25,7 @@
 
 #include "actors/actor_config.h"
 #include "apps/cli.h"
+#include "apps/eval_report.h"
 #include "apps/local_actors.h"
 #include "apps/signals.h"
 #include "core/host.h"
@@ -66,14 +67,57 @@ void EnsureDataset(const config::Config& cfg, const learner::DataConfig& data) {
   env::gen::GenerateDataset(o, {});
 }
 
-void PrintTable(const std::vector<learner::EvalSummary>& rows) {
-  std::printf("\n%-12s %-11s %6s %6s %6s %6s %6s %6s %5s\n", "policy", "split", "NE", "OS", "SR",
-              "SPL", "nDTW", "TL", "n");
+// The evaluations of the run as a table with 95% intervals, read back from
+// their per-episode files (a resumed run's earlier evaluations included).
+void PrintTable(const RunDir& run, const std::vector<learner::EvalSummary>& rows) {
+  std::vector<EvalRow> table;
+  std::string notes;
   for (const auto& r : rows) {
-    const auto& m = r.mean;
-    std::printf("%-12s %-11s %6.2f %6.1f %6.1f %6.1f %6.1f %6.2f %5lld\n", r.tag.c_str(),
-                r.split.c_str(), m.distance_to_goal, 100 * m.oracle_success, 100 * m.success,
-                100 * m.spl, 100 * m.ndtw, m.path_length, static_cast<long long>(m.episodes));
+    try {
+      const auto episodes =
+          env::ReadEvaluation(run.File("eval_" + r.tag + "_" + r.split + ".jsonl").string());
+      table.push_back({r.tag, r.split, env::Summarize(episodes, {})});
+    } catch (const Error& e) {
+      // An evaluation file of a run begun by an older budvln: the stored
+      // means, without intervals.
+      EvalRow row{r.tag, r.split, {}};
+      row.summary.episodes = r.mean.episodes;
+      const double means[] = {r.mean.distance_to_goal,
+                              r.mean.oracle_success,
+                              r.mean.success,
+                              r.mean.spl,
+                              r.mean.ndtw,
+                              r.mean.sdtw,
+                              r.mean.path_length};
+      for (int m = 0; m < env::kNumReportedMetrics; ++m) {
+        row.summary.metrics[m] = {means[m], means[m], means[m]};
+      }
+      table.push_back(row);
+      notes += fmt::format("no interval for {} on {}: {}\n", r.tag, r.split, e.what());
+    }
+  }
+  std::printf("\n%s%s", FormatTable(table).c_str(), notes.c_str());
+}
+
+// The fine-tuned policy against the pretrained one on each evaluated split,
+// paired by episode.
+void PrintFineTuningGain(const RunDir& run, const std::vector<learner::EvalSummary>& rows,
+                         const std::string& method) {
+  for (const auto& before : rows) {
+    if (before.tag != "pretrained") continue;
+    for (const auto& after : rows) {
+      if (after.tag != method || after.split != before.split) continue;
+      const auto file = [&](const std::string& tag) {
+        return run.File("eval_" + tag + "_" + before.split + ".jsonl").string();
+      };
+      try {
+        const env::Comparison c = env::ComparePaired(env::ReadEvaluation(file("pretrained")),
+                                                     env::ReadEvaluation(file(method)), {});
+        std::printf("\n%s", FormatComparison("pretrained", method, before.split, c).c_str());
+      } catch (const Error& e) {
+        std::printf("\nno paired difference on %s: %s\n", before.split.c_str(), e.what());
+      }
+    }
   }
 }
 
@@ -106,7 +150,10 @@ void RunJobs(Job job, const TrainArgs& a, const config::Config& cfg,
   }
   loop.StopActors();
   actors.Stop();
-  PrintTable(table);
+  PrintTable(run, table);
+  if (job == Job::kTrain || job == Job::kLearner) {
+    PrintFineTuningGain(run, table, learner::LearnerConfigSection().Read(cfg).method);
+  }
   if (job != Job::kEval) {
     learner::WriteCurvesPng(run.File("metrics.jsonl"), "wall_seconds",
                             {{"loss.total", "loss"},

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "core/rng.h"
+#include "env/confidence.h"
 #include "model/checkpoint.h"
 
 namespace budvln::learner {
@@ -638,6 +639,7 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
   next_task_id_ = scheduler.position().next_task_id;
 
   env::MetricsTable table;
+  std::vector<env::EvaluatedEpisode> evaluated;
   env::Predictions predictions;
   std::ofstream per_episode(run_->File("eval_" + tag + "_" + split + ".jsonl"));
   const double turn = config_.GetFloat("env.turn_deg") * M_PI / 180.0;
@@ -645,8 +647,12 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
     if (r.trajectories.empty()) continue;  // the actor could not run it (counted there)
     const Trajectory& t = r.trajectories[0];
     table.Add(r.episode_id, t.metrics);
+    const Episode* episode = ds.Find(r.episode_id);
+    BUDVLN_CHECK(episode != nullptr);  // the inbox accepts only the split's episodes
+    evaluated.push_back({r.episode_id, episode->trajectory_id, t.metrics});
     const auto& m = t.metrics;
     per_episode << nlohmann::json{{"episode_id", r.episode_id},
+                                  {"trajectory_id", episode->trajectory_id},
                                   {"ne", m.distance_to_goal},
                                   {"success", m.success},
                                   {"oracle_success", m.oracle_success},
@@ -676,6 +682,17 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
   env::WritePredictions(predictions,
                         run_->File("predictions_" + tag + "_" + split + ".json").string());
   EvalSummary summary{split, tag, table.Mean()};
+  // 95% intervals, bootstrapped over reference paths (env/confidence.h).
+  nlohmann::json ci = nlohmann::json::object();
+  int64_t paths = 0;
+  if (!evaluated.empty()) {
+    const env::Summary s = env::Summarize(evaluated, {});
+    paths = s.paths;
+    for (int i = 0; i < env::kNumReportedMetrics; ++i) {
+      const env::Interval& v = s.metrics[i];
+      ci[env::kReportedMetrics[i].name] = {v.low, v.high};
+    }
+  }
   nlohmann::json j = {{"phase", "eval"},
                       {"tag", tag},
                       {"split", split},
@@ -685,6 +702,8 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
                       {"wall_seconds", NowSeconds() - started_},
                       {"cpu_seconds", CpuSeconds()},
                       {"metrics", MeanMetricsJson(summary.mean)},
+                      {"ci95", ci},
+                      {"paths", paths},
                       {"inbox", InboxDelta(inbox_before, inbox)},
                       {"resent_tasks", loop_->resent_tasks()}};
   run_->AppendMetrics(j.dump());

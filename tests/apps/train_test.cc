@@ -92,6 +92,32 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   for (const char* row : {"untrained", "pretrained", "budvln"}) {
     EXPECT_NE(r.out.find(row), std::string::npos) << r.out;
   }
+  // With 95% intervals over reference paths, and the fine-tuning's paired
+  // difference; the eval lines of metrics.jsonl carry the intervals too.
+  EXPECT_NE(r.out.find("bootstrapped over reference paths"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("budvln - pretrained, train (paired, 30 episodes on "), std::string::npos)
+      << r.out;
+  int intervals = 0;
+  for (const auto& j : Metrics()) {
+    if (j["phase"] != "eval") continue;
+    const auto sr = j["ci95"]["sr"];
+    ASSERT_EQ(sr.size(), 2u) << j.dump();
+    EXPECT_LE(sr[0].get<double>(), j["metrics"]["sr"].get<double>());
+    EXPECT_GE(sr[1].get<double>(), j["metrics"]["sr"].get<double>());
+    EXPECT_GT(j["paths"].get<int>(), 0);
+    ++intervals;
+  }
+  EXPECT_EQ(intervals, 3);
+  // `budvln compare`: an evaluation against itself differs by exactly zero.
+  const std::string before = (runs_.path() / "r" / "eval_pretrained_train.jsonl").string();
+  const auto same = RunBudvln("compare " + before + " " + before);
+  ASSERT_EQ(same.code, 0) << same.err;
+  EXPECT_NE(same.out.find("SR       +0.0 [+0.0, +0.0]  p = 1.000"), std::string::npos) << same.out;
+  const auto gain = RunBudvln("compare " + before + " " +
+                              (runs_.path() / "r" / "eval_budvln_train.jsonl").string());
+  ASSERT_EQ(gain.code, 0) << gain.err;
+  EXPECT_NE(gain.out.find("B - A, shared episodes (paired, 30 episodes"), std::string::npos)
+      << gain.out;
   EXPECT_TRUE(fs::exists(runs_.path() / "r" / "curves.png"));
   const fs::path predictions = runs_.path() / "r" / "predictions_budvln_train.json";
   ASSERT_TRUE(fs::exists(predictions));
