@@ -11,7 +11,10 @@ namespace {
 
 TEST_F(ActorCoreTest, DemoFollowsTheGroundTruth) {
   auto actor = Make(2, &one_);
-  const auto rollouts = actor->Run(Tasks(Protocol::kDemo));
+  const auto tasks = Tasks(Protocol::kDemo);
+  const auto rollouts = actor->Run(tasks);
+  ASSERT_FALSE(tasks.empty());
+  ASSERT_EQ(rollouts.size(), tasks.size()) << "every task answered, once";
   for (const Rollout& r : rollouts) {
     ASSERT_EQ(r.kind, RolloutKind::kDemo);
     const Trajectory& t = r.trajectories[0];
@@ -34,6 +37,9 @@ TEST_F(ActorCoreTest, DaggerWithBetaOneReproducesTheDemo) {
   for (auto& t : dagger_tasks) t.dagger_beta = 1.f;
   const auto demos = actor->Run(demo_tasks);
   const auto dagger = actor->Run(dagger_tasks);
+  ASSERT_FALSE(demo_tasks.empty());
+  ASSERT_EQ(demos.size(), demo_tasks.size());
+  ASSERT_EQ(dagger.size(), dagger_tasks.size());
   for (size_t i = 0; i < demos.size(); ++i) {
     const auto& a = demos[i].trajectories[0].steps;
     const auto& b = dagger[i].trajectories[0].steps;
@@ -49,7 +55,10 @@ TEST_F(ActorCoreTest, DaggerWithBetaOneReproducesTheDemo) {
 
 TEST_F(ActorCoreTest, GroupHasGTrajectoriesFromOneStartProbeFirstAndGreedy) {
   auto actor = Make(3, &one_);
-  const auto rollouts = actor->Run(Tasks(Protocol::kGro));
+  const auto tasks = Tasks(Protocol::kGro);
+  const auto rollouts = actor->Run(tasks);
+  ASSERT_FALSE(tasks.empty());
+  ASSERT_EQ(rollouts.size(), tasks.size()) << "every task answered, once";
   for (const Rollout& r : rollouts) {
     ASSERT_EQ(r.kind, RolloutKind::kGroup);
     ASSERT_EQ(r.trajectories.size(), 3u);
@@ -67,8 +76,12 @@ TEST_F(ActorCoreTest, GroupHasGTrajectoriesFromOneStartProbeFirstAndGreedy) {
 
 TEST_F(ActorCoreTest, RecordedLogProbsEqualTheModelsRecomputation) {
   auto actor = Make(4, &one_);
-  const auto rollouts = actor->Run(Tasks(Protocol::kGro));
+  const auto tasks = Tasks(Protocol::kGro);
+  const auto rollouts = actor->Run(tasks);
+  ASSERT_FALSE(tasks.empty());
+  ASSERT_EQ(rollouts.size(), tasks.size()) << "every task answered, once";
   const model::Policy& policy = actor->policy();
+  int checked = 0;
   for (const Rollout& r : rollouts) {
     const Episode& ep = world_.Lookup()("train", r.episode_id);
     for (const Trajectory& t : r.trajectories) {
@@ -99,15 +112,20 @@ TEST_F(ActorCoreTest, RecordedLogProbsEqualTheModelsRecomputation) {
         for (int k = 0; k < kNumActions; ++k) {
           const double lp = z[k] / t.temperature - m - std::log(sum);
           ASSERT_NEAR(t.steps[s].logprobs[k], lp, 1e-4) << "step " << s;
+          ++checked;
         }
       }
     }
   }
+  EXPECT_GT(checked, 0) << "no log-probability was compared";
 }
 
 TEST_F(ActorCoreTest, EvalCarriesMetricsAndNoObservations) {
   auto actor = Make(2, &one_);
-  const auto rollouts = actor->Run(Tasks(Protocol::kEval));
+  const auto tasks = Tasks(Protocol::kEval);
+  const auto rollouts = actor->Run(tasks);
+  ASSERT_FALSE(tasks.empty());
+  ASSERT_EQ(rollouts.size(), tasks.size()) << "every task answered, once";
   for (const Rollout& r : rollouts) {
     ASSERT_EQ(r.kind, RolloutKind::kEval);
     const Trajectory& t = r.trajectories[0];
