@@ -302,10 +302,18 @@ learner:
   clip_epsilon: 0.2
   # GRPO: weight of KL(pi || pi_ref)
   kl_beta: 0.04
-  # Rectification loss scale alpha
+  # Rectification loss scale alpha (paper: 1.0; the public code has none)
   rect_alpha: 1.0
-  # Rectification weight decay per step from the rollback point
+  # Rectification: weight of the first oracle step after the rollback point, w_t = max(rect_floor, rect_start * rect_decay^t) (paper: 1.0; the public code's scripts: 1.0)
+  rect_start: 1.0
+  # Rectification weight decay per step from the rollback point (the paper decays exponentially but gives no rate: 0.95 is ours; the public code decays from its start weight to 1.0 at the last step, so with its start of 1.0 every weight is 1)
   rect_decay: 0.95
+  # Rectification: the least weight of a continuation step (paper: none, 0; the public code's weights end at 1.0)
+  rect_floor: 0.0
+  # Rectification: weight of the oracle's STOP step; negative: its decayed weight like any other step (the paper's rule, kept: with decay 0.95 a STOP 40 steps after the rollback weighs 0.13; the public code gives it the last weight, 1.0)
+  rect_stop_weight: -1.0
+  # Rectification: sum the weighted terms (paper Eq. 7) or take their mean over the continuation's steps (the public code averages)
+  rect_combine: sum
   # IL/DAgger: weight of steps where the expert action changes
   inflection_weight: 3.2
   # DAgger: beta = p^(i+1) at iteration i = 0, 1, ... (the oracle acts with probability beta)

@@ -66,9 +66,31 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
            .Key("clip_epsilon", &C::clip_epsilon, "GRPO clipped surrogate epsilon",
                 {.min = 0, .max = 1})
            .Key("kl_beta", &C::kl_beta, "GRPO: weight of KL(pi || pi_ref)", {.min = 0})
-           .Key("rect_alpha", &C::rect_alpha, "Rectification loss scale alpha", {.min = 0})
+           .Key("rect_alpha", &C::rect_alpha,
+                "Rectification loss scale alpha (paper: 1.0; the public code has none)", {.min = 0})
+           .Key("rect_start", &C::rect_start,
+                "Rectification: weight of the first oracle step after the rollback point, "
+                "w_t = max(rect_floor, rect_start * rect_decay^t) (paper: 1.0; the public code's "
+                "scripts: 1.0)",
+                {.min = 0})
            .Key("rect_decay", &C::rect_decay,
-                "Rectification weight decay per step from the rollback point", {.min = 0, .max = 1})
+                "Rectification weight decay per step from the rollback point (the paper decays "
+                "exponentially but gives no rate: 0.95 is ours; the public code decays from its "
+                "start weight to 1.0 at the last step, so with its start of 1.0 every weight is 1)",
+                {.min = 0, .max = 1})
+           .Key("rect_floor", &C::rect_floor,
+                "Rectification: the least weight of a continuation step (paper: none, 0; the "
+                "public code's weights end at 1.0)",
+                {.min = 0})
+           .Key("rect_stop_weight", &C::rect_stop_weight,
+                "Rectification: weight of the oracle's STOP step; negative: its decayed weight "
+                "like any other step (the paper's rule, kept: with decay 0.95 a STOP 40 steps "
+                "after the rollback weighs 0.13; the public code gives it the last weight, 1.0)",
+                {.min = -1})
+           .Key("rect_combine", &C::rect_combine,
+                "Rectification: sum the weighted terms (paper Eq. 7) or take their mean over the "
+                "continuation's steps (the public code averages)",
+                {.choices = {"sum", "mean"}})
            .Key("inflection_weight", &C::inflection_weight,
                 "IL/DAgger: weight of steps where the expert action changes", {.min = 0})
            .Key("dagger_p", &C::dagger_p,
@@ -121,7 +143,11 @@ GrpoParams GrpoParamsOf(const LearnerConfig& c) {
 RectParams RectParamsOf(const LearnerConfig& c) {
   RectParams p;
   p.alpha = c.rect_alpha;
+  p.start = c.rect_start;
   p.decay = c.rect_decay;
+  p.floor = c.rect_floor;
+  p.stop_weight = c.rect_stop_weight;
+  p.combine = c.rect_combine == "mean" ? RectParams::Combine::kMean : RectParams::Combine::kSum;
   return p;
 }
 

@@ -37,9 +37,13 @@ struct LearnerConfig {
   double distance_cost = 1.0 / 6.0;
   double clip_epsilon = 0.2;
   double kl_beta = 0.04;
-  // Rectification
+  // Rectification (RectParams)
   double rect_alpha = 1.0;
+  double rect_start = 1.0;
   double rect_decay = 0.95;
+  double rect_floor = 0.0;
+  double rect_stop_weight = -1.0;    // < 0: the decayed weight, like any step
+  std::string rect_combine = "sum";  // "sum" or "mean"
   // IL / DAgger
   double inflection_weight = 3.2;
   double dagger_p = 0.75;     // beta = p^iteration

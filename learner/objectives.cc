@@ -108,12 +108,18 @@ GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const 
   return stats;
 }
 
-std::vector<double> RectificationWeights(int steps, int prefix_length, double decay) {
+std::vector<double> RectificationWeights(std::span<const uint8_t> labels, int prefix_length,
+                                         const RectParams& params) {
+  const int steps = static_cast<int>(labels.size());
   BUDVLN_CHECK_GE(prefix_length, 0);
   BUDVLN_CHECK_LE(prefix_length, steps);
-  std::vector<double> w(static_cast<size_t>(steps), 0.0);
-  double v = 1.0;
-  for (int t = prefix_length; t < steps; ++t, v *= decay) w[static_cast<size_t>(t)] = v;
+  std::vector<double> w(labels.size(), 0.0);
+  double v = params.start;
+  for (int t = prefix_length; t < steps; ++t, v *= params.decay) {
+    const size_t i = static_cast<size_t>(t);
+    const bool stop = labels[i] == static_cast<uint8_t>(Action::kStop);
+    w[i] = stop && params.stop_weight >= 0 ? params.stop_weight : std::max(params.floor, v);
+  }
   return w;
 }
 
@@ -137,16 +143,22 @@ double RectificationLoss(std::span<const float> logits, std::span<const uint8_t>
   const int steps = static_cast<int>(labels.size());
   BUDVLN_CHECK_EQ(logits.size(), labels.size() * kA);
   BUDVLN_CHECK_EQ(dlogits.size(), labels.size() * kA);
-  const std::vector<double> w = RectificationWeights(steps, prefix_length, params.decay);
+  for (int t = prefix_length; t < steps; ++t) {
+    BUDVLN_CHECK_LT(labels[static_cast<size_t>(t)], kA)
+        << "continuation step " << t << " has no oracle label";
+  }
+  const std::vector<double> w = RectificationWeights(labels, prefix_length, params);
   std::fill(dlogits.begin(), dlogits.end(), 0.f);
+  const int continuation = steps - prefix_length;
+  const double k =
+      scale * params.alpha *
+      (params.combine == RectParams::Combine::kMean && continuation > 0 ? 1.0 / continuation : 1.0);
   double loss = 0;
   for (int t = prefix_length; t < steps; ++t) {
     const size_t i = static_cast<size_t>(t);
-    BUDVLN_CHECK_LT(labels[i], kA) << "continuation step " << t << " has no oracle label";
-    loss +=
-        CrossEntropyRow(&logits[i * kA], labels[i], w[i], scale * params.alpha, &dlogits[i * kA]);
+    loss += CrossEntropyRow(&logits[i * kA], labels[i], w[i], k, &dlogits[i * kA]);
   }
-  return scale * params.alpha * loss;
+  return k * loss;
 }
 
 std::vector<double> InflectionWeights(std::span<const uint8_t> labels, double inflection_weight) {

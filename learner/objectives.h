@@ -7,7 +7,9 @@
 //                            - beta * KL(pi_theta || pi_ref), mean over steps
 //                            and over the G trajectories of a group
 //   Rectification (Eq. 7)    -alpha * sum_t w_t log pi(a*_t), over the oracle
-//                            continuation only, w_t = decay^(t - anchor)
+//                            continuation only, w_t = max(floor, start *
+//                            decay^(t - anchor)) (or the mean over the
+//                            continuation instead of the sum)
 //   IL / DAgger (VLN-CE)     sum_t w_t CE_t / sum_t w_t, w_t = inflection weight
 //
 // Conventions. Logits are row-major [T x 4] floats (kNumActions = 4). All
@@ -78,15 +80,28 @@ GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const 
 
 struct RectParams {
   double alpha = 1.0;   // weight of the rectification loss
-  double decay = 0.95;  // w_t = decay^(t - prefix_length), w at the anchor = 1
+  double start = 1.0;   // w at the anchor (the first oracle step)
+  double decay = 0.95;  // w_t = max(floor, start * decay^(t - prefix_length))
+  double floor = 0.0;
+  // The weight of an oracle STOP step; negative: the decayed weight of its
+  // position, like every other step (the paper's rule).
+  double stop_weight = -1.0;
+  // How the weighted terms combine: their sum (the paper's Eq. 7) or their
+  // mean over the continuation's steps.
+  enum class Combine : uint8_t { kSum, kMean };
+  Combine combine = Combine::kSum;
 };
 
-// Weights of the steps of a rectification sample: 0 on the prefix [0, prefix),
-// decay^(t - prefix) on the continuation.
-std::vector<double> RectificationWeights(int steps, int prefix_length, double decay);
+// Weights of the steps of a rectification sample whose oracle labels are
+// `labels` (one per step): 0 on the prefix [0, prefix_length), on the
+// continuation max(floor, start * decay^(t - prefix)), or stop_weight at a
+// STOP label when that is >= 0. Not divided by anything (see Combine).
+std::vector<double> RectificationWeights(std::span<const uint8_t> labels, int prefix_length,
+                                         const RectParams& params);
 
 // Weighted cross-entropy over the continuation: loss = -scale * alpha *
-// sum_t w_t log softmax(logits_t)[labels_t]. Prefix steps get zero gradient.
+// sum_t w_t log softmax(logits_t)[labels_t], divided by the number of
+// continuation steps under Combine::kMean. Prefix steps get zero gradient.
 double RectificationLoss(std::span<const float> logits, std::span<const uint8_t> labels,
                          int prefix_length, const RectParams& params, double scale,
                          std::span<float> dlogits);

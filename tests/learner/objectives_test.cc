@@ -178,10 +178,50 @@ TEST(GrpoLossTest, ClipRemovesGradientOnTheRightSide) {
 }
 
 TEST(RectificationTest, WeightsDecayFromTheAnchor) {
-  const auto w = RectificationWeights(6, 2, 0.5);
-  EXPECT_EQ(w, (std::vector<double>{0, 0, 1.0, 0.5, 0.25, 0.125}));
-  EXPECT_EQ(RectificationWeights(3, 0, 0.9)[0], 1.0);
-  EXPECT_EQ(RectificationWeights(3, 3, 0.9), (std::vector<double>{0, 0, 0}));
+  RectParams p;
+  p.decay = 0.5;
+  const std::vector<uint8_t> labels = {9, 9, 1, 2, 1, 0};  // prefix unlabelled, ends in STOP
+  EXPECT_EQ(RectificationWeights(labels, 2, p), (std::vector<double>{0, 0, 1.0, 0.5, 0.25, 0.125}));
+  p.decay = 0.9;
+  const std::vector<uint8_t> three = {1, 1, 0};
+  EXPECT_EQ(RectificationWeights(three, 0, p)[0], 1.0);
+  EXPECT_EQ(RectificationWeights(three, 3, p), (std::vector<double>{0, 0, 0}));
+}
+
+// w_t = max(floor, start * decay^t), and a STOP step weighs stop_weight when
+// that is set (>= 0).
+TEST(RectificationTest, StartFloorAndTheStopStepsWeight) {
+  RectParams p;
+  p.start = 2.0;
+  p.decay = 0.5;
+  p.floor = 0.3;
+  const std::vector<uint8_t> labels = {9, 1, 2, 1, 1, 0};
+  EXPECT_EQ(RectificationWeights(labels, 1, p), (std::vector<double>{0, 2.0, 1.0, 0.5, 0.3, 0.3}));
+  p.stop_weight = 1.5;
+  EXPECT_EQ(RectificationWeights(labels, 1, p), (std::vector<double>{0, 2.0, 1.0, 0.5, 0.3, 1.5}));
+  p.stop_weight = 0.0;
+  EXPECT_EQ(RectificationWeights(labels, 1, p).back(), 0.0);
+}
+
+// kMean divides the summed loss and its gradient by the continuation's length.
+TEST(RectificationTest, TheMeanIsTheSumOverTheContinuationsSteps) {
+  const int steps = 6, prefix = 2;
+  const auto z = RandomLogits(steps, 9);
+  const std::vector<uint8_t> labels = {Step::kNoLabel, Step::kNoLabel, 1, 3, 1, 0};
+  RectParams sum, mean;
+  mean.combine = RectParams::Combine::kMean;
+  std::vector<float> gs(z.size()), gm(z.size());
+  const double ls = RectificationLoss(z, labels, prefix, sum, 1.0, gs);
+  const double lm = RectificationLoss(z, labels, prefix, mean, 1.0, gm);
+  EXPECT_NEAR(lm, ls / (steps - prefix), 1e-12);
+  for (size_t i = 0; i < z.size(); ++i) EXPECT_NEAR(gm[i], gs[i] / (steps - prefix), 1e-7);
+  mean.stop_weight = 2.0;
+  mean.floor = 0.5;
+  RectificationLoss(z, labels, prefix, mean, 1.0, gm);
+  ExpectGradientMatches(z, gm, [&](const std::vector<float>& zz) {
+    std::vector<float> tmp(zz.size());
+    return RectificationLoss(zz, labels, prefix, mean, 1.0, tmp);
+  });
 }
 
 TEST(RectificationTest, PrefixCarriesNoLossAndGradientMatches) {
