@@ -302,6 +302,8 @@ learner:
   clip_epsilon: 0.2
   # GRPO: weight of KL(pi || pi_ref)
   kl_beta: 0.04
+  # GRPO: weight of an entropy bonus, the loss minus entropy_coef * the policy's entropy per step (paper: none, 0; the public code: 0.02)
+  entropy_coef: 0.0
   # Rectification loss scale alpha (paper: 1.0; the public code has none)
   rect_alpha: 1.0
   # Rectification: weight of the first oracle step after the rollback point, w_t = max(rect_floor, rect_start * rect_decay^t) (paper: 1.0; the public code's scripts: 1.0)

@@ -66,6 +66,10 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
            .Key("clip_epsilon", &C::clip_epsilon, "GRPO clipped surrogate epsilon",
                 {.min = 0, .max = 1})
            .Key("kl_beta", &C::kl_beta, "GRPO: weight of KL(pi || pi_ref)", {.min = 0})
+           .Key("entropy_coef", &C::entropy_coef,
+                "GRPO: weight of an entropy bonus, the loss minus entropy_coef * the policy's "
+                "entropy per step (paper: none, 0; the public code: 0.02)",
+                {.min = 0})
            .Key("rect_alpha", &C::rect_alpha,
                 "Rectification loss scale alpha (paper: 1.0; the public code has none)", {.min = 0})
            .Key("rect_start", &C::rect_start,
@@ -137,6 +141,7 @@ GrpoParams GrpoParamsOf(const LearnerConfig& c) {
   p.distance_cost = c.distance_cost;
   p.clip_epsilon = c.clip_epsilon;
   p.kl_beta = c.kl_beta;
+  p.entropy_coef = c.entropy_coef;
   return p;
 }
 

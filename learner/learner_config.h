@@ -37,6 +37,7 @@ struct LearnerConfig {
   double distance_cost = 1.0 / 6.0;
   double clip_epsilon = 0.2;
   double kl_beta = 0.04;
+  double entropy_coef = 0.0;  // GRPO entropy bonus
   // Rectification (RectParams)
   double rect_alpha = 1.0;
   double rect_start = 1.0;

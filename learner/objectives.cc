@@ -83,9 +83,13 @@ GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const 
     double logp[kA], logq[kA];
     LogSoftmax(z, 1.0, logp);
     LogSoftmax(&ref_logits[t * kA], 1.0, logq);
-    double kl = 0;
-    for (int j = 0; j < kA; ++j) kl += std::exp(logp[j]) * (logp[j] - logq[j]);
+    double kl = 0, entropy = 0;
+    for (int j = 0; j < kA; ++j) {
+      kl += std::exp(logp[j]) * (logp[j] - logq[j]);
+      entropy -= std::exp(logp[j]) * logp[j];
+    }
     stats.kl += kl;
+    stats.entropy += entropy;
 
     // loss_t = -(surrogate_t - beta * kl_t) * per_step
     for (int j = 0; j < kA; ++j) {
@@ -97,13 +101,19 @@ GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const 
       }
       // d KL / d z_j = p_j * (log p_j - log q_j - KL)
       d += params.kl_beta * std::exp(logp[j]) * (logp[j] - logq[j] - kl);
+      // d (-c H) / d z_j = c * p_j * (log p_j + H)
+      if (params.entropy_coef != 0) {
+        d += params.entropy_coef * std::exp(logp[j]) * (logp[j] + entropy);
+      }
       g[j] = static_cast<float>(d * per_step);
     }
   }
   const double n = static_cast<double>(steps);
   stats.loss = -(stats.surrogate - params.kl_beta * stats.kl) * per_step;
+  if (params.entropy_coef != 0) stats.loss -= params.entropy_coef * stats.entropy * per_step;
   stats.surrogate /= n;
   stats.kl /= n;
+  stats.entropy /= n;
   stats.mean_ratio /= n;
   return stats;
 }

@@ -45,6 +45,9 @@ struct GrpoParams {
   double clip_epsilon = 0.2;         // epsilon of the clipped surrogate
   double kl_beta = 0.04;             // beta
   double advantage_epsilon = 1e-6;   // eps in (R - mean) / (std + eps)
+  // Weight of the entropy bonus: the loss subtracts entropy_coef * H_t, the
+  // entropy of the policy (temperature 1) at each step. 0: none (the paper).
+  double entropy_coef = 0.0;
 };
 
 // R = 1[success] * (C_succ + lambda * SPL) - C_dist * d_remain. A non-finite
@@ -64,6 +67,7 @@ struct GrpoStepStats {
   double loss = 0;           // scaled loss of the trajectory
   double surrogate = 0;      // mean clipped surrogate (unscaled)
   double kl = 0;             // mean KL(pi_theta || pi_ref) (unscaled)
+  double entropy = 0;        // mean entropy of pi_theta (unscaled)
   double clipped_steps = 0;  // steps whose gradient the clip removed
   double mean_ratio = 0;
 };
@@ -71,7 +75,8 @@ struct GrpoStepStats {
 // One trajectory of a group. `logits`, `ref_logits`: [T x 4]; `actions`: T;
 // `behaviour_logp`: log-probability of the taken action under the behaviour
 // policy at `temperature` (> 0). Loss = -scale * mean_t(min(rho A, clip(rho) A)
-// - beta KL_t). Writes scale * d loss / d logits into `dlogits` ([T x 4]).
+// - beta KL_t + entropy_coef H_t). Writes scale * d loss / d logits into
+// `dlogits` ([T x 4]).
 GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const float> ref_logits,
                                  std::span<const uint8_t> actions,
                                  std::span<const float> behaviour_logp, double advantage,

@@ -136,6 +136,34 @@ TEST(GrpoLossTest, KlTermAloneMatchesNumericDerivative) {
   });
 }
 
+// With advantage 0 and no KL the loss is the entropy bonus alone:
+// -coef * mean_t H_t, the entropy of the policy at temperature 1 (not the
+// sampling temperature), and its gradient matches finite differences.
+TEST(GrpoLossTest, EntropyBonusAloneMatchesNumericDerivative) {
+  const int steps = 4;
+  auto z = RandomLogits(steps, 8);
+  auto ref = RandomLogits(steps, 9);
+  std::vector<uint8_t> actions = {0, 2, 3, 1};
+  std::vector<float> blogp(steps, 0.f);
+  GrpoParams p;
+  p.kl_beta = 0;
+  p.entropy_coef = 0.5;
+  std::vector<float> g(z.size());
+  const auto s = GrpoTrajectoryLoss(z, ref, actions, blogp, 0.0, 0.4, p, 1.0, g);
+  double h = 0;
+  for (int t = 0; t < steps; ++t) {
+    double lp[kA];
+    LogSoftmax(&z[t * kA], 1.0, lp);
+    for (int j = 0; j < kA; ++j) h -= std::exp(lp[j]) * lp[j];
+  }
+  EXPECT_NEAR(s.entropy, h / steps, 1e-9);
+  EXPECT_NEAR(s.loss, -0.5 * h / steps, 1e-9);
+  ExpectGradientMatches(z, g, [&](const std::vector<float>& zz) {
+    std::vector<float> tmp(zz.size());
+    return GrpoTrajectoryLoss(zz, ref, actions, blogp, 0.0, 0.4, p, 1.0, tmp).loss;
+  });
+}
+
 // One step whose ratio we set exactly through the behaviour log-probability.
 struct OneStep {
   std::vector<float> z = {0.3f, 1.1f, -0.4f, 0.2f};
