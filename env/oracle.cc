@@ -40,10 +40,13 @@ Action OracleAction(Env* env) {
 }
 
 WaypointOracle::WaypointOracle(Env* env, const std::vector<Vec3d>& waypoints, size_t first)
-    : next_(first) {
-  for (const Vec3d& w : waypoints) {
-    const NavPoint p = env->query()->Snap(ToFloat(w));
-    if (p.valid() && p.island == env->goal().island) waypoints_.push_back(p);
+    : given_(waypoints.size()) {
+  for (size_t i = 0; i < waypoints.size(); ++i) {
+    const NavPoint p = env->query()->Snap(ToFloat(waypoints[i]));
+    if (!p.valid() || p.island != env->goal().island) continue;
+    if (i < first) ++next_;  // dropped or not, the caller's index counts
+    waypoints_.push_back(p);
+    index_.push_back(i);
   }
 }
 

@@ -48,7 +48,9 @@ class WaypointOracle {
  public:
   // Waypoints (e.g. an episode's reference path) are snapped to the env's
   // navmesh; points that do not snap or lie on another island than the goal
-  // are dropped. Following starts at waypoint `first`.
+  // are dropped. Following starts at the first kept waypoint whose index in
+  // `waypoints` is `first` or later (indices are the caller's, whatever was
+  // dropped before them).
   WaypointOracle(Env* env, const std::vector<Vec3d>& waypoints, size_t first = 0);
 
   // The next action from the Env's current state; advances past every
@@ -56,13 +58,17 @@ class WaypointOracle {
   // waypoint it steers to the Env's goal and stops as in goal mode.
   Action Next(Env* env);
 
-  size_t next_waypoint() const { return next_; }
-  void set_next_waypoint(size_t next) { next_ = next; }
+  // The index in the constructor's `waypoints` of the waypoint it steers to
+  // next; that list's size once past the last.
+  size_t next_waypoint() const { return next_ < index_.size() ? index_[next_] : given_; }
+  // Waypoints kept (those that snapped onto the goal's island).
   size_t num_waypoints() const { return waypoints_.size(); }
 
  private:
-  std::vector<NavPoint> waypoints_;
-  size_t next_ = 0;
+  std::vector<NavPoint> waypoints_;  // kept, in order
+  std::vector<size_t> index_;        // each kept waypoint's index in the caller's list
+  size_t given_ = 0;                 // the caller's list's size
+  size_t next_ = 0;                  // into waypoints_
 };
 
 }  // namespace budvln::env

@@ -124,5 +124,38 @@ TEST(Oracle, WaypointModeVisitsTheWaypointsInOrder) {
   }
 }
 
+// Callers name waypoints by their index in the list they pass (the
+// reference path); a waypoint that does not snap must not shift the others:
+// following from index 2 starts at the list's third point even when its
+// second was dropped. (Before, `first` indexed the kept points, so the
+// rectification oracle started one waypoint too late after every dropped one.)
+TEST(Oracle, AWaypointThatDoesNotSnapShiftsNoIndex) {
+  auto mesh = NavMesh::Build(RoomGrid(2, 5, 4), NavMeshConfig{});
+  EnvConfig config;
+  Env env(mesh, config);
+  Episode e;
+  e.start_position = {2, 0, 6};
+  e.goal_position = {18, 0, 2};
+  const std::vector<Vec3d> waypoints{{2, 0, 6}, {100, 0, 100}, {10, 0, 6}, {18, 0, 6}, {18, 0, 2}};
+  env.Reset(e);
+  WaypointOracle all(&env, waypoints);
+  EXPECT_EQ(all.num_waypoints(), 4u) << "the point far off the mesh snaps";
+  for (size_t first : {0, 1, 2, 3, 4}) {
+    WaypointOracle o(&env, waypoints, first);
+    EXPECT_EQ(o.next_waypoint(), first == 1 ? 2 : first) << "first " << first;
+  }
+  EXPECT_EQ(WaypointOracle(&env, waypoints, 9).next_waypoint(), waypoints.size());
+  // Following from index 3 goes by (18, 6) before the goal.
+  WaypointOracle o(&env, waypoints, 3);
+  double closest = 1e9;
+  while (!env.done()) {
+    env.Step(o.Next(&env));
+    const Vec3f p = env.pose().point.position;
+    closest = std::min(closest, std::hypot(p[0] - 18.0, p[2] - 6.0));
+  }
+  EXPECT_EQ(env.Metrics().success, 1);
+  EXPECT_LT(closest, config.oracle_waypoint_radius_m + 0.01);
+}
+
 }  // namespace
 }  // namespace budvln::env
