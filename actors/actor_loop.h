@@ -13,7 +13,7 @@
 //               learner restarted (--resume): the queue is dropped and tasks
 //               wait for the restarted learner's weights
 //   Tick()   -> rollouts written (retried while the topic applies back-pressure)
-//   status   <- heartbeat every actors.heartbeat_seconds: run id, slots,
+//   status   <- heartbeat every actors.heartbeat_seconds: actor id, slots,
 //               weights version, counters; the last one, on leaving, has
 //               zero slots so the learner stops sending it tasks at once
 //

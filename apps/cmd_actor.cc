@@ -66,13 +66,13 @@ RunId FindRun(transport::Transport& transport, const actors::ActorConfig& c,
   std::set<RunId> passed;
   Control msg;
   while (!stop.load()) {
-    if (control->Take(&msg, std::chrono::milliseconds(100)) != transport::ReadResult::kOk) {
-      if (c.join_wait_seconds > 0 && std::chrono::steady_clock::now() - started > wait) {
-        Fail("actors.join: no learner of {} heard in {} s (is it running on this domain?)",
-             c.join.empty() ? std::string("any run") : "run '" + c.join + "'", c.join_wait_seconds);
-      }
-      continue;
+    // Checked on every pass: other runs' control messages must not keep an
+    // actor waiting past its bound.
+    if (c.join_wait_seconds > 0 && std::chrono::steady_clock::now() - started > wait) {
+      Fail("actors.join: no learner of {} heard in {} s (is it running on this domain?)",
+           c.join.empty() ? std::string("any run") : "run '" + c.join + "'", c.join_wait_seconds);
     }
+    if (control->Take(&msg, std::chrono::milliseconds(100)) != transport::ReadResult::kOk) continue;
     const RunId run = control->last_run();
     const bool named = c.join.empty() || msg.run_name == c.join;
     if (named && msg.command != ControlCommand::kStop) {

@@ -67,56 +67,70 @@ void EnsureDataset(const config::Config& cfg, const learner::DataConfig& data) {
   env::gen::GenerateDataset(o, {});
 }
 
-// The evaluations of the run as a table with 95% intervals, read back from
-// their per-episode files (a resumed run's earlier evaluations included).
-void PrintTable(const RunDir& run, const std::vector<learner::EvalSummary>& rows) {
+// An evaluation of the run read back from its per-episode file (a resumed
+// run's earlier evaluations included), or why it could not be.
+struct ReadBack {
+  const learner::EvalSummary* row;
+  std::vector<env::EvaluatedEpisode> episodes;
+  std::string error;  // empty: read
+};
+
+std::vector<ReadBack> ReadEvaluations(const RunDir& run,
+                                      const std::vector<learner::EvalSummary>& rows) {
+  std::vector<ReadBack> out;
+  for (const auto& r : rows) {
+    ReadBack& b = out.emplace_back(ReadBack{&r, {}, {}});
+    try {
+      b.episodes = env::ReadEvaluation(run.File(learner::EvalFileName(r.tag, r.split)).string());
+    } catch (const Error& e) {
+      b.error = e.what();
+    }
+  }
+  return out;
+}
+
+// The evaluations as a table with 95% intervals. A file an older budvln
+// wrote (no reference paths) gives the stored means without intervals.
+void PrintTable(const std::vector<ReadBack>& evaluations) {
   std::vector<EvalRow> table;
   std::string notes;
-  for (const auto& r : rows) {
-    try {
-      const auto episodes =
-          env::ReadEvaluation(run.File("eval_" + r.tag + "_" + r.split + ".jsonl").string());
-      table.push_back({r.tag, r.split, env::Summarize(episodes, {})});
-    } catch (const Error& e) {
-      // An evaluation file of a run begun by an older budvln: the stored
-      // means, without intervals.
-      EvalRow row{r.tag, r.split, {}};
-      row.summary.episodes = r.mean.episodes;
-      const double means[] = {r.mean.distance_to_goal,
-                              r.mean.oracle_success,
-                              r.mean.success,
-                              r.mean.spl,
-                              r.mean.ndtw,
-                              r.mean.sdtw,
-                              r.mean.path_length};
-      for (int m = 0; m < env::kNumReportedMetrics; ++m) {
-        row.summary.metrics[m] = {means[m], means[m], means[m]};
-      }
-      table.push_back(row);
-      notes += fmt::format("no interval for {} on {}: {}\n", r.tag, r.split, e.what());
+  for (const ReadBack& b : evaluations) {
+    const learner::EvalSummary& r = *b.row;
+    if (b.error.empty()) {
+      table.push_back({r.tag, r.split, env::Summarize(b.episodes, {})});
+      continue;
     }
+    EvalRow row{r.tag, r.split, {}};
+    row.summary.episodes = r.mean.episodes;
+    for (int m = 0; m < env::kNumReportedMetrics; ++m) {
+      const double v = r.mean.*env::kReportedMetrics[m].mean;
+      row.summary.metrics[m] = {v, v, v};
+    }
+    table.push_back(row);
+    notes += fmt::format("no interval for {} on {}: {}\n", r.tag, r.split, b.error);
   }
   std::printf("\n%s%s", FormatTable(table).c_str(), notes.c_str());
 }
 
 // The fine-tuned policy against the pretrained one on each evaluated split,
 // paired by episode.
-void PrintFineTuningGain(const RunDir& run, const std::vector<learner::EvalSummary>& rows,
-                         const std::string& method) {
-  for (const auto& before : rows) {
-    if (before.tag != "pretrained") continue;
-    for (const auto& after : rows) {
-      if (after.tag != method || after.split != before.split) continue;
-      const auto file = [&](const std::string& tag) {
-        return run.File("eval_" + tag + "_" + before.split + ".jsonl").string();
-      };
-      try {
-        const env::Comparison c = env::ComparePaired(env::ReadEvaluation(file("pretrained")),
-                                                     env::ReadEvaluation(file(method)), {});
-        std::printf("\n%s", FormatComparison("pretrained", method, before.split, c).c_str());
-      } catch (const Error& e) {
-        std::printf("\nno paired difference on %s: %s\n", before.split.c_str(), e.what());
+void PrintFineTuningGain(const std::vector<ReadBack>& evaluations, const std::string& method) {
+  for (const ReadBack& before : evaluations) {
+    if (before.row->tag != "pretrained") continue;
+    for (const ReadBack& after : evaluations) {
+      if (after.row->tag != method || after.row->split != before.row->split) continue;
+      const std::string& split = before.row->split;
+      std::string error = !before.error.empty() ? before.error : after.error;
+      if (error.empty()) {
+        try {
+          const env::Comparison c = env::ComparePaired(before.episodes, after.episodes, {});
+          std::printf("\n%s", FormatComparison("pretrained", method, split, c).c_str());
+          continue;
+        } catch (const Error& e) {
+          error = e.what();
+        }
       }
+      std::printf("\nno paired difference on %s: %s\n", split.c_str(), error.c_str());
     }
   }
 }
@@ -150,9 +164,10 @@ void RunJobs(Job job, const TrainArgs& a, const config::Config& cfg,
   }
   loop.StopActors();
   actors.Stop();
-  PrintTable(run, table);
+  const std::vector<ReadBack> evaluations = ReadEvaluations(run, table);
+  PrintTable(evaluations);
   if (job == Job::kTrain || job == Job::kLearner) {
-    PrintFineTuningGain(run, table, learner::LearnerConfigSection().Read(cfg).method);
+    PrintFineTuningGain(evaluations, learner::LearnerConfigSection().Read(cfg).method);
   }
   if (job != Job::kEval) {
     learner::WriteCurvesPng(run.File("metrics.jsonl"), "wall_seconds",
@@ -210,7 +225,8 @@ void Run(Job job, const TrainArgs& a) {
   const std::atomic<bool>& stop = InstallStopSignals();
   // `budvln learner` always serves actor processes; the other jobs only
   // when actors.external asks for it.
-  const bool external = job == Job::kLearner || actors::ActorConfigSection().Read(cfg).external;
+  const actors::ActorConfig actor_cfg = actors::ActorConfigSection().Read(cfg);
+  const bool external = job == Job::kLearner || actor_cfg.external;
   transport::TransportConfig transport_config, actor_transport;
   if (external) {
     transport_config = transport::TransportConfigFor(cfg, "learner");
@@ -241,7 +257,7 @@ void Run(Job job, const TrainArgs& a) {
         run_cfg.name);
   } else if (!external) {
     spdlog::info("{} in-process actors over the in-memory transport (actors.external: false)",
-                 actors::ActorConfigSection().Read(cfg).in_process);
+                 actor_cfg.in_process);
   }
   try {
     RunJobs(job, a, cfg, data, session, run, loop, actors);

@@ -9,17 +9,10 @@ namespace budvln::apps {
 
 namespace {
 
-// Percent for the rates, metres for NE and TL (kReportedMetrics order).
-double Scale(int metric) {
-  const std::string_view name = env::kReportedMetrics[metric].name;
-  return name == "ne" || name == "tl" ? 1.0 : 100.0;
-}
+// Percent for the rates, metres for NE and TL.
+double Scale(int metric) { return env::kReportedMetrics[metric].percent ? 100.0 : 1.0; }
 
-const char* Label(int metric) {
-  static constexpr const char* kLabels[] = {"NE", "OS", "SR", "SPL", "nDTW", "SDTW", "TL"};
-  static_assert(sizeof(kLabels) / sizeof(kLabels[0]) == env::kNumReportedMetrics);
-  return kLabels[metric];
-}
+const char* Label(int metric) { return env::kReportedMetrics[metric].label; }
 
 // The table leaves SDTW out (as VLN-CE's tables do); comparisons keep it.
 bool InTable(int metric) { return std::string_view(env::kReportedMetrics[metric].name) != "sdtw"; }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 
 #include "core/error.h"
 #include "core/rng.h"
@@ -64,6 +65,10 @@ std::vector<double> Resample(const Clusters& c, const BootstrapOptions& o) {
   return means;
 }
 
+int64_t CountPaths(const std::vector<int64_t>& paths) {
+  return static_cast<int64_t>(std::set<int64_t>(paths.begin(), paths.end()).size());
+}
+
 double Mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -105,7 +110,7 @@ Summary Summarize(const std::vector<EvaluatedEpisode>& episodes, const Bootstrap
   std::vector<int64_t> paths;
   for (const auto& e : episodes) paths.push_back(e.path_id);
   s.episodes = static_cast<int64_t>(episodes.size());
-  s.paths = static_cast<int64_t>(Group(std::vector<double>(paths.size()), paths).sums.size());
+  s.paths = CountPaths(paths);
   for (int m = 0; m < kNumReportedMetrics; ++m) {
     std::vector<double> values;
     for (const auto& e : episodes) values.push_back(e.metrics.*kReportedMetrics[m].member);
@@ -133,8 +138,7 @@ Comparison ComparePaired(const std::vector<EvaluatedEpisode>& a,
   std::vector<int64_t> paths;
   for (const auto& [ea, eb] : pairs) paths.push_back(ea->path_id);
   c.episodes = static_cast<int64_t>(pairs.size());
-  const Clusters shape = Group(std::vector<double>(paths.size()), paths);
-  c.paths = static_cast<int64_t>(shape.sums.size());
+  c.paths = CountPaths(paths);
   for (int m = 0; m < kNumReportedMetrics; ++m) {
     const auto member = kReportedMetrics[m].member;
     std::vector<double> diff;

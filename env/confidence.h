@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "core/records.h"
+#include "env/metrics.h"
 
 namespace budvln::env {
 
@@ -44,17 +45,25 @@ struct Interval {
   double low = 0, high = 0;
 };
 
-// The metrics a report gives intervals for, in table order, by name and
-// member of EpisodeMetrics: "ne", "os", "sr", "spl", "ndtw", "sdtw", "tl".
+// The metrics a report gives intervals for, in table order: the name used
+// in files ("ne", "os", "sr", "spl", "ndtw", "sdtw", "tl"), the label tables
+// print, whether it is a rate (printed in percent), and the member holding
+// it in an episode's metrics and in their means.
 struct ReportedMetric {
   const char* name;
+  const char* label;
+  bool percent;
   double EpisodeMetrics::*member;
+  double MeanMetrics::*mean;
 };
 inline constexpr ReportedMetric kReportedMetrics[] = {
-    {"ne", &EpisodeMetrics::distance_to_goal}, {"os", &EpisodeMetrics::oracle_success},
-    {"sr", &EpisodeMetrics::success},          {"spl", &EpisodeMetrics::spl},
-    {"ndtw", &EpisodeMetrics::ndtw},           {"sdtw", &EpisodeMetrics::sdtw},
-    {"tl", &EpisodeMetrics::path_length}};
+    {"ne", "NE", false, &EpisodeMetrics::distance_to_goal, &MeanMetrics::distance_to_goal},
+    {"os", "OS", true, &EpisodeMetrics::oracle_success, &MeanMetrics::oracle_success},
+    {"sr", "SR", true, &EpisodeMetrics::success, &MeanMetrics::success},
+    {"spl", "SPL", true, &EpisodeMetrics::spl, &MeanMetrics::spl},
+    {"ndtw", "nDTW", true, &EpisodeMetrics::ndtw, &MeanMetrics::ndtw},
+    {"sdtw", "SDTW", true, &EpisodeMetrics::sdtw, &MeanMetrics::sdtw},
+    {"tl", "TL", false, &EpisodeMetrics::path_length, &MeanMetrics::path_length}};
 inline constexpr int kNumReportedMetrics = sizeof(kReportedMetrics) / sizeof(kReportedMetrics[0]);
 
 // One evaluated episode: its id, its reference path (trajectory_id) and its

@@ -20,6 +20,8 @@ function(budvln_fuzz name)
 endfunction()
 
 budvln_fuzz(records DEPS budvln::transport)
+# Only for the header-only constants of sample_records.h (the seeds' run id).
+target_include_directories(budvln_fuzz_records PRIVATE ${CMAKE_SOURCE_DIR}/tests/transport)
 budvln_fuzz(config DEPS budvln::transport budvln::env)
 budvln_fuzz(dataset DEPS budvln::env)
 budvln_fuzz(scene DEPS budvln::env)

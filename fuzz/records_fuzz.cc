@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "sample_records.h"  // kTestRun: the run of the seed corpus (seeds_main.cc)
 #include "transport/codec.h"
 #include "transport/endpoints.h"
 #include "transport/memory_link.h"
@@ -18,7 +19,7 @@ namespace {
 using budvln::RunId;
 namespace transport = budvln::transport;
 
-constexpr RunId kReaderRun{0x7e57000000000001ull, 0xa1};  // the seeds' run
+constexpr RunId kReaderRun = transport::testing::kTestRun;
 
 template <typename R>
 void DecodeAndCheck(std::span<const uint8_t> in) {

@@ -601,6 +601,10 @@ void TrainingSession::EvaluateDuring(const std::string& phase, int update,
   }
 }
 
+std::string EvalFileName(const std::string& tag, const std::string& split) {
+  return "eval_" + tag + "_" + split + ".jsonl";
+}
+
 EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::string& tag,
                                            const model::Policy& weights) {
   const env::Dataset& ds = dataset(split);
@@ -641,7 +645,7 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
   env::MetricsTable table;
   std::vector<env::EvaluatedEpisode> evaluated;
   env::Predictions predictions;
-  std::ofstream per_episode(run_->File("eval_" + tag + "_" + split + ".jsonl"));
+  std::ofstream per_episode(run_->File(EvalFileName(tag, split)));
   const double turn = config_.GetFloat("env.turn_deg") * M_PI / 180.0;
   for (const Rollout& r : rollouts) {
     if (r.trajectories.empty()) continue;  // the actor could not run it (counted there)

@@ -82,6 +82,10 @@ struct DataConfig {
 };
 const config::Section<DataConfig>& DataConfigSection();
 
+// The per-episode file of an evaluation in the run directory:
+// eval_<tag>_<split>.jsonl (env/confidence.h reads it).
+std::string EvalFileName(const std::string& tag, const std::string& split);
+
 struct EvalSummary {
   std::string split, tag;
   env::MeanMetrics mean;

@@ -79,26 +79,44 @@ TEST(Oracle, TurnsTheShorterWayAndMovesWhenAligned) {
   EXPECT_EQ(OracleAction(&env), Action::kStop);
 }
 
-TEST(Oracle, WaypointModeVisitsTheWaypointsInOrder) {
-  auto mesh = NavMesh::Build(RoomGrid(2, 5, 4), NavMeshConfig{});
+// Two rows of five 4 m rooms, the default env, and an episode from `start`
+// to `goal` in it.
+struct RoomGridWorld {
+  RoomGridWorld(const Vec3d& start, const Vec3d& goal) {
+    e.start_position = start;
+    e.goal_position = goal;
+    env.Reset(e);
+  }
   EnvConfig config;
-  Env env(mesh, config);
+  Env env{NavMesh::Build(RoomGrid(2, 5, 4), NavMeshConfig{}), config};
   Episode e;
-  e.start_position = {2, 0, 2};
-  e.goal_position = {18, 0, 2};
-  // A detour through the south row: the direct path stays in the north row.
-  const std::vector<Vec3d> waypoints{{2, 0, 6}, {10, 0, 6}, {18, 0, 6}, {18, 0, 2}};
-  env.Reset(e);
-  WaypointOracle oracle(&env, waypoints);
-  ASSERT_EQ(oracle.num_waypoints(), waypoints.size());
-  std::vector<double> closest(waypoints.size(), 1e9);
-  while (!env.done()) {
-    env.Step(oracle.Next(&env));
-    const Vec3f p = env.pose().point.position;
-    for (size_t i = 0; i < waypoints.size(); ++i) {
-      closest[i] = std::min(closest[i], std::hypot(p[0] - waypoints[i][0], p[2] - waypoints[i][2]));
+};
+
+// Steps `oracle` to the episode's end; returns how close (in x, z) the agent
+// came to each of `points`.
+std::vector<double> FollowToTheEnd(Env* env, WaypointOracle* oracle,
+                                   const std::vector<Vec3d>& points) {
+  std::vector<double> closest(points.size(), 1e9);
+  while (!env->done()) {
+    env->Step(oracle->Next(env));
+    const Vec3f p = env->pose().point.position;
+    for (size_t i = 0; i < points.size(); ++i) {
+      closest[i] = std::min(closest[i], std::hypot(p[0] - points[i][0], p[2] - points[i][2]));
     }
   }
+  return closest;
+}
+
+TEST(Oracle, WaypointModeVisitsTheWaypointsInOrder) {
+  RoomGridWorld w({2, 0, 2}, {18, 0, 2});
+  Env& env = w.env;
+  const EnvConfig& config = w.config;
+  const Episode& e = w.e;
+  // A detour through the south row: the direct path stays in the north row.
+  const std::vector<Vec3d> waypoints{{2, 0, 6}, {10, 0, 6}, {18, 0, 6}, {18, 0, 2}};
+  WaypointOracle oracle(&env, waypoints);
+  ASSERT_EQ(oracle.num_waypoints(), waypoints.size());
+  const std::vector<double> closest = FollowToTheEnd(&env, &oracle, waypoints);
   EXPECT_EQ(env.end_reason(), EndReason::kStop);
   EXPECT_EQ(env.Metrics().success, 1);
   for (size_t i = 0; i < waypoints.size(); ++i) {
@@ -130,14 +148,9 @@ TEST(Oracle, WaypointModeVisitsTheWaypointsInOrder) {
 // second was dropped. (Before, `first` indexed the kept points, so the
 // rectification oracle started one waypoint too late after every dropped one.)
 TEST(Oracle, AWaypointThatDoesNotSnapShiftsNoIndex) {
-  auto mesh = NavMesh::Build(RoomGrid(2, 5, 4), NavMeshConfig{});
-  EnvConfig config;
-  Env env(mesh, config);
-  Episode e;
-  e.start_position = {2, 0, 6};
-  e.goal_position = {18, 0, 2};
+  RoomGridWorld w({2, 0, 6}, {18, 0, 2});
+  Env& env = w.env;
   const std::vector<Vec3d> waypoints{{2, 0, 6}, {100, 0, 100}, {10, 0, 6}, {18, 0, 6}, {18, 0, 2}};
-  env.Reset(e);
   WaypointOracle all(&env, waypoints);
   EXPECT_EQ(all.num_waypoints(), 4u) << "the point far off the mesh snaps";
   for (size_t first : {0, 1, 2, 3, 4}) {
@@ -147,14 +160,9 @@ TEST(Oracle, AWaypointThatDoesNotSnapShiftsNoIndex) {
   EXPECT_EQ(WaypointOracle(&env, waypoints, 9).next_waypoint(), waypoints.size());
   // Following from index 3 goes by (18, 6) before the goal.
   WaypointOracle o(&env, waypoints, 3);
-  double closest = 1e9;
-  while (!env.done()) {
-    env.Step(o.Next(&env));
-    const Vec3f p = env.pose().point.position;
-    closest = std::min(closest, std::hypot(p[0] - 18.0, p[2] - 6.0));
-  }
+  const double closest = FollowToTheEnd(&env, &o, {{18, 0, 6}})[0];
   EXPECT_EQ(env.Metrics().success, 1);
-  EXPECT_LT(closest, config.oracle_waypoint_radius_m + 0.01);
+  EXPECT_LT(closest, w.config.oracle_waypoint_radius_m + 0.01);
 }
 
 }  // namespace
