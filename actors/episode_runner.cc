@@ -53,9 +53,9 @@ void EpisodeRunner::Begin(const Task& task, const Episode& episode,
     case Protocol::kDagger:
       phase_ = Phase::kDagger;
       rng_ = Rng::Stream(task.seed, "dagger");
-      // Labels come from the oracle following the reference waypoints, so with
-      // beta = 1 DAgger reproduces the demonstration.
-      oracle_.emplace(env_.get(), episode.reference_path, 1);
+      // The goal expert needs no state; the waypoint oracle follows the
+      // reference path, so with beta = 1 it reproduces the demonstration.
+      if (task.expert == Expert::kWaypoints) oracle_.emplace(env_.get(), episode.reference_path, 1);
       StartTrajectory(task.temperature > 0 ? task.temperature : 1.f, true);
       break;
     case Protocol::kEval:
@@ -130,7 +130,7 @@ Action EpisodeRunner::Advance(const TickInput& in) {
           &rng_));
       break;
     case Phase::kDagger: {
-      label = static_cast<uint8_t>(oracle_->Next(env_.get()));
+      label = static_cast<uint8_t>(oracle_ ? oracle_->Next(env_.get()) : env::OracleAction(env_.get()));
       ++counters_.oracle_steps;
       // One draw decides who acts, then (for the policy) one draw samples:
       // both always consumed, so the stream does not depend on the outcome.

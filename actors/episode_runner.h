@@ -19,7 +19,8 @@
 //                      remaining waypoints to the goal -> one kRectification
 //                      rollout: probe prefix up to the anchor + continuation
 //   DAgger  execute the oracle's action with probability beta, else the
-//           policy's sample; every visited state labelled with the action of
+//           policy's sample; every visited state labelled with the expert's
+//           action (Task::expert): the shortest path to the goal (VLN-CE), or
 //           the oracle following the reference waypoints (beta = 1: the demo)
 //   Eval    greedy (temperature 0) or sampled decoding to STOP or the step limit
 //

@@ -7,8 +7,11 @@
 // goal. It reports the first trigger that fires:
 //
 //   off-track       distance to the reference path > off_track_distance_m, or
-//                   heading error > max_heading_error_deg, for more than
-//                   off_track_patience consecutive steps
+//                   heading error > max_heading_error_deg (when farther than
+//                   heading_guard_m from the path), for more than
+//                   off_track_patience consecutive steps; steps inside the goal
+//                   zone (success_distance_m) do not count when
+//                   off_track_in_goal_zone is false
 //   progress stall  no new reference waypoint reached for stall_steps steps
 //   premature stop  STOP with distance to goal >= success_distance_m
 //   forced stop     within success_distance_m of the goal for grace_steps
@@ -16,7 +19,11 @@
 //
 // and it records, for every waypoint, the first step at which it was reached:
 // the anchor of a rectification is the state where the furthest waypoint
-// reached before the failure was first reached.
+// reached before the failure was first reached. What "reached" means is
+// `progress`: within waypoint_reached_m of the point ("reached", the paper's
+// "visited"), or being nearer to it than to any other reference point, in the
+// horizontal plane ("nearest", the public code's progress index); either way
+// progress is the furthest index so far and never goes back.
 //
 // Heading error: the angle between the agent's facing direction and the
 // direction from the agent to the next reference waypoint it has not reached,
@@ -27,6 +34,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/config.h"
@@ -42,6 +50,9 @@ struct TriggerConfig {
   double success_distance_m = 3.0;
   int forced_stop_grace_steps = 25;
   double waypoint_reached_m = 1.0;  // a reference point counts as reached within this
+  double heading_guard_m = 0.0;     // heading offends only farther than this from the path
+  bool off_track_in_goal_zone = true;
+  std::string progress = "reached";  // "reached" or "nearest"
 };
 const config::Section<TriggerConfig>& TriggerConfigSection();
 
@@ -77,6 +88,7 @@ class ProbeMonitor {
   std::vector<Vec3d> path_;
   std::vector<int> first_reached_at_;  // -1 until reached
   int furthest_ = 0;
+  bool nearest_ = false;      // progress by the nearest reference point
   int last_progress_at_ = 0;  // actions taken when a new waypoint was last reached
   int off_track_run_ = 0;
   int in_goal_zone_run_ = 0;

@@ -263,20 +263,26 @@ actors:
   # How long an idle actor waits for a task before checking other topics
   task_wait_seconds: 0.05
   triggers:
-    # Off-track: distance to the reference path (m) beyond which a step offends
+    # Off-track: distance to the reference path (m) beyond which a step offends (the paper: 3.0)
     off_track_distance_m: 3.0
-    # Off-track: heading error (degrees) beyond which a step offends
+    # Off-track: heading error (degrees) beyond which a step offends (the paper: 120)
     max_heading_error_deg: 120.0
-    # Off-track fires after more than this many consecutive offending steps
+    # Off-track fires after more than this many consecutive offending steps (the paper gives none; the public code fires on the 8th; 10 is ours, kept from the runs of docs/results.md: a turn-around of 12 steps offends on 4)
     off_track_patience: 10
-    # Progress stall: steps without reaching a new reference waypoint
+    # Progress stall: steps without reaching a new reference waypoint (the paper: 60)
     stall_steps: 60
     # Goal radius for premature and forced stop (m)
     success_distance_m: 3.0
-    # Forced stop: steps inside the goal zone without STOP
+    # Forced stop: steps inside the goal zone without STOP (the paper: a grace period, no length; the public code: 7 + 5; 25 is ours: on the r2r preset's train split the reference path itself takes a median of 13 actions within 3 m of the goal before its STOP and 75% take 12 or more, docs/design.md)
     forced_stop_grace_steps: 25
     # A reference point counts as reached within this distance (m)
     waypoint_reached_m: 1.0
+    # Off-track: a heading error offends only farther than this from the reference path (m); 0: anywhere (the paper's rule; the public code: 3.0, which with off_track_distance_m 3.0 leaves the distance alone deciding)
+    heading_guard_m: 0.0
+    # Off-track may fire within success_distance_m of the goal (the paper's rule has no exception; the public code: false, leaving the goal zone to the stop triggers)
+    off_track_in_goal_zone: true
+    # Progress along the reference path: reached, a point counts within waypoint_reached_m (the paper: waypoints visited); nearest, the index of the reference point nearest the agent in the horizontal plane (the public code). The stall trigger and the rollback anchor follow it
+    progress: reached
 learner:
   # Training method: il, dagger, budvln, rect_only, grpo_only
   method: budvln
@@ -284,7 +290,7 @@ learner:
   instructions_per_update: 8
   # G: trajectories of a GRPO group, probe included
   group_size: 4
-  # Sampling temperature of group members
+  # Sampling temperature of group members (the paper: 0.4; the public code: 0.5); the actors record every member's behaviour log-probabilities, the greedy probe's too, at it
   temperature: 0.4
   # Rollouts older than current - lag versions are dropped (0: synchronous rounds)
   max_policy_lag: 0
@@ -304,6 +310,10 @@ learner:
   kl_beta: 0.04
   # GRPO: weight of an entropy bonus, the loss minus entropy_coef * the policy's entropy per step (paper: none, 0; the public code: 0.02)
   entropy_coef: 0.0
+  # GRPO: temperature of both policies in the ratio rho = pi(a) / pi_behaviour(a); 0: the temperature the group was sampled at (learner.temperature), at which the actors record the behaviour log-probabilities, so rho = 1 before the first step; another value converts the recorded ones exactly (the paper does not say; the public code uses none, i.e. 1, with placeholder behaviour values)
+  ratio_temperature: 0.0
+  # GRPO: temperature of both policies in KL(pi || pi_ref) (1: the policies themselves, as the paper writes it; the public code has no KL term)
+  kl_temperature: 1.0
   # Rectification loss scale alpha (paper: 1.0; the public code has none)
   rect_alpha: 1.0
   # Rectification: weight of the first oracle step after the rollback point, w_t = max(rect_floor, rect_start * rect_decay^t) (paper: 1.0; the public code's scripts: 1.0)
@@ -318,8 +328,10 @@ learner:
   rect_combine: sum
   # IL/DAgger: weight of steps where the expert action changes
   inflection_weight: 3.2
-  # DAgger: beta = p^(i+1) at iteration i = 0, 1, ... (the oracle acts with probability beta)
+  # DAgger: beta = p^(i+1) at iteration i = 0, 1, ... (the oracle acts with probability beta; p = 0.75 as VLN-CE, which uses p^i: its iteration 0 collects pure expert data, which the IL checkpoint fine-tuning starts from was already trained on, so here iteration 0 mixes in the policy)
   dagger_p: 0.75
+  # DAgger: who labels every visited state and acts with probability beta: goal, the shortest path to the goal from where the agent is (VLN-CE's DAgger), or waypoints, the oracle that follows the reference path's remaining waypoints first (with beta = 1 it reproduces the demonstrations)
+  dagger_expert: goal
   # DAgger: iterations (collect, aggregate, retrain); learner.updates is not used
   dagger_iterations: 4
   # DAgger: episodes collected per iteration

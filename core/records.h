@@ -72,6 +72,13 @@ enum class GroRoute : uint8_t {
 };
 inline constexpr int kNumGroRoutes = 3;
 
+// Who labels DAgger's visited states (learner.dagger_expert): the shortest
+// path to the goal from wherever the agent is (VLN-CE's DAgger), or the
+// waypoint oracle, which follows the reference path's remaining waypoints
+// first (so beta = 1 reproduces the demonstration).
+enum class Expert : uint8_t { kGoal = 0, kWaypoints = 1 };
+inline constexpr int kNumExperts = 2;
+
 // What a trajectory's observations are (Observations below).
 enum class ObsKind : uint8_t { kNone = 0, kPixels = 1, kFeatures = 2 };
 inline constexpr int kNumObsKinds = 3;
@@ -102,6 +109,7 @@ struct Task {
   uint64_t seed = 0;        // every random choice of the rollout derives from it
   uint32_t attempt = 0;     // re-issues of the same task after a lease expired
   float dagger_beta = 0.f;  // DAgger: probability of executing the oracle action
+  Expert expert = Expert::kGoal;  // DAgger: who labels the visited states
   // The weights version the task must run with: an actor holding older
   // weights waits for this version before starting the task, so a rollout
   // depends only on (policy_version, seed). 0: whatever the actor has.

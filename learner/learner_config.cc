@@ -50,7 +50,8 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
                 "K: instructions (tasks) per optimizer step", {.min = 1, .max = 4096})
            .Key("group_size", &C::group_size, "G: trajectories of a GRPO group, probe included",
                 {.min = 2, .max = 64})
-           .Key("temperature", &C::temperature, "Sampling temperature of group members",
+           .Key("temperature", &C::temperature, "Sampling temperature of group members (the paper: 0.4; the public code: 0.5); the actors "
+                "record every member's behaviour log-probabilities, the greedy probe's too, at it",
                 {.min = 0.01, .max = 10})
            .Key("max_policy_lag", &C::max_policy_lag,
                 "Rollouts older than current - lag versions are dropped (0: synchronous rounds)",
@@ -70,6 +71,17 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
                 "GRPO: weight of an entropy bonus, the loss minus entropy_coef * the policy's "
                 "entropy per step (paper: none, 0; the public code: 0.02)",
                 {.min = 0})
+           .Key("ratio_temperature", &C::ratio_temperature,
+                "GRPO: temperature of both policies in the ratio rho = pi(a) / pi_behaviour(a); 0: "
+                "the temperature the group was sampled at (learner.temperature), at which the "
+                "actors record the behaviour log-probabilities, so rho = 1 before the first "
+                "step; another value converts the recorded ones exactly (the paper does not say; "
+                "the public code uses none, i.e. 1, with placeholder behaviour values)",
+                {.min = 0, .max = 10})
+           .Key("kl_temperature", &C::kl_temperature,
+                "GRPO: temperature of both policies in KL(pi || pi_ref) (1: the policies "
+                "themselves, as the paper writes it; the public code has no KL term)",
+                {.min = 0.01, .max = 10})
            .Key("rect_alpha", &C::rect_alpha,
                 "Rectification loss scale alpha (paper: 1.0; the public code has none)", {.min = 0})
            .Key("rect_start", &C::rect_start,
@@ -99,8 +111,16 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
                 "IL/DAgger: weight of steps where the expert action changes", {.min = 0})
            .Key("dagger_p", &C::dagger_p,
                 "DAgger: beta = p^(i+1) at iteration i = 0, 1, ... (the oracle acts with "
-                "probability beta)",
+                "probability beta; p = 0.75 as VLN-CE, which uses p^i: its iteration 0 collects "
+                "pure expert data, which the IL checkpoint fine-tuning starts from was already "
+                "trained on, so here iteration 0 mixes in the policy)",
                 {.min = 0, .max = 1})
+           .Key("dagger_expert", &C::dagger_expert,
+                "DAgger: who labels every visited state and acts with probability beta: goal, the "
+                "shortest path to the goal from where the agent is (VLN-CE's DAgger), or "
+                "waypoints, the oracle that follows the reference path's remaining waypoints "
+                "first (with beta = 1 it reproduces the demonstrations)",
+                {.choices = {"goal", "waypoints"}})
            .Key("dagger_iterations", &C::dagger_iterations,
                 "DAgger: iterations (collect, aggregate, retrain); learner.updates is not used",
                 {.min = 0})
@@ -142,6 +162,8 @@ GrpoParams GrpoParamsOf(const LearnerConfig& c) {
   p.clip_epsilon = c.clip_epsilon;
   p.kl_beta = c.kl_beta;
   p.entropy_coef = c.entropy_coef;
+  p.ratio_temperature = c.ratio_temperature;
+  p.kl_temperature = c.kl_temperature;
   return p;
 }
 

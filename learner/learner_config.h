@@ -38,6 +38,8 @@ struct LearnerConfig {
   double clip_epsilon = 0.2;
   double kl_beta = 0.04;
   double entropy_coef = 0.0;  // GRPO entropy bonus
+  double ratio_temperature = 0.0;  // 0: the group's sampling temperature
+  double kl_temperature = 1.0;
   // Rectification (RectParams)
   double rect_alpha = 1.0;
   double rect_start = 1.0;
@@ -47,7 +49,8 @@ struct LearnerConfig {
   std::string rect_combine = "sum";  // "sum" or "mean"
   // IL / DAgger
   double inflection_weight = 3.2;
-  double dagger_p = 0.75;     // beta = p^iteration
+  double dagger_p = 0.75;     // beta = p^(iteration + 1)
+  std::string dagger_expert = "goal";  // who labels: "goal" (VLN-CE) or "waypoints"
   int dagger_iterations = 4;  // collection + retraining rounds (learner.updates unused)
   int dagger_episodes_per_iteration = 64;
   int dagger_epochs = 2;        // retraining epochs over the aggregate after each iteration

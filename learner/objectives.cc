@@ -79,13 +79,16 @@ GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const 
     stats.mean_ratio += rho;
     if (!through_rho) stats.clipped_steps += 1;
 
-    // KL(p || q) at temperature 1, p = pi_theta, q = pi_ref.
-    double logp[kA], logq[kA];
+    // KL(p || q) at the KL temperature, p = pi_theta, q = pi_ref; the
+    // entropy of pi_theta at temperature 1.
+    const double kl_tau = params.kl_temperature;
+    double logp_kl[kA], logq[kA], logp[kA];
+    LogSoftmax(z, kl_tau, logp_kl);
+    LogSoftmax(&ref_logits[t * kA], kl_tau, logq);
     LogSoftmax(z, 1.0, logp);
-    LogSoftmax(&ref_logits[t * kA], 1.0, logq);
     double kl = 0, entropy = 0;
     for (int j = 0; j < kA; ++j) {
-      kl += std::exp(logp[j]) * (logp[j] - logq[j]);
+      kl += std::exp(logp_kl[j]) * (logp_kl[j] - logq[j]);
       entropy -= std::exp(logp[j]) * logp[j];
     }
     stats.kl += kl;
@@ -99,8 +102,8 @@ GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const 
         const double dz = rho * ((j == a ? 1.0 : 0.0) - std::exp(logp_tau[j])) / temperature;
         d -= advantage * dz;
       }
-      // d KL / d z_j = p_j * (log p_j - log q_j - KL)
-      d += params.kl_beta * std::exp(logp[j]) * (logp[j] - logq[j] - kl);
+      // d KL / d z_j = p_j * (log p_j - log q_j - KL) / tau_kl
+      d += params.kl_beta * std::exp(logp_kl[j]) * (logp_kl[j] - logq[j] - kl) / kl_tau;
       // d (-c H) / d z_j = c * p_j * (log p_j + H)
       if (params.entropy_coef != 0) {
         d += params.entropy_coef * std::exp(logp[j]) * (logp[j] + entropy);
@@ -116,6 +119,21 @@ GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const 
   stats.entropy /= n;
   stats.mean_ratio /= n;
   return stats;
+}
+
+double BehaviourLogProbAt(std::span<const float> recorded, double recorded_temperature,
+                          double temperature, int action) {
+  BUDVLN_CHECK_EQ(recorded.size(), static_cast<size_t>(kA));
+  BUDVLN_CHECK_GT(recorded_temperature, 0.0);
+  BUDVLN_CHECK_GT(temperature, 0.0);
+  BUDVLN_CHECK(action >= 0 && action < kA);
+  float scaled[kA];
+  for (int j = 0; j < kA; ++j) {
+    scaled[j] = static_cast<float>(recorded[j] * (recorded_temperature / temperature));
+  }
+  double out[kA];
+  LogSoftmax(scaled, 1.0, out);
+  return out[action];
 }
 
 std::vector<double> RectificationWeights(std::span<const uint8_t> labels, int prefix_length,

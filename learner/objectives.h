@@ -19,11 +19,14 @@
 //
 // Choices the paper leaves open (docs/design.md, "Objectives"):
 //  * The ratio rho compares the current policy and the behaviour policy at the
-//    same temperature: the temperature the group was sampled at. The actor
-//    records every group member's log-probabilities (the greedy probe's too)
-//    at that temperature, so rho = 1 exactly when the weights did not change.
+//    same temperature, learner.ratio_temperature: by default the temperature
+//    the group was sampled at. The actor records every group member's
+//    log-probabilities (the greedy probe's too) at that temperature, so rho = 1
+//    exactly when the weights did not change; at another temperature the
+//    recorded ones are converted (BehaviourLogProbAt), which is exact.
 //  * The KL term is the exact KL between the two categorical distributions at
-//    temperature 1 (the policies themselves), at every step of the trajectory.
+//    learner.kl_temperature (1 by default: the policies themselves), at every
+//    step of the trajectory.
 //  * A group whose rewards are all equal has zero advantages and carries no
 //    signal; it is reported as degenerate and the caller skips and counts it.
 //
@@ -48,6 +51,10 @@ struct GrpoParams {
   // Weight of the entropy bonus: the loss subtracts entropy_coef * H_t, the
   // entropy of the policy (temperature 1) at each step. 0: none (the paper).
   double entropy_coef = 0.0;
+  // Temperature of both policies in the ratio; 0: the group's sampling
+  // temperature (the caller resolves it and passes it to GrpoTrajectoryLoss).
+  double ratio_temperature = 0.0;
+  double kl_temperature = 1.0;  // of both policies in KL(pi_theta || pi_ref)
 };
 
 // R = 1[success] * (C_succ + lambda * SPL) - C_dist * d_remain. A non-finite
@@ -74,14 +81,22 @@ struct GrpoStepStats {
 
 // One trajectory of a group. `logits`, `ref_logits`: [T x 4]; `actions`: T;
 // `behaviour_logp`: log-probability of the taken action under the behaviour
-// policy at `temperature` (> 0). Loss = -scale * mean_t(min(rho A, clip(rho) A)
-// - beta KL_t + entropy_coef H_t). Writes scale * d loss / d logits into
-// `dlogits` ([T x 4]).
+// policy at `temperature` (> 0), the ratio's temperature. Loss = -scale *
+// mean_t(min(rho A, clip(rho) A) - beta KL_t + entropy_coef H_t), KL_t at
+// params.kl_temperature. Writes scale * d loss / d logits into `dlogits`
+// ([T x 4]).
 GrpoStepStats GrpoTrajectoryLoss(std::span<const float> logits, std::span<const float> ref_logits,
                                  std::span<const uint8_t> actions,
                                  std::span<const float> behaviour_logp, double advantage,
                                  double temperature, const GrpoParams& params, double scale,
                                  std::span<float> dlogits);
+
+// The behaviour policy's log-probability of `action` at `temperature`, from
+// its log-probabilities `recorded` at `recorded_temperature` (both > 0):
+// log softmax(z / T) = log softmax((T_rec / T) log softmax(z / T_rec)), since
+// a log-softmax differs from its logits by a constant.
+double BehaviourLogProbAt(std::span<const float> recorded, double recorded_temperature,
+                          double temperature, int action);
 
 struct RectParams {
   double alpha = 1.0;   // weight of the rectification loss

@@ -444,6 +444,7 @@ void TrainingSession::RunDagger(const std::string& phase) {
     Task how;
     how.protocol = Protocol::kDagger;
     how.dagger_beta = static_cast<float>(std::pow(learner_.dagger_p, it + 1));
+    how.expert = learner_.dagger_expert == "waypoints" ? Expert::kWaypoints : Expert::kGoal;
     how.temperature = 1.f;  // the policy's own actions are sampled
     how.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
     how.blind = TrainBlind();

@@ -226,16 +226,23 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
       case Sequence::Kind::kGrpo: {
         zr.resize(z.size());
         blogp.resize(static_cast<size_t>(len));
+        // The actors recorded the behaviour log-probabilities at the sampling
+        // temperature; a ratio at another temperature converts them.
+        const bool convert = grpo_.ratio_temperature > 0 &&
+                             static_cast<float>(grpo_.ratio_temperature) != tr.temperature;
+        const double ratio_tau = convert ? grpo_.ratio_temperature : double{tr.temperature};
         for (int t = 0; t < len; ++t) {
           if (with_kl) {
             std::copy_n(&ref_logits_[static_cast<size_t>(t * B + b) * kA], kA,
                         &zr[static_cast<size_t>(t) * kA]);
           }
-          blogp[t] = tr.steps[t].logprobs[acts[t]];
+          blogp[t] = convert ? static_cast<float>(BehaviourLogProbAt(
+                                   tr.steps[t].logprobs, tr.temperature, ratio_tau, acts[t]))
+                             : tr.steps[t].logprobs[acts[t]];
         }
         if (!with_kl) zr = z;  // beta = 0: the KL term vanishes
         const GrpoStepStats gs =
-            GrpoTrajectoryLoss(z, zr, acts, blogp, s.advantage, tr.temperature, grpo_, s.scale, g);
+            GrpoTrajectoryLoss(z, zr, acts, blogp, s.advantage, ratio_tau, grpo_, s.scale, g);
         stats->loss_grpo += gs.loss;
         stats->kl += gs.kl * len;
         stats->clip_fraction += gs.clipped_steps;

@@ -211,6 +211,7 @@ void Encode(const Task& r, const RunId& run, std::vector<uint8_t>* out) {
   s.Put<uint64_t>(r.seed);
   s.Put<uint32_t>(r.attempt);
   s.Put<float>(r.dagger_beta);
+  s.Put<uint8_t>(static_cast<uint8_t>(r.expert));
   s.Put<uint64_t>(r.policy_version);
   s.Put<uint64_t>(r.actor_id);
   s.Put<float>(r.temperature);
@@ -232,6 +233,7 @@ std::optional<RejectReason> Decode(std::span<const uint8_t> in, Task* out, RunId
     if (!(r->dagger_beta >= 0 && r->dagger_beta <= 1)) {
       Reject(RejectReason::kNonFinite, "dagger_beta");
     }
+    r->expert = GetEnum<Expert>(s, kNumExperts, "expert");
     r->policy_version = s->Get<uint64_t>("policy_version");
     r->actor_id = s->Get<uint64_t>("actor_id");
     r->temperature = s->Get<float>("temperature");

@@ -36,8 +36,9 @@ inline constexpr uint32_t kWireMagic = 0x4E4C5642;  // "BVLN" read little-endian
 // time and Status the broadcast latency; 4: Status counts rejected samples
 // by reason and the weight versions the actor skipped, Task its evaluation
 // ablation (Task::blind); 5: the run id in every header, Control the run's
-// name and its learner, Status one more reject reason (foreign_run).
-inline constexpr uint16_t kWireVersion = 5;
+// name and its learner, Status one more reject reason (foreign_run); 6: Task
+// the DAgger expert.
+inline constexpr uint16_t kWireVersion = 6;
 inline constexpr size_t kWireHeaderBytes = 24;
 
 // Limits a decoded record must respect (beyond the topic's message size).

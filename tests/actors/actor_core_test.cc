@@ -34,7 +34,10 @@ TEST_F(ActorCoreTest, DaggerWithBetaOneReproducesTheDemo) {
   auto actor = Make(2, &one_);
   auto demo_tasks = Tasks(Protocol::kDemo);
   auto dagger_tasks = Tasks(Protocol::kDagger);
-  for (auto& t : dagger_tasks) t.dagger_beta = 1.f;
+  for (auto& t : dagger_tasks) {
+    t.dagger_beta = 1.f;
+    t.expert = Expert::kWaypoints;  // the demonstrations' oracle
+  }
   const auto demos = actor->Run(demo_tasks);
   const auto dagger = actor->Run(dagger_tasks);
   ASSERT_FALSE(demo_tasks.empty());

@@ -114,6 +114,40 @@ TEST_F(RollbackTest, AnchorIsWhereTheFurthestWaypointWasFirstReached) {
   }
 }
 
+// DAgger labels every visited state with its expert's action (Task::expert):
+// replaying the executed actions, each label is what the goal-mode oracle, or
+// the waypoint oracle, says at that state; the policy (always forward here)
+// acted on some steps against it.
+TEST_F(RollbackTest, DaggerLabelsEveryStateWithItsExpertsAction) {
+  env::EnvConfig c;
+  for (Expert expert : {Expert::kGoal, Expert::kWaypoints}) {
+    EpisodeRunner runner = MakeRunner(c);
+    Task task = testing::MakeTask(1, 1, Protocol::kDagger);
+    task.dagger_beta = 0.5f;
+    task.temperature = 1.f;
+    task.expert = expert;
+    runner.Begin(task, episode_, world_.shared_scene());
+    Shadow shadow(world_, episode_, c);
+    const Rollout r = DriveProbe(&runner, &shadow, [](Shadow&) { return Action::kForward; });
+    ASSERT_EQ(r.kind, RolloutKind::kDagger);
+    const Trajectory& t = r.trajectories.at(0);
+    env::Env replay(world_.scene().navmesh, c);
+    replay.Reset(episode_);
+    env::WaypointOracle waypoints(&replay, episode_.reference_path, 1);
+    int against = 0, experts_differ = 0;
+    for (size_t i = 0; i < t.steps.size(); ++i) {
+      const Action goal = env::OracleAction(&replay), along = waypoints.Next(&replay);
+      const Action want = expert == Expert::kGoal ? goal : along;
+      ASSERT_EQ(t.steps[i].label, static_cast<uint8_t>(want)) << "step " << i;
+      against += t.steps[i].action != want;
+      experts_differ += goal != along;
+      replay.Step(t.steps[i].action);
+    }
+    EXPECT_GT(against, 0);
+    EXPECT_GT(experts_differ, 0);  // so the labels tell the two experts apart
+  }
+}
+
 TEST_F(RollbackTest, NoWaypointReachedRollsBackToTheStart) {
   env::EnvConfig c;
   EpisodeRunner runner = MakeRunner(c);

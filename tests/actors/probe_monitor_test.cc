@@ -83,6 +83,76 @@ TEST(ProbeMonitorTest, OffTrackByHeadingNeedsPatience) {
   EXPECT_EQ(w.Act(Action::kForward), EndReason::kOffTrack);
 }
 
+// actors.triggers.heading_guard_m: facing away while on the path offends
+// only beyond the guard. Turned around at the start, the heading test alone
+// fires (the paper's rule); with a 1.1 m guard it waits until the agent,
+// still facing away, has walked more than 1.1 m from the path.
+TEST(ProbeMonitorTest, TheHeadingGuardSparesAnAgentOnThePath) {
+  TriggerConfig paper;
+  paper.off_track_patience = 0;  // fire on the first offending step
+  Walker v(paper);
+  EXPECT_EQ(v.Repeat(Action::kTurnLeft, 12), EndReason::kOffTrack);
+
+  TriggerConfig c = paper;
+  c.heading_guard_m = 1.1;
+  Walker w(c);
+  EXPECT_FALSE(w.Repeat(Action::kTurnLeft, 12));  // facing +Z, 180 degrees off, on the path
+  w.yaw = static_cast<float>(M_PI);
+  // Walking +Z from the start: 1.0 m from the path after 4 steps, 1.25 after 5.
+  EXPECT_FALSE(w.Repeat(Action::kForward, 4));
+  EXPECT_EQ(w.Act(Action::kForward), EndReason::kOffTrack);
+  EXPECT_NEAR(w.pos[2], 1.25, 1e-5);
+}
+
+// actors.triggers.off_track_in_goal_zone: false leaves the goal zone to the
+// stop triggers. An agent that walks past the goal faces away from it (the
+// next point is the goal): with the paper's rule the heading fires there,
+// with the exception the forced stop does once the agent lingers.
+TEST(ProbeMonitorTest, TheGoalZoneCanBeLeftToTheStopTriggers) {
+  for (bool in_zone : {true, false}) {
+    TriggerConfig c;
+    c.off_track_patience = 2;
+    c.forced_stop_grace_steps = 30;
+    c.waypoint_reached_m = 0.1;  // a point counts only when stood on
+    c.off_track_in_goal_zone = in_zone;
+    Walker w(c);
+    // Past the goal (z = -10 at step 40) to z = -10.75, then turning in place.
+    std::optional<EndReason> r = w.Repeat(Action::kForward, 43);
+    if (!r) r = w.Repeat(Action::kTurnLeft, 100);
+    EXPECT_EQ(r, in_zone ? EndReason::kOffTrack : EndReason::kForcedStop) << in_zone;
+    EXPECT_EQ(w.step, in_zone ? 43 : 58) << in_zone;  // the zone starts at step 29
+    EXPECT_LT(w.Goal(), c.success_distance_m);
+  }
+}
+
+// actors.triggers.progress: nearest counts a point as soon as the agent is
+// nearer to it than to any other reference point, where reached needs 1 m.
+TEST(ProbeMonitorTest, ProgressByTheNearestReferencePoint) {
+  TriggerConfig c;
+  c.progress = "nearest";
+  Walker w(c);
+  EXPECT_FALSE(w.Repeat(Action::kForward, 4));  // z = -1.0: equidistant, the first wins
+  EXPECT_EQ(w.monitor.furthest_waypoint(), 0);
+  EXPECT_FALSE(w.Act(Action::kForward));  // z = -1.25: nearer to (0,0,-2)
+  EXPECT_EQ(w.monitor.furthest_waypoint(), 1);
+  EXPECT_EQ(w.monitor.first_reached_at(1), 5);
+  // 3 m to the side of z = -6 counts too (reached would need 1 m).
+  w.pos = {3.f, 0.f, -6.f};
+  EXPECT_FALSE(w.Act(Action::kTurnLeft));
+  EXPECT_EQ(w.monitor.furthest_waypoint(), 3);
+  EXPECT_EQ(w.monitor.first_reached_at(3), 6);
+  EXPECT_EQ(w.monitor.first_reached_at(2), -1);  // skipped
+  // Going back never lowers it.
+  w.pos = {0.f, 0.f, -2.f};
+  EXPECT_FALSE(w.Act(Action::kTurnRight));
+  EXPECT_EQ(w.monitor.furthest_waypoint(), 3);
+
+  Walker reached;  // the default, for contrast
+  reached.pos = {3.f, 0.f, -6.f};
+  EXPECT_FALSE(reached.Act(Action::kTurnLeft));
+  EXPECT_EQ(reached.monitor.furthest_waypoint(), 0);
+}
+
 TEST(ProbeMonitorTest, StallFiresAfterSixtyStepsWithoutProgress) {
   TriggerConfig c;
   c.max_heading_error_deg = 180;

@@ -136,6 +136,66 @@ TEST(GrpoLossTest, KlTermAloneMatchesNumericDerivative) {
   });
 }
 
+// learner.kl_temperature: the KL between both policies at temperature 2,
+// checked against the definition and by finite differences.
+TEST(GrpoLossTest, KlAtAnotherTemperature) {
+  const int steps = 3;
+  auto z = RandomLogits(steps, 10);
+  auto ref = RandomLogits(steps, 11);
+  std::vector<uint8_t> actions = {3, 0, 1};
+  std::vector<float> blogp(steps, 0.f);
+  GrpoParams p;
+  p.kl_beta = 1.0;
+  p.kl_temperature = 2.0;
+  std::vector<float> g(z.size());
+  const auto s = GrpoTrajectoryLoss(z, ref, actions, blogp, 0.0, 1.0, p, 1.0, g);
+  double kl = 0, kl_at_one = 0;
+  for (int t = 0; t < steps; ++t) {
+    for (double tau : {2.0, 1.0}) {
+      double lp[kA], lq[kA];
+      LogSoftmax(&z[t * kA], tau, lp);
+      LogSoftmax(&ref[t * kA], tau, lq);
+      double k = 0;
+      for (int j = 0; j < kA; ++j) k += std::exp(lp[j]) * (lp[j] - lq[j]);
+      (tau == 2.0 ? kl : kl_at_one) += k / steps;
+    }
+  }
+  EXPECT_NEAR(s.kl, kl, 1e-9);
+  EXPECT_GT(std::abs(kl - kl_at_one), 1e-3);  // the temperature matters here
+  ExpectGradientMatches(z, g, [&](const std::vector<float>& zz) {
+    std::vector<float> tmp(zz.size());
+    return GrpoTrajectoryLoss(zz, ref, actions, blogp, 0.0, 1.0, p, 1.0, tmp).loss;
+  });
+}
+
+// learner.ratio_temperature: log-probabilities recorded at the sampling
+// temperature convert exactly to another one, so the ratio of unchanged
+// weights is still 1 at the new temperature.
+TEST(GrpoLossTest, BehaviourLogProbsConvertToTheRatiosTemperature) {
+  const int steps = 4;
+  auto z = RandomLogits(steps, 12);
+  std::vector<uint8_t> actions = {2, 1, 0, 3};
+  const double sampled_at = 0.4, ratio_at = 1.0;
+  std::vector<float> blogp(steps);
+  for (int t = 0; t < steps; ++t) {
+    double lp[kA], want[kA];
+    LogSoftmax(&z[t * kA], sampled_at, lp);
+    LogSoftmax(&z[t * kA], ratio_at, want);
+    const std::vector<float> recorded(lp, lp + kA);
+    for (int a = 0; a < kA; ++a) {
+      EXPECT_NEAR(BehaviourLogProbAt(recorded, sampled_at, ratio_at, a), want[a], 1e-5);
+      EXPECT_NEAR(BehaviourLogProbAt(recorded, sampled_at, sampled_at, a), lp[a], 1e-6);
+    }
+    blogp[t] = static_cast<float>(BehaviourLogProbAt(recorded, sampled_at, ratio_at, actions[t]));
+    EXPECT_GT(std::abs(blogp[t] - lp[actions[t]]), 1e-4);  // a real conversion
+  }
+  GrpoParams p;
+  p.kl_beta = 0;
+  std::vector<float> g(z.size());
+  const auto s = GrpoTrajectoryLoss(z, z, actions, blogp, 1.0, ratio_at, p, 1.0, g);
+  EXPECT_NEAR(s.mean_ratio, 1.0, 1e-5);
+}
+
 // With advantage 0 and no KL the loss is the entropy bonus alone:
 // -coef * mean_t H_t, the entropy of the policy at temperature 1 (not the
 // sampling temperature), and its gradient matches finite differences.

@@ -140,6 +140,22 @@ TEST(TrainerTest, GradientMatchesFiniteDifferencesOfTheUpdateLoss) {
   EXPECT_EQ(checked, 30);
 }
 
+// learner.ratio_temperature reaches the ratio: the sampling temperature
+// spelled out equals the default (0), another one changes the ratio.
+TEST(TrainerTest, TheRatioTemperatureIsTheKeys) {
+  std::vector<double> ratios;
+  for (double tau : {0.0, 0.4, 1.0}) {
+    Fixture f;
+    f.cfg.ratio_temperature = tau;
+    auto trainer = f.Make();
+    std::vector<Rollout> rollouts = {f.Group(0, {0.9, 0.0, 0.5, 0.7})};
+    std::vector<float> grads;
+    ratios.push_back(trainer->ComputeGradients(rollouts, f.Tokens(), &grads).mean_ratio);
+  }
+  EXPECT_EQ(ratios[0], ratios[1]);
+  EXPECT_GT(std::abs(ratios[2] - ratios[0]), 1e-3);
+}
+
 TEST(TrainerTest, DegenerateGroupsAreSkippedAndCounted) {
   Fixture f;
   auto trainer = f.Make();

@@ -197,6 +197,10 @@ TEST(Codec, TaskAndControlValidation) {
   t.protocol = static_cast<Protocol>(9);
   Encode(t, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &tout), RejectReason::kBadEnum);
+  t.protocol = Protocol::kDagger;
+  t.expert = static_cast<Expert>(kNumExperts);
+  Encode(t, testing::kTestRun, &bytes);
+  EXPECT_EQ(Decode(bytes, &tout), RejectReason::kBadEnum);
 
   Control c = testing::MakeControl(&rng);
   c.command = static_cast<ControlCommand>(kNumControlCommands);

@@ -20,6 +20,7 @@ Task MakeTask(Rng* rng) {
   t.route = static_cast<GroRoute>(rng->UniformInt(kNumGroRoutes));
   t.observations = rng->UniformInt(2) ? ObsKind::kFeatures : ObsKind::kPixels;
   t.blind = static_cast<Blind>(rng->UniformInt(kNumBlinds));
+  t.expert = static_cast<Expert>(rng->UniformInt(kNumExperts));
   return t;
 }
 
@@ -158,7 +159,7 @@ bool Same(const Task& a, const Task& b) {
          a.dagger_beta == b.dagger_beta && a.policy_version == b.policy_version &&
          a.actor_id == b.actor_id && a.temperature == b.temperature &&
          a.group_size == b.group_size && a.route == b.route && a.observations == b.observations &&
-         a.blind == b.blind;
+         a.blind == b.blind && a.expert == b.expert;
 }
 
 bool Same(const Rollout& a, const Rollout& b) {
