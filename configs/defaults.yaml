@@ -367,6 +367,8 @@ pretrain:
   freeze_visual_in_finetune: true
   # Start from this checkpoint (e.g. another run's pretrained.ckpt) instead of pretraining ('' = pretrain)
   checkpoint: ""
+  # Updates between evaluations of data.eval_splits while pretraining, to see where IL stops improving (0: none; the pretrained weights are evaluated anyway)
+  eval_every: 0
 data:
   # Dataset root (<dir>/<split>/<split>.json.gz)
   dir: data/quickstart

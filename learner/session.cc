@@ -112,7 +112,11 @@ const config::Section<PretrainConfig>& PretrainConfigSection() {
                 "Freeze the visual encoder when fine-tuning (actors then ship features)")
            .Key("checkpoint", &C::checkpoint,
                 "Start from this checkpoint (e.g. another run's pretrained.ckpt) instead of "
-                "pretraining ('' = pretrain)");
+                "pretraining ('' = pretrain)")
+           .Key("eval_every", &C::eval_every,
+                "Updates between evaluations of data.eval_splits while pretraining, to see "
+                "where IL stops improving (0: none; the pretrained weights are evaluated anyway)",
+                {.min = 0});
   return *section;
 }
 
@@ -375,7 +379,8 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
                               phase, u, updates, s.loss, s.groups, s.rectifications, s.grad_norm,
                               s.applied ? "" : s.rejected_reason),
                   true);
-    if (finetune && learner_.eval_every > 0 && u % learner_.eval_every == 0 && u < updates) {
+    const int eval_every = finetune ? learner_.eval_every : pretrain_.eval_every;
+    if (eval_every > 0 && u % eval_every == 0 && u < updates) {
       progress.End();
       if (unpublished) publish();
       EvaluateDuring(phase, u, trainer.policy());
@@ -524,6 +529,14 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
     }
   }
   env_steps_ += steps;
+  // Rectification samples' oracle continuations: how much each one teaches.
+  double continuation_steps = 0;
+  int rectifications = 0;
+  for (const Rollout& r : rollouts) {
+    if (r.kind != RolloutKind::kRectification || r.trajectories.empty()) continue;
+    continuation_steps += static_cast<double>(r.trajectories[0].steps.size()) - r.prefix_length;
+    ++rectifications;
+  }
   nlohmann::json j = {
       {"phase", phase},
       {"update", update},
@@ -538,6 +551,7 @@ void TrainingSession::LogUpdate(const std::string& phase, int update, const Upda
         {"demos", s.demos},
         {"dagger", s.dagger}}},
       {"probe_success_rate", probes ? double(probe_success) / probes : 0.0},
+      {"rect_continuation_steps", rectifications ? continuation_steps / rectifications : 0.0},
       {"triggers", triggers},
       {"reward", {{"mean", s.reward_mean}, {"std", s.reward_std}}},
       {"advantage_abs_mean", s.advantage_abs_mean},

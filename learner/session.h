@@ -62,6 +62,7 @@ struct PretrainConfig {
   double finetune_lr = 1e-4;  // learning rate of the fine-tuning phase
   bool freeze_visual_in_finetune = true;
   std::string checkpoint;  // start from these weights instead of pretraining
+  int eval_every = 0;      // updates between evaluations while pretraining (0: none)
 };
 const config::Section<PretrainConfig>& PretrainConfigSection();
 

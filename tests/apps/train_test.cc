@@ -72,6 +72,10 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
     ++finetune_updates;
     groups += j["routes"]["groups"].get<int>();
     rects += j["routes"]["rectifications"].get<int>();
+    // The mean oracle continuation of the update's rectifications.
+    const double continuation = j["rect_continuation_steps"].get<double>();
+    EXPECT_EQ(continuation > 0, j["routes"]["rectifications"].get<int>() > 0) << j.dump();
+    EXPECT_LE(continuation, 500.0);
     // Weights go out every second update, so every rollout of an odd update
     // comes from the weights being trained (lag 0) and every rollout of an
     // even one from weights one update behind (lag 1).
@@ -202,6 +206,7 @@ void TrainTest::ExpectKilledRunEndsLikeTheWholeOne(const std::string& body,
 
   const fs::path whole = runs_.path() / "whole";
   for (const std::string& file : files) {
+    ASSERT_TRUE(fs::exists(whole / file)) << file << ": the run made no such file";
     EXPECT_TRUE(ReadFile(whole / file) == ReadFile(run / file)) << file << " differs";
   }
   EXPECT_EQ(Timeless(Metrics("whole")), Timeless(Metrics("cut")));
@@ -214,14 +219,16 @@ void TrainTest::ExpectKilledRunEndsLikeTheWholeOne(const std::string& body,
 }
 
 TEST_F(TrainTest, KilledAndResumedRunsEndExactlyLikeTheUninterruptedOne) {
-  // eval_every: the evaluations inside the phase are resumed stages too.
+  // eval_every: the evaluations inside the phases (pretraining's too) are
+  // resumed stages too.
   ExpectKilledRunEndsLikeTheWholeOne(
       "transport: {backend: memory}\n"
       "actors: {in_process: 2, envs: 3}\n"
-      "pretrain: {updates: 16, instructions_per_update: 4}\n"
+      "pretrain: {updates: 16, instructions_per_update: 4, eval_every: 7}\n"
       "learner: {updates: 12, instructions_per_update: 4, group_size: 3, checkpoint_every: 2, "
       "eval_every: 5}\n",
-      {"pretrained.ckpt", "finetuned.ckpt", "eval_pretrained_val_unseen.jsonl",
+      {"pretrained.ckpt", "finetuned.ckpt", "eval_pretrain-7_val_unseen.jsonl",
+       "eval_pretrain-14_val_unseen.jsonl", "eval_pretrained_val_unseen.jsonl",
        "eval_finetune-5_val_unseen.jsonl", "eval_finetune-10_val_unseen.jsonl",
        "eval_budvln_val_unseen.jsonl", "predictions_budvln_val_unseen.json"});
 }
