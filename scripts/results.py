@@ -442,6 +442,15 @@ def unimodal(root):
     return "\n".join(out)
 
 
+PREREGISTRATION = "configs/experiments/r2r/preregistration.md"
+
+
+def preregistration():
+    """The r2r experiment's pre-registration, verbatim from its file (issue 25)."""
+    with open(PREREGISTRATION) as f:
+        return ["", f.read().rstrip("\n")]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--unimodal", metavar="ROOT",
@@ -480,6 +489,8 @@ def main():
                "`configs/experiments/`), tables by `scripts/results.py`; commit(s): " +
                ", ".join(sorted(commits) or ["none"]) + ". Mean ± standard deviation over the "
                "seeds listed; NE in metres, the rest in %.\n")
+    out += preregistration()
+    out.append("\n# The quickstart comparison\n")
     for split in SPLITS:
         out.append(f"\n## {split}\n")
         out.append("| method | seeds | " + " | ".join(
