@@ -415,7 +415,7 @@ void RowTable(const DirectInput<T>& in, int oy, int n, const T** table) {
 // inputs and a weight: all 16 registers) had GCC fold every input into
 // each of its 4 multiply-adds as a memory operand (16 loads per 12):
 // slower than the kernel before the row tables (0.67-0.95x, paired by
-// bench/ab/conv_ab.sh; docs/benchmarks.md, session 12).
+// bench/ab/conv_ab.sh; docs/history/benchmarks.md, session 12).
 template <typename T>
 void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
   const DirectInput<T> in = SplitForDirect(s, x);

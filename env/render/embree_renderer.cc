@@ -52,7 +52,7 @@ inline void Sqrt16(const float* in, float* out) {
 // and light all 16 lanes at once (each texture only if a lane needs it).
 // After changing a loop here, check that it still vectorizes
 // (`-fopt-info-vec-missed` on this file): the scalar fallback made shaded
-// frames 13% slower at 64x64 (docs/benchmarks.md, env: rendering).
+// frames 13% slower at 64x64 (docs/history/benchmarks.md, env: rendering).
 struct PacketShader {
   alignas(64) float px[kLanes], py[kLanes], pz[kLanes];
   alignas(64) float nx[kLanes], ny[kLanes], nz[kLanes];  // facing the camera

@@ -2,8 +2,8 @@
 // system call. glibc still makes a futex call for a deadline that has
 // already passed, and the actors poll (deadline = now) several readers per
 // tick: on a paravirtualised VM those calls were most of the actors'
-// transport time (docs/benchmarks.md, end to end). Here a predicate already
-// true, or a passed deadline, returns without touching the futex.
+// transport time (docs/history/benchmarks.md, end to end). Here a predicate
+// already true, or a passed deadline, returns without touching the futex.
 //
 // Thread safety: as wait_until; `lock` must hold the mutex the predicate's
 // state is guarded by.
