@@ -17,9 +17,11 @@
 //               weights version, counters; the last one, on leaving, has
 //               zero slots so the learner stops sending it tasks at once
 //
-// Shutdown order: Stop() (or a kStop control) -> the loop finishes its
-// running tasks and returns from Run(); the caller then closes and destroys
-// the endpoints (transport.h).
+// Shutdown order: a kStop control -> the loop finishes its running tasks,
+// sends their rollouts and returns from Run(); Stop() -> Run() returns after
+// the current tick without finishing or sending anything more (its tasks are
+// re-issued by the learner). The caller then closes and destroys the
+// endpoints (transport.h).
 //
 // Thread safety: Run() on one thread; Stop() from any thread.
 #pragma once
