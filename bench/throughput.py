@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """End-to-end training throughput on a fixed number of cores, next to its
-limits and its peer, in one run (issue 11; figures in docs/benchmarks.md).
+limits and its peer, in one run (figures in docs/benchmarks.md).
 
 What it runs, all pinned to cores 0..C-1 with taskset:
 

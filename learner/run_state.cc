@@ -167,11 +167,11 @@ std::optional<RunState> RunStateStore::Load() const {
   s.wall_seconds = Get<double>(j, "wall_seconds", source);
   s.metrics_lines = Get<size_t>(j, "metrics_lines", source);
   s.learner_seconds = Get<double>(j, "learner_seconds", source);
-  // Absent from run states written before session 4: counted from 0.
+  // Absent from run states written before it was recorded: counted from 0.
   s.cpu_seconds = j.contains("cpu_seconds") ? Get<double>(j, "cpu_seconds", source) : 0.0;
   s.actor_totals =
       ActorTotalsFromJson(Get<nlohmann::json>(j, "actors", source), source + ": actors");
-  // Absent from run states written before session 5: none.
+  // Absent from run states written before it was recorded: none.
   if (j.contains("actors_last")) {
     for (const auto& a : Get<nlohmann::json>(j, "actors_last", source)) {
       const std::string asource = source + ": actors_last";

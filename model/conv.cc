@@ -415,7 +415,7 @@ void RowTable(const DirectInput<T>& in, int oy, int n, const T** table) {
 // inputs and a weight: all 16 registers) had GCC fold every input into
 // each of its 4 multiply-adds as a memory operand (16 loads per 12):
 // slower than the kernel before the row tables (0.67-0.95x, paired by
-// bench/ab/conv_ab.sh; docs/history/benchmarks.md, session 12).
+// bench/ab/conv_ab.sh; docs/history/benchmarks.md).
 template <typename T>
 void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
   const DirectInput<T> in = SplitForDirect(s, x);
@@ -727,7 +727,7 @@ void ChannelDirectImage(const ConvShape& s, const PaddedTaps& pt, const T* wt, c
 // 32x32 positions) had its own kernel along rows, each tap's input a packet
 // of the phase-split image: 4 channels x 3 taps, but GCC took the taps from
 // memory in every multiply-add (16 loads per 12 multiply-adds), 1.5x slower
-// than this one (session 11, BM_ConvLayerBackward/0).
+// than this one (BM_ConvLayerBackward/0).
 constexpr int kGradPacketTile = 2;  // CV <= 2 packets of output channels
 constexpr int kGradTapBlock = 6;    // KB <= 6 taps
 static_assert(kGradTapBlock * kGradPacketTile + kGradPacketTile + 1 <= 16,

@@ -446,7 +446,7 @@ PREREGISTRATION = "configs/experiments/r2r/preregistration.md"
 
 
 def preregistration():
-    """The r2r experiment's pre-registration, verbatim from its file (issue 25)."""
+    """The r2r experiment's pre-registration, verbatim from its file."""
     with open(PREREGISTRATION) as f:
         return ["", f.read().rstrip("\n")]
 

@@ -9,8 +9,8 @@
 //   ./build/release/bench/apps/budvln_bench_apps --benchmark_repetitions=3
 //       --benchmark_report_aggregates_only=true      (one command line)
 //
-// Its early runs hung at times (session 2 and 3): two transport bugs, both
-// fixed (docs/benchmarks.md, "distributed").
+// Its early runs hung at times: two transport bugs, both fixed
+// (docs/history/benchmarks.md, "distributed").
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 

@@ -1,5 +1,5 @@
-# The IL agent at R2R-CE scale, for the benchmark's quality bar (issue 5,
-# docs/benchmark-dataset.md "Does a trained agent need both?"):
+# The IL agent at R2R-CE scale, for the benchmark's quality bar
+# (docs/benchmark-dataset.md "Does a trained agent need both?"):
 # scripts/unimodal pretrains it three times on the `r2r` preset (10,819
 # train episodes in 61 houses), seeing both the instruction and the frames,
 # without the instruction (data.train_blind=instruction) and without vision

@@ -220,8 +220,9 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   // Processes that ended cleanly leave none of the Fast DDS shared-memory
   // files they mapped (unless a live process, another test's, maps it too).
   // Only theirs count: another test's killed processes leave files until
-  // that test cleans up (session 12: this test failed on six files of one
-  // participant while ActorsKilledAtRandomMomentsAndReplaced ran beside it).
+  // that test cleans up (counting every file made this test fail on six
+  // files of one participant while ActorsKilledAtRandomMomentsAndReplaced
+  // ran beside it).
   EXPECT_FALSE(ours.empty()) << "no shared-memory file seen: the check would be vacuous";
   std::set<std::string> remaining;
   for (const std::string& f : transport::testing::ShmGuard::List()) {

@@ -14,7 +14,7 @@
 namespace budvln::env {
 namespace {
 
-// Geodesic distances must match the analytic value within this (issue 3).
+// Geodesic distances must match the analytic value within this.
 constexpr double kTolerance = 0.02;
 
 std::shared_ptr<const NavMesh> Mesh(const Scene& s) { return NavMesh::Build(s, NavMeshConfig{}); }

@@ -74,9 +74,9 @@ void CreditSender::RefreshLoop() {
   while (!stop_) {
     // Send only what a writer can use: credits it has not had, a hello for a
     // writer that just matched, or the keep-alive that keeps this reader live
-    // for the writers (kCreditStale). The thread sleeps between those; until
-    // session 7 it sent every 20 ms whatever changed, 50 wakeups a second in
-    // every process (docs/design.md, "Back-pressure").
+    // for the writers (kCreditStale). The thread sleeps between those; an
+    // earlier version sent every 20 ms whatever changed, 50 wakeups a second
+    // in every process (docs/design.md, "Back-pressure").
     const int now_matched = writer_->Matched();
     if (now_matched != matched || Unsent() || Clock::now() - last_send >= kCreditKeepAlive) {
       Send();

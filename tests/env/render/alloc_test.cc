@@ -1,4 +1,4 @@
-// "No allocation per frame" (issue 4): once a renderer has drawn its first
+// "No allocation per frame": once a renderer has drawn its first
 // frame, further frames allocate nothing through operator new, whatever the
 // pose, for both backends. A binary of its own: it replaces the global
 // operator new / delete to count, which must not affect other tests.
