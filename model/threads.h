@@ -5,7 +5,7 @@
 // that object's oneTBB arena (or inline, when it has one thread). Work is cut
 // into pieces that depend only on the problem size, never on the thread count,
 // and every reduction adds its pieces in index order, so results are bitwise
-// identical for any number of threads (tests/model/concurrent_test.cc).
+// identical for any number of threads (tests/model/policy_concurrent_test.cc).
 //
 // Thread safety: For() may be called from several threads at once and from
 // inside another For() of the same object (nested loops share the arena).

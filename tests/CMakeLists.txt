@@ -1,8 +1,6 @@
-# Per-module test suites: tests/<module>/CMakeLists.txt, picked up when present.
+# Per-module test suites, one folder each (tests/<module>/CMakeLists.txt).
 add_subdirectory(testing)
 add_subdirectory(layering)
-foreach(dir core env model transport actors learner apps integration)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+foreach(dir core env model transport actors learner apps)
+  add_subdirectory(${dir})
 endforeach()
