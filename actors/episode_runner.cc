@@ -130,7 +130,8 @@ Action EpisodeRunner::Advance(const TickInput& in) {
           &rng_));
       break;
     case Phase::kDagger: {
-      label = static_cast<uint8_t>(oracle_ ? oracle_->Next(env_.get()) : env::OracleAction(env_.get()));
+      label =
+          static_cast<uint8_t>(oracle_ ? oracle_->Next(env_.get()) : env::OracleAction(env_.get()));
       ++counters_.oracle_steps;
       // One draw decides who acts, then (for the policy) one draw samples:
       // both always consumed, so the stream does not depend on the outcome.

@@ -11,7 +11,8 @@ const config::Section<TriggerConfig>& TriggerConfigSection() {
   static const auto* section =
       &(new config::Section<TriggerConfig>("actors.triggers"))
            ->Key("off_track_distance_m", &TriggerConfig::off_track_distance_m,
-                 "Off-track: distance to the reference path (m) beyond which a step offends (the paper: 3.0)",
+                 "Off-track: distance to the reference path (m) beyond which a step offends (the "
+                 "paper: 3.0)",
                  {.min = 0.1})
            .Key("max_heading_error_deg", &TriggerConfig::max_heading_error_deg,
                 "Off-track: heading error (degrees) beyond which a step offends (the paper: 120)",
@@ -22,7 +23,8 @@ const config::Section<TriggerConfig>& TriggerConfigSection() {
                 "runs of docs/results.md: a turn-around of 12 steps offends on 4)",
                 {.min = 0})
            .Key("stall_steps", &TriggerConfig::stall_steps,
-                "Progress stall: steps without reaching a new reference waypoint (the paper: 60)", {.min = 1})
+                "Progress stall: steps without reaching a new reference waypoint (the paper: 60)",
+                {.min = 1})
            .Key("success_distance_m", &TriggerConfig::success_distance_m,
                 "Goal radius for premature and forced stop (m)", {.min = 0.1})
            .Key("forced_stop_grace_steps", &TriggerConfig::forced_stop_grace_steps,
@@ -116,8 +118,11 @@ void ProbeMonitor::UpdateProgress(int actions_taken, const Vec3f& position) {
   if (nearest_) {
     // The first nearest point wins a tie, so standing still never advances.
     size_t nearest = 0;
+    double best = HorizontalDistance2(position, path_[0]);
     for (size_t i = 1; i < path_.size(); ++i) {
-      if (HorizontalDistance2(position, path_[i]) < HorizontalDistance2(position, path_[nearest])) {
+      const double d2 = HorizontalDistance2(position, path_[i]);
+      if (d2 < best) {
+        best = d2;
         nearest = i;
       }
     }

@@ -106,9 +106,9 @@ struct Task {
   std::string split;     // dataset split the episode belongs to
   int64_t episode_id = 0;
   Protocol protocol = Protocol::kEval;
-  uint64_t seed = 0;        // every random choice of the rollout derives from it
-  uint32_t attempt = 0;     // re-issues of the same task after a lease expired
-  float dagger_beta = 0.f;  // DAgger: probability of executing the oracle action
+  uint64_t seed = 0;              // every random choice of the rollout derives from it
+  uint32_t attempt = 0;           // re-issues of the same task after a lease expired
+  float dagger_beta = 0.f;        // DAgger: probability of executing the oracle action
   Expert expert = Expert::kGoal;  // DAgger: who labels the visited states
   // The weights version the task must run with: an actor holding older
   // weights waits for this version before starting the task, so a rollout

@@ -50,8 +50,10 @@ const config::Section<LearnerConfig>& LearnerConfigSection() {
                 "K: instructions (tasks) per optimizer step", {.min = 1, .max = 4096})
            .Key("group_size", &C::group_size, "G: trajectories of a GRPO group, probe included",
                 {.min = 2, .max = 64})
-           .Key("temperature", &C::temperature, "Sampling temperature of group members (the paper: 0.4; the public code: 0.5); the actors "
-                "record every member's behaviour log-probabilities, the greedy probe's too, at it",
+           .Key("temperature", &C::temperature,
+                "Sampling temperature of group members (the paper: 0.4; the public code: 0.5); "
+                "the actors record every member's behaviour log-probabilities, the greedy "
+                "probe's too, at it",
                 {.min = 0.01, .max = 10})
            .Key("max_policy_lag", &C::max_policy_lag,
                 "Rollouts older than current - lag versions are dropped (0: synchronous rounds)",

@@ -37,7 +37,7 @@ struct LearnerConfig {
   double distance_cost = 1.0 / 6.0;
   double clip_epsilon = 0.2;
   double kl_beta = 0.04;
-  double entropy_coef = 0.0;  // GRPO entropy bonus
+  double entropy_coef = 0.0;       // GRPO entropy bonus
   double ratio_temperature = 0.0;  // 0: the group's sampling temperature
   double kl_temperature = 1.0;
   // Rectification (RectParams)
@@ -49,9 +49,9 @@ struct LearnerConfig {
   std::string rect_combine = "sum";  // "sum" or "mean"
   // IL / DAgger
   double inflection_weight = 3.2;
-  double dagger_p = 0.75;     // beta = p^(iteration + 1)
+  double dagger_p = 0.75;              // beta = p^(iteration + 1)
   std::string dagger_expert = "goal";  // who labels: "goal" (VLN-CE) or "waypoints"
-  int dagger_iterations = 4;  // collection + retraining rounds (learner.updates unused)
+  int dagger_iterations = 4;           // collection + retraining rounds (learner.updates unused)
   int dagger_episodes_per_iteration = 64;
   int dagger_epochs = 2;        // retraining epochs over the aggregate after each iteration
   int dagger_memory_mb = 2048;  // budget of the aggregated dataset

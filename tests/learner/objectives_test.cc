@@ -117,55 +117,39 @@ TEST(GrpoLossTest, GradientMatchesFiniteDifferencesWithKl) {
   }
 }
 
-TEST(GrpoLossTest, KlTermAloneMatchesNumericDerivative) {
+// Advantage 0 leaves only beta * KL in the loss: checked against the
+// definition and by finite differences at the default KL temperature (1) and
+// at learner.kl_temperature = 2, where the KL differs.
+TEST(GrpoLossTest, KlTermAloneMatchesItsDefinitionAndNumericDerivative) {
   const int steps = 3;
   auto z = RandomLogits(steps, 4);
   auto ref = RandomLogits(steps, 5);
   std::vector<uint8_t> actions = {0, 2, 3};
   std::vector<float> blogp(steps, 0.f);
-  GrpoParams p;
-  p.kl_beta = 1.0;
-  std::vector<float> g(z.size());
-  // Advantage 0 leaves only beta * KL in the loss.
-  const auto s = GrpoTrajectoryLoss(z, ref, actions, blogp, 0.0, 1.0, p, 1.0, g);
-  EXPECT_GT(s.kl, 0.0);
-  EXPECT_NEAR(s.loss, s.kl, 1e-9);  // mean over steps, scale 1
-  ExpectGradientMatches(z, g, [&](const std::vector<float>& zz) {
-    std::vector<float> tmp(zz.size());
-    return GrpoTrajectoryLoss(zz, ref, actions, blogp, 0.0, 1.0, p, 1.0, tmp).loss;
-  });
-}
-
-// learner.kl_temperature: the KL between both policies at temperature 2,
-// checked against the definition and by finite differences.
-TEST(GrpoLossTest, KlAtAnotherTemperature) {
-  const int steps = 3;
-  auto z = RandomLogits(steps, 10);
-  auto ref = RandomLogits(steps, 11);
-  std::vector<uint8_t> actions = {3, 0, 1};
-  std::vector<float> blogp(steps, 0.f);
-  GrpoParams p;
-  p.kl_beta = 1.0;
-  p.kl_temperature = 2.0;
-  std::vector<float> g(z.size());
-  const auto s = GrpoTrajectoryLoss(z, ref, actions, blogp, 0.0, 1.0, p, 1.0, g);
-  double kl = 0, kl_at_one = 0;
-  for (int t = 0; t < steps; ++t) {
-    for (double tau : {2.0, 1.0}) {
+  std::vector<double> kls;
+  for (double tau : {1.0, 2.0}) {
+    GrpoParams p;
+    p.kl_beta = 1.0;
+    p.kl_temperature = tau;
+    std::vector<float> g(z.size());
+    const auto s = GrpoTrajectoryLoss(z, ref, actions, blogp, 0.0, 1.0, p, 1.0, g);
+    double kl = 0;
+    for (int t = 0; t < steps; ++t) {
       double lp[kA], lq[kA];
       LogSoftmax(&z[t * kA], tau, lp);
       LogSoftmax(&ref[t * kA], tau, lq);
-      double k = 0;
-      for (int j = 0; j < kA; ++j) k += std::exp(lp[j]) * (lp[j] - lq[j]);
-      (tau == 2.0 ? kl : kl_at_one) += k / steps;
+      for (int j = 0; j < kA; ++j) kl += std::exp(lp[j]) * (lp[j] - lq[j]) / steps;
     }
+    EXPECT_GT(s.kl, 0.0) << tau;
+    EXPECT_NEAR(s.kl, kl, 1e-9) << tau;
+    EXPECT_NEAR(s.loss, s.kl, 1e-9) << tau;  // mean over steps, scale 1
+    ExpectGradientMatches(z, g, [&](const std::vector<float>& zz) {
+      std::vector<float> tmp(zz.size());
+      return GrpoTrajectoryLoss(zz, ref, actions, blogp, 0.0, 1.0, p, 1.0, tmp).loss;
+    });
+    kls.push_back(s.kl);
   }
-  EXPECT_NEAR(s.kl, kl, 1e-9);
-  EXPECT_GT(std::abs(kl - kl_at_one), 1e-3);  // the temperature matters here
-  ExpectGradientMatches(z, g, [&](const std::vector<float>& zz) {
-    std::vector<float> tmp(zz.size());
-    return GrpoTrajectoryLoss(zz, ref, actions, blogp, 0.0, 1.0, p, 1.0, tmp).loss;
-  });
+  EXPECT_GT(std::abs(kls[1] - kls[0]), 1e-3);  // the temperature matters here
 }
 
 // learner.ratio_temperature: log-probabilities recorded at the sampling
