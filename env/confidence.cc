@@ -6,10 +6,14 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <string>
+#include <string_view>
+#include <utility>
 
 #include "core/error.h"
 #include "core/rng.h"
 #include "env/json_fields.h"
+#include "env/record_json.h"
 
 namespace budvln::env {
 
@@ -96,6 +100,22 @@ Interval Bootstrap(const std::vector<double>& values, const std::vector<int64_t>
   return r;
 }
 
+// Whether a report uses the EpisodeMetrics member its list calls f.name
+// (kReportedMetrics).
+bool Reported(const Field& f) {
+  static const EpisodeMetrics m{};
+  bool reported = false;
+  ForEachField(
+      [&](const Field& g, const auto& member) {
+        if (std::string_view(g.name) != f.name) return;
+        for (const ReportedMetric& r : kReportedMetrics) {
+          reported = reported || static_cast<const void*>(&member) == &(m.*r.member);
+        }
+      },
+      m);
+  return reported;
+}
+
 }  // namespace
 
 Interval ClusterBootstrap(const std::vector<double>& values, const std::vector<int64_t>& paths,
@@ -119,30 +139,59 @@ Summary Summarize(const std::vector<EvaluatedEpisode>& episodes, const Bootstrap
   return s;
 }
 
-Comparison ComparePaired(const std::vector<EvaluatedEpisode>& a,
-                         const std::vector<EvaluatedEpisode>& b, const BootstrapOptions& options) {
-  std::map<int64_t, const EvaluatedEpisode*> in_b;
-  for (const auto& e : b) in_b[e.episode_id] = &e;
-  std::vector<std::pair<const EvaluatedEpisode*, const EvaluatedEpisode*>> pairs;
-  for (const auto& e : a) {
-    const auto it = in_b.find(e.episode_id);
-    if (it == in_b.end()) continue;
-    if (it->second->path_id != e.path_id) {
-      Fail("compare: episode {} is on path {} in one evaluation and {} in the other", e.episode_id,
-           e.path_id, it->second->path_id);
-    }
-    pairs.emplace_back(&e, it->second);
+namespace {
+
+// Dense cluster ids for (stratum, trajectory_id), in order of first use.
+class ClusterIds {
+ public:
+  int64_t Of(const std::string& stratum, int64_t path) {
+    return ids_.try_emplace({stratum, path}, static_cast<int64_t>(ids_.size())).first->second;
   }
-  if (pairs.empty()) Fail("compare: the two evaluations share no episode");
+
+ private:
+  std::map<std::pair<std::string, int64_t>, int64_t> ids_;
+};
+
+// " (pair i, stratum s)" when there are several pairs, else nothing: the
+// words an error adds to say which pair it is about.
+std::string PairName(const std::vector<EvaluationPair>& pairs, size_t i) {
+  if (pairs.size() == 1) return "";
+  return " (pair " + std::to_string(i + 1) + ", stratum '" + pairs[i].stratum + "')";
+}
+
+}  // namespace
+
+Comparison ComparePooled(const std::vector<EvaluationPair>& pairs,
+                         const BootstrapOptions& options) {
+  if (pairs.empty()) Fail("compare: no pair of evaluations");
+  ClusterIds ids;
+  std::vector<std::pair<const EvaluatedEpisode*, const EvaluatedEpisode*>> matched;
+  std::vector<int64_t> paths;  // the cluster of matched[i]
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    std::map<int64_t, const EvaluatedEpisode*> in_b;
+    for (const auto& e : pairs[i].b) in_b[e.episode_id] = &e;
+    const size_t before = matched.size();
+    for (const auto& e : pairs[i].a) {
+      const auto it = in_b.find(e.episode_id);
+      if (it == in_b.end()) continue;
+      if (it->second->path_id != e.path_id) {
+        Fail("compare: episode {} is on path {} in one evaluation and {} in the other{}",
+             e.episode_id, e.path_id, it->second->path_id, PairName(pairs, i));
+      }
+      matched.emplace_back(&e, it->second);
+      paths.push_back(ids.Of(pairs[i].stratum, e.path_id));
+    }
+    if (matched.size() == before) {
+      Fail("compare: the two evaluations share no episode{}", PairName(pairs, i));
+    }
+  }
   Comparison c;
-  std::vector<int64_t> paths;
-  for (const auto& [ea, eb] : pairs) paths.push_back(ea->path_id);
-  c.episodes = static_cast<int64_t>(pairs.size());
+  c.episodes = static_cast<int64_t>(matched.size());
   c.paths = CountPaths(paths);
   for (int m = 0; m < kNumReportedMetrics; ++m) {
     const auto member = kReportedMetrics[m].member;
     std::vector<double> diff;
-    for (const auto& [ea, eb] : pairs) {
+    for (const auto& [ea, eb] : matched) {
       const double va = ea->metrics.*member, vb = eb->metrics.*member;
       // Two unreachable goals (NE infinite in both) differ by nothing.
       diff.push_back(va == vb ? 0.0 : vb - va);
@@ -160,6 +209,23 @@ Comparison ComparePaired(const std::vector<EvaluatedEpisode>& a,
     d.p_value = std::min(1.0, 2 * std::min(below / n, above / n));
   }
   return c;
+}
+
+Comparison ComparePaired(const std::vector<EvaluatedEpisode>& a,
+                         const std::vector<EvaluatedEpisode>& b, const BootstrapOptions& options) {
+  return ComparePooled({{"", a, b}}, options);
+}
+
+std::vector<EvaluatedEpisode> PooledSide(const std::vector<EvaluationPair>& pairs, bool side_b) {
+  ClusterIds ids;
+  std::vector<EvaluatedEpisode> out;
+  for (const EvaluationPair& p : pairs) {
+    for (EvaluatedEpisode e : side_b ? p.b : p.a) {
+      e.path_id = ids.Of(p.stratum, e.path_id);
+      out.push_back(e);
+    }
+  }
+  return out;
 }
 
 std::vector<EvaluatedEpisode> ReadEvaluation(const std::string& path) {
@@ -181,17 +247,19 @@ std::vector<EvaluatedEpisode> ReadEvaluation(const std::string& path) {
                  "again)");
     }
     e.path_id = jf::Int(j, "trajectory_id", w);
-    EpisodeMetrics& m = e.metrics;
-    // An unreachable goal's NE is infinite, which JSON writes as null.
-    const jf::Json& ne = jf::Field(j, "ne", w);
-    m.distance_to_goal =
-        ne.is_null() ? std::numeric_limits<double>::infinity() : jf::Number(j, "ne", w);
-    m.oracle_success = jf::Number(j, "oracle_success", w);
-    m.success = jf::Number(j, "success", w);
-    m.spl = jf::Number(j, "spl", w);
-    m.ndtw = jf::Number(j, "ndtw", w);
-    m.sdtw = jf::Number(j, "sdtw", w);
-    m.path_length = jf::Number(j, "path_length", w);
+    // The metrics under EpisodeMetrics' list names; those no report uses
+    // may be absent (files written before they were), and only NE may be
+    // non-finite (null: an unreachable goal).
+    const std::string where = path + ": line " + std::to_string(line_no);
+    FromJson(j, where, &e.metrics, Members::kAll, [](const Field& f) { return !Reported(f); });
+    ForEachField(
+        [&](const Field& f, const auto& v) {
+          if (Reported(f) && !std::isfinite(static_cast<double>(v)) &&
+              static_cast<const void*>(&v) != &e.metrics.distance_to_goal) {
+            jf::FailAt(w, f.name, "not a finite number");
+          }
+        },
+        e.metrics);
     out.push_back(e);
   }
   if (out.empty()) Fail("{}: no episodes", path);

@@ -19,6 +19,14 @@
 // most 1). Identical evaluations give a difference of exactly 0, the
 // interval [0, 0] and p = 1.
 //
+// A pooled comparison joins several such pairs (one per seed and split, say)
+// into one sample: its statistic is the mean difference over every matched
+// episode of every pair, and its clusters are reference paths identified by
+// (stratum, trajectory_id), the stratum being a label the caller gives each
+// pair (its split). A drawn path brings its episodes of every pair of its
+// stratum: the same path evaluated under three seeds is one cluster of
+// their episodes, and two splits that reuse a trajectory id stay apart.
+//
 // Everything is seeded (BootstrapOptions::seed): the same inputs give the
 // same intervals.
 //
@@ -97,11 +105,29 @@ struct Comparison {
   int64_t episodes = 0, paths = 0;  // those both evaluations hold
   PairedDifference metrics[kNumReportedMetrics];
 };
-// b - a over the episodes both hold (matched by id; the path is a's).
-// Throws Error when they share no episode or an episode's path differs
-// between them.
+// b - a over the episodes both hold (matched by id; the path is a's): the
+// pooled comparison of the one pair {a, b}. Throws Error when they share no
+// episode or an episode's path differs between them.
 Comparison ComparePaired(const std::vector<EvaluatedEpisode>& a,
                          const std::vector<EvaluatedEpisode>& b, const BootstrapOptions& options);
+
+// One pair of evaluations of the same episodes and the stratum of its paths
+// (see the top of this file).
+struct EvaluationPair {
+  std::string stratum;
+  std::vector<EvaluatedEpisode> a, b;
+};
+
+// b - a pooled over `pairs`, episodes matched by id within each pair.
+// Throws Error when there is no pair, a pair shares no episode or an
+// episode's path differs between its two evaluations (naming the pair by
+// its index and stratum).
+Comparison ComparePooled(const std::vector<EvaluationPair>& pairs, const BootstrapOptions& options);
+
+// One side (a, or b when `side_b`) of `pairs` as one sample for Summarize:
+// every episode of every pair, its path_id replaced by the id of its
+// (stratum, trajectory_id) cluster: the clusters ComparePooled resamples.
+std::vector<EvaluatedEpisode> PooledSide(const std::vector<EvaluationPair>& pairs, bool side_b);
 
 // Reads an evaluation's per-episode file (eval_<tag>_<split>.jsonl: one JSON
 // object per line with episode_id, trajectory_id, ne, oracle_success,

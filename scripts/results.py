@@ -1,21 +1,29 @@
 #!/usr/bin/python3
-"""Writes docs/results.md from the runs of scripts/experiments (with
---unimodal ROOT: prints the table of scripts/unimodal's runs instead).
+"""Writes docs/results.md (with --unimodal ROOT: prints the table of
+scripts/unimodal's runs instead). Two experiments, each from its own runs:
 
-Every number comes from the runs' metrics.jsonl: the final evaluations
-(NE, OS, SR, SPL, nDTW on val_seen and val_unseen, mean and standard
-deviation over seeds), the fine-tuning cost (wall time, env steps, learner
-updates, learner and actor busy seconds) and, when python3-matplotlib is
-installed, curves of SR and SPL against fine-tuning wall time and env steps;
-then the paper's claims checked per seed, the hyper-parameters that differ
-from the paper and the qualitative figure (scripts/qualitative.py).
+- the pre-registered r2r experiment, the main one (scripts/r2r_report.py),
+  from what its runs committed under results/r2r/, with intervals and paired
+  differences from `budvln compare`;
+- the quickstart comparison, the small one, from the runs of
+  scripts/experiments under --root: the final evaluations (NE, OS, SR, SPL,
+  nDTW on val_seen and val_unseen, mean and standard deviation over seeds),
+  the fine-tuning cost (wall time, env steps, learner updates, learner and
+  actor busy seconds, process CPU) and, when python3-matplotlib is
+  installed, curves of SR and SPL against fine-tuning wall time and env
+  steps; then the paper's claims checked per seed, the hyper-parameters that
+  differ from the paper and the qualitative figure (scripts/qualitative.py).
 """
 import argparse
+import gzip
 import json
 import math
 import os
 import statistics
 import subprocess
+import sys
+
+import r2r_report
 
 ROWS = [("il", "IL (pretrained)"), ("dagger", "DAgger"), ("rect_only", "Rect only"),
         ("grpo_only", "GRPO only"), ("budvln", "BudVLN")]
@@ -24,19 +32,31 @@ METRICS = [("ne", "NE", False), ("os", "OS", True), ("sr", "SR", True), ("spl", 
            ("ndtw", "nDTW", True)]
 
 
+def open_text(path):
+    """A run's file, from a run directory (plain) or from a results folder
+    (the same file gzipped by scripts/experiments)."""
+    if not os.path.exists(path) and os.path.exists(path + ".gz"):
+        return gzip.open(path + ".gz", "rt")
+    return open(path)
+
+
 def read_lines(path):
-    with open(path) as f:
+    with open_text(path) as f:
         return [json.loads(line) for line in f if line.strip()]
+
+
+def finished(d):
+    """A finished run: scripts/experiments writes its `commit` when it ends
+    (and copies it to the results folder)."""
+    return os.path.exists(os.path.join(d, "commit"))
 
 
 def runs_of(root, method):
     """(seed, run dir) of every finished run of a method."""
     out = []
-    for name in sorted(os.listdir(root)):
+    for name in sorted(os.listdir(root)) if os.path.isdir(root) else []:
         d = os.path.join(root, name)
-        if not (os.path.isdir(d) and name.startswith(method + "-s")):
-            continue
-        if os.path.exists(os.path.join(d, "done")):
+        if os.path.isdir(d) and name.startswith(method + "-s") and finished(d):
             out.append((int(name[len(method) + 2:]), d))
     return out
 
@@ -189,7 +209,7 @@ def claims(table, costs):
     episodes = [j for (m, split, key), v in table.items() if split == "val_unseen" and key == "sr"
                 for j in v.values()]
     p = statistics.mean(episodes) if episodes else 0.0
-    out = ["\n## The paper's claims, checked\n",
+    out = ["\n### The paper's claims, checked\n",
            "Differences on val_unseen, paired by seed (all methods of a seed start from "
            "the same IL checkpoint): mean, then each seed. A claim is reproduced when every "
            "seed shows the claimed sign.\n",
@@ -243,7 +263,7 @@ HYPER = [
 
 def discussion(checked, costs):
     """Where the runs agree and disagree with the paper, from the claims'
-    verdicts and the cost table, and what differs in the setup."""
+    verdicts and the cost table."""
     rows = [line.split(" | ") for line in checked if line.startswith("| ") and
             not line.startswith("| claim") and not line.startswith("|---")]
     agree = [r[0][2:] for r in rows if r[-1].startswith("reproduced")]
@@ -252,35 +272,30 @@ def discussion(checked, costs):
 
     def mean(method, key):
         v = list(costs.get((method, key), {}).values())
-        return statistics.mean(v) if v else float("nan")
+        return statistics.mean(v) if v else None
 
-    out = ["\n## Discussion\n"]
+    out = ["\n### Discussion\n"]
     out.append("Agrees with the paper: " + ("; ".join(agree) if agree else "none of the claims") +
                ".\n")
     out.append("Does not (or not on every seed): " + ("; ".join(differ) if differ else "none") +
                ".\n")
-    out.append(
-        "Cost: a BudVLN fine-tuning run here spends "
-        f"{mean('budvln', 'actors_busy'):.0f} s in the actors and {mean('budvln', 'learner_busy'):.0f}"
-        " s in learner updates (means over seeds): with a small policy the rollouts dominate, and "
-        "BudVLN rolls out a greedy probe plus G - 1 sampled members for every instruction it "
-        f"trains on. DAgger's {mean('dagger', 'updates'):.0f} retraining updates cost "
-        f"{mean('dagger', 'learner_busy'):.0f} s of learner time and its collection "
-        f"{mean('dagger', 'actors_busy'):.0f} s of actor time"
-        + (f"; in process CPU time DAgger costs {mean('dagger', 'cpu'):.0f} s against BudVLN's "
-           f"{mean('budvln', 'cpu'):.0f} s ({mean('dagger', 'cpu') / mean('budvln', 'cpu'):.2f}x)"
-           if costs.get(('budvln', 'cpu')) and costs.get(('dagger', 'cpu')) else "") +
-        ". The paper's 4.2x (114 vs 27 "
-        "GPU-hours) comes from retraining a 7B model on the aggregated data, where the learner "
-        "dominates; with the learner nearly free the ratio reverses, so the cost claim is about "
-        "the paper's model scale, not something this benchmark can confirm.\n")
-    out.append(
-        "What differs from the paper's setup, and may explain the rest: a policy thousands of "
-        "times smaller, trained from scratch by imitation on generated houses; fine-tuning "
-        "budgets fitted to 2 CPU cores (the table below) instead of passes over R2R-CE; single "
-        "64x64 RGB frames. No hyper-parameter was tuned for these runs: "
-        "the values are those written in `configs/experiments/` before any of them ran, so "
-        "nothing was chosen on val_unseen (nor on val_seen).\n")
+    actors, learner = mean("budvln", "actors_busy"), mean("budvln", "learner_busy")
+    if actors is not None and learner is not None and actors + learner > 0:
+        out.append(f"Where BudVLN's fine-tuning time goes: {actors:.0f} s in the actors and "
+                   f"{learner:.0f} s in learner updates (means over seeds), so the "
+                   f"{'rollouts' if actors > learner else 'updates'} take "
+                   f"{100 * max(actors, learner) / (actors + learner):.0f}% of the busy time.\n")
+    cpu_d, cpu_b = mean("dagger", "cpu"), mean("budvln", "cpu")
+    learner_d = mean("dagger", "learner_busy")
+    if cpu_d and cpu_b and learner_d is not None:
+        ratio = cpu_d / cpu_b
+        out.append(f"In process CPU time DAgger costs {cpu_d:.0f} s against BudVLN's {cpu_b:.0f} s "
+                   f"({ratio:.2f}x; the paper: 4.2x, 114 against 27 GPU-hours), its learner "
+                   f"{learner_d:.0f} s against BudVLN's {learner:.0f} s: "
+                   + ("the paper's ordering holds here." if ratio > 1 else
+                      "the ordering is the reverse of the paper's, where retraining a 7B model "
+                      "on the aggregate dominates DAgger's cost." if learner_d > learner else
+                      "the ordering is the reverse of the paper's.") + "\n")
     return out
 
 
@@ -299,13 +314,13 @@ def hyper_parameters(root):
     for method in ("budvln", "dagger"):
         runs = runs_of(root, method)
         if runs:
-            with open(os.path.join(runs[0][1], "config.yaml")) as f:
+            with open_text(os.path.join(runs[0][1], "config.yaml")) as f:
                 configs[method] = yaml.safe_load(f)
     if not configs:
         return []
     size = os.path.getsize(os.path.join(runs_of(root, "il")[0][1], "pretrained.ckpt")) \
         if runs_of(root, "il") else 0
-    out = ["\n## Hyper-parameters that differ from the paper\n",
+    out = ["\n### Hyper-parameters that differ from the paper\n",
            "Ours as the runs used them (their merged `config.yaml`); the model itself differs "
            f"most: a 64x64 RGB CNN + GRU policy of about {size / 4e6:.2f}M parameters (its "
            f"float32 checkpoint is {size / 1e6:.1f} MB) trained in full, instead of a 7B "
@@ -332,7 +347,7 @@ def qualitative(docs):
     with open(path) as f:
         q = json.load(f)
     r = q["runs"]
-    out = ["\n## Qualitative comparison (the paper's Figure 3)\n",
+    out = ["\n### Qualitative comparison (the paper's Figure 3)\n",
            f"val_unseen episode {q['episode_id']}, seed {q['seed']} ({q['chosen']}), drawn by "
            "`scripts/qualitative.py`: reference path in blue, the agent's in red, the goal's "
            "success radius as a circle.\n",
@@ -352,7 +367,7 @@ def ablation(root, table):
     got = {}  # (method, blind, split, key) -> {seed: value}
     for name in sorted(os.listdir(root)) if os.path.isdir(root) else []:
         d = os.path.join(root, name)
-        if not (name.startswith("ablation-") and os.path.exists(os.path.join(d, "done"))):
+        if not (name.startswith("ablation-") and finished(d)):
             continue
         method, seed, blind, split = name[len("ablation-"):].rsplit("-", 3)
         for j in read_lines(os.path.join(d, "metrics.jsonl")):
@@ -362,7 +377,7 @@ def ablation(root, table):
                         j["metrics"][key]
     if not got:
         return []
-    out = ["\n## What the agents rely on\n",
+    out = ["\n### What the agents rely on\n",
            "Each seed's IL and BudVLN checkpoints evaluated as trained, with the instruction "
            "hidden (every word replaced by the unknown token, its length kept) and with vision "
            "hidden (uniform grey frames) by `scripts/ablation` (`budvln eval --set "
@@ -446,23 +461,18 @@ PREREGISTRATION = "configs/experiments/r2r/preregistration.md"
 
 
 def preregistration():
-    """The r2r experiment's pre-registration, verbatim from its file."""
+    """The r2r experiment's pre-registration, verbatim from its file, and
+    the commit that last changed its folder (the frozen binary's)."""
     with open(PREREGISTRATION) as f:
-        return ["", f.read().rstrip("\n")]
+        text = f.read().rstrip("\n")
+    commit = subprocess.run(["git", "log", "-1", "--format=%H", "--",
+                             os.path.dirname(PREREGISTRATION)],
+                            check=True, capture_output=True, text=True).stdout.strip()
+    return ["", text], commit
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--unimodal", metavar="ROOT",
-                    help="print the table of scripts/unimodal's runs under ROOT instead")
-    ap.add_argument("--root", default="runs/experiments")
-    ap.add_argument("--out", default="docs/results.md")
-    ap.add_argument("--note", action="append", default=[],
-                    help="a fact about how the runs were made, listed at the end (repeatable)")
-    a = ap.parse_args()
-    if a.unimodal:
-        print(unimodal(a.unimodal))
-        return
+def quickstart(a):
+    """The quickstart comparison's section from its runs under --root."""
     commits = set()
     table = {}
     costs = {}
@@ -483,16 +493,18 @@ def main():
                 for k, v in c.items():
                     if v is not None:
                         costs.setdefault((method, k), {})[seed] = v
-    out = []
-    out.append("# Results: IL vs DAgger vs Rect only vs GRPO only vs BudVLN\n")
-    out.append("Produced by `scripts/experiments` (runs under `" + a.root + "`, configs in "
-               "`configs/experiments/`), tables by `scripts/results.py`; commit(s): " +
-               ", ".join(sorted(commits) or ["none"]) + ". Mean ± standard deviation over the "
-               "seeds listed; NE in metres, the rest in %.\n")
-    out += preregistration()
-    out.append("\n# The quickstart comparison\n")
+    if not any(seeds.values()):
+        return ["\n## The quickstart comparison\n",
+                f"No quickstart runs are under `{a.root}` yet: scripts/experiments collects them "
+                "there. The tables of the previous measurement (runs at commit fdd75b3) are in "
+                "this file's history (`git show 9f712c4:docs/results.md`).\n"]
+    out = ["\n## The quickstart comparison\n",
+           "The small benchmark of the main job (the `quickstart` preset): runs of "
+           "`scripts/experiments` with `configs/experiments/*.yaml`, read from `" + a.root +
+           "`; commit(s): " + ", ".join(c[:10] for c in sorted(commits) or ["none"]) +
+           ". Mean ± standard deviation over the seeds listed; NE in metres, the rest in %.\n"]
     for split in SPLITS:
-        out.append(f"\n## {split}\n")
+        out.append(f"\n### {split}\n")
         out.append("| method | seeds | " + " | ".join(
             f"{name} {'↑' if up else '↓'}" for _, name, up in METRICS) + " |")
         out.append("|---|---|" + "---|" * len(METRICS))
@@ -502,14 +514,14 @@ def main():
                 v = list(table.get((method, split, key), {}).values())
                 cells.append(mean_sd(v, 1.0, 2) if key == "ne" else mean_sd(v, 100.0))
             out.append(f"| {label} | {len(seeds[method])} | " + " | ".join(cells) + " |")
-    out.append("\n## Training cost (fine-tuning only, as the paper's Table 3)\n")
+    out.append("\n### Training cost (fine-tuning only, as the paper's Table 3)\n")
     out.append("Wall time and env steps from the start of fine-tuning to its last update, the "
                "in-phase evaluations' wall time taken out. Busy seconds (from the first update): "
                "the learner's optimizer updates, and the actors' render, env and inference "
                "sections summed over actors (thread wall time; in-phase evaluations "
                "included, the run does not record them apart). Process CPU: the CPU time of the "
                "run's process (in-process actors included) over the fine-tuning phase, "
-               "evaluations included; '-' for runs made before it was recorded.\n")
+               "evaluations included.\n")
     out.append("| method | wall time (min) | env steps | learner updates | learner busy (s) | "
                "actors busy (s) | process CPU (s) |")
     out.append("|---|---|---|---|---|---|---|")
@@ -530,8 +542,37 @@ def main():
     out += ablation(a.root, table)
     out += hyper_parameters(a.root)
     out += qualitative(os.path.dirname(a.out))
-    if a.note:
-        out += ["\n## How these runs were made\n"] + [f"- {n}" for n in a.note]
+    out += r2r_report.conduct(a.root)
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--unimodal", metavar="ROOT",
+                    help="print the table of scripts/unimodal's runs under ROOT instead")
+    ap.add_argument("--root", default="results/quickstart",
+                    help="the quickstart comparison's runs (a results folder or run directory)")
+    ap.add_argument("--r2r", default="results/r2r", help="the r2r experiment's results folder")
+    ap.add_argument("--budvln", default="build/release/budvln",
+                    help="the binary whose `budvln compare` computes the intervals")
+    ap.add_argument("--out", default="docs/results.md")
+    a = ap.parse_args()
+    if a.unimodal:
+        print(unimodal(a.unimodal))
+        return
+    if not os.access(a.budvln, os.X_OK):
+        sys.exit(f"results: {a.budvln} is not built (scripts/build release budvln)")
+    prereg, prereg_commit = preregistration()
+    out = ["# Results: does BudVLN fine-tuning help?\n",
+           "Two experiments, each compared the way the paper's Tables 1-3 are: the "
+           "pre-registered r2r experiment (the main one: 10,819 training episodes in 61 houses, "
+           "every arm from the same IL checkpoint per seed) and the quickstart comparison (the "
+           "main job's small benchmark). Written by `scripts/results.py` from the committed "
+           "results folders (`results/r2r/`, `results/quickstart/`), so every number here "
+           "regenerates from the repository.\n"]
+    out += prereg
+    out += r2r_report.section(a.r2r, a.budvln, os.path.dirname(a.out), prereg_commit)
+    out += quickstart(a)
     with open(a.out, "w") as f:
         f.write("\n".join(out) + "\n")
     print(f"results: wrote {a.out}")

@@ -152,6 +152,55 @@ TEST(Confidence, ComparisonsNeedSharedEpisodesOnTheSamePaths) {
   EXPECT_THROW(Summarize({}, {}), Error);
 }
 
+// Pooling: a path of one stratum is one cluster across pairs. Three copies
+// of the same pair in one stratum (three seeds that agree on every episode)
+// triple every cluster's sum and count, so the resampled means, and the
+// interval, are exactly those of the single pair; in three strata the same
+// values count as three times the paths and the interval narrows.
+TEST(Confidence, PooledPairsDrawAPathWithItsEpisodesOfEveryPair) {
+  Rng rng(8);
+  const Synthetic s = Make(&rng, 60, 0.1);
+  const BootstrapOptions o;
+  const PairedDifference single = ComparePaired(s.a, s.b, o).metrics[kSr];
+  const std::vector<EvaluationPair> one_stratum(3, {"val_unseen", s.a, s.b});
+  const Comparison pooled = ComparePooled(one_stratum, o);
+  EXPECT_EQ(pooled.episodes, 3 * 180);
+  EXPECT_EQ(pooled.paths, 60);
+  EXPECT_DOUBLE_EQ(pooled.metrics[kSr].difference.mean, single.difference.mean);
+  EXPECT_DOUBLE_EQ(pooled.metrics[kSr].difference.low, single.difference.low);
+  EXPECT_DOUBLE_EQ(pooled.metrics[kSr].difference.high, single.difference.high);
+  EXPECT_EQ(pooled.metrics[kSr].p_value, single.p_value);
+  const Interval side = Summarize(PooledSide(one_stratum, true), o).metrics[kSr];
+  const Interval alone = Summarize(s.b, o).metrics[kSr];
+  EXPECT_DOUBLE_EQ(side.low, alone.low);
+  EXPECT_DOUBLE_EQ(side.high, alone.high);
+
+  const std::vector<EvaluationPair> three_strata = {
+      {"val_unseen", s.a, s.b}, {"test", s.a, s.b}, {"other", s.a, s.b}};
+  const Comparison apart = ComparePooled(three_strata, o);
+  EXPECT_EQ(apart.paths, 180);
+  EXPECT_EQ(Summarize(PooledSide(three_strata, false), o).paths, 180);
+  const Interval d = apart.metrics[kSr].difference;
+  EXPECT_DOUBLE_EQ(d.mean, single.difference.mean);
+  EXPECT_LT(d.high - d.low, 0.75 * (single.difference.high - single.difference.low));
+}
+
+TEST(Confidence, PooledComparisonsNameThePairThatIsWrong) {
+  Rng rng(9);
+  const Synthetic s = Make(&rng, 5, 0.1);
+  std::vector<EvaluatedEpisode> other = s.b;
+  for (auto& e : other) e.episode_id += 10000;
+  try {
+    ComparePooled({{"val_unseen", s.a, s.b}, {"test", s.a, other}}, {});
+    FAIL() << "a pair without shared episodes was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("share no episode (pair 2, stratum 'test')"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(ComparePooled({}, {}), Error);
+}
+
 TEST(Confidence, ReadsEvaluationFilesAndNamesWhatIsWrong) {
   testing::TempDir dir;
   const std::string good = (dir.path() / "good.jsonl").string();
