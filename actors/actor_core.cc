@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <type_traits>
 
 #include "core/error.h"
 #include "core/log.h"
@@ -252,17 +253,15 @@ void ActorCore::SetWeights(const Weights& w) {
 const ActorCounters& ActorCore::counters() const {
   counters_.runners = RunnerCounters{};
   for (const auto* r : runners_) {
-    const RunnerCounters& c = r->counters();
-    auto& a = counters_.runners;
-    a.env_steps += c.env_steps;
-    a.oracle_steps += c.oracle_steps;
-    a.episodes += c.episodes;
-    a.groups += c.groups;
-    a.rectifications += c.rectifications;
-    a.nothing_to_train += c.nothing_to_train;
-    a.anchor_fallbacks += c.anchor_fallbacks;
-    a.helped_members += c.helped_members;
-    for (int k = 0; k < kNumEndReasons; ++k) a.probe_ends[k] += c.probe_ends[k];
+    ForEachField(
+        [](const Field&, auto& total, const auto& c) {
+          if constexpr (std::is_arithmetic_v<std::remove_cvref_t<decltype(c)>>) {
+            total += c;
+          } else {
+            for (size_t k = 0; k < c.size(); ++k) total[k] += c[k];
+          }
+        },
+        counters_.runners, r->counters());
   }
   return counters_;
 }

@@ -63,6 +63,22 @@ struct RunnerCounters {
   uint64_t helped_members = 0;                        // other runners' group members sampled
 };
 
+// Its field list (core/records.h): ActorCore sums its runners' counters
+// over it.
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 &&
+         (RecordOf<R, RunnerCounters> && ...)) constexpr void ForEachField(F&& f, R&... r) {
+  f(Field{"env_steps", true}, r.env_steps...);
+  f(Field{"oracle_steps", true}, r.oracle_steps...);
+  f(Field{"episodes", true}, r.episodes...);
+  f(Field{"groups", true}, r.groups...);
+  f(Field{"rectifications", true}, r.rectifications...);
+  f(Field{"nothing_to_train", true}, r.nothing_to_train...);
+  f(Field{"probe_ends", true, EndReasonAt}, r.probe_ends...);
+  f(Field{"anchor_fallbacks", true}, r.anchor_fallbacks...);
+  f(Field{"helped_members", true}, r.helped_members...);
+}
+
 struct TickInput {
   const uint8_t* pixels = nullptr;  // HWC frame at pose() (height * width * 3)
   const float* features = nullptr;  // [feature_dim] when the task records features

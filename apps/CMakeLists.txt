@@ -18,14 +18,19 @@ add_library(budvln_apps STATIC
   signals.cc
   local_actors.cc
   cmd_version.cc
+  curves.cc
   eval_report.cc
   schema.cc)
 budvln_include_root(apps ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(budvln_apps PUBLIC ${BUDVLN_ROOT_apps} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(budvln_apps PUBLIC
-  budvln::core budvln::env budvln::model budvln::transport budvln::actors budvln::learner
-  CLI11::CLI11)
-target_link_libraries(budvln_apps PRIVATE TBB::tbb)
+  budvln::core budvln::env budvln::gen budvln::model budvln::transport budvln::actors
+  budvln::learner CLI11::CLI11)
+target_link_libraries(budvln_apps PRIVATE TBB::tbb nlohmann_json::nlohmann_json budvln_dep_opencv)
+# curves.cc runs this tree's scripts/plot_run.py.
+target_compile_definitions(budvln_apps PRIVATE BUDVLN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# PIC: the Python module (python/) links it into a shared library.
+set_target_properties(budvln_apps PROPERTIES POSITION_INDEPENDENT_CODE ON)
 budvln_apply_flags(budvln_apps)
 
 add_executable(budvln main.cc)

@@ -11,9 +11,9 @@
 #include "apps/cli.h"
 #include "env/dataset.h"
 #include "env/env_config.h"
-#include "env/gen/baselines.h"
-#include "env/gen/dataset_stats.h"
 #include "env/scene_cache.h"
+#include "gen/baselines.h"
+#include "gen/dataset_stats.h"
 
 namespace budvln::apps {
 namespace {

@@ -1,6 +1,6 @@
 // `budvln generate --preset NAME --seed S --out DIR`: a procedural dataset
 // (houses, R2R-style episodes, instructions) in the VLN-CE format; see
-// env/gen/generate.h for what is written where.
+// gen/generate.h for what is written where.
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -8,8 +8,8 @@
 #include "apps/cli.h"
 #include "core/rng.h"
 #include "env/env_config.h"
-#include "env/gen/gen_config.h"
-#include "env/gen/generate.h"
+#include "gen/gen_config.h"
+#include "gen/generate.h"
 
 namespace budvln::apps {
 namespace {

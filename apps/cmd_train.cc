@@ -25,15 +25,15 @@
 
 #include "actors/actor_config.h"
 #include "apps/cli.h"
+#include "apps/curves.h"
 #include "apps/eval_report.h"
 #include "apps/local_actors.h"
 #include "apps/signals.h"
 #include "core/host.h"
 #include "core/log.h"
 #include "core/run_dir.h"
-#include "env/gen/gen_config.h"
-#include "env/gen/generate.h"
-#include "learner/curves.h"
+#include "gen/gen_config.h"
+#include "gen/generate.h"
 #include "learner/session.h"
 
 namespace budvln::apps {
@@ -170,17 +170,8 @@ void RunJobs(Job job, const TrainArgs& a, const config::Config& cfg,
     PrintFineTuningGain(evaluations, learner::LearnerConfigSection().Read(cfg).method);
   }
   if (job != Job::kEval) {
-    learner::WriteCurvesPng(run.File("metrics.jsonl"), "wall_seconds",
-                            {{"loss.total", "loss"},
-                             {"loss.grpo", "GRPO loss"},
-                             {"loss.rect", "rectification loss"},
-                             {"loss.il", "IL loss"},
-                             {"routes.groups", "groups per update"},
-                             {"routes.rectifications", "rectifications per update"},
-                             {"kl", "KL to reference"},
-                             {"grad_norm", "gradient norm"},
-                             {"reward.mean", "group reward"}},
-                            run.File("curves.png"));
+    const std::string why = WriteCurvesPng(run.path());
+    if (!why.empty()) spdlog::warn("curves.png not written: {}", why);
     std::printf("\nrun directory: %s (metrics.jsonl, curves.png, eval_*.jsonl)\n",
                 run.path().string().c_str());
   }

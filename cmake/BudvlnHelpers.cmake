@@ -64,9 +64,10 @@ endfunction()
 
 # The module graph of docs/design.md, checked by tests/layering: for every module,
 # the modules whose headers it may see (itself and the layers below it).
-set(BUDVLN_MODULES core env model transport actors learner)
+set(BUDVLN_MODULES core env gen model transport actors learner)
 set(BUDVLN_SEES_core core)
 set(BUDVLN_SEES_env core env)
+set(BUDVLN_SEES_gen core env gen)
 set(BUDVLN_SEES_model core model)
 set(BUDVLN_SEES_transport core transport)
 set(BUDVLN_SEES_actors core env model transport actors)

@@ -73,8 +73,6 @@ model:
   # Seed of the parameter initialisation
   init_seed: 1
   optim:
-    # AdamW peak learning rate
-    lr: 0.0003
     # AdamW beta1
     beta1: 0.9
     # AdamW beta2
@@ -89,8 +87,6 @@ model:
     lr_schedule: cosine
     # Linear warmup steps
     warmup_steps: 100
-    # Steps of the cosine schedule
-    total_steps: 10000
     # Cosine floor as a fraction of lr
     min_lr_ratio: 0.1
 env:

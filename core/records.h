@@ -18,8 +18,10 @@
 #pragma once
 
 #include <array>
+#include <concepts>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace budvln {
@@ -267,9 +269,13 @@ struct Control {
   std::string learner;
 };
 
-// How many reasons a reader has to drop a received sample (the reasons are
-// transport::RejectReason, transport/reject.h).
+// How many reasons a reader has to drop a received sample, and their names
+// in order (the reasons are transport::RejectReason, transport/reject.h;
+// their names are here because Status counts samples by reason).
 inline constexpr int kNumRejectReasons = 10;
+inline constexpr const char* kRejectReasonNames[kNumRejectReasons] = {
+    "bad_header", "wrong_version", "truncated",          "oversized",  "shape_mismatch",
+    "non_finite", "bad_enum",      "bad_policy_version", "incomplete", "foreign_run"};
 
 // Heartbeat of an actor.
 struct Status {
@@ -300,5 +306,184 @@ struct Status {
   // when the learner publishes twice), or it missed them.
   uint64_t weights_skipped = 0;
 };
+
+// ---- Field lists --------------------------------------------------------------
+//
+// ForEachField(f, r...) calls f(field, r.member...) once per member of a
+// record, for one record or several of the same type side by side (const or
+// not), in wire order (transport/codec.cc writes the members in this order).
+// Everything generic over a record's members derives from these lists: the
+// wire codec, the run state's and metrics lines' JSON (learner/run_state.cc),
+// the learner's sums of actor counters (learner/learner_loop.cc), the metric
+// means (env/metrics.cc), the per-episode evaluation files and the tests'
+// equality. tests/core/records_test.cc counts each struct's members and fails
+// when a list misses one, so a new member is added to its list or a test says
+// which.
+//
+// Episode has no list: its files are VLN-CE's nested JSON, which
+// env/dataset.cc maps by hand.
+
+// A member as its list names it. `name` is the member's key in JSON (a '.'
+// nests it: "seconds.render" is {"seconds": {"render": ...}}). `counter`
+// (Status): a count since the actor started, which only grows; the learner
+// sums counters over actors, and only they are written to JSON. An array
+// indexed by an enum names its elements (`element`), and JSON writes it as
+// {name: value}.
+struct Field {
+  const char* name;
+  bool counter = false;
+  const char* (*element)(int) = nullptr;
+};
+
+// R is T or const T.
+template <typename R, typename T>
+concept RecordOf = std::same_as<std::remove_const_t<R>, T>;
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, Pose> && ...)) constexpr void ForEachField(F&& f,
+                                                                                     R&... r) {
+  f(Field{"position"}, r.position...);
+  f(Field{"yaw"}, r.yaw...);
+}
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, Task> && ...)) constexpr void ForEachField(F&& f,
+                                                                                     R&... r) {
+  f(Field{"task_id"}, r.task_id...);
+  f(Field{"split"}, r.split...);
+  f(Field{"episode_id"}, r.episode_id...);
+  f(Field{"protocol"}, r.protocol...);
+  f(Field{"seed"}, r.seed...);
+  f(Field{"attempt"}, r.attempt...);
+  f(Field{"dagger_beta"}, r.dagger_beta...);
+  f(Field{"expert"}, r.expert...);
+  f(Field{"policy_version"}, r.policy_version...);
+  f(Field{"actor_id"}, r.actor_id...);
+  f(Field{"temperature"}, r.temperature...);
+  f(Field{"group_size"}, r.group_size...);
+  f(Field{"route"}, r.route...);
+  f(Field{"observations"}, r.observations...);
+  f(Field{"blind"}, r.blind...);
+}
+
+// The names are the keys of the per-episode evaluation files
+// (eval_<tag>_<split>.jsonl).
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 &&
+         (RecordOf<R, EpisodeMetrics> && ...)) constexpr void ForEachField(F&& f, R&... r) {
+  f(Field{"ne"}, r.distance_to_goal...);
+  f(Field{"success"}, r.success...);
+  f(Field{"oracle_success"}, r.oracle_success...);
+  f(Field{"oracle_ne"}, r.oracle_navigation_error...);
+  f(Field{"path_length"}, r.path_length...);
+  f(Field{"spl"}, r.spl...);
+  f(Field{"ndtw"}, r.ndtw...);
+  f(Field{"sdtw"}, r.sdtw...);
+  f(Field{"steps"}, r.steps_taken...);
+}
+
+// The wire stores a trajectory's steps by column, in this order.
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, Step> && ...)) constexpr void ForEachField(F&& f,
+                                                                                     R&... r) {
+  f(Field{"action"}, r.action...);
+  f(Field{"label"}, r.label...);
+  f(Field{"collision"}, r.collision...);
+  f(Field{"logprobs"}, r.logprobs...);
+  f(Field{"pose"}, r.pose...);
+}
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 &&
+         (RecordOf<R, Observations> && ...)) constexpr void ForEachField(F&& f, R&... r) {
+  f(Field{"kind"}, r.kind...);
+  f(Field{"height"}, r.height...);
+  f(Field{"width"}, r.width...);
+  f(Field{"dim"}, r.dim...);
+  f(Field{"pixels"}, r.pixels...);
+  f(Field{"features"}, r.features...);
+}
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 &&
+         (RecordOf<R, Trajectory> && ...)) constexpr void ForEachField(F&& f, R&... r) {
+  f(Field{"steps"}, r.steps...);
+  f(Field{"metrics"}, r.metrics...);
+  f(Field{"end_reason"}, r.end_reason...);
+  f(Field{"temperature"}, r.temperature...);
+  f(Field{"positions"}, r.positions...);
+  f(Field{"observations"}, r.observations...);
+}
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, Rollout> && ...)) constexpr void ForEachField(F&& f,
+                                                                                        R&... r) {
+  f(Field{"task_id"}, r.task_id...);
+  f(Field{"actor_id"}, r.actor_id...);
+  f(Field{"policy_version"}, r.policy_version...);
+  f(Field{"split"}, r.split...);
+  f(Field{"episode_id"}, r.episode_id...);
+  f(Field{"kind"}, r.kind...);
+  f(Field{"prefix_length"}, r.prefix_length...);
+  f(Field{"probe_end"}, r.probe_end...);
+  f(Field{"trajectories"}, r.trajectories...);
+}
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, Weights> && ...)) constexpr void ForEachField(F&& f,
+                                                                                        R&... r) {
+  f(Field{"version"}, r.version...);
+  f(Field{"architecture_hash"}, r.architecture_hash...);
+  f(Field{"published_at"}, r.published_at...);
+  f(Field{"parameters"}, r.parameters...);
+}
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, Control> && ...)) constexpr void ForEachField(F&& f,
+                                                                                        R&... r) {
+  f(Field{"sequence"}, r.sequence...);
+  f(Field{"command"}, r.command...);
+  f(Field{"weights_version"}, r.weights_version...);
+  f(Field{"argument"}, r.argument...);
+  f(Field{"run_name"}, r.run_name...);
+  f(Field{"learner"}, r.learner...);
+}
+
+inline constexpr const char* EndReasonAt(int i) { return EndReasonName(static_cast<EndReason>(i)); }
+inline constexpr const char* RejectReasonAt(int i) { return kRejectReasonNames[i]; }
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, Status> && ...)) constexpr void ForEachField(F&& f,
+                                                                                       R&... r) {
+  f(Field{"actor_id"}, r.actor_id...);
+  f(Field{"host"}, r.host...);
+  f(Field{"pid"}, r.pid...);
+  f(Field{"slots"}, r.slots...);
+  f(Field{"weights_version"}, r.weights_version...);
+  f(Field{"env_steps", true}, r.env_steps...);
+  f(Field{"episodes", true}, r.episodes...);
+  f(Field{"rollouts", true}, r.rollouts...);
+  f(Field{"rejected_samples", true, RejectReasonAt}, r.rejected_samples...);
+  f(Field{"seconds.wall", true}, r.wall_seconds...);
+  f(Field{"oracle_steps", true}, r.oracle_steps...);
+  f(Field{"groups", true}, r.groups...);
+  f(Field{"rectifications", true}, r.rectifications...);
+  f(Field{"probe_ends", true, EndReasonAt}, r.probe_ends...);
+  f(Field{"seconds.render", true}, r.seconds_render...);
+  f(Field{"seconds.env", true}, r.seconds_env...);
+  f(Field{"seconds.inference", true}, r.seconds_inference...);
+  f(Field{"seconds.transport", true}, r.seconds_transport...);
+  f(Field{"weights_latency_seconds"}, r.weights_latency_seconds...);
+  f(Field{"weights_skipped", true}, r.weights_skipped...);
+}
+
+// How many members a record's list visits.
+template <typename T>
+int ListedFields() {
+  int n = 0;
+  T record{};
+  ForEachField([&n](const Field&, const auto&) { ++n; }, record);
+  return n;
+}
 
 }  // namespace budvln

@@ -1,6 +1,7 @@
 # env: the world (scenes, navmesh, motion, oracle, metrics, dataset I/O,
-# sensors, the house generator). Sources are picked up from env/ and its
-# subfolders (render/, gen/), so parallel work on them needs no edits here.
+# sensors). Sources are picked up from env/ and its subfolder render/, so
+# parallel work on them needs no edits here. The house generator is its own
+# module above env (gen/).
 file(GLOB_RECURSE _env_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 budvln_library(env
   SRCS ${_env_srcs}

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+
+#include "core/error.h"
 
 namespace budvln::env {
 namespace {
@@ -84,24 +87,22 @@ MeanMetrics MetricsTable::Mean() const {
   MeanMetrics mean;
   mean.episodes = static_cast<int64_t>(rows_.size());
   if (rows_.empty()) return mean;
+  // Sums in the order of EpisodeMetrics' list, then each divided into the
+  // member of the same place in MeanMetrics' (after `episodes`).
+  std::vector<double> sums(static_cast<size_t>(ListedFields<EpisodeMetrics>()), 0.0);
   for (const Row& row : rows_) {
-    const EpisodeMetrics& m = row.metrics;
-    mean.distance_to_goal += m.distance_to_goal;
-    mean.success += m.success;
-    mean.oracle_success += m.oracle_success;
-    mean.oracle_navigation_error += m.oracle_navigation_error;
-    mean.path_length += m.path_length;
-    mean.spl += m.spl;
-    mean.ndtw += m.ndtw;
-    mean.sdtw += m.sdtw;
-    mean.steps_taken += m.steps_taken;
+    size_t k = 0;
+    ForEachField([&](const Field&, const auto& v) { sums[k++] += static_cast<double>(v); },
+                 row.metrics);
   }
   const double n = static_cast<double>(rows_.size());
-  for (double* v :
-       {&mean.distance_to_goal, &mean.success, &mean.oracle_success, &mean.oracle_navigation_error,
-        &mean.path_length, &mean.spl, &mean.ndtw, &mean.sdtw, &mean.steps_taken}) {
-    *v /= n;
-  }
+  size_t k = 0;
+  ForEachField(
+      [&](const Field&, auto& v) {
+        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, double>) v = sums[k++] / n;
+      },
+      mean);
+  BUDVLN_CHECK(k == sums.size());
   return mean;
 }
 

@@ -59,6 +59,24 @@ struct MeanMetrics {
   double path_length = 0, spl = 0, ndtw = 0, sdtw = 0, steps_taken = 0;
 };
 
+// Its field list (core/records.h): the names are the keys of the means in
+// metrics lines and run states; after `episodes`, member k is the mean of
+// member k of EpisodeMetrics' list (MetricsTable::Mean relies on it).
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 &&
+         (RecordOf<R, MeanMetrics> && ...)) constexpr void ForEachField(F&& f, R&... r) {
+  f(Field{"episodes"}, r.episodes...);
+  f(Field{"ne"}, r.distance_to_goal...);
+  f(Field{"sr"}, r.success...);
+  f(Field{"os"}, r.oracle_success...);
+  f(Field{"oracle_ne"}, r.oracle_navigation_error...);
+  f(Field{"path_length"}, r.path_length...);
+  f(Field{"spl"}, r.spl...);
+  f(Field{"ndtw"}, r.ndtw...);
+  f(Field{"sdtw"}, r.sdtw...);
+  f(Field{"steps"}, r.steps_taken...);
+}
+
 class MetricsTable {
  public:
   struct Row {

@@ -125,6 +125,11 @@ bool NavQuery::Path(const NavPoint& a, const NavPoint& b, std::vector<Vec3f>* po
   return true;
 }
 
+const std::vector<Vec3f>& NavQuery::Path(const NavPoint& a, const NavPoint& b) {
+  Path(a, b, &path_);
+  return path_;
+}
+
 NavPoint NavQuery::RandomPoint(Rng* rng, int32_t island) {
   const NavMesh::Impl& m = mesh_->impl();
   NavPoint out;

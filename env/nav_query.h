@@ -50,6 +50,10 @@ class NavQuery {
   // The string-pulled path from a to b, both ends included. Returns false
   // (and clears *points) when the distance is infinite.
   bool Path(const NavPoint& a, const NavPoint& b, std::vector<Vec3f>* points);
+  // The same path in this query's own buffer (valid until its next call):
+  // for callers on the query's thread that read it at once (the oracle),
+  // so they keep no scratch of their own.
+  const std::vector<Vec3f>& Path(const NavPoint& a, const NavPoint& b);
 
   // A uniformly distributed point (by area) on `island`, or on the whole
   // mesh for kNoIsland. Deterministic given the Rng state. Invalid only when
@@ -69,6 +73,7 @@ class NavQuery {
   struct Impl;
   std::shared_ptr<const NavMesh> mesh_;
   std::unique_ptr<Impl> impl_;
+  std::vector<Vec3f> path_;  // Path(a, b)'s
 };
 
 }  // namespace budvln::env

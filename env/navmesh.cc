@@ -12,6 +12,9 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/run_dir.h"
+#include "env/detour_tile.h"
+#include "env/habitat_navmesh.h"
 #include "env/navmesh_impl.h"
 
 namespace budvln::env {
@@ -74,6 +77,10 @@ std::shared_ptr<const NavMesh> NavMesh::FromTileData(std::vector<uint8_t> data, 
   impl->config = config;
   impl->mesh = dtAllocNavMesh();
   if (impl->mesh == nullptr) Fail("navmesh of {}: out of memory", what);
+  // Detour trusts the tile's counts and indices: check them first.
+  if (const std::string why = ValidateDetourTile(data.data(), data.size()); !why.empty()) {
+    Fail("navmesh of {}: {}", what, why);
+  }
   auto* owned = static_cast<unsigned char*>(dtAlloc(data.size(), DT_ALLOC_PERM));
   if (owned == nullptr) Fail("navmesh of {}: out of memory", what);
   std::memcpy(owned, data.data(), data.size());
@@ -194,6 +201,16 @@ std::shared_ptr<const NavMesh> NavMesh::LoadOrBuild(const Scene& scene, const Na
     spdlog::warn("{}: navmesh cache not written ({})", cache_path, e.what());
   }
   return built;
+}
+
+std::shared_ptr<const NavMesh> NavMesh::LoadHabitat(const std::string& path,
+                                                    const NavMeshConfig& config) {
+  HabitatNavMesh file = ReadHabitatNavMesh(path);
+  return FromTileData(std::move(file.tile), /*key=*/0, file.settings.value_or(config), path);
+}
+
+void NavMesh::SaveHabitat(const std::string& path) const {
+  WriteFileAtomic(path, HabitatNavMeshBytes(impl_->tile_copy, impl_->config));
 }
 
 uint64_t NavMesh::key() const { return impl_->key; }

@@ -53,11 +53,27 @@ class NavMesh {
   static std::shared_ptr<const NavMesh> LoadOrBuild(const Scene& scene, const NavMeshConfig& config,
                                                     const std::string& cache_path);
 
+  // The mesh cached in `path` when it holds a valid mesh of `key` (its tile
+  // checked before Detour reads it), else null: a missing, stale or corrupt
+  // cache throws nothing. LoadOrBuild's first step; public for tools and
+  // the fuzz target.
+  static std::shared_ptr<const NavMesh> TryLoad(const std::string& path, uint64_t key,
+                                                const NavMeshConfig& config);
+
   // The cache key of (scene geometry, config): what LoadOrBuild compares.
   static uint64_t CacheKey(const Scene& scene, const NavMeshConfig& config);
 
   // Writes the mesh with its key. Throws Error naming the path on failure.
   void Save(const std::string& path) const;
+
+  // A habitat-sim .navmesh file (env/habitat_navmesh.h), its islands found
+  // again, with the build settings the file records (version 2) or else
+  // `config`. Throws Error naming the file and what is wrong.
+  static std::shared_ptr<const NavMesh> LoadHabitat(const std::string& path,
+                                                    const NavMeshConfig& config);
+  // Writes the mesh as habitat-sim's .navmesh (version 2), atomically.
+  // Throws Error naming the path on failure.
+  void SaveHabitat(const std::string& path) const;
 
   ~NavMesh();
   NavMesh(const NavMesh&) = delete;
@@ -87,8 +103,6 @@ class NavMesh {
   static std::shared_ptr<const NavMesh> FromTileData(std::vector<uint8_t> data, uint64_t key,
                                                      const NavMeshConfig& config,
                                                      const std::string& what);
-  static std::shared_ptr<const NavMesh> TryLoad(const std::string& path, uint64_t key,
-                                                const NavMeshConfig& config);
 
   std::unique_ptr<Impl> impl_;
 };

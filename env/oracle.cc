@@ -11,8 +11,8 @@ double TurnRad(const Env& env) { return env.config().turn_deg * kPi / 180.0; }
 
 Action SteerAction(NavQuery* query, const AgentPose& pose, const NavPoint& target,
                    double turn_rad) {
-  thread_local std::vector<Vec3f> path;
-  if (!query->Path(pose.point, target, &path)) return Action::kStop;
+  const std::vector<Vec3f>& path = query->Path(pose.point, target);
+  if (path.empty()) return Action::kStop;
   const Vec3f& at = pose.point.position;
   const Vec3f* next = nullptr;
   for (size_t i = 1; i < path.size(); ++i) {

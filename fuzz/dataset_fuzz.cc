@@ -24,11 +24,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         budvln::env::ReadDatasetFiles(episodes, "", "train");
         break;
       case 1: {
-        // A fixed, valid episodes file with the fuzzed ground truth.
-        budvln::env::WriteGzipFile(good,
-                                   R"({"episodes": [], "instruction_vocab": {"word_list": []}})");
+        // The fuzzed ground truth with a fixed, valid episodes file: the
+        // episodes of the gt seed (scripts/fuzz exports the path), so that
+        // its keys name episodes and the gt parser is reached; without it,
+        // an empty one (only the key checks are reached).
+        static const std::string episodes_of_gt = [] {
+          const char* given = std::getenv("BUDVLN_FUZZ_GT_EPISODES");
+          if (given != nullptr) return std::string(given);
+          budvln::env::WriteGzipFile(good,
+                                     R"({"episodes": [], "instruction_vocab": {"word_list": []}})");
+          return good;
+        }();
         budvln::env::WriteGzipFile(gt, text);
-        budvln::env::ReadDatasetFiles(good, gt, "train");
+        budvln::env::ReadDatasetFiles(episodes_of_gt, gt, "train");
         break;
       }
       default:

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <deque>
+#include <type_traits>
+#include <utility>
 
 #include "core/error.h"
 #include "core/host.h"
@@ -106,31 +108,29 @@ Clock::duration LearnerLoop::PollStatus(Clock::time_point now) {
   return unpolled;
 }
 
+namespace {
+
+// total += now - before where a counter grew (elementwise for arrays).
+template <typename T>
+void AddIncrease(const T& now, const T& before, T* total) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    if (now > before) *total += now - before;
+  } else if constexpr (requires { std::tuple_size<T>::value; }) {
+    for (size_t i = 0; i < now.size(); ++i) AddIncrease(now[i], before[i], &(*total)[i]);
+  }
+}
+
+}  // namespace
+
 void LearnerLoop::Accumulate(const Status& s) {
   Status& prev = last_status_[s.actor_id];
   // Heartbeats of one actor carry non-decreasing counters; an older sample
   // arriving late adds nothing.
-  auto add = [](auto now, auto before, auto* total) {
-    if (now > before) *total += now - before;
-  };
-  add(s.env_steps, prev.env_steps, &totals_.env_steps);
-  add(s.oracle_steps, prev.oracle_steps, &totals_.oracle_steps);
-  add(s.episodes, prev.episodes, &totals_.episodes);
-  add(s.rollouts, prev.rollouts, &totals_.rollouts);
-  add(s.groups, prev.groups, &totals_.groups);
-  add(s.rectifications, prev.rectifications, &totals_.rectifications);
-  for (int i = 0; i < kNumEndReasons; ++i) {
-    add(s.probe_ends[i], prev.probe_ends[i], &totals_.probe_ends[i]);
-  }
-  add(s.seconds_render, prev.seconds_render, &totals_.seconds_render);
-  add(s.seconds_env, prev.seconds_env, &totals_.seconds_env);
-  add(s.seconds_inference, prev.seconds_inference, &totals_.seconds_inference);
-  add(s.seconds_transport, prev.seconds_transport, &totals_.seconds_transport);
-  add(s.wall_seconds, prev.wall_seconds, &totals_.wall_seconds);
-  for (int i = 0; i < kNumRejectReasons; ++i) {
-    add(s.rejected_samples[i], prev.rejected_samples[i], &totals_.rejected_samples[i]);
-  }
-  add(s.weights_skipped, prev.weights_skipped, &totals_.weights_skipped);
+  ForEachField(
+      [](const Field& f, const auto& now, const auto& before, auto& total) {
+        if (f.counter) AddIncrease(now, before, &total);
+      },
+      s, std::as_const(prev), totals_);
   if (s.wall_seconds >= prev.wall_seconds) prev = s;
 }
 

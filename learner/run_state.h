@@ -68,19 +68,50 @@ struct RunState {
   bool Finished(const std::string& stage) const;
 };
 
-// Means as JSON (keys episodes, ne, os, sr, spl, ndtw, sdtw, path_length,
-// oracle_ne, steps), as metrics.jsonl and state.json write them.
+// The field lists (core/records.h) state.json is written and read from
+// (env/record_json.h).
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 &&
+         (RecordOf<R, PhaseProgress> && ...)) constexpr void ForEachField(F&& f, R&... r) {
+  f(Field{"name"}, r.phase...);
+  f(Field{"updates_done"}, r.updates_done...);
+  f(Field{"position"}, r.position...);
+  f(Field{"iterations_done"}, r.iterations_done...);
+  f(Field{"has_aggregate"}, r.has_aggregate...);
+}
+
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, RunState> && ...)) constexpr void ForEachField(F&& f,
+                                                                                         R&... r) {
+  f(Field{"sequence"}, r.sequence...);
+  f(Field{"finished"}, r.finished...);
+  f(Field{"evaluations"}, r.evaluations...);
+  f(Field{"phase"}, r.phase...);
+  f(Field{"version"}, r.version...);
+  f(Field{"env_steps"}, r.env_steps...);
+  f(Field{"next_task_id"}, r.next_task_id...);
+  f(Field{"wall_seconds"}, r.wall_seconds...);
+  f(Field{"metrics_lines"}, r.metrics_lines...);
+  f(Field{"learner_seconds"}, r.learner_seconds...);
+  f(Field{"cpu_seconds"}, r.cpu_seconds...);
+  f(Field{"actors"}, r.actor_totals...);
+  f(Field{"actors_last"}, r.actor_last...);
+}
+
+// Means as JSON, as metrics.jsonl and state.json write them (the keys of
+// MeanMetrics' field list, env/metrics.h: episodes, ne, sr, os, ...).
 nlohmann::json MeanMetricsJson(const env::MeanMetrics& m);
 // Throws Error naming `source` and the key when one is missing or not a number.
 env::MeanMetrics MeanMetricsFromJson(const nlohmann::json& j, const std::string& source);
 
-// The summed actor counters (LearnerLoop::totals()) as JSON: env_steps,
-// oracle_steps, episodes, rollouts, groups, rectifications, probe_ends (by
-// EndReasonName) and seconds {render, env, inference, transport, wall}.
+// The summed actor counters (LearnerLoop::totals()) as JSON: Status's
+// counters under their list names (core/records.h): env_steps, episodes,
+// rollouts, probe_ends and rejected_samples by name, seconds {render, env,
+// inference, transport, wall}, ...
 nlohmann::json ActorTotalsJson(const Status& totals);
-// Rejected-sample counts as {reason name: count}, every reason
-// (transport::RejectReasonName).
+// Rejected-sample counts as {reason name: count}, every reason.
 nlohmann::json RejectedJson(const std::array<uint64_t, kNumRejectReasons>& counts);
+// Throws Error naming `source` and the key when a counter is missing.
 Status ActorTotalsFromJson(const nlohmann::json& j, const std::string& source);
 
 class RunStateStore {

@@ -99,4 +99,13 @@ class TaskScheduler {
   std::map<uint64_t, Lease> leased_;
 };
 
+// TaskScheduler::Position's field list (core/records.h), for the run state.
+template <typename F, typename... R>
+requires(sizeof...(R) > 0 && (RecordOf<R, TaskScheduler::Position> &&
+                              ...)) constexpr void ForEachField(F&& f, R&... r) {
+  f(Field{"epoch"}, r.epoch...);
+  f(Field{"index"}, r.index...);
+  f(Field{"next_task_id"}, r.next_task_id...);
+}
+
 }  // namespace budvln::learner

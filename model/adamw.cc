@@ -13,9 +13,9 @@ constexpr int64_t kChunk = 1 << 14;
 constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
-AdamWOptions AdamWOptionsFrom(const ModelConfig& c) {
+AdamWOptions AdamWOptionsFrom(const ModelConfig& c, double lr, int total_steps) {
   AdamWOptions o;
-  o.lr = c.lr;
+  o.lr = lr;
   o.beta1 = c.beta1;
   o.beta2 = c.beta2;
   o.eps = c.adam_eps;
@@ -31,7 +31,7 @@ AdamWOptions AdamWOptionsFrom(const ModelConfig& c) {
     Fail("model.optim.lr_schedule: unknown schedule '{}'", c.lr_schedule);
   }
   o.warmup_steps = c.warmup_steps;
-  o.total_steps = c.total_steps;
+  o.total_steps = total_steps;
   o.min_lr_ratio = c.min_lr_ratio;
   return o;
 }

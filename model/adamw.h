@@ -35,8 +35,10 @@ struct AdamWOptions {
   int total_steps = 1;  // cosine: lr reaches min_lr_ratio * lr here
   double min_lr_ratio = 0.0;
 };
-// From the "model.optim.*" keys; throws Error on an unknown schedule name.
-AdamWOptions AdamWOptionsFrom(const ModelConfig& config);
+// From the "model.optim.*" keys, with the peak learning rate and the
+// schedule's length in steps (which the training phase decides); throws
+// Error on an unknown schedule name.
+AdamWOptions AdamWOptionsFrom(const ModelConfig& config, double lr, int total_steps);
 
 // Learning rate at 0-based step `step`: constant; warmup (linear from lr/W at
 // step 0 to lr at step W-1, then constant); cosine (the same warmup, then

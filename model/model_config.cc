@@ -32,7 +32,6 @@ const config::Section<ModelConfig>& ModelConfigSection() {
            .Key("frozen_groups", &C::frozen_groups,
                 "Parameter groups not trained (visual, instruction, state, head, lora)")
            .Key("init_seed", &C::init_seed, "Seed of the parameter initialisation", {0, 1e18})
-           .Key("optim.lr", &C::lr, "AdamW peak learning rate", {0.0, 10.0})
            .Key("optim.beta1", &C::beta1, "AdamW beta1", {0.0, 0.999999})
            .Key("optim.beta2", &C::beta2, "AdamW beta2", {0.0, 0.999999999})
            .Key("optim.eps", &C::adam_eps, "AdamW epsilon", {1e-20, 1.0})
@@ -43,7 +42,6 @@ const config::Section<ModelConfig>& ModelConfigSection() {
            .Key("optim.lr_schedule", &C::lr_schedule, "Learning-rate schedule",
                 {std::nullopt, std::nullopt, {"constant", "warmup", "cosine"}})
            .Key("optim.warmup_steps", &C::warmup_steps, "Linear warmup steps", {0, 1e9})
-           .Key("optim.total_steps", &C::total_steps, "Steps of the cosine schedule", {1, 1e12})
            .Key("optim.min_lr_ratio", &C::min_lr_ratio, "Cosine floor as a fraction of lr",
                 {0.0, 1.0});
   return *section;

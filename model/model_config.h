@@ -37,8 +37,9 @@ struct ModelConfig {
   // head, lora.
   std::vector<std::string> frozen_groups = {};
   uint64_t init_seed = 1;
-  // AdamW and the learning-rate schedule.
-  double lr = 3e-4;
+  // AdamW and the shape of the learning-rate schedule. The peak rate and the
+  // schedule's length are the training phase's (pretrain.lr,
+  // pretrain.finetune_lr, its number of updates), given to AdamWOptionsFrom.
   double beta1 = 0.9;
   double beta2 = 0.999;
   double adam_eps = 1e-8;
@@ -46,7 +47,6 @@ struct ModelConfig {
   double grad_clip_norm = 1.0;  // 0: no clipping
   std::string lr_schedule = "cosine";
   int warmup_steps = 100;
-  int total_steps = 10000;
   double min_lr_ratio = 0.1;  // cosine floor, as a fraction of lr
 };
 

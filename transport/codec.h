@@ -3,10 +3,14 @@
 //
 //   header  u32 magic "BVLN" | u16 schema version | u8 topic | u8 reserved (0)
 //           | u64 run id hi | u64 run id lo   (the run the message belongs to)
-//   body    the record's fields in declaration order; strings and arrays as a
-//           u32 count and the raw elements; a trajectory's steps as columns
-//           (actions, labels, collisions, log-probabilities, poses) and its
-//           observations as one block, so pixels cross in one memcpy.
+//   body    the record's members in the order of its field list
+//           (core/records.h, ForEachField): numbers raw (a bool as one byte,
+//           0 or 1), enums as one byte, fixed arrays element by element,
+//           strings and vectors of plain values as a u32 count and the raw
+//           elements (so pixels cross in one memcpy), nested records member
+//           by member, vectors of records as a u32 count and each record,
+//           except a trajectory's steps, which go by column (all actions,
+//           then all labels, and so on).
 //
 // Decode validates before it fills the record: header (a zero run id is
 // malformed: core/run_id.h), schema version, every
@@ -32,12 +36,8 @@
 namespace budvln::transport {
 
 inline constexpr uint32_t kWireMagic = 0x4E4C5642;  // "BVLN" read little-endian
-// 2: Status carries the actor's counters; 3: weights carry their publish
-// time and Status the broadcast latency; 4: Status counts rejected samples
-// by reason and the weight versions the actor skipped, Task its evaluation
-// ablation (Task::blind); 5: the run id in every header, Control the run's
-// name and its learner, Status one more reject reason (foreign_run); 6: Task
-// the DAgger expert.
+// The layout's version: it changes whenever a record's field list does, and
+// a message of another version is rejected (kWrongVersion).
 inline constexpr uint16_t kWireVersion = 6;
 inline constexpr size_t kWireHeaderBytes = 24;
 

@@ -22,9 +22,9 @@
 #include "actors/actor_core.h"
 #include "core/log.h"
 #include "env/dataset.h"
-#include "env/gen/generate.h"
 #include "env/render/render_config.h"
 #include "env/scene_cache.h"
+#include "gen/generate.h"
 #include "model/model_config.h"
 
 namespace budvln::actors {

@@ -150,7 +150,7 @@ void TrainBench(benchmark::State& state, bool frozen) {
   std::vector<float> logits(size_t(T) * B * kNumActions);
   const auto dl = RandomFloats(logits.size(), 7, -0.01f, 0.01f);
   std::vector<float> grads(policy.params().size());
-  AdamW opt(AdamWOptionsFrom(config), policy.params());
+  AdamW opt(AdamWOptionsFrom(config, 3e-4, 10000), policy.params());
   policy.Forward(th, batch, &cache, logits.data());  // warm-up, untimed
   policy.Backward(th, batch, cache, dl.data(), grads);
   const double cpu0 = ProcessCpuSeconds();

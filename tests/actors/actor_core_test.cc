@@ -5,9 +5,17 @@
 #include <cmath>
 
 #include "actor_core_fixture.h"
+#include "members.h"
 
 namespace budvln::actors {
 namespace {
+
+// ActorCore sums runner counters over RunnerCounters' field list: it must
+// name every member (tests/testing/members.h).
+TEST(RunnerCounters, EveryMemberIsInItsFieldList) {
+  EXPECT_EQ(static_cast<size_t>(ListedFields<RunnerCounters>()),
+            budvln::testing::MemberCount<RunnerCounters>());
+}
 
 TEST_F(ActorCoreTest, DemoFollowsTheGroundTruth) {
   auto actor = Make(2, &one_);

@@ -1,6 +1,6 @@
 budvln_test(apps
-  SRCS cli_test.cc
-  DEPS budvln::core)
+  SRCS cli_test.cc curves_test.cc
+  DEPS budvln::core budvln_apps budvln_dep_opencv)
 add_dependencies(budvln_test_apps budvln)
 
 # Whole training runs (tens of seconds each): *_slow, so not under ASan.

@@ -8,9 +8,13 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -22,6 +26,7 @@
 #include "core/rng.h"
 #include "core/run_dir.h"
 #include "run_fixture.h"
+#include "sample_records.h"
 #include "shm_guard.h"
 #include "testing.h"
 
@@ -151,6 +156,37 @@ class DistributedTest : public RunTest {
     return "no actor id";
   }
 
+  // Waits until metrics.jsonl has `target` lines (`lines()` counts them) or
+  // the learner has ended, calling `sample` on the way. An actor that Fast
+  // DDS ended meanwhile (it ends a process whose shared-memory mutex a killed
+  // actor held: docs/distributed.md, "Faults"; its log, logs[i], says so) is
+  // started again, as a supervisor would, and counted in *restarts; actors
+  // that ended because the run did are left alone. Fails after 3 minutes
+  // without reaching the target.
+  void WaitForProgress(const Process& learner, std::vector<Process>* actors,
+                       std::vector<std::string>* logs, const std::string& common,
+                       const std::function<int()>& lines, int target, int* restarts,
+                       const std::function<void()>& sample = {}) {
+    const auto give_up = Clock::now() + std::chrono::minutes(3);
+    for (int polls = 0; learner.Alive() && lines() < target; ++polls) {
+      ASSERT_LT(Clock::now(), give_up) << "no progress for 3 minutes: " << lines() << " lines";
+      if (sample) sample();
+      if (polls % 50 == 0) {  // every half second: `ps` per process is not free
+        for (size_t i = 0; i < actors->size(); ++i) {
+          const bool ended_by_dds =
+              !(*actors)[i].Alive() &&
+              ReadFile(runs_.path() / ((*logs)[i] + ".err")).find("Interprocess mutex timeout") !=
+                  std::string::npos;
+          if (!ended_by_dds) continue;
+          ++*restarts;
+          (*logs)[i] = "actor-restarted" + std::to_string(*restarts);
+          (*actors)[i] = Start("actor" + common, (*logs)[i]);
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
   // Every evaluation episode once, and one accepted rollout per task.
   void ExpectEachTaskCountedOnce(const std::string& name) {
     const auto lines = ReadFile(runs_.path() / name / "eval_budvln_val_unseen.jsonl");
@@ -221,7 +257,7 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   // files they mapped (unless a live process, another test's, maps it too).
   // Only theirs count: another test's killed processes leave files until
   // that test cleans up (counting every file made this test fail on six
-  // files of one participant while ActorsKilledAtRandomMomentsAndReplaced
+  // files of one participant while ActorsKilledAsTheRunProgressesAndReplaced
   // ran beside it).
   EXPECT_FALSE(ours.empty()) << "no shared-memory file seen: the check would be vacuous";
   std::set<std::string> remaining;
@@ -233,14 +269,14 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   }
 }
 
-TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
+TEST_F(DistributedTest, ActorsKilledAsTheRunProgressesAndReplaced) {
   Reference();
   const std::string common = Args("faults", Dds());
   std::string learner_log = "learner";
   Process learner = Start("learner" + common, learner_log);
   std::vector<Process> actors;
-  actors.push_back(Start("actor" + common, "actor0"));
-  actors.push_back(Start("actor" + common, "actor1"));
+  std::vector<std::string> logs = {"actor0", "actor1"};
+  for (const std::string& log : logs) actors.push_back(Start("actor" + common, log));
   // Fast DDS can end the learner when an actor killed on this host held one
   // of its shared-memory mutexes (docs/distributed.md, "Faults"). Then the
   // learner is resumed, as a user would, and the run must still end exactly
@@ -259,17 +295,31 @@ TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
     learner_log = "learner-resumed" + std::to_string(++resumes);
     learner = Start("learner" + common + " --resume", learner_log);
   };
+  // Each kill waits for the run to progress, 1 or 2 more lines of
+  // metrics.jsonl (an update or an evaluation) since the last kill, so the
+  // run's 20 lines leave room for more kills than required however fast or
+  // slow the host is.
+  auto lines = [&] {
+    std::ifstream in(run / "metrics.jsonl");
+    int n = 0;
+    for (std::string line; std::getline(in, line);) ++n;
+    return n;
+  };
   Rng rng = Rng::Stream(11, "actor kills", 0);
-  int kills = 0;
+  int kills = 0, at = 0, restarts = 0;
   while (kills < 10) {
     if (ended_by_fast_dds() && resumes < 3) resume();
     if (!learner.Alive()) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 + rng.UniformInt(2500)));
+    const int target = at + 1 + static_cast<int>(rng.UniformInt(2));
+    ASSERT_NO_FATAL_FAILURE(
+        WaitForProgress(learner, &actors, &logs, common, lines, target, &restarts));
     if (!learner.Alive()) continue;
-    Process& victim = actors[rng.UniformInt(actors.size())];
-    victim.Reap();
+    at = lines();
+    const size_t v = rng.UniformInt(actors.size());
+    actors[v].Reap();
     ++kills;
-    victim = Start("actor" + common, "actor" + std::to_string(actors.size() + kills));
+    logs[v] = "actor" + std::to_string(actors.size() + kills);
+    actors[v] = Start("actor" + common, logs[v]);
   }
   for (;;) {
     ASSERT_TRUE(learner.Wait(std::chrono::seconds(600))) << Tail(learner_log);
@@ -278,9 +328,120 @@ TEST_F(DistributedTest, ActorsKilledAtRandomMomentsAndReplaced) {
   }
   for (const Process& a : actors) EXPECT_TRUE(a.Wait(std::chrono::seconds(30)));
   EXPECT_GE(kills, 5) << "the run ended before enough actors were killed";
+  std::printf("%d actors killed, %d that Fast DDS ended restarted, %d learner resumes\n", kills,
+              restarts, resumes);
   ASSERT_TRUE(fs::exists(run / "finetuned.ckpt")) << Tail(learner_log);
   ExpectSameAsReference("faults");
   ExpectEachTaskCountedOnce("faults");
+}
+
+// Chaos: a distributed run (learner + 4 actor processes) under a seeded
+// schedule of faults gated on the run's progress (lines of metrics.jsonl),
+// not on time, so the schedule is the same on a fast or a loaded host: after
+// every 1 or 2 new lines one actor is SIGKILLed and a new one started (10
+// times), and at the 6th and 13th line the learner is SIGKILLed and started
+// again with --resume (the actors keep running and rejoin it). The run must
+// end exactly as the uninterrupted threaded one, every task counted once,
+// with no process and no temporary file of the run left, and the learner's
+// resident memory bounded.
+TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) {
+  Reference();
+  const std::string common = Args("chaos", Dds());
+  const fs::path run = runs_.path() / "chaos";
+  std::string learner_log = "learner";
+  Process learner = Start("learner" + common, learner_log);
+  std::vector<Process> actors;
+  std::vector<std::string> logs;
+  for (int i = 0; i < 4; ++i) {
+    logs.push_back("actor" + std::to_string(i));
+    actors.push_back(Start("actor" + common, logs.back()));
+  }
+  std::vector<pid_t> started = {learner.pid};
+  for (const Process& a : actors) started.push_back(a.pid);
+  auto lines = [&] {
+    std::ifstream in(run / "metrics.jsonl");
+    int n = 0;
+    for (std::string line; std::getline(in, line);) ++n;
+    return n;
+  };
+  auto rss_kb = [](pid_t pid) {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+    }
+    return 0L;
+  };
+  Rng rng = Rng::Stream(23, "chaos", 0);
+  const std::vector<int> learner_kill_lines = {6, 13};
+  int actor_kills = 0, learner_kills = 0, resumes = 0, at = 0, restarts = 0;
+  std::vector<long> rss;  // the learner's, sampled while it runs
+  const auto deadline = Clock::now() + std::chrono::minutes(15);
+  while (Clock::now() < deadline) {
+    if (!learner.Alive()) {
+      if (fs::exists(run / "finetuned.ckpt")) break;  // the run ended
+      // Fast DDS may end a learner whose shared-memory mutex a killed actor
+      // held (docs/distributed.md, "Faults"): resumed, as a user would.
+      ASSERT_NE(ReadFile(runs_.path() / (learner_log + ".err")).find("Interprocess mutex timeout"),
+                std::string::npos)
+          << Tail(learner_log);
+      ASSERT_LT(++resumes, 4) << "Fast DDS ended the learner again and again";
+      learner_log = "learner-resumed-dds" + std::to_string(resumes);
+      learner = Start("learner" + common + " --resume", learner_log);
+      started.push_back(learner.pid);
+      continue;
+    }
+    const int target = at + 1 + static_cast<int>(rng.UniformInt(2));
+    ASSERT_NO_FATAL_FAILURE(WaitForProgress(learner, &actors, &logs, common, lines, target,
+                                            &restarts,
+                                            [&] { rss.push_back(rss_kb(learner.pid)); }));
+    if (!learner.Alive()) continue;
+    at = lines();
+    if (learner_kills < 2 && at >= learner_kill_lines[learner_kills]) {
+      learner.Reap();  // SIGKILL
+      ++learner_kills;
+      learner_log = "learner-resumed" + std::to_string(learner_kills);
+      learner = Start("learner" + common + " --resume", learner_log);
+      started.push_back(learner.pid);
+      at = 0;  // the resumed run cuts metrics.jsonl back to its last commit
+      continue;
+    }
+    if (actor_kills < 10) {
+      const size_t v = rng.UniformInt(actors.size());
+      actors[v].Reap();
+      ++actor_kills;
+      logs[v] = "actor-new" + std::to_string(actor_kills);
+      actors[v] = Start("actor" + common, logs[v]);
+      started.push_back(actors[v].pid);
+    }
+  }
+  ASSERT_TRUE(learner.Wait(std::chrono::seconds(60))) << Tail(learner_log);
+  for (const Process& a : actors) EXPECT_TRUE(a.Wait(std::chrono::seconds(30)));
+  std::printf(
+      "%d actors and %d learners killed, %d actors that Fast DDS ended restarted, %d "
+      "learners it ended resumed\n",
+      actor_kills, learner_kills, restarts, resumes);
+  EXPECT_EQ(actor_kills, 10) << "the run ended before the schedule's 10 actor kills";
+  EXPECT_EQ(learner_kills, 2) << "the run ended before the schedule's 2 learner kills";
+  ASSERT_TRUE(fs::exists(run / "finetuned.ckpt")) << Tail(learner_log);
+  ExpectSameAsReference("chaos");
+  ExpectEachTaskCountedOnce("chaos");
+  // Nothing of the run is left: no process it started, no temporary file.
+  for (pid_t pid : started) {
+    const bool running = ::kill(pid, 0) == 0 &&
+                         RunShell("ps -o stat= -p " + std::to_string(pid)).out.rfind("Z", 0) != 0;
+    EXPECT_FALSE(running) << "process " << pid << " is still running";
+  }
+  for (const auto& e : fs::recursive_directory_iterator(run)) {
+    EXPECT_NE(e.path().extension(), ".tmp") << "left behind: " << e.path();
+  }
+  // The learner's memory does not grow with the faults: the largest resident
+  // size of the run's second half is within 25% of the first half's.
+  ASSERT_GT(rss.size(), 10u);
+  const auto half = rss.begin() + static_cast<long>(rss.size() / 2);
+  const long first = *std::max_element(rss.begin(), half),
+             second = *std::max_element(half, rss.end());
+  EXPECT_LE(second, first + first / 4)
+      << "learner RSS " << first << " kB, then " << second << " kB";
 }
 
 // Regression: while the killed learner's reader was still matched, every
@@ -446,10 +607,30 @@ TEST_F(DistributedTest, ABadPeerOnTheDomainIsCountedAndChangesNothing) {
   }
   EXPECT_GT(future + unknown, 0u) << "the peer's samples were not counted";
   EXPECT_EQ(other, 0u) << "well-formed rollouts rejected for another reason than their version";
+  // Each writer's rollouts all claim one policy version (the peer's
+  // MakeRollout draw, recomputed here): one above every version the learner
+  // ever published can only land in bad_policy_version, never in the inbox.
+  uint64_t published = 0;
+  for (const auto& j : Metrics("peer")) {
+    if (j.contains("version")) published = std::max(published, j["version"].get<uint64_t>());
+  }
+  int future_writers = 0;
+  for (int w = 0; w < 2; ++w) {
+    Rng rng = Rng::Stream(1000000000, "peer", w);
+    const Rollout sample = transport::testing::MakeRollout(&rng, ObsKind::kFeatures, 1, 4, 0, 16);
+    future_writers += sample.policy_version > published ? 1 : 0;
+  }
+  ASSERT_GT(published, 0u);
+  if (future_writers > 0) {
+    EXPECT_GT(future, 0u) << future_writers << " writer(s) claimed a version above " << published;
+  }
+  EXPECT_LE(future, 150u * 2) << "more rejects than the peer sent";
 }
 
 TEST_F(DistributedTest, DiscoveryThroughAFastDdsDiscoveryServer) {
-  if (RunShell("command -v fastdds").code != 0) GTEST_SKIP() << "fastdds (fastdds-tools) missing";
+  // scripts/install-deps installs fastdds-tools: missing, it is a broken setup.
+  ASSERT_EQ(RunShell("command -v fastdds").code, 0)
+      << "fastdds (fastdds-tools) is missing: run scripts/install-deps";
   const int port = 20000 + ::getpid() % 20000;
   const std::string server_address = "127.0.0.1:" + std::to_string(port);
   Process server(static_cast<pid_t>(
@@ -531,9 +712,15 @@ class NetnsPair {
 };
 
 TEST_F(DistributedTest, LearnerAndActorsOnTwoHostsJoinedByAVeth) {
-  if (::geteuid() != 0) GTEST_SKIP() << "network namespaces need root (CAP_NET_ADMIN)";
+  // Only an explicit opt-out skips it (scripts/test says so in its last
+  // line); anywhere else, a host that cannot make the namespaces fails it.
+  if (std::getenv("BUDVLN_SKIP_NETNS") != nullptr) {
+    GTEST_SKIP() << "BUDVLN_SKIP_NETNS is set: the two-host test did not run";
+  }
+  ASSERT_EQ(::geteuid(), 0u) << "network namespaces need root (CAP_NET_ADMIN); set "
+                                "BUDVLN_SKIP_NETNS=1 to skip this test knowingly";
   NetnsPair net;
-  if (!net.error().empty()) GTEST_SKIP() << "cannot create network namespaces: " << net.error();
+  ASSERT_TRUE(net.error().empty()) << "cannot create network namespaces: " << net.error();
   const std::string transport =
       "transport: {backend: dds, profile: default, domain_id: " + std::to_string(Domain()) + "}\n";
   const std::string common = Args("hosts", transport);

@@ -117,11 +117,37 @@ TEST_F(TrainTest, ImitationImprovesSuccessAndBudvlnTakesBothRoutes) {
   const auto same = RunBudvln("compare " + before + " " + before);
   ASSERT_EQ(same.code, 0) << same.err;
   EXPECT_NE(same.out.find("SR       +0.0 [+0.0, +0.0]  p = 1.000"), std::string::npos) << same.out;
-  const auto gain = RunBudvln("compare " + before + " " +
-                              (runs_.path() / "r" / "eval_budvln_train.jsonl").string());
+  const std::string after = (runs_.path() / "r" / "eval_budvln_train.jsonl").string();
+  const auto gain = RunBudvln("compare " + before + " " + after);
   ASSERT_EQ(gain.code, 0) << gain.err;
   EXPECT_NE(gain.out.find("B - A, shared episodes (paired, 30 episodes"), std::string::npos)
       << gain.out;
+  // Pooled over two pairs (here the same pair twice, as two seeds of one
+  // split would be): the same mean difference over twice the episodes; the
+  // paths are shared within a stratum and kept apart across strata.
+  const std::string pair = " " + before + " " + after;
+  const auto one = RunBudvln("compare --json" + pair);
+  const auto shared = RunBudvln("compare --json" + pair + pair + " --strata train,train");
+  const auto apart = RunBudvln("compare --json" + pair + pair + " --strata train,other");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(shared.code, 0) << shared.err;
+  ASSERT_EQ(apart.code, 0) << apart.err;
+  const auto j1 = nlohmann::json::parse(one.out), js = nlohmann::json::parse(shared.out),
+             ja = nlohmann::json::parse(apart.out);
+  EXPECT_EQ(js["pairs"], 2);
+  EXPECT_EQ(js["difference"]["episodes"], 60);
+  EXPECT_EQ(js["difference"]["paths"], j1["difference"]["paths"]);
+  EXPECT_EQ(ja["difference"]["paths"], 2 * j1["difference"]["paths"].get<int>());
+  EXPECT_DOUBLE_EQ(js["difference"]["metrics"]["sr"]["mean"].get<double>(),
+                   j1["difference"]["metrics"]["sr"]["mean"].get<double>());
+  EXPECT_DOUBLE_EQ(js["b"]["metrics"]["sr"]["mean"].get<double>(),
+                   j1["b"]["metrics"]["sr"]["mean"].get<double>());
+  const auto odd = RunBudvln("compare" + pair + " " + before);
+  EXPECT_NE(odd.code, 0);
+  EXPECT_NE(odd.err.find("3 files given; they come in pairs"), std::string::npos) << odd.err;
+  const auto strata = RunBudvln("compare" + pair + " --strata a,b");
+  EXPECT_NE(strata.code, 0);
+  EXPECT_NE(strata.err.find("--strata has 2 labels for 1 pairs"), std::string::npos) << strata.err;
   EXPECT_TRUE(fs::exists(runs_.path() / "r" / "curves.png"));
   const fs::path predictions = runs_.path() / "r" / "predictions_budvln_train.json";
   ASSERT_TRUE(fs::exists(predictions));

@@ -67,7 +67,16 @@ TEST(DatasetMap, DrawsAPngOfAnEpisode) {
   char sig[8] = {};
   in.read(sig, 8);
   EXPECT_EQ(std::string(sig + 1, 3), "PNG");
-  EXPECT_NE(r.out.find("x"), std::string::npos);
+  // "<png>: <w>x<h> map of <scene>", the size read back from the PNG's header.
+  char header[16] = {};
+  in.read(header, 16);  // IHDR: length, type, then width and height (big-endian)
+  auto be32 = [](const char* p) {
+    return (uint32_t(uint8_t(p[0])) << 24) | (uint32_t(uint8_t(p[1])) << 16) |
+           (uint32_t(uint8_t(p[2])) << 8) | uint32_t(uint8_t(p[3]));
+  };
+  const std::string size =
+      std::to_string(be32(header + 8)) + "x" + std::to_string(be32(header + 12));
+  EXPECT_NE(r.out.find(png + ": " + size + " map of "), std::string::npos) << r.out;
   const auto bad = testing::RunBudvln("dataset map --dataset " + dir.path().string() +
                                       " --split val_seen --episode 999 -o " + png);
   EXPECT_EQ(bad.code, 1);

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "members.h"
+
 namespace budvln::env {
 namespace {
 
@@ -99,6 +101,29 @@ TEST(Metrics, TableKeepsRowsAndAveragesThem) {
   EXPECT_DOUBLE_EQ(mean.steps_taken, 15.5);
   EXPECT_DOUBLE_EQ(mean.distance_to_goal, 2.0);
   EXPECT_EQ(MetricsTable().Mean().episodes, 0);
+}
+
+// Mean() pairs EpisodeMetrics' list with MeanMetrics' by position: every
+// mean must land in the member of the same meaning. One row of distinct
+// values is its own mean.
+TEST(Metrics, EachMeanIsOfItsOwnMetric) {
+  EpisodeMetrics m;
+  m.distance_to_goal = 1, m.success = 2, m.oracle_success = 3, m.oracle_navigation_error = 4;
+  m.path_length = 5, m.spl = 6, m.ndtw = 7, m.sdtw = 8, m.steps_taken = 9;
+  MetricsTable table;
+  table.Add(1, m);
+  const MeanMetrics mean = table.Mean();
+  EXPECT_EQ(mean.distance_to_goal, 1);
+  EXPECT_EQ(mean.success, 2);
+  EXPECT_EQ(mean.oracle_success, 3);
+  EXPECT_EQ(mean.oracle_navigation_error, 4);
+  EXPECT_EQ(mean.path_length, 5);
+  EXPECT_EQ(mean.spl, 6);
+  EXPECT_EQ(mean.ndtw, 7);
+  EXPECT_EQ(mean.sdtw, 8);
+  EXPECT_EQ(mean.steps_taken, 9);
+  EXPECT_EQ(static_cast<size_t>(ListedFields<MeanMetrics>()), testing::MemberCount<MeanMetrics>());
+  EXPECT_EQ(ListedFields<MeanMetrics>(), ListedFields<EpisodeMetrics>() + 1);
 }
 
 }  // namespace

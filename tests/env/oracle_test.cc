@@ -134,6 +134,7 @@ TEST(Oracle, WaypointModeVisitsTheWaypointsInOrder) {
     first.push_back(a.Next(&env));
     env.Step(first.back());
   }
+  ASSERT_GE(first.size(), 5u) << "the episode ended right after the saved state";
   env.RestoreState(saved);
   for (Action expected : first) {
     const Action got = b.Next(&env);

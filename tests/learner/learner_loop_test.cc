@@ -25,21 +25,28 @@ using std::chrono::seconds;
 
 // The loop's clock: starts at a fixed time and moves only when told (or by
 // `step` on every reading); counts the readings so a test can wait for the
-// loop to look at it.
+// loop to look at it. Every reading first runs the `OnRead` hook on the
+// reading thread (the loop's): the test actors' heartbeats, so an actor that
+// is beating has been heard at every time the loop's clock shows, however
+// slowly a loaded host runs the threads.
 class TestClock {
  public:
   explicit TestClock(Clock::duration step = {}) : step_(step.count()) {}
   Clock::time_point Read() {
+    if (on_read_) on_read_();
     reads_.fetch_add(1);
     return Clock::time_point(Clock::duration(now_.fetch_add(step_) + step_));
   }
   void Jump(Clock::duration d) { now_.fetch_add(d.count()); }
   int64_t reads() const { return reads_.load(); }
+  // Set before a loop reads the clock.
+  void OnRead(std::function<void()> hook) { on_read_ = std::move(hook); }
 
  private:
   std::atomic<Clock::rep> now_{Clock::duration(std::chrono::hours(1)).count()};
   Clock::rep step_;
   std::atomic<int64_t> reads_{0};
+  std::function<void()> on_read_;
 };
 
 // The run of the loops and actors of these tests, and another one.
@@ -53,9 +60,10 @@ transport::TransportConfig Memory() {
   return c;
 }
 
-// An actor on its own thread: heartbeats (1 slot) every 5 ms of real time
-// while `beating`, and calls `on_task` with each task addressed to it,
-// answering it when that returns true.
+// An actor: heartbeats (1 slot) on every reading of the loop's clock while
+// `beating` (Beat, from TestClock's hook), and on its own thread calls
+// `on_task` with each task addressed to it, answering it when that returns
+// true.
 class TestActor {
  public:
   using OnTask = std::function<bool(const Task&)>;
@@ -69,19 +77,21 @@ class TestActor {
     if (thread_.joinable()) thread_.join();
   }
 
+  // One heartbeat, if beating (on the loop's thread only).
+  void Beat() {
+    if (!beating.load()) return;
+    status_sent_.actor_id = actor_id_;
+    status_sent_.host = "test";
+    status_sent_.pid = 1;
+    status_sent_.slots = 1;
+    status_sent_.wall_seconds += 0.005;
+    status_->Write(status_sent_, milliseconds(100));
+  }
+
   void Start(OnTask on_task = [](const Task&) { return true; }) {
     thread_ = std::thread([this, on_task] {
-      Status s;
-      s.actor_id = actor_id_;
-      s.host = "test";
-      s.pid = 1;
-      s.slots = 1;
       Task task;
       while (!stop_.load()) {
-        if (beating.load()) {
-          s.wall_seconds += 0.005;
-          status_->Write(s, milliseconds(100));
-        }
         if (tasks_->Take(&task, milliseconds(5)) != transport::ReadResult::kOk) continue;
         if (task.actor_id != actor_id_) continue;
         ++received;
@@ -99,6 +109,7 @@ class TestActor {
   std::unique_ptr<transport::Writer<Status>> status_;
   std::unique_ptr<transport::Writer<Rollout>> rollouts_;
   std::unique_ptr<transport::Reader<Task>> tasks_;
+  Status status_sent_;  // the last heartbeat (Beat's thread only)
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -134,6 +145,7 @@ TEST(LearnerLoopTest, APauseOfTheWholeProcessLosesNoActor) {
   LoopFixture f(&clock);
   LearnerLoop loop(f.transport.get(), kRun, "test", f.options);
   TestActor actor(f.transport.get(), 0xA);
+  clock.OnRead([&] { actor.Beat(); });
   actor.Start([&](const Task&) {
     actor.beating.store(false);
     const int64_t seen = clock.reads();
@@ -157,13 +169,18 @@ TEST(LearnerLoopTest, APauseOfTheWholeProcessLosesNoActor) {
 // no gap of a second) counts: the actor that took the task and fell silent
 // is gone after its timeout, the task goes to the other actor (heartbeating
 // only from then on, so the first one got the task), and the round ends
-// with that actor's answer.
+// with that actor's answer. The heartbeats keep to the loop's clock, so the
+// outcome does not depend on how fast the threads run.
 TEST(LearnerLoopTest, TheTaskOfAnActorThatFellSilentGoesToAnother) {
   TestClock clock(milliseconds(50));
   LoopFixture f(&clock, /*wait_for_actors=*/30);
   LearnerLoop loop(f.transport.get(), kRun, "test", f.options);
   TestActor silent(f.transport.get(), 0xA), other(f.transport.get(), 0xB);
   other.beating.store(false);
+  clock.OnRead([&] {
+    silent.Beat();
+    other.Beat();
+  });
   silent.Start([&](const Task&) {
     silent.beating.store(false);
     other.beating.store(true);
@@ -209,6 +226,10 @@ TEST(LearnerLoopTest, ALoopHearsOnlyTheActorsOfItsRun) {
   LearnerLoop theirs(g.transport.get(), kOtherRun, "theirs", g.options);
   TestActor my_actor(f.transport.get(), 5, kRun);
   TestActor their_actor(g.transport.get(), 6, kOtherRun);
+  clock.OnRead([&] {
+    my_actor.Beat();
+    their_actor.Beat();
+  });
   transport::Writer<Status> intruder(
       f.transport->link().OpenWriter(transport::Topic::kStatus, transport::RunPartition(kRun)),
       kOtherRun);

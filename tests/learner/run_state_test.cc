@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/run_dir.h"
+#include "members.h"
 #include "testing.h"
 
 namespace budvln::learner {
@@ -46,38 +47,13 @@ TEST(RunStateTest, SaveThenLoadGivesBackEveryField) {
   const std::optional<RunState> back = store.Load();
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(back->sequence, 1u);
-  EXPECT_EQ(back->finished, s.finished);
-  EXPECT_EQ(back->version, 177u);
-  EXPECT_EQ(back->env_steps, 123456789u);
-  EXPECT_EQ(back->next_task_id, 901u);
-  EXPECT_EQ(back->wall_seconds, 61.5);
-  EXPECT_EQ(back->metrics_lines, 177u);
-  EXPECT_EQ(back->learner_seconds, 12.25);
-  EXPECT_EQ(back->cpu_seconds, 99.5);
-  EXPECT_EQ(back->actor_totals.env_steps, 999u);
-  EXPECT_EQ(back->actor_totals.oracle_steps, 77u);
-  EXPECT_EQ(back->actor_totals.groups, 5u);
-  EXPECT_EQ(back->actor_totals.probe_ends, s.actor_totals.probe_ends);
-  EXPECT_EQ(back->actor_totals.seconds_transport, 0.125);
-  EXPECT_EQ(back->actor_totals.rejected_samples, s.actor_totals.rejected_samples);
-  EXPECT_EQ(back->actor_totals.weights_skipped, 6u);
-  ASSERT_EQ(back->actor_last.size(), 2u);
+  // Every member over RunState's field list (and the lists it nests).
+  EXPECT_TRUE(testing::SameMembers(*back, s));
   EXPECT_EQ(back->actor_last.at(0xfeedbeefcafe1234ull).env_steps, 640u);
-  EXPECT_EQ(back->actor_last.at(0xfeedbeefcafe1234ull).wall_seconds, 12.5);
-  EXPECT_EQ(back->actor_last.at(7).rollouts, 3u);
-  ASSERT_TRUE(back->phase.has_value());
-  EXPECT_EQ(back->phase->phase, "finetune");
-  EXPECT_EQ(back->phase->updates_done, 25);
-  EXPECT_EQ(back->phase->iterations_done, 3);
-  EXPECT_TRUE(back->phase->has_aggregate);
-  EXPECT_EQ(ReadFile(store.AggregateFile(*back)), "aggregate");
-  EXPECT_EQ(back->phase->position.epoch, 2u);
   EXPECT_EQ(back->phase->position.index, 17u);
-  EXPECT_EQ(back->phase->position.next_task_id, 901u);
   const env::MeanMetrics& m = back->evaluations.at("eval/pretrained/val_unseen");
-  EXPECT_EQ(m.episodes, 12);
   EXPECT_EQ(m.oracle_navigation_error, 1.0 / 3.0);  // bit-exact through JSON
-  EXPECT_EQ(m.spl, 0.4375);
+  EXPECT_EQ(ReadFile(store.AggregateFile(*back)), "aggregate");
   EXPECT_EQ(ReadFile(store.BaseFile(*back)), "base");
   EXPECT_EQ(ReadFile(store.TrainerFile(*back)), "trainer");
   EXPECT_EQ(ReadFile(store.OptimizerFile(*back)), "optimizer");
@@ -128,6 +104,22 @@ TEST(RunStateTest, BrokenStateFilesAreOneLineErrorsNamingTheFileAndKey) {
   testing::WriteText(json, text.substr(0, at) + "\"versio\"" + text.substr(at + 9));
   EXPECT_NE(error_of().find("state.json: missing key 'version'"), std::string::npos) << error_of();
   EXPECT_EQ(error_of().find('\n'), std::string::npos);
+  // A state of another layout (here: none named) is refused as such.
+  const size_t format = text.find("\"format\"");
+  ASSERT_NE(format, std::string::npos);
+  testing::WriteText(json, text.substr(0, format) + "\"layout\"" + text.substr(format + 8));
+  EXPECT_NE(error_of().find("written by another version of budvln (state format 0, this one"),
+            std::string::npos)
+      << error_of();
+}
+
+// The lists state.json derives from miss no member (tests/testing/members.h).
+TEST(RunStateTest, EveryMemberIsInItsFieldList) {
+  EXPECT_EQ(static_cast<size_t>(ListedFields<RunState>()), testing::MemberCount<RunState>());
+  EXPECT_EQ(static_cast<size_t>(ListedFields<PhaseProgress>()),
+            testing::MemberCount<PhaseProgress>());
+  EXPECT_EQ(static_cast<size_t>(ListedFields<TaskScheduler::Position>()),
+            testing::MemberCount<TaskScheduler::Position>());
 }
 
 }  // namespace

@@ -27,7 +27,6 @@ model::ModelConfig TinyModel() {
   c.attention_dim = 6;
   c.head_hidden = 12;
   c.frozen_groups = {"visual"};  // features in, as in fine-tuning
-  c.lr = 1e-2;
   c.lr_schedule = "constant";
   c.warmup_steps = 0;
   c.grad_clip_norm = 0;
@@ -72,8 +71,8 @@ struct Fixture {
     auto ref = std::make_unique<model::Policy>(model);
     // A reference that differs from the policy, so the KL term is non-zero.
     for (auto& v : ref->params().values()) v *= 0.9f;
-    return std::make_unique<Trainer>(cfg, model::AdamWOptionsFrom(model), std::move(policy),
-                                     std::move(ref), &threads);
+    return std::make_unique<Trainer>(cfg, model::AdamWOptionsFrom(model, 1e-2, 1),
+                                     std::move(policy), std::move(ref), &threads);
   }
   Rollout Group(int64_t episode, std::vector<double> spl) {
     Rollout r;
@@ -123,7 +122,7 @@ TEST(TrainerTest, GradientMatchesFiniteDifferencesOfTheUpdateLoss) {
   const int64_t n = params.num_trainable();
   Rng pick(3);
   std::vector<float> scratch;
-  int checked = 0;
+  int nonzero = 0;  // checks where the gradient is not trivially zero
   for (int k = 0; k < 30; ++k) {
     const size_t i = static_cast<size_t>(pick.UniformInt(static_cast<uint64_t>(n)));
     const float orig = params.values()[i];
@@ -135,9 +134,10 @@ TEST(TrainerTest, GradientMatchesFiniteDifferencesOfTheUpdateLoss) {
     params.values()[i] = orig;
     const double numeric = (lp - lm) / (2.0 * h);
     EXPECT_NEAR(grads[i], numeric, 2e-3 + 2e-2 * std::abs(numeric)) << "parameter " << i;
-    ++checked;
+    nonzero += std::abs(numeric) > 1e-3 ? 1 : 0;
   }
-  EXPECT_EQ(checked, 30);
+  // The check covered parameters the loss depends on, not only dead ones.
+  EXPECT_GE(nonzero, 10);
 }
 
 // learner.ratio_temperature reaches the ratio: the sampling temperature

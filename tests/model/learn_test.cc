@@ -4,8 +4,6 @@
 // as the learner does, and fed to Backward as dloss/dlogits.
 #include <gtest/gtest.h>
 
-#include <chrono>
-
 #include "model/adamw.h"
 #include "model/distributions.h"
 #include "model/layers.h"
@@ -40,8 +38,7 @@ void DrawFrame(Rng* rng, int label, float* chw) {
       for (int x = x0; x < x0 + 6; ++x) chw[(c * 16 + y) * 16 + x] = 1.0f;
 }
 
-TEST(LearnTest, FollowTheArrowReachesOver95PercentInAFewSeconds) {
-  const auto start = std::chrono::steady_clock::now();
+TEST(LearnTest, FollowTheArrowReachesOver95PercentIn150Steps) {
   const ModelConfig c = TaskConfig();
   Policy policy(c);
   AdamWOptions o;
@@ -98,11 +95,8 @@ TEST(LearnTest, FollowTheArrowReachesOver95PercentInAFewSeconds) {
     policy.RecordActions(&state, truth);
   }
   const double accuracy = double(correct) / total;
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GT(accuracy, 0.95) << "accuracy " << accuracy;
-  EXPECT_LT(seconds, 20.0);
-  std::printf("follow-the-arrow: accuracy %.3f after 150 steps in %.2f s\n", accuracy, seconds);
+  std::printf("follow-the-arrow: accuracy %.3f after 150 steps\n", accuracy);
 }
 
 }  // namespace

@@ -41,6 +41,18 @@ TEST(ParamStoreTest, TrainableGroupsFormAPrefixAndValuesSurviveRelayout) {
   }
   EXPECT_EQ(p.num_trainable(), p.size() - visual);
   EXPECT_EQ(p.grad(p.values(), conv), nullptr);
+  // Every tensor's values survived the relayout, not only the two above.
+  {
+    Policy fresh(TinyConfig());
+    const ParamStore<float>& q = fresh.params();
+    ASSERT_EQ(std::vector<float>(q.values().begin(), q.values().end()), before);
+    for (size_t id = 0; id < p.tensors().size(); ++id) {
+      const TensorSpec& t = p.tensors()[id];
+      EXPECT_EQ(std::vector<float>(p.data(int(id)), p.data(int(id)) + t.size),
+                std::vector<float>(q.data(int(id)), q.data(int(id)) + t.size))
+          << t.name;
+    }
+  }
   // Broadcasting: copying values() into another instance gives the same model.
   Policy other(TinyConfig());
   other.params().SetTrainable(Group::kVisual, false);
@@ -317,7 +329,7 @@ TEST(AdamWTest, LearningRateSchedules) {
   EXPECT_NEAR(LearningRate(o, 1000), 0.1, 1e-12);
   ModelConfig c;
   c.lr_schedule = "sawtooth";
-  EXPECT_THROW(AdamWOptionsFrom(c), Error);
+  EXPECT_THROW(AdamWOptionsFrom(c, 3e-4, 10), Error);
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ Outputs RunWith(int threads, const ModelConfig& c, const testing::OwnedBatch<flo
   for (size_t i = 0; i < dl.size(); ++i) dl[i] = 0.01f * float(i % 7) - 0.03f;
   run.grads.assign(policy.params().size(), 0.f);
   policy.Backward(th, batch.view, cache, dl.data(), run.grads);
-  AdamW opt(AdamWOptionsFrom(c), policy.params());
+  AdamW opt(AdamWOptionsFrom(c, 3e-4, 10000), policy.params());
   opt.Step(th, &policy.params(), run.grads);
   run.updated.assign(policy.params().values().begin(), policy.params().values().end());
   auto state = policy.NewState(B);

@@ -71,14 +71,21 @@ TEST(PolicyGradientTest, LoraAdaptersMatchFiniteDifferences) {
   ModelConfig c = TinyConfig();
   c.lora_rank = 2;
   c.lora_targets = {"visual.fc", "instr_gru.fwd.hh", "state_gru.hh", "attn.k", "head.fc1"};
-  PolicyT<double> init(c);
-  // Non-zero B so the adapters are active, then check every tensor.
+  // Non-zero B so the adapters are active, then check every tensor: an A and
+  // a B per target.
   PolicyT<double> policy(c);
   Rng rng(5);
+  int adapters = 0;
   for (size_t id = 0; id < policy.params().tensors().size(); ++id) {
     const TensorSpec& t = policy.params().tensors()[id];
     if (t.group != Group::kLora) continue;
+    ++adapters;
     for (int64_t j = 0; j < t.size; ++j) policy.params().data(int(id))[j] = rng.Uniform(-0.5, 0.5);
+  }
+  ASSERT_EQ(adapters, 2 * static_cast<int>(c.lora_targets.size()));
+  for (const std::string& target : c.lora_targets) {
+    EXPECT_GE(policy.params().Find(target + ".lora_a"), 0) << target;
+    EXPECT_GE(policy.params().Find(target + ".lora_b"), 0) << target;
   }
   auto batch = RandomBatch<double>(c, 4, {4, 2}, 3);
   typename PolicyT<double>::Cache cache;

@@ -121,11 +121,13 @@ TEST(FlowGate, CreditHeardBeforeTheDataReaderMatchesDoesNotShutTheGate) {
   };
 
   // Messages go out while B's data reader does not exist, until B (has taken
-  // nothing: counted from when it was first heard) holds the gate shut,
-  // `depth` messages after that.
-  int sent = 0;
-  while (send(milliseconds(300))) ASSERT_LT(++sent, 4 * spec.depth) << "B never shut the gate";
-  EXPECT_GE(sent, spec.depth);
+  // nothing: counted from when it was first heard, before the first message)
+  // holds the gate shut, `depth` messages after that. Each of those may take
+  // as long as a loaded host needs; the one after them must not go out.
+  for (int i = 0; i < spec.depth; ++i) {
+    ASSERT_TRUE(send(milliseconds(10000))) << "the gate shut after " << i << " messages";
+  }
+  EXPECT_FALSE(send(milliseconds(300))) << "B did not shut the gate after depth messages";
 
   // B's data reader matches: from now on B receives; the gate opens.
   auto b_data = CreateChunkReader(w.p, DataTopic(spec, kPartition), [] {});

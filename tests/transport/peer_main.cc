@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   using namespace budvln;
   using namespace budvln::transport;
   bool shared_memory = true, usage = argc < 5;
-  RunId run = testing::kTestRun;
+  RunId run = transport::testing::kTestRun;
   for (int i = 5; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "noshm") {
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
           return;
         }
         Rng rng = Rng::Stream(first, "peer", w);
-        Rollout r = testing::MakeRollout(&rng, ObsKind::kFeatures, 1, 4, 0, 16);
+        Rollout r = transport::testing::MakeRollout(&rng, ObsKind::kFeatures, 1, 4, 0, 16);
         for (int i = 0; i < per_writer; ++i) {
           r.task_id = first + static_cast<uint64_t>(w) * per_writer + i;
           int attempts = 0;

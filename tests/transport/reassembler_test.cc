@@ -102,7 +102,7 @@ TEST(Reassembler, ARecycledBufferCarriesTheNextMessage) {
   for (auto& [h, p] : Chunks(3, 1, 10)) done = r.Feed(h, &p, &out);
   ASSERT_TRUE(done);
   EXPECT_EQ(out, Message(3, 10));
-  EXPECT_EQ(out.data(), buffer) << "assembled in a fresh buffer, not the recycled one";
+  EXPECT_EQ(out.data(), buffer) << "assembled in a fresh buffer instead of the recycled one";
   // The next message, on another stream, gets a buffer of its own.
   for (auto& [h, p] : Chunks(4, 1, 9)) done = r.Feed(h, &p, &out);
   ASSERT_TRUE(done);

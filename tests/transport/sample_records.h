@@ -1,5 +1,6 @@
 // Deterministic sample records for transport tests and benchmarks, and
-// field-by-field equality (records have no operator==).
+// member-by-member equality over the records' field lists (core/records.h;
+// records have no operator==).
 #pragma once
 
 #include <cstddef>
@@ -8,6 +9,7 @@
 #include "core/records.h"
 #include "core/rng.h"
 #include "core/run_id.h"
+#include "members.h"
 
 namespace budvln::transport::testing {
 
@@ -25,11 +27,11 @@ Weights MakeWeights(Rng* rng, size_t parameters, uint64_t version);
 Status MakeStatus(Rng* rng);
 Control MakeControl(Rng* rng);
 
-bool Same(const Task& a, const Task& b);
-bool Same(const Rollout& a, const Rollout& b);
-bool Same(const Weights& a, const Weights& b);
-bool Same(const Status& a, const Status& b);
-bool Same(const Control& a, const Control& b);
+// Whether every member of a and b is equal (budvln::testing::SameMembers).
+template <typename T>
+bool Same(const T& a, const T& b) {
+  return budvln::testing::SameMembers(a, b);
+}
 
 // A domain id in [1, 200] held by no other test process or earlier call
 // (budvln::testing::ReserveDomainId), so parallel tests do not cross-talk.

@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <string_view>
 
 #include "env/render/image_io.h"
 #include "render_testing.h"
@@ -31,7 +32,9 @@ TEST_P(GoldenTest, GoldenRoomMatchesCheckedInImage) {
                                render_testing::Share(render_testing::GoldenRoom()));
   const Pose pose{{2.5f, 0.f, 5.5f}, 0.f};
   const auto frame = render_testing::RenderOne(renderer.get(), pose);
-  if (std::getenv("BUDVLN_UPDATE_GOLDEN") != nullptr) {
+  // Only BUDVLN_UPDATE_GOLDEN=1 rewrites the images (and skips the check).
+  const char* update = std::getenv("BUDVLN_UPDATE_GOLDEN");
+  if (update != nullptr && std::string_view(update) == "1") {
     WritePng(path.string(), frame.rgb, kSize, kSize);
     GTEST_SKIP() << "wrote " << path;
   }

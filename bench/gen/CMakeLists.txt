@@ -1,0 +1,1 @@
+budvln_bench(gen SRCS gen_bench.cc DEPS budvln::gen)
