@@ -32,11 +32,13 @@ endif()
 # enforced: a module sees only the include roots of the modules it links).
 add_subdirectory(core)
 add_subdirectory(env)
+add_subdirectory(gen)
 add_subdirectory(model)
 add_subdirectory(transport)
 add_subdirectory(actors)
 add_subdirectory(learner)
 add_subdirectory(apps)
+add_subdirectory(python)
 
 if(BUDVLN_BUILD_TESTS)
   add_subdirectory(tests)

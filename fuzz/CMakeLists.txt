@@ -20,16 +20,23 @@ function(budvln_fuzz name)
 endfunction()
 
 budvln_fuzz(records DEPS budvln::transport)
-# Only for the header-only constants of sample_records.h (the seeds' run id).
-target_include_directories(budvln_fuzz_records PRIVATE ${CMAKE_SOURCE_DIR}/tests/transport)
-budvln_fuzz(config DEPS budvln::transport budvln::env)
+# Only for the header-only constants of sample_records.h (the seeds' run id)
+# and the headers it includes.
+target_include_directories(budvln_fuzz_records PRIVATE ${CMAKE_SOURCE_DIR}/tests/transport
+                                                       ${CMAKE_SOURCE_DIR}/tests/testing)
+budvln_fuzz(config DEPS budvln_apps)
 budvln_fuzz(dataset DEPS budvln::env)
 budvln_fuzz(scene DEPS budvln::env)
+budvln_fuzz(navmesh DEPS budvln::env)
+budvln_fuzz(checkpoint DEPS budvln::model)
+budvln_fuzz(run_state DEPS budvln::learner)
 add_custom_target(budvln_fuzz DEPENDS ${BUDVLN_FUZZ_TARGETS})
 
 # Seed corpora: valid inputs the fuzzers mutate (scripts/fuzz writes them).
 add_executable(budvln_fuzz_seeds seeds_main.cc ${CMAKE_SOURCE_DIR}/tests/transport/sample_records.cc)
-target_include_directories(budvln_fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests/transport)
-target_link_libraries(budvln_fuzz_seeds PRIVATE budvln::transport budvln::env)
+target_include_directories(budvln_fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests/transport
+                                                     ${CMAKE_SOURCE_DIR}/tests/testing)
+target_link_libraries(budvln_fuzz_seeds PRIVATE budvln::transport budvln::env budvln::model
+                                                budvln::learner)
 budvln_apply_flags(budvln_fuzz_seeds)
 add_dependencies(budvln_fuzz budvln_fuzz_seeds)

@@ -1,10 +1,19 @@
-// Writes the records fuzzer's seed corpus: one encoding of each record kind
-// (and of a few shapes of rollout, and two of another run) into the
-// directory given as argv[1].
+// Writes seed corpora: one encoding of each record kind (and of a few shapes
+// of rollout, and two of another run) into RECORDS_DIR; with the other two
+// arguments also a checkpoint of fuzz_model.h's policy into CHECKPOINT_DIR
+// and a saved run state (state.json) into RUN_STATE_DIR.
+//
+//   budvln_fuzz_seeds RECORDS_DIR [CHECKPOINT_DIR RUN_STATE_DIR]
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include "fuzz_model.h"
+#include "learner/run_state.h"
+#include "model/checkpoint.h"
+#include "model/policy.h"
 #include "sample_records.h"
 #include "transport/codec.h"
 
@@ -26,8 +35,8 @@ void Write(const std::string& dir, const std::string& name, const R& record,
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: budvln_fuzz_seeds DIR\n");
+  if (argc != 2 && argc != 4) {
+    std::fprintf(stderr, "usage: budvln_fuzz_seeds RECORDS_DIR [CHECKPOINT_DIR RUN_STATE_DIR]\n");
     return 2;
   }
   namespace t = budvln::transport::testing;
@@ -41,5 +50,24 @@ int main(int argc, char** argv) {
   Write(dir, "control", t::MakeControl(&rng));
   Write(dir, "control_other_run", t::MakeControl(&rng), t::kOtherRun);
   Write(dir, "task_other_run", t::MakeTask(&rng), t::kOtherRun);
+  if (argc == 4) {
+    namespace fs = std::filesystem;
+    const budvln::model::Policy policy(budvln::fuzz::FuzzModel());
+    std::ofstream(std::string(argv[2]) + "/policy.ckpt", std::ios::binary)
+        << budvln::model::SerializeCheckpoint(policy.params());
+    // A run state in the middle of fine-tuning, with every kind of member.
+    const fs::path tmp = fs::temp_directory_path() / "budvln_fuzz_seed_state";
+    budvln::learner::RunStateStore store(tmp);
+    budvln::learner::RunState s;
+    s.finished = {"pretrain", "eval/pretrained/val_unseen"};
+    s.evaluations["eval/pretrained/val_unseen"].episodes = 3;
+    s.phase = budvln::learner::PhaseProgress{"finetune", 4, {1, 2, 30}, 0, false};
+    s.actor_totals.env_steps = 100;
+    s.actor_last[7].rollouts = 2;
+    store.Save(&s, "base", "trainer", "optimizer");
+    fs::copy_file(tmp / "state.json", fs::path(argv[3]) / "state.json",
+                  fs::copy_options::overwrite_existing);
+    fs::remove_all(tmp);
+  }
   return 0;
 }
