@@ -29,13 +29,15 @@ budvln_fuzz(dataset DEPS budvln::env)
 budvln_fuzz(scene DEPS budvln::env)
 budvln_fuzz(navmesh DEPS budvln::env)
 budvln_fuzz(checkpoint DEPS budvln::model)
+target_include_directories(budvln_fuzz_checkpoint PRIVATE ${CMAKE_SOURCE_DIR}/tests/model)
 budvln_fuzz(run_state DEPS budvln::learner)
 add_custom_target(budvln_fuzz DEPENDS ${BUDVLN_FUZZ_TARGETS})
 
 # Seed corpora: valid inputs the fuzzers mutate (scripts/fuzz writes them).
 add_executable(budvln_fuzz_seeds seeds_main.cc ${CMAKE_SOURCE_DIR}/tests/transport/sample_records.cc)
 target_include_directories(budvln_fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests/transport
-                                                     ${CMAKE_SOURCE_DIR}/tests/testing)
+                                                     ${CMAKE_SOURCE_DIR}/tests/testing
+                                                     ${CMAKE_SOURCE_DIR}/tests/model)
 target_link_libraries(budvln_fuzz_seeds PRIVATE budvln::transport budvln::env budvln::model
                                                 budvln::learner)
 budvln_apply_flags(budvln_fuzz_seeds)

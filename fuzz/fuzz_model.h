@@ -1,27 +1,12 @@
 // The policy whose checkpoints the checkpoint fuzz target reads and whose
-// checkpoint budvln_fuzz_seeds writes as its seed: every layer of the
-// default model, at sizes that keep a checkpoint a few kB (every input fast).
+// checkpoint budvln_fuzz_seeds writes as its seed: the tests' smallest policy
+// with every layer (tests/model/tiny_config.h), so a checkpoint is a few kB.
 #pragma once
 
-#include "model/model_config.h"
+#include "tiny_config.h"
 
 namespace budvln::fuzz {
 
-inline model::ModelConfig FuzzModel() {
-  model::ModelConfig c;
-  c.image_height = 12;
-  c.image_width = 10;
-  c.conv_channels = {4, 6};
-  c.feature_dim = 8;
-  c.vocab_size = 30;
-  c.max_instruction_tokens = 12;
-  c.embed_dim = 5;
-  c.instruction_hidden = 4;
-  c.action_embed_dim = 3;
-  c.state_hidden = 7;
-  c.attention_dim = 6;
-  c.head_hidden = 9;
-  return c;
-}
+inline model::ModelConfig FuzzModel() { return model::testing::TinyConfig(); }
 
 }  // namespace budvln::fuzz

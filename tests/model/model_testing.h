@@ -13,6 +13,7 @@
 #include "core/rng.h"
 #include "model/model_config.h"
 #include "model/policy.h"
+#include "tiny_config.h"
 
 namespace budvln::model::testing {
 
@@ -45,24 +46,6 @@ inline void ExpectGradient(const char* what, double* x, int64_t n, const double*
     ++checked;
   }
   EXPECT_GT(checked, 0) << what;
-}
-
-// A policy small enough for finite differences in double.
-inline ModelConfig TinyConfig() {
-  ModelConfig c;
-  c.image_height = 12;
-  c.image_width = 10;
-  c.conv_channels = {4, 6};
-  c.feature_dim = 8;
-  c.vocab_size = 30;
-  c.max_instruction_tokens = 12;
-  c.embed_dim = 5;
-  c.instruction_hidden = 4;
-  c.action_embed_dim = 3;
-  c.state_hidden = 7;
-  c.attention_dim = 6;
-  c.head_hidden = 9;
-  return c;
 }
 
 // A random padded batch (time-major), owning its arrays.
