@@ -1,7 +1,9 @@
 #include "model/conv.h"
 
 // See gemm.cc: GCC 12's false uninitialized warnings inside AVX-512 intrinsics.
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wignored-attributes"
 

@@ -3,7 +3,9 @@
 // GCC 12 reports false "(maybe) uninitialized" warnings inside its AVX-512
 // intrinsics when Eigen's kernels are inlined (-march=native): silence them
 // for this file only.
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
 #include <cblas.h>  // OpenBLAS's (the pthread flavour: cmake/BudvlnDependencies.cmake)
