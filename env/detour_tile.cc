@@ -67,7 +67,7 @@ std::string ValidateDetourTile(const uint8_t* data, size_t size) {
   }
   // Copies, so nothing below reads misaligned data.
   auto section = [&](int i, auto* out, size_t n) {
-    std::memcpy(out, data + offsets[i], n * sizeof(*out));
+    if (n > 0) std::memcpy(out, data + offsets[i], n * sizeof(*out));
   };
   std::vector<float> verts(3 * static_cast<size_t>(h.vertCount));
   section(1, verts.data(), verts.size());
