@@ -30,7 +30,7 @@ namespace {
 
 struct CompareArgs {
   std::vector<std::string> files;  // A B [A B ...]
-  std::string strata;  // comma-separated, one label per pair
+  std::string strata;              // comma-separated, one label per pair
   int resamples = 2000;
   uint64_t seed = 1;
   bool json = false;
@@ -76,8 +76,8 @@ void RunCompare(const CompareArgs& args) {
     at = comma + 1;
   }
   if (!strata.empty() && strata.size() != n) {
-    Fail("compare: --strata has {} labels for {} pairs (give one per pair, or none)",
-         strata.size(), n);
+    Fail("compare: --strata has {} labels for {} pairs (give one per pair, or none)", strata.size(),
+         n);
   }
   env::BootstrapOptions o;
   o.resamples = args.resamples;
