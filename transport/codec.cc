@@ -14,6 +14,7 @@ namespace {
 
 using internal::ByteSink;
 using internal::ByteSource;
+using internal::Cursor;
 using internal::Reject;
 using internal::WireError;
 
@@ -92,51 +93,10 @@ constexpr int Count(EndReason) { return kNumEndReasons; }
 constexpr int Count(RolloutKind) { return kNumRolloutKinds; }
 constexpr int Count(ControlCommand) { return kNumControlCommands; }
 
-template <typename T>
-void Put(const T& v, ByteSink* s);
-
-// Column k of `v`: member k of every record.
-template <typename E>
-void PutColumns(const std::vector<E>& v, ByteSink* s) {
-  for (int k = 0; k < ListedFields<E>(); ++k) {
-    for (const E& e : v) {
-      int i = 0;
-      ForEachField(
-          [&](const Field&, const auto& m) {
-            if (i++ == k) Put(m, s);
-          },
-          e);
-    }
-  }
-}
-
-template <typename T>
-void Put(const T& v, ByteSink* s) {
-  if constexpr (std::is_enum_v<T>) {
-    s->Put<uint8_t>(static_cast<uint8_t>(v));
-  } else if constexpr (std::is_arithmetic_v<T>) {
-    s->Put<T>(v);
-  } else if constexpr (std::is_same_v<T, std::string>) {
-    s->PutString(v);
-  } else if constexpr (IsStdArray<T>::value) {
-    for (const auto& x : v) Put(x, s);
-  } else if constexpr (IsVector<T>::value) {
-    using E = typename T::value_type;
-    if constexpr (Record<E>) {
-      s->Put<uint32_t>(static_cast<uint32_t>(v.size()));
-      if constexpr (kByColumn<E>) {
-        PutColumns(v, s);
-      } else {
-        for (const E& e : v) Put(e, s);
-      }
-    } else {
-      s->PutArray(v.data(), v.size());
-    }
-  } else {
-    static_assert(Record<T>, "a member the wire cannot write");
-    ForEachField([s](const Field&, const auto& m) { Put(m, s); }, v);
-  }
-}
+// Writes `v` to `s`: a ByteSink, or a Cursor over bytes reserved for
+// fixed-size values (a column).
+template <typename T, typename Sink>
+void Put(const T& v, Sink* s);
 
 // Bytes Put writes for a value of fixed size (numbers, enums, fixed arrays
 // and records of them): what one record of a column layout takes.
@@ -153,6 +113,56 @@ size_t WireSize(const T& v) {
     size_t n = 0;
     ForEachField([&n](const Field&, const auto& m) { n += WireSize(m); }, v);
     return n;
+  }
+}
+
+// Column k of `v`: member k of every record, into bytes reserved at once
+// for the whole column.
+template <typename E>
+void PutColumns(const std::vector<E>& v, ByteSink* s) {
+  const E blank{};
+  int k = 0;
+  ForEachField(
+      [&](const Field&, const auto& column) {
+        Cursor out(s->Grow(WireSize(column) * v.size()));
+        for (const E& e : v) {
+          int i = 0;
+          ForEachField(
+              [&](const Field&, const auto& m) {
+                if (i++ == k) Put(m, &out);
+              },
+              e);
+        }
+        ++k;
+      },
+      blank);
+}
+
+template <typename T, typename Sink>
+void Put(const T& v, Sink* s) {
+  if constexpr (std::is_enum_v<T>) {
+    s->template Put<uint8_t>(static_cast<uint8_t>(v));
+  } else if constexpr (std::is_arithmetic_v<T>) {
+    s->template Put<T>(v);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    s->PutString(v);
+  } else if constexpr (IsStdArray<T>::value) {
+    for (const auto& x : v) Put(x, s);
+  } else if constexpr (IsVector<T>::value) {
+    using E = typename T::value_type;
+    if constexpr (Record<E>) {
+      s->template Put<uint32_t>(static_cast<uint32_t>(v.size()));
+      if constexpr (kByColumn<E>) {
+        PutColumns(v, s);
+      } else {
+        for (const E& e : v) Put(e, s);
+      }
+    } else {
+      s->PutArray(v.data(), v.size());
+    }
+  } else {
+    static_assert(Record<T>, "a member the wire cannot write");
+    ForEachField([s](const Field&, const auto& m) { Put(m, s); }, v);
   }
 }
 
@@ -203,7 +213,9 @@ void Get(ByteSource* s, const char* name, T* v) {
         v->assign(n, E{});
         GetColumns(s, v);
       } else {
-        v->assign(n, E{});
+        // resize, not assign: a reused record keeps its buffers (a decoded
+        // trajectory's pixels), and Get overwrites every member anyway.
+        v->resize(n);
         for (E& e : *v) Get(s, name, &e);
       }
     } else {

@@ -59,9 +59,33 @@ class ByteSink {
     const auto* p = static_cast<const uint8_t*>(data);
     out_->insert(out_->end(), p, p + bytes);
   }
+  // Appends `bytes` bytes (zeroed) and returns where they start, for a
+  // caller that fills them itself (a Cursor over a column).
+  uint8_t* Grow(size_t bytes) {
+    const size_t at = out_->size();
+    out_->resize(at + bytes);
+    return out_->data() + at;
+  }
 
  private:
   std::vector<uint8_t>* out_;
+};
+
+// Writes fixed-size values into bytes reserved beforehand (ByteSink::Grow):
+// the same bytes ByteSink::Put would append, without growing the buffer per
+// value.
+class Cursor {
+ public:
+  explicit Cursor(uint8_t* at) : at_(at) {}
+  template <typename T>
+  void Put(T v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    std::memcpy(at_, &v, sizeof(T));
+    at_ += sizeof(T);
+  }
+
+ private:
+  uint8_t* at_;
 };
 
 class ByteSource {
