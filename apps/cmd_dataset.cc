@@ -45,10 +45,7 @@ struct MapArgs {
 // them), else env.scenes_dir.
 std::string ScenesDir(const std::string& flag, const std::string& dir,
                       const env::EnvConfig& config) {
-  if (!flag.empty()) return flag;
-  const auto local = std::filesystem::path(dir) / "scenes";
-  if (!dir.empty() && std::filesystem::is_directory(local)) return local.string();
-  return config.scenes_dir;
+  return flag.empty() ? env::ScenesDirOf(dir, config.scenes_dir) : flag;
 }
 
 void RunCheck(const CheckArgs& a) {

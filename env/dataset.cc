@@ -181,6 +181,12 @@ Dataset ReadDatasetFiles(const std::string& episodes_path, const std::string& gt
   return d;
 }
 
+std::string ScenesDirOf(const std::string& root, const std::string& scenes_dir) {
+  const auto local = std::filesystem::path(root) / "scenes";
+  if (!root.empty() && std::filesystem::is_directory(local)) return local.string();
+  return scenes_dir;
+}
+
 std::vector<std::string> ListSplits(const std::string& root) {
   std::vector<std::string> out;
   std::error_code ec;

@@ -52,6 +52,9 @@ Dataset ReadDatasetFiles(const std::string& episodes_path, const std::string& gt
                          const std::string& split);
 // The split names under `root` (sub-directories holding <name>/<name>.json.gz), sorted.
 std::vector<std::string> ListSplits(const std::string& root);
+// Where a dataset's scenes are: <root>/scenes when it exists (where `budvln
+// generate` puts them), else `scenes_dir` (env.scenes_dir).
+std::string ScenesDirOf(const std::string& root, const std::string& scenes_dir);
 
 // Writes a split (creating directories); the _gt file only if has_gt. Throws Error.
 void WriteDataset(const Dataset& dataset, const std::string& root);

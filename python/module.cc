@@ -23,7 +23,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <filesystem>
 #include <functional>
 #include <future>
 #include <memory>
@@ -296,11 +295,6 @@ py::dict PredictionsDict(const env::Predictions& p) {
   return d;
 }
 
-std::string ScenesDir(const std::string& root, const env::EnvConfig& env) {
-  const std::string beside = root + "/scenes";
-  return std::filesystem::is_directory(beside) ? beside : env.scenes_dir;
-}
-
 }  // namespace
 }  // namespace budvln::python
 
@@ -413,7 +407,8 @@ PYBIND11_MODULE(budvln, m) {
         const env::Predictions p = py::isinstance<py::str>(predictions)
                                        ? env::ReadPredictions(predictions.cast<std::string>())
                                        : PredictionsFrom(predictions.cast<py::dict>());
-        env::SceneCache scenes(ScenesDir(root, ec), env::NavMeshConfigSection().Read(cfg));
+        env::SceneCache scenes(env::ScenesDirOf(root, ec.scenes_dir),
+                               env::NavMeshConfigSection().Read(cfg));
         std::map<int64_t, EpisodeMetrics> per;
         {
           py::gil_scoped_release release;
@@ -442,7 +437,8 @@ PYBIND11_MODULE(budvln, m) {
         const config::Config cfg = ConfigFrom(config);
         const env::EnvConfig ec = env::EnvConfigSection().Read(cfg);
         const env::RenderConfig rc = env::RenderConfigSection().Read(cfg);
-        env::SceneCache scenes(ScenesDir(root, ec), env::NavMeshConfigSection().Read(cfg));
+        env::SceneCache scenes(env::ScenesDirOf(root, ec.scenes_dir),
+                               env::NavMeshConfigSection().Read(cfg));
         const View v =
             RenderPose(&scenes, scene_id, Pose{{position[0], position[1], position[2]}, yaw}, rc);
         py::array_t<uint8_t> rgb({rc.height, rc.width, 3});

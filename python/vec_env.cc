@@ -3,7 +3,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <numeric>
 
 #include "core/error.h"
@@ -12,8 +11,6 @@
 #include "env/render/render_config.h"
 
 namespace budvln::python {
-
-namespace fs = std::filesystem;
 
 struct VecEnv::Copy {
   std::shared_ptr<const env::LoadedScene> scene;
@@ -36,12 +33,8 @@ VecEnv::VecEnv(const config::Config& config, const std::string& dataset, const s
   if (num_envs < 1) Fail("VecEnv: num_envs must be at least 1 (got {})", num_envs);
   if (threads < 1) Fail("VecEnv: threads must be at least 1 (got {})", threads);
   if (dataset_.episodes.empty()) Fail("{}: split '{}' has no episodes", dataset, split);
-  // Scenes: <dataset>/scenes when it holds the split's first scene (where
-  // `budvln generate` puts them), else env.scenes_dir.
-  const fs::path beside = fs::path(dataset) / "scenes";
-  const std::string scenes_dir =
-      fs::exists(beside / dataset_.episodes[0].scene_id) ? beside.string() : env_.scenes_dir;
-  scenes_ = std::make_unique<env::SceneCache>(scenes_dir, env::NavMeshConfigSection().Read(config));
+  scenes_ = std::make_unique<env::SceneCache>(env::ScenesDirOf(dataset, env_.scenes_dir),
+                                              env::NavMeshConfigSection().Read(config));
   order_.resize(dataset_.episodes.size());
   std::iota(order_.begin(), order_.end(), size_t{0});
   Rng rng = Rng::Stream(seed, "vec env episode order");
