@@ -97,7 +97,13 @@ TEST(HabitatNavMesh, HabitatsTestNavmeshesLoad) {
     EXPECT_EQ(file.version, 1) << name;  // written before the settings block existed
     EXPECT_FALSE(file.settings.has_value()) << name;
     const auto mesh = NavMesh::LoadHabitat(path.string(), NavMeshConfig{});
-    EXPECT_GT(mesh->num_polygons(), 10) << name;
+    // The loaded tile is the file's: its polygon count is the one the tile's
+    // own header states (van-gogh-room's single room is 10 polygons).
+    ASSERT_GE(file.tile.size(), 28u) << name;
+    int32_t poly_count = 0;
+    std::memcpy(&poly_count, file.tile.data() + 24, 4);  // dtMeshHeader::polyCount
+    EXPECT_GT(poly_count, 0) << name;
+    EXPECT_EQ(mesh->num_polygons(), poly_count) << name;
     EXPECT_GE(mesh->num_islands(), 1) << name;
     EXPECT_GT(mesh->island_area(mesh->largest_island()), 1.0) << name;
     // Two points of its largest island are joined by a path.
