@@ -166,7 +166,8 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
                            render_config_.width, &input_[size_t(i * fsize)]);
     }
     if (need_features) {
-      policy_.EncodeFrames(*threads_, block_, &input_[size_t(row0 * fsize)],
+      // In the scratch of the block's state, which its Step uses next.
+      policy_.EncodeFrames(*threads_, &states_[size_t(b)].ws, block_, &input_[size_t(row0 * fsize)],
                            &features_[size_t(row0 * fdim)]);
     }
     if (block_policy[size_t(b)]) {

@@ -266,7 +266,7 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
     }
   }
   grpo_step_count_ += grpo_steps_in_chunk;
-  policy_->Backward(*threads_, batch, cache_, dlogits_.data(), *grads);
+  policy_->Backward(*threads_, &workspace_, batch, cache_, dlogits_.data(), *grads);
 }
 
 UpdateStats Trainer::Update(std::span<const Rollout> rollouts, const TokenLookup& tokens) {

@@ -93,6 +93,7 @@ class Trainer {
   model::AdamW optimizer_;
   // Reused buffers.
   model::Policy::Cache cache_, ref_cache_;
+  model::Workspace<float> workspace_;  // Backward's scratch
   std::vector<float> logits_, ref_logits_, dlogits_, obs_;
   std::vector<int32_t> actions_, lengths_, tokens_;
   std::vector<float> grads_;

@@ -42,35 +42,19 @@ struct PhaseLayout {
   }
 };
 
-// Per-thread grow-only buffers, by use (a slot is never held by two users
-// at once; the backward pass's channel path holds the last three while the
-// image is padded again per image).
-enum ScratchSlot { kSplitGradSlot, kDyTSlot, kGradTSlot, kDxTSlot, kScratchSlots };
+// One thread's buffers of the caller's Workspace (workspace.h), which every
+// per-image function below takes from the loop piece that runs it.
 template <typename T>
-T* Scratch(int slot, size_t n) {
-  thread_local std::vector<T> buf[kScratchSlots];
-  if (buf[slot].size() < n) buf[slot].resize(n);
-  return buf[slot].data();
-}
+using Buffers = typename Workspace<T>::Buffers;
 
-// Per-thread buffers of an image laid out with zero padding (the phase
-// split's margins and zero row, the padded planes' borders), by use. A
-// buffer is zeroed only when the shape differs from the one it was last
-// zeroed for: every image of one shape writes the same data runs in full
-// and never the padding, so a thread's next image of that shape (the rest
-// of the batch) finds the zeros in place (a fill of the whole buffer per
-// image wrote more than the split's copy of the data).
-enum PaddedSlot { kSplitPadded, kPlanesPadded, kPaddedSlots };
-template <typename T>
-T* ZeroPadded(int slot, size_t n, const ConvShape& s) {
-  thread_local std::vector<T> buf[kPaddedSlots];
-  thread_local std::optional<ConvShape> zeroed_for[kPaddedSlots];
-  if (buf[slot].size() < n || zeroed_for[slot] != s) {
-    if (buf[slot].size() < n) buf[slot].resize(n);
-    std::fill_n(buf[slot].data(), n, T(0));
-    zeroed_for[slot] = s;
-  }
-  return buf[slot].data();
+// Buffers laid out with zero padding (the phase split's margins and zero
+// row, the padded planes' borders) are zeroed only when the shape differs
+// from the one they were last zeroed for: every image of one shape writes
+// the same data runs in full and never the padding, so a thread's next image
+// of that shape (the rest of the batch) finds the zeros in place (a fill of
+// the whole buffer per image wrote more than the split's copy of the data).
+inline typename Buffers<float>::Key ZeroKey(const ConvShape& s) {
+  return {s.in_c, s.in_h, s.in_w, s.out_c, s.kernel, s.stride, s.pad, 0};
 }
 
 // Runs f(std::integral_constant<int, W>{}) for the W among Widths equal to
@@ -108,10 +92,10 @@ void SplitRowsStride2(const ConvShape& s, const PhaseLayout& pl, const T* x, int
 // per-thread buffer: [Cin * H, pl.row()], then one row of zeros (what a tap
 // on a padding row reads).
 template <typename T>
-const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
+const T* SplitPhases(Buffers<T>& buf, const ConvShape& s, const PhaseLayout& pl, const T* x) {
   const int st = s.stride;
   const int64_t rows = int64_t{s.in_c} * s.in_h;
-  T* split = ZeroPadded<T>(kSplitPadded, size_t(rows + 1) * pl.row(), s);
+  T* split = buf.Zeroed(Role::kConvSplit, size_t(rows + 1) * pl.row(), ZeroKey(s));
   if (st == 2) {
     WithWidth<8, 16, 32, 64>(s.in_w,
                              [&](auto W) { SplitRowsStride2<T, W.value>(s, pl, x, rows, split); });
@@ -135,10 +119,10 @@ const T* SplitPhases(const ConvShape& s, const PhaseLayout& pl, const T* x) {
 // memmove per row, a tenth of the 8-wide layer's im2col forward pass), of
 // the shape's otherwise (W = 0).
 template <typename T, int W>
-void Im2ColRows(const ConvShape& s, const T* x, T* col) {
+void Im2ColRows(Buffers<T>& buf, const ConvShape& s, const T* x, T* col) {
   const int ho = s.out_h(), wo = W > 0 ? W : s.out_w(), k = s.kernel, st = s.stride;
   const PhaseLayout pl(s);
-  const T* split = SplitPhases(s, pl, x);
+  const T* split = SplitPhases(buf, s, pl, x);
   for (int c = 0; c < s.in_c; ++c) {
     for (int ky = 0; ky < k; ++ky) {
       for (int kx = 0; kx < k; ++kx) {
@@ -160,8 +144,8 @@ void Im2ColRows(const ConvShape& s, const T* x, T* col) {
 }
 
 template <typename T>
-void Im2Col(const ConvShape& s, const T* x, T* col) {
-  WithWidth<4, 8, 16, 32>(s.out_w(), [&](auto W) { Im2ColRows<T, W.value>(s, x, col); });
+void Im2Col(Buffers<T>& buf, const ConvShape& s, const T* x, T* col) {
+  WithWidth<4, 8, 16, 32>(s.out_w(), [&](auto W) { Im2ColRows<T, W.value>(buf, s, x, col); });
 }
 
 // Output columns ox whose input column ox * stride - pad + kx lies inside
@@ -196,14 +180,6 @@ void Col2Im(const ConvShape& s, const T* col, T* dx) {
       }
     }
   }
-}
-
-// Grow-only per-thread im2col buffer.
-template <typename T>
-T* ColScratch(size_t n) {
-  thread_local std::vector<T> col;
-  if (col.size() < n) col.resize(n);
-  return col.data();
 }
 
 // ---- Direct convolution (forward) -------------------------------------------
@@ -382,9 +358,9 @@ inline std::vector<int64_t> TapOffsets(const ConvShape& s, const PhaseLayout& pl
 
 // The split image and its tap offsets.
 template <typename T>
-DirectInput<T> SplitForDirect(const ConvShape& s, const T* x) {
+DirectInput<T> SplitForDirect(Buffers<T>& buf, const ConvShape& s, const T* x) {
   const PhaseLayout pl(s);
-  const T* split = SplitPhases(s, pl, x);
+  const T* split = SplitPhases(buf, s, pl, x);
   return DirectInput<T>{s, split, pl.row(), TapOffsets(s, pl),
                         split + int64_t{s.in_c} * s.in_h * pl.row()};
 }
@@ -419,11 +395,12 @@ void RowTable(const DirectInput<T>& in, int oy, int n, const T** table) {
 // slower than the kernel before the row tables (0.67-0.95x, paired by
 // bench/ab/conv_ab.sh; docs/history/benchmarks.md).
 template <typename T>
-void DirectConvImage(const ConvShape& s, const T* w, const T* b, const T* x, T* y, bool relu) {
-  const DirectInput<T> in = SplitForDirect(s, x);
+void DirectConvImage(Buffers<T>& buf, const ConvShape& s, const T* w, const T* b, const T* x, T* y,
+                     bool relu) {
+  const DirectInput<T> in = SplitForDirect(buf, s, x);
   const int packets = s.out_w() / kLanes<T>, K = s.col_rows(), hw = s.out_h() * s.out_w();
   const bool down = packets == 1;
-  thread_local std::vector<const T*> table;
+  std::vector<const T*>& table = buf.Pointers(Role::kConvRowTable);
   table.resize(size_t(kMaxPacketTile) * s.in_c * s.kernel);
   for (int oy = 0; oy < s.out_h();) {
     const int n = down ? std::min(kMaxPacketTile, s.out_h() - oy) : 1;
@@ -506,10 +483,10 @@ void DirectInputGradChannels(int cb, const DirectInput<T>& g, const T* w, const 
 
 // dx [Cin, H, W] (overwritten) of one image from dy [Cout, Ho, Wo].
 template <typename T>
-void DirectInputGradImage(const ConvShape& s, const T* w, const T* dy, T* dx) {
+void DirectInputGradImage(Buffers<T>& buf, const ConvShape& s, const T* w, const T* dy, T* dx) {
   const PhaseLayout pl(s);
   const int64_t rows = int64_t{s.in_c} * s.in_h;
-  T* dsplit = Scratch<T>(kSplitGradSlot, size_t(rows) * pl.row());
+  T* dsplit = buf.Get(Role::kConvSplitGrad, size_t(rows) * pl.row());
   std::fill_n(dsplit, rows * pl.row(), T(0));
   const DirectInput<T> g{s, dsplit, pl.row(), TapOffsets(s, pl)};
   const int packets = s.out_w() / kLanes<T>;
@@ -611,9 +588,9 @@ struct PaddedTaps {
 };
 
 template <typename T>
-const T* PadPlanes(const ConvShape& s, const PaddedTaps& pt, const T* x) {
+const T* PadPlanes(Buffers<T>& buf, const ConvShape& s, const PaddedTaps& pt, const T* x) {
   const int64_t plane = int64_t{pt.hp} * pt.wp;
-  T* padded = ZeroPadded<T>(kPlanesPadded, size_t(s.in_c) * plane, s);
+  T* padded = buf.Zeroed(Role::kConvPlanes, size_t(s.in_c) * plane, ZeroKey(s));
   for (int c = 0; c < s.in_c; ++c) {
     for (int iy = 0; iy < s.in_h; ++iy) {
       // A loop, not std::copy_n: a call to memmove per 8-wide row cost more.
@@ -698,9 +675,9 @@ bool ChannelDirectApplies(const ConvShape& s) {
 
 // One image: x [Cin, H, W] -> y [Cout, Ho, Wo], wt = W transposed [CKK, Cout].
 template <typename T>
-void ChannelDirectImage(const ConvShape& s, const PaddedTaps& pt, const T* wt, const T* b,
-                        const T* x, T* y, bool relu) {
-  const T* padded = PadPlanes(s, pt, x);
+void ChannelDirectImage(Buffers<T>& buf, const ConvShape& s, const PaddedTaps& pt, const T* wt,
+                        const T* b, const T* x, T* y, bool relu) {
+  const T* padded = PadPlanes(buf, s, pt, x);
   ForChannelTiles<T>(s.out_h() * s.out_w(), s.out_c / kLanes<T>,
                      [&](auto PB, auto CV, int p0, int c0) {
                        ChannelTile<T, PB.value, CV.value>(s, pt, padded, wt, b, p0, c0, y, relu);
@@ -794,19 +771,19 @@ void Transpose(int rows, int cols, const T* src, T* dst) {
 
 // dyT [Ho*Wo, Cout] of one image's dy [Cout, Ho*Wo], in a per-thread buffer.
 template <typename T>
-const T* TransposeDy(const ConvShape& s, const T* dy) {
+const T* TransposeDy(Buffers<T>& buf, const ConvShape& s, const T* dy) {
   const int hw = s.out_h() * s.out_w();
-  T* dyt = Scratch<T>(kDyTSlot, size_t(hw) * s.out_c);
+  T* dyt = buf.Get(Role::kConvDyT, size_t(hw) * s.out_c);
   Transpose(s.out_c, hw, dy, dyt);
   return dyt;
 }
 
 // dwt [Cin*k*k, Cout] += the weight gradient of one image.
 template <typename T>
-void ChannelWeightGradImage(const ConvShape& s, const PaddedTaps& pt, const T* x, const T* dy,
-                            T* dwt) {
-  const T* padded = PadPlanes(s, pt, x);
-  const T* dyt = TransposeDy(s, dy);
+void ChannelWeightGradImage(Buffers<T>& buf, const ConvShape& s, const PaddedTaps& pt, const T* x,
+                            const T* dy, T* dwt) {
+  const T* padded = PadPlanes(buf, s, pt, x);
+  const T* dyt = TransposeDy(buf, s, dy);
   const int packets = s.out_c / kLanes<T>, K = s.col_rows();
   for (int cv = 0; cv < packets; cv += kGradPacketTile) {
     const int nv = std::min(kGradPacketTile, packets - cv), c0 = cv * kLanes<T>;
@@ -865,12 +842,13 @@ bool ChannelInputGradApplies(const ConvShape& s) {
 
 // dx [Cin, H, W] (overwritten) of one image; wt as above.
 template <typename T>
-void ChannelInputGradImage(const ConvShape& s, const T* wt, const T* dy, T* dx) {
+void ChannelInputGradImage(Buffers<T>& buf, const ConvShape& s, const T* wt, const T* dy, T* dx) {
   const int hw = s.out_h() * s.out_w(), k = s.kernel, Cin = s.in_c;
   const int64_t in_hw = int64_t{s.in_h} * s.in_w;
-  T* dxt = Scratch<T>(kDxTSlot, size_t(in_hw) * Cin);
+  T* dxt = buf.Get(Role::kConvDxT, size_t(in_hw) * Cin);
   std::fill_n(dxt, in_hw * Cin, T(0));
-  thread_local std::vector<int> pos, dst;  // the tap's output positions and their inputs
+  // The tap's output positions and their inputs.
+  std::vector<int>&pos = buf.Ints(Role::kConvTapOut), &dst = buf.Ints(Role::kConvTapIn);
   pos.resize(hw), dst.resize(hw);
   const int packets = Cin / kLanes<T>;
   for (int ky = 0; ky < k; ++ky) {
@@ -925,10 +903,10 @@ bool ConvForwardIsDirect(const ConvShape& s) {
 }
 
 template <typename T>
-void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
-                   T* y, bool relu) {
+void Conv2dForward(const Threads& th, Workspace<T>* ws, const ConvShape& s, int N, const T* w,
+                   const T* b, const T* x, T* y, bool relu) {
   if (!ConvForwardIsDirect<T>(s)) {
-    if (!ChannelDirectApplies<T>(s)) return Conv2dForwardIm2Col(th, s, N, w, b, x, y, relu);
+    if (!ChannelDirectApplies<T>(s)) return Conv2dForwardIm2Col(th, ws, s, N, w, b, x, y, relu);
     const int K = s.col_rows();
     std::vector<T> wt(size_t(K) * s.out_c);
     for (int co = 0; co < s.out_c; ++co) {
@@ -936,22 +914,24 @@ void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, con
     }
     const PaddedTaps taps(s);
     th.For(N, [&](int64_t i) {
-      ChannelDirectImage(s, taps, wt.data(), b, x + i * s.in_size(), y + i * s.out_size(), relu);
+      ChannelDirectImage(ws->ThisThread(), s, taps, wt.data(), b, x + i * s.in_size(),
+                         y + i * s.out_size(), relu);
     });
     return;
   }
   th.For(N, [&](int64_t i) {
-    DirectConvImage(s, w, b, x + i * s.in_size(), y + i * s.out_size(), relu);
+    DirectConvImage(ws->ThisThread(), s, w, b, x + i * s.in_size(), y + i * s.out_size(), relu);
   });
 }
 
 template <typename T>
-void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* w, const T* b,
-                         const T* x, T* y, bool relu) {
+void Conv2dForwardIm2Col(const Threads& th, Workspace<T>* ws, const ConvShape& s, int N, const T* w,
+                         const T* b, const T* x, T* y, bool relu) {
   const int hw = s.out_h() * s.out_w();
   th.For(N, [&](int64_t i) {
-    T* col = ColScratch<T>(size_t(s.col_rows()) * hw);
-    Im2Col(s, x + i * s.in_size(), col);
+    Buffers<T>& buf = ws->ThisThread();
+    T* col = buf.Get(Role::kConvCol, size_t(s.col_rows()) * hw);
+    Im2Col(buf, s, x + i * s.in_size(), col);
     T* yi = y + i * s.out_size();
     // y[Cout, HoWo] = W[Cout, CKK] col[CKK, HoWo]
     GemmNN<T>(nullptr, s.out_c, hw, s.col_rows(), w, col, yi, false);
@@ -964,8 +944,8 @@ void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* 
 }
 
 template <typename T>
-void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, const T* x,
-                    const T* y, T* dy, T* dx, T* dw, T* db, bool relu) {
+void Conv2dBackward(const Threads& th, Workspace<T>* ws, const ConvShape& s, int N, const T* w,
+                    const T* x, const T* y, T* dy, T* dx, T* dw, T* db, bool relu) {
   const int hw = s.out_h() * s.out_w(), K = s.col_rows();
   const int chunks = (N + kGradChunk - 1) / kGradChunk;
   const bool params = dw != nullptr || db != nullptr;
@@ -993,19 +973,19 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   }
   // Per-chunk partial [dw | db], summed in chunk order below.
   const int64_t part = s.weight_size() + s.out_c;
-  // Reused between calls (a fresh multi-MB buffer costs page faults).
-  // (The tasks below run on other threads, whose thread_local is another
-  // object: they use this thread's buffer through `partials`.)
-  thread_local std::vector<T> partial;
+  // The call's buffer, reused between calls (a fresh multi-MB buffer costs
+  // page faults); the pieces below write their own chunk's part of it.
+  std::vector<T>& partial = ws->caller().Vector(Role::kConvPartials);
   partial.assign(params ? size_t(chunks) * part : 0, T(0));
   T* const partials = partial.data();
   th.For(chunks, [&](int64_t chunk) {
-    T* col = im2col ? ColScratch<T>(size_t(K) * hw) : nullptr;
+    Buffers<T>& buf = ws->ThisThread();
+    T* col = im2col ? buf.Get(Role::kConvCol, size_t(K) * hw) : nullptr;
     T* pw = params ? partials + chunk * part : nullptr;
     // The chunk's dW^T [K, Cout] on the channel path.
     T* dwt = nullptr;
     if (params && channel_dw) {
-      dwt = Scratch<T>(kGradTSlot, size_t(K) * s.out_c);
+      dwt = buf.Get(Role::kConvGradT, size_t(K) * s.out_c);
       std::fill_n(dwt, size_t(K) * s.out_c, T(0));
     }
     const int end = std::min<int>(N, (chunk + 1) * kGradChunk);
@@ -1015,9 +995,9 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
       if (relu) ReluBackward<T>(s.out_size(), y + int64_t{i} * s.out_size(), dyi);
       if (params) {
         if (channel_dw) {
-          ChannelWeightGradImage(s, *taps, xi, dyi, dwt);
+          ChannelWeightGradImage(buf, s, *taps, xi, dyi, dwt);
         } else {
-          Im2Col(s, xi, col);
+          Im2Col(buf, s, xi, col);
           // dW[Cout, CKK] += dy[Cout, HoWo] col[CKK, HoWo]^T
           Gemm<T>(nullptr, false, true, s.out_c, K, hw, dyi, hw, col, hw, pw, K, true);
         }
@@ -1026,9 +1006,9 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
       if (dx) {
         T* dxi = dx + int64_t{i} * s.in_size();
         if (rows) {
-          DirectInputGradImage(s, w, dyi, dxi);
+          DirectInputGradImage(buf, s, w, dyi, dxi);
         } else if (channel_dx) {
-          ChannelInputGradImage(s, wt.data(), dyi, dxi);
+          ChannelInputGradImage(buf, s, wt.data(), dyi, dxi);
         } else {
           // dcol[CKK, HoWo] = W[Cout, CKK]^T dy[Cout, HoWo]
           GemmTN<T>(nullptr, K, hw, s.out_c, w, dyi, col, false);
@@ -1054,21 +1034,16 @@ void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, co
   }
 }
 
-template void Conv2dForward<float>(const Threads&, const ConvShape&, int, const float*,
-                                   const float*, const float*, float*, bool);
-template void Conv2dForward<double>(const Threads&, const ConvShape&, int, const double*,
-                                    const double*, const double*, double*, bool);
-template bool ConvForwardIsDirect<float>(const ConvShape&);
-template bool ConvForwardIsDirect<double>(const ConvShape&);
-template void Conv2dForwardIm2Col<float>(const Threads&, const ConvShape&, int, const float*,
-                                         const float*, const float*, float*, bool);
-template void Conv2dForwardIm2Col<double>(const Threads&, const ConvShape&, int, const double*,
-                                          const double*, const double*, double*, bool);
-template void Conv2dBackward<float>(const Threads&, const ConvShape&, int, const float*,
-                                    const float*, const float*, float*, float*, float*, float*,
-                                    bool);
-template void Conv2dBackward<double>(const Threads&, const ConvShape&, int, const double*,
-                                     const double*, const double*, double*, double*, double*,
-                                     double*, bool);
+#define BUDVLN_INSTANTIATE_CONV(T)                                                                \
+  template void Conv2dForward<T>(const Threads&, Workspace<T>*, const ConvShape&, int, const T*,  \
+                                 const T*, const T*, T*, bool);                                   \
+  template bool ConvForwardIsDirect<T>(const ConvShape&);                                         \
+  template void Conv2dForwardIm2Col<T>(const Threads&, Workspace<T>*, const ConvShape&, int,      \
+                                       const T*, const T*, const T*, T*, bool);                   \
+  template void Conv2dBackward<T>(const Threads&, Workspace<T>*, const ConvShape&, int, const T*, \
+                                  const T*, const T*, T*, T*, T*, T*, bool);
+
+BUDVLN_INSTANTIATE_CONV(float)
+BUDVLN_INSTANTIATE_CONV(double)
 
 }  // namespace budvln::model

@@ -6,11 +6,14 @@
 // depend on how many images are in the call, so an image gives the same
 // output alone or in a batch of any size, on any number of threads.
 //
-// Thread safety: pure functions; the batched calls run images concurrently on
-// the given Threads and reduce weight gradients in a fixed order.
+// Thread safety: the functions write only their outputs and the caller's
+// Workspace (one call at a time per Workspace); the batched calls run images
+// concurrently on the given Threads, each piece in its thread's buffers, and
+// reduce weight gradients in a fixed order.
 #pragma once
 
 #include "model/threads.h"
+#include "model/workspace.h"
 
 namespace budvln::model {
 
@@ -36,8 +39,8 @@ struct ConvShape {
 // as a direct convolution vectorised across channels; the others by im2col +
 // Gemm.
 template <typename T>
-void Conv2dForward(const Threads& th, const ConvShape& s, int N, const T* w, const T* b, const T* x,
-                   T* y, bool relu);
+void Conv2dForward(const Threads& th, Workspace<T>* ws, const ConvShape& s, int N, const T* w,
+                   const T* b, const T* x, T* y, bool relu);
 // Whether Conv2dForward<T> runs the row-vectorised direct convolution for
 // this shape (the backward pass's direct parts follow the same rule).
 template <typename T>
@@ -45,8 +48,8 @@ bool ConvForwardIsDirect(const ConvShape& s);
 // The same by im2col + Gemm whatever the shape: the reference the direct
 // path is tested and benchmarked against.
 template <typename T>
-void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* w, const T* b,
-                         const T* x, T* y, bool relu);
+void Conv2dForwardIm2Col(const Threads& th, Workspace<T>* ws, const ConvShape& s, int N, const T* w,
+                         const T* b, const T* x, T* y, bool relu);
 
 // dy [N, Cout, Ho, Wo] (overwritten: the ReLU mask is applied in place when
 // relu) -> dx [N, Cin, H, W] (overwritten; null to skip), dw [Cout, Cin*k*k]
@@ -58,7 +61,7 @@ void Conv2dForwardIm2Col(const Threads& th, const ConvShape& s, int N, const T* 
 // products. dw and db are summed per chunk of 32 images, chunks in
 // order: the same for any thread count.
 template <typename T>
-void Conv2dBackward(const Threads& th, const ConvShape& s, int N, const T* w, const T* x,
-                    const T* y, T* dy, T* dx, T* dw, T* db, bool relu);
+void Conv2dBackward(const Threads& th, Workspace<T>* ws, const ConvShape& s, int N, const T* w,
+                    const T* x, const T* y, T* dy, T* dx, T* dw, T* db, bool relu);
 
 }  // namespace budvln::model

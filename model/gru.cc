@@ -7,19 +7,6 @@
 #include "model/vmath.h"
 
 namespace budvln::model {
-namespace {
-
-// Grow-only per-thread scratch (slot k), so steady-state calls do not
-// allocate: fresh large allocations cost page faults that dominate otherwise.
-template <typename T>
-T* Scratch(int k, size_t n) {
-  thread_local std::vector<T> slots[6];  // [0] unused
-  if (slots[k].size() < n) slots[k].resize(n);
-  return slots[k].data();
-}
-
-}  // namespace
-
 template <typename T>
 void GruStepForward(const Threads* th, const GruParams<T>& p, int M, const T* x, const T* h_prev,
                     T* h, T* gates, T* scratch) {
@@ -107,14 +94,18 @@ void GruSequenceForward(const Threads* th, const GruParams<T>& p, int T_len, int
 }
 
 template <typename T>
-void GruSequenceBackward(const Threads* th, const GruParams<T>& p, const GruGrads<T>& g, int T_len,
-                         int M, const T* x, const T* h0, const T* hs, const GruCache<T>& cache,
-                         const T* dhs, T* dx, T* dh0, bool reverse, int dx_first) {
+void GruSequenceBackward(const Threads* th, Workspace<T>* ws, const GruParams<T>& p,
+                         const GruGrads<T>& g, int T_len, int M, const T* x, const T* h0,
+                         const T* hs, const GruCache<T>& cache, const T* dhs, T* dx, T* dh0,
+                         bool reverse, int dx_first) {
   const int H = p.hidden;
   const int64_t rows = int64_t{T_len} * M;
-  T* dgi = Scratch<T>(1, rows * 3 * H);
-  T* dgh = Scratch<T>(2, rows * 3 * H);
-  T* prev_all = Scratch<T>(3, rows * H);
+  // The call's grow-only buffers: steady-state calls do not allocate (fresh
+  // large allocations cost page faults that dominate otherwise).
+  typename Workspace<T>::Buffers& buf = ws->caller();
+  T* dgi = buf.Get(Role::kGruGateGradIn, rows * 3 * H);
+  T* dgh = buf.Get(Role::kGruGateGradHidden, rows * 3 * H);
+  T* prev_all = buf.Get(Role::kGruPrevious, rows * H);
   // prev_all[t] = the state before reading x[t].
   for (int s = 0; s < T_len; ++s) {
     const int t = reverse ? T_len - 1 - s : s;
@@ -130,8 +121,8 @@ void GruSequenceBackward(const Threads* th, const GruParams<T>& p, const GruGrad
       std::copy_n(hs + int64_t{tp} * M * H, size_t(M) * H, dst);
     }
   }
-  T* dh = Scratch<T>(4, size_t(M) * H);
-  T* dprev = Scratch<T>(5, size_t(M) * H);
+  T* dh = buf.Get(Role::kGruStateGrad, size_t(M) * H);
+  T* dprev = buf.Get(Role::kGruStateGradPrev, size_t(M) * H);
   std::fill_n(dh, size_t(M) * H, T(0));
   for (int s = T_len - 1; s >= 0; --s) {
     const int t = reverse ? T_len - 1 - s : s;
@@ -165,9 +156,9 @@ void BiGruForward(const Threads* th, const GruParams<T>& fwd, const GruParams<T>
 }
 
 template <typename T>
-void BiGruBackward(const Threads* th, const GruParams<T>& fwd, const GruParams<T>& bwd,
-                   const GruGrads<T>& gf, const GruGrads<T>& gb, int n, const T* x,
-                   const BiGruCache<T>& c, const T* dy, T* dx) {
+void BiGruBackward(const Threads* th, Workspace<T>* ws, const GruParams<T>& fwd,
+                   const GruParams<T>& bwd, const GruGrads<T>& gf, const GruGrads<T>& gb, int n,
+                   const T* x, const BiGruCache<T>& c, const T* dy, T* dx) {
   const int H = fwd.hidden;
   std::vector<T> dhf(size_t(n) * H), dhb(size_t(n) * H);
   for (int t = 0; t < n; ++t) {
@@ -176,9 +167,9 @@ void BiGruBackward(const Threads* th, const GruParams<T>& fwd, const GruParams<T
   }
   std::vector<T> dxb;
   if (dx) dxb.resize(size_t(n) * fwd.in);
-  GruSequenceBackward<T>(th, fwd, gf, n, 1, x, nullptr, c.hf.data(), c.cf, dhf.data(), dx, nullptr,
-                         false);
-  GruSequenceBackward<T>(th, bwd, gb, n, 1, x, nullptr, c.hb.data(), c.cb, dhb.data(),
+  GruSequenceBackward<T>(th, ws, fwd, gf, n, 1, x, nullptr, c.hf.data(), c.cf, dhf.data(), dx,
+                         nullptr, false);
+  GruSequenceBackward<T>(th, ws, bwd, gb, n, 1, x, nullptr, c.hb.data(), c.cb, dhb.data(),
                          dx ? dxb.data() : nullptr, nullptr, true);
   if (dx) {
     for (size_t j = 0; j < dxb.size(); ++j) dx[j] += dxb[j];
@@ -192,14 +183,14 @@ void BiGruBackward(const Threads* th, const GruParams<T>& fwd, const GruParams<T
                                    const T*, T*, T*, T*);                                          \
   template void GruSequenceForward<T>(const Threads*, const GruParams<T>&, int, int, const T*,     \
                                       const T*, T*, GruCache<T>*, bool);                           \
-  template void GruSequenceBackward<T>(const Threads*, const GruParams<T>&, const GruGrads<T>&,    \
-                                       int, int, const T*, const T*, const T*, const GruCache<T>&, \
-                                       const T*, T*, T*, bool, int);                               \
+  template void GruSequenceBackward<T>(const Threads*, Workspace<T>*, const GruParams<T>&,         \
+                                       const GruGrads<T>&, int, int, const T*, const T*, const T*, \
+                                       const GruCache<T>&, const T*, T*, T*, bool, int);           \
   template void BiGruForward<T>(const Threads*, const GruParams<T>&, const GruParams<T>&, int,     \
                                 const T*, T*, BiGruCache<T>*);                                     \
-  template void BiGruBackward<T>(const Threads*, const GruParams<T>&, const GruParams<T>&,         \
-                                 const GruGrads<T>&, const GruGrads<T>&, int, const T*,            \
-                                 const BiGruCache<T>&, const T*, T*);
+  template void BiGruBackward<T>(const Threads*, Workspace<T>*, const GruParams<T>&,               \
+                                 const GruParams<T>&, const GruGrads<T>&, const GruGrads<T>&, int, \
+                                 const T*, const BiGruCache<T>&, const T*, T*);
 
 BUDVLN_INSTANTIATE_GRU(float)
 BUDVLN_INSTANTIATE_GRU(double)

@@ -11,12 +11,15 @@
 // is computed by exactly the code of GruStepForward with M rows, so running a
 // sequence equals calling the step T times (bitwise, for the same M).
 //
-// Thread safety: pure functions of their arguments and the given cache.
+// Thread safety: the functions write only their outputs, the given cache and
+// the call's buffers of the given Workspace (workspace.h: the backward passes
+// use ws->caller(), so a Workspace serves one of them at a time).
 #pragma once
 
 #include <vector>
 
 #include "model/layers.h"
+#include "model/workspace.h"
 
 namespace budvln::model {
 
@@ -64,9 +67,10 @@ void GruSequenceForward(const Threads* th, const GruParams<T>& p, int T_len, int
 // [dx_first, in) (the others are left as they are: an input part that needs
 // no gradient costs nothing) and dh0 [M, H] (null to skip).
 template <typename T>
-void GruSequenceBackward(const Threads* th, const GruParams<T>& p, const GruGrads<T>& g, int T_len,
-                         int M, const T* x, const T* h0, const T* hs, const GruCache<T>& cache,
-                         const T* dhs, T* dx, T* dh0, bool reverse = false, int dx_first = 0);
+void GruSequenceBackward(const Threads* th, Workspace<T>* ws, const GruParams<T>& p,
+                         const GruGrads<T>& g, int T_len, int M, const T* x, const T* h0,
+                         const T* hs, const GruCache<T>& cache, const T* dhs, T* dx, T* dh0,
+                         bool reverse = false, int dx_first = 0);
 
 // Bidirectional GRU over one sequence of n tokens, batch 1: x [n, in] ->
 // y [n, 2H] = [forward state, backward state] per position.
@@ -81,8 +85,8 @@ void BiGruForward(const Threads* th, const GruParams<T>& fwd, const GruParams<T>
 // dy [n, 2H] -> dx [n, in] (overwritten; null to skip); parameter gradients
 // accumulated.
 template <typename T>
-void BiGruBackward(const Threads* th, const GruParams<T>& fwd, const GruParams<T>& bwd,
-                   const GruGrads<T>& gf, const GruGrads<T>& gb, int n, const T* x,
-                   const BiGruCache<T>& cache, const T* dy, T* dx);
+void BiGruBackward(const Threads* th, Workspace<T>* ws, const GruParams<T>& fwd,
+                   const GruParams<T>& bwd, const GruGrads<T>& gf, const GruGrads<T>& gb, int n,
+                   const T* x, const BiGruCache<T>& cache, const T* dy, T* dx);
 
 }  // namespace budvln::model

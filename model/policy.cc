@@ -259,24 +259,25 @@ void PolicyT<T>::EncodeInstruction(const int32_t* tokens, int n, Instruction* ou
 }
 
 template <typename T>
-void PolicyT<T>::ConvForward(const Threads& th, int N, const T* pixels,
+void PolicyT<T>::ConvForward(const Threads& th, Workspace<T>* ws, int N, const T* pixels,
                              std::vector<T>* acts) const {
   // acts[l + 1] [N, C_l, H_l, W_l] = relu(conv_l(acts[l])); acts[0] unused (input = pixels).
   const T* in = pixels;
   for (size_t l = 0; l < conv_shapes_.size(); ++l) {
     const ConvShape& s = conv_shapes_[l];
     acts[l + 1].resize(size_t(N) * s.out_size());
-    Conv2dForward<T>(th, s, N, params_.data(conv_w_[l]), params_.data(conv_b_[l]), in,
+    Conv2dForward<T>(th, ws, s, N, params_.data(conv_w_[l]), params_.data(conv_b_[l]), in,
                      acts[l + 1].data(), true);
     in = acts[l + 1].data();
   }
 }
 
 template <typename T>
-void PolicyT<T>::EncodeFrames(const Threads& th, int N, const T* pixels, T* features) const {
-  thread_local std::vector<std::vector<T>> acts;
+void PolicyT<T>::EncodeFrames(const Threads& th, Workspace<T>* ws, int N, const T* pixels,
+                              T* features) const {
+  std::vector<std::vector<T>>& acts = ws->caller().Layers(Role::kPolicyActs);
   acts.resize(conv_shapes_.size() + 1);
-  ConvForward(th, N, pixels, acts.data());
+  ConvForward(th, ws, N, pixels, acts.data());
   // flat [N, flat] -> features [N, F]
   LinearForward<T>(&th, Lin(visual_fc_), N, acts.back().data(), features);
   ReluForward<T>(int64_t{N} * config_.feature_dim, features);
@@ -362,7 +363,7 @@ void PolicyT<T>::Step(const Threads& th, InferenceState* state, const StepObs<T>
   const T* flat = nullptr;
   if (obs.pixels) {
     state->acts.resize(conv_shapes_.size() + 1);
-    ConvForward(th, B, obs.pixels, state->acts.data());
+    ConvForward(th, &state->ws, B, obs.pixels, state->acts.data());
     flat = state->acts.back().data();
   }
   const int widths[] = {

@@ -19,10 +19,16 @@
 // EncodeFrames() and ship the features; Step() and Forward() then take
 // features instead of pixels (same numbers as feeding the pixels).
 //
+// Memory: a call writes nothing but its outputs and an object its caller
+// owns, allocated on first use and reused (workspace.h): ResetEnv and Step
+// the InferenceState, Forward the Cache, EncodeFrames and Backward the
+// Workspace given next to the Threads (Backward leaves the Cache as Forward
+// left it).
+//
 // Thread safety: a Policy is immutable during Step/Forward/Backward/
 // EncodeFrames, which are const and may run concurrently on different
-// states and caches. Changing params() needs exclusive access. A Policy is
-// copyable: a copy is an independent frozen reference.
+// states, caches and workspaces. Changing params() needs exclusive access.
+// A Policy is copyable: a copy is an independent frozen reference.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +41,7 @@
 #include "model/gru.h"
 #include "model/model_config.h"
 #include "model/params.h"
+#include "model/workspace.h"
 
 namespace budvln::model {
 
@@ -83,15 +90,16 @@ class PolicyT {
   int64_t EncoderFlopsPerFrame() const;
 
   // ---- Frozen-encoder features -------------------------------------------
-  // pixels [N, 3, H, W] -> features [N, F]. Thread-safe.
-  void EncodeFrames(const Threads& th, int N, const T* pixels, T* features) const;
+  // pixels [N, 3, H, W] -> features [N, F], with scratch in `ws`.
+  void EncodeFrames(const Threads& th, Workspace<T>* ws, int N, const T* pixels, T* features) const;
 
   // ---- Batched inference -----------------------------------------------------
   struct Instruction {
     int n = 0;
     std::vector<T> values, keys;  // [n, 2Hi], [n, A]
   };
-  // Recurrent state of B envs. Owned by the caller, one per actor.
+  // Recurrent state of B envs and the scratch of their steps. Owned by the
+  // caller, one per actor; movable, not copyable.
   struct InferenceState {
     int B = 0;
     std::vector<T> h;                  // [B, S]
@@ -100,6 +108,7 @@ class PolicyT {
     std::vector<uint8_t> ready;        // env was reset and its last action recorded
     std::vector<T> scratch, h_new;     // step buffers
     std::vector<std::vector<T>> acts;  // conv activations
+    Workspace<T> ws;                   // the convolutions' scratch
   };
   InferenceState NewState(int B) const;
   // Starts a new episode in env `env`: encodes the instruction (zero padded
@@ -124,10 +133,11 @@ class PolicyT {
   void Forward(const Threads& th, const TrajectoryBatch<T>& batch, Cache* cache, T* logits) const;
   // dlogits [T, B, 4] (padded rows ignored) -> parameter gradients ADDED into
   // grads (slab-shaped: params().size() values; frozen tensors untouched).
-  // The batch and cache must be those of the preceding Forward. Backward
-  // uses scratch space inside the cache: one cache, one Backward at a time.
-  void Backward(const Threads& th, const TrajectoryBatch<T>& batch, const Cache& cache,
-                const T* dlogits, std::span<T> grads) const;
+  // The batch and cache must be those of the preceding Forward, which
+  // Backward only reads; its scratch is in `ws` (one call at a time per
+  // Workspace; reuse one per learner thread).
+  void Backward(const Threads& th, Workspace<T>* ws, const TrajectoryBatch<T>& batch,
+                const Cache& cache, const T* dlogits, std::span<T> grads) const;
 
  private:
   struct LinearIds {
@@ -158,7 +168,8 @@ class PolicyT {
   void EncodeInstruction(const int32_t* tokens, int n, Instruction* out, std::vector<T>* emb,
                          BiGruCache<T>* cache) const;
   // Conv stack over N images: acts[l] [N, C_l, H_l, W_l] (acts[0] = input).
-  void ConvForward(const Threads& th, int N, const T* pixels, std::vector<T>* acts) const;
+  void ConvForward(const Threads& th, Workspace<T>* ws, int N, const T* pixels,
+                   std::vector<T>* acts) const;
   // Everything after the CNN for M rows of one time step.
   void StepRows(const Threads& th, int M, const T* flat, const T* features,
                 const int32_t* prev_actions, const T* h_prev, const RowInstr* instr,
@@ -181,8 +192,8 @@ using Policy = PolicyT<float>;
 
 namespace budvln::model {
 
-// Activations of one Forward, for its Backward. Opaque to callers; reuse one
-// per learner thread to avoid reallocation.
+// Activations of one Forward, for its Backward, and the Forward's scratch.
+// Opaque to callers; reuse one per learner thread to avoid reallocation.
 template <typename T>
 class PolicyT<T>::Cache {
  public:
@@ -197,9 +208,7 @@ class PolicyT<T>::Cache {
   std::vector<Instruction> instr;                         // [B]
   std::vector<std::vector<T>> emb;                        // [B][n, E]
   std::vector<BiGruCache<T>> bigru;                       // [B]
-  // Backward's scratch (kept to avoid page faults of fresh large buffers).
-  mutable std::vector<T> dl, da1, du, dz, dh, dq, dx, df;
-  mutable std::vector<std::vector<T>> dact;  // per conv layer output [T*B, C, H, W]
+  Workspace<T> ws;                                        // the convolutions' scratch
 };
 
 }  // namespace budvln::model

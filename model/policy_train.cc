@@ -63,7 +63,7 @@ void PolicyT<T>::Forward(const Threads& th, const TrajectoryBatch<T>& batch, Cac
   const T* flat = nullptr;
   k.conv.resize(conv_shapes_.size() + 1);
   if (batch.obs.pixels) {
-    ConvForward(th, static_cast<int>(R), batch.obs.pixels, k.conv.data());
+    ConvForward(th, &k.ws, static_cast<int>(R), batch.obs.pixels, k.conv.data());
     flat = k.conv.back().data();
   } else {
     for (auto& a : k.conv) a.clear();
@@ -110,8 +110,8 @@ void PolicyT<T>::Forward(const Threads& th, const TrajectoryBatch<T>& batch, Cac
 }
 
 template <typename T>
-void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, const Cache& k,
-                          const T* dlogits, std::span<T> grads) const {
+void PolicyT<T>::Backward(const Threads& th, Workspace<T>* ws, const TrajectoryBatch<T>& batch,
+                          const Cache& k, const T* dlogits, std::span<T> grads) const {
   const ModelConfig& c = config_;
   const int Tn = batch.T_len, B = batch.B;
   BUDVLN_CHECK(k.T_len == Tn && k.B == B) << "Backward needs the cache of its Forward";
@@ -121,9 +121,11 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
   const int A = c.attention_dim, Hi2 = 2 * c.instruction_hidden, L = c.max_instruction_tokens;
   const int Hh = c.head_hidden, D = S + Hi2;
   const Threads* pth = &th;
+  // The gradients of the activations, in the call's buffers of `ws`.
+  typename Workspace<T>::Buffers& buf = ws->caller();
 
   // dlogits with padded rows zeroed [R, 4].
-  std::vector<T>& dl = k.dl;
+  std::vector<T>& dl = buf.Vector(Role::kBackwardLogits);
   dl.assign(dlogits, dlogits + int64_t{R} * kNumActions);
   for (int t = 0; t < Tn; ++t) {
     for (int b = 0; b < B; ++b) {
@@ -132,7 +134,9 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
     }
   }
   // Head: logits = fc2 relu(fc1 LayerNorm([h, c])).
-  std::vector<T>&da1 = k.da1, &du = k.du, &dz = k.dz;
+  std::vector<T>& da1 = buf.Vector(Role::kBackwardHidden1);
+  std::vector<T>& du = buf.Vector(Role::kBackwardNormOut);
+  std::vector<T>& dz = buf.Vector(Role::kBackwardNormIn);
   da1.resize(int64_t{R} * Hh);
   du.resize(int64_t{R} * D);
   dz.resize(int64_t{R} * D);
@@ -145,7 +149,8 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
                        du.data(), dz.data(), params_.grad(grads, norm_g_),
                        params_.grad(grads, norm_b_));
   // Split dz into dh [R, S] and dc [R, 2Hi].
-  std::vector<T>&dh = k.dh, &dq = k.dq;
+  std::vector<T>& dh = buf.Vector(Role::kBackwardState);
+  std::vector<T>& dq = buf.Vector(Role::kBackwardQuery);
   dh.resize(int64_t{R} * S);
   dq.resize(int64_t{R} * A);
   for (int r = 0; r < R; ++r)
@@ -186,7 +191,7 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
     LinearBackwardInput<T>(nullptr, Lin(attn_k_), in.n, dkeys[b].data(), dv.data(), true);
     std::vector<T> demb(size_t(in.n) * c.embed_dim);
     T* dtable = params_.grad(grads, embed_);
-    BiGruBackward<T>(nullptr, Gru(instr_fwd_), Gru(instr_bwd_), GruGrad(instr_fwd_, grads),
+    BiGruBackward<T>(nullptr, ws, Gru(instr_fwd_), Gru(instr_bwd_), GruGrad(instr_fwd_, grads),
                      GruGrad(instr_bwd_, grads), in.n, k.emb[b].data(), k.bigru[b], dv.data(),
                      dtable ? demb.data() : nullptr);
     if (dtable) {
@@ -202,9 +207,9 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
   // takes a gradient (with features given, or the encoder frozen, only the
   // action embedding's columns are).
   const bool visual_grad = batch.obs.pixels && NeedsGrad(Group::kVisual, {&visual_fc_});
-  std::vector<T>& dx = k.dx;
+  std::vector<T>& dx = buf.Vector(Role::kBackwardGruIn);
   dx.resize(int64_t{R} * (F + Ea));
-  GruSequenceBackward<T>(pth, Gru(state_gru_), GruGrad(state_gru_, grads), Tn, B, k.x.data(),
+  GruSequenceBackward<T>(pth, ws, Gru(state_gru_), GruGrad(state_gru_, grads), Tn, B, k.x.data(),
                          nullptr, k.h.data(), k.state_gru, dh.data(), dx.data(), nullptr,
                          /*reverse=*/false, /*dx_first=*/visual_grad ? 0 : F);
   // Previous-action embedding rows, added in row order.
@@ -218,7 +223,7 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
   }
   // Visual encoder: f = relu(fc(flat)), flat = CNN(pixels).
   if (!visual_grad) return;
-  std::vector<T>& df = k.df;
+  std::vector<T>& df = buf.Vector(Role::kBackwardFeatures);
   df.resize(int64_t{R} * F);
   for (int r = 0; r < R; ++r)
     std::copy_n(dx.data() + int64_t{r} * (F + Ea), F, df.data() + int64_t{r} * F);
@@ -228,15 +233,16 @@ void PolicyT<T>::Backward(const Threads& th, const TrajectoryBatch<T>& batch, co
   if (!params_.trainable(Group::kVisual)) return;  // only the fc adapter trains
   // dact[l + 1]: gradient of conv layer l's output; one buffer per layer so
   // steady-state calls reuse them.
-  k.dact.resize(conv_shapes_.size() + 1);
-  k.dact.back().resize(int64_t{R} * flat_dim_);
-  LinearBackwardInput<T>(pth, Lin(visual_fc_), R, df.data(), k.dact.back().data());
+  std::vector<std::vector<T>>& dact = buf.Layers(Role::kBackwardActs);
+  dact.resize(conv_shapes_.size() + 1);
+  dact.back().resize(int64_t{R} * flat_dim_);
+  LinearBackwardInput<T>(pth, Lin(visual_fc_), R, df.data(), dact.back().data());
   for (int l = static_cast<int>(conv_shapes_.size()) - 1; l >= 0; --l) {
     const ConvShape& s = conv_shapes_[l];
     const T* in = l == 0 ? batch.obs.pixels : k.conv[l].data();
-    if (l > 0) k.dact[l].resize(int64_t{R} * s.in_size());
-    Conv2dBackward<T>(th, s, R, params_.data(conv_w_[l]), in, k.conv[l + 1].data(),
-                      k.dact[l + 1].data(), l > 0 ? k.dact[l].data() : nullptr,
+    if (l > 0) dact[l].resize(int64_t{R} * s.in_size());
+    Conv2dBackward<T>(th, ws, s, R, params_.data(conv_w_[l]), in, k.conv[l + 1].data(),
+                      dact[l + 1].data(), l > 0 ? dact[l].data() : nullptr,
                       params_.grad(grads, conv_w_[l]), params_.grad(grads, conv_b_[l]), true);
   }
 }
@@ -245,9 +251,11 @@ template void PolicyT<float>::Forward(const Threads&, const TrajectoryBatch<floa
                                       float*) const;
 template void PolicyT<double>::Forward(const Threads&, const TrajectoryBatch<double>&, Cache*,
                                        double*) const;
-template void PolicyT<float>::Backward(const Threads&, const TrajectoryBatch<float>&, const Cache&,
-                                       const float*, std::span<float>) const;
-template void PolicyT<double>::Backward(const Threads&, const TrajectoryBatch<double>&,
-                                        const Cache&, const double*, std::span<double>) const;
+template void PolicyT<float>::Backward(const Threads&, Workspace<float>*,
+                                       const TrajectoryBatch<float>&, const Cache&, const float*,
+                                       std::span<float>) const;
+template void PolicyT<double>::Backward(const Threads&, Workspace<double>*,
+                                        const TrajectoryBatch<double>&, const Cache&, const double*,
+                                        std::span<double>) const;
 
 }  // namespace budvln::model

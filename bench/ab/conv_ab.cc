@@ -17,13 +17,26 @@
 
 #include "model/conv.h"
 
+// The old revision's functions; conv_ab.sh says whether they take the
+// caller's Workspace (revisions before model/workspace.h had none).
 namespace budvln::model {
+#if BUDVLN_OLD_TAKES_WORKSPACE
+template <typename T>
+void Conv2dForwardOld(const Threads&, Workspace<T>*, const ConvShape&, int, const T*, const T*,
+                      const T*, T*, bool);
+template <typename T>
+void Conv2dBackwardOld(const Threads&, Workspace<T>*, const ConvShape&, int, const T*, const T*,
+                       const T*, T*, T*, T*, T*, bool);
+#define BUDVLN_OLD_WS &ws_old,
+#else
 template <typename T>
 void Conv2dForwardOld(const Threads&, const ConvShape&, int, const T*, const T*, const T*, T*,
                       bool);
 template <typename T>
 void Conv2dBackwardOld(const Threads&, const ConvShape&, int, const T*, const T*, const T*, T*, T*,
                        T*, T*, bool);
+#define BUDVLN_OLD_WS
+#endif
 }  // namespace budvln::model
 
 namespace {
@@ -60,6 +73,7 @@ int main(int argc, char** argv) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(-1, 1);
   const Threads& th = SerialThreads();
+  Workspace<float> ws_old, ws_new;  // one each, reused as the policy reuses its own
   ConvShape s;  // the default CNN: 3 x 64 x 64, 16 then 32 channels, 3x3 stride 2
   for (int layer = 0; layer < 4; ++layer) {
     std::vector<float> x(N * s.in_size()), w(s.weight_size()), b(s.out_c);
@@ -77,19 +91,21 @@ int main(int argc, char** argv) {
       for (int side = 0; side < 2; ++side) {
         if ((side == 0) == (r % 2 == 0)) {
           fwd_old.push_back(Seconds([&] {
-            Conv2dForwardOld<float>(th, s, N, w.data(), b.data(), x.data(), y_old.data(), true);
+            Conv2dForwardOld<float>(th, BUDVLN_OLD_WS s, N, w.data(), b.data(), x.data(),
+                                    y_old.data(), true);
           }));
           bwd_old.push_back(Seconds([&] {
-            Conv2dBackwardOld<float>(th, s, N, w.data(), x.data(), nullptr, dy.data(), dxp,
-                                     dw.data(), db.data(), false);
+            Conv2dBackwardOld<float>(th, BUDVLN_OLD_WS s, N, w.data(), x.data(), nullptr, dy.data(),
+                                     dxp, dw.data(), db.data(), false);
           }));
         } else {
           fwd_new.push_back(Seconds([&] {
-            Conv2dForward<float>(th, s, N, w.data(), b.data(), x.data(), y_new.data(), true);
+            Conv2dForward<float>(th, &ws_new, s, N, w.data(), b.data(), x.data(), y_new.data(),
+                                 true);
           }));
           bwd_new.push_back(Seconds([&] {
-            Conv2dBackward<float>(th, s, N, w.data(), x.data(), nullptr, dy.data(), dxp, dw.data(),
-                                  db.data(), false);
+            Conv2dBackward<float>(th, &ws_new, s, N, w.data(), x.data(), nullptr, dy.data(), dxp,
+                                  dw.data(), db.data(), false);
           }));
         }
       }

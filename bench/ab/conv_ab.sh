@@ -42,22 +42,28 @@ PY
 )
 
 # The old file with its public functions renamed, declared before use (the
-# current header declares only the current names).
+# current header declares only the current names). Revisions before the
+# caller's Workspace (model/workspace.h) took none: `ws` is then left out.
+if printf '%s\n' "$old_src" | grep -q 'Workspace<T>\* ws'; then
+  old_ws=1 ws='Workspace<T>*, '
+else
+  old_ws=0 ws=''
+fi
 {
   printf '%s\n' "$old_src" | sed -n '1,/#include "model\/layers.h"/p'
-  cat <<'DECL'
+  cat <<DECL
 namespace budvln::model {
-template <typename T> void Conv2dForwardOld(const Threads&, const ConvShape&, int, const T*, const T*, const T*, T*, bool);
+template <typename T> void Conv2dForwardOld(const Threads&, ${ws}const ConvShape&, int, const T*, const T*, const T*, T*, bool);
 template <typename T> bool ConvForwardIsDirectOld(const ConvShape&);
-template <typename T> void Conv2dForwardIm2ColOld(const Threads&, const ConvShape&, int, const T*, const T*, const T*, T*, bool);
-template <typename T> void Conv2dBackwardOld(const Threads&, const ConvShape&, int, const T*, const T*, const T*, T*, T*, T*, T*, bool);
+template <typename T> void Conv2dForwardIm2ColOld(const Threads&, ${ws}const ConvShape&, int, const T*, const T*, const T*, T*, bool);
+template <typename T> void Conv2dBackwardOld(const Threads&, ${ws}const ConvShape&, int, const T*, const T*, const T*, T*, T*, T*, T*, bool);
 }  // namespace budvln::model
 DECL
   printf '%s\n' "$old_src" | sed '1,/#include "model\/layers.h"/d'
 } | sed -E 's/\b(Conv2dForwardIm2Col|Conv2dForward|Conv2dBackward|ConvForwardIsDirect)\b/\1Old/g' >"$work/conv_old.cc"
 
 eval "g++ $flags -Wno-error -c $work/conv_old.cc -o $work/conv_old.o"
-eval "g++ $flags -c bench/ab/conv_ab.cc -o $work/conv_ab.o"
+eval "g++ $flags -DBUDVLN_OLD_TAKES_WORKSPACE=$old_ws -c bench/ab/conv_ab.cc -o $work/conv_ab.o"
 g++ "$work/conv_ab.o" "$work/conv_old.o" "$build/model/libbudvln_model.a" \
   "$build/core/libbudvln_core.a" -lopenblas -ltbb -lspdlog -lfmt -pthread -o "$work/conv_ab"
 echo "conv_ab: $(git rev-parse --short "$rev") (old) vs the build in $build (new, $(git rev-parse --short HEAD)$(git diff --quiet -- model/conv.cc || echo ' + uncommitted conv.cc')), $reps repetitions of $images images"

@@ -147,17 +147,18 @@ void TrainBench(benchmark::State& state, bool frozen) {
   TrajectoryBatch<float> batch{T,      B, lengths.data(), step_obs, actions.data(), tokens.data(),
                                kTokens};
   Policy::Cache cache;
+  Workspace<float> ws;
   std::vector<float> logits(size_t(T) * B * kNumActions);
   const auto dl = RandomFloats(logits.size(), 7, -0.01f, 0.01f);
   std::vector<float> grads(policy.params().size());
   AdamW opt(AdamWOptionsFrom(config, 3e-4, 10000), policy.params());
   policy.Forward(th, batch, &cache, logits.data());  // warm-up, untimed
-  policy.Backward(th, batch, cache, dl.data(), grads);
+  policy.Backward(th, &ws, batch, cache, dl.data(), grads);
   const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     std::fill(grads.begin(), grads.end(), 0.f);
     policy.Forward(th, batch, &cache, logits.data());
-    policy.Backward(th, batch, cache, dl.data(), grads);
+    policy.Backward(th, &ws, batch, cache, dl.data(), grads);
     opt.Step(th, &policy.params(), grads);
     benchmark::DoNotOptimize(grads.data());
   }
@@ -204,10 +205,11 @@ void ConvLayerBench(benchmark::State& state) {
   auto x = RandomFloats(N * s.in_size(), 8), w = RandomFloats(s.weight_size(), 9, -0.1f, 0.1f);
   auto b = RandomFloats(s.out_c, 10);
   std::vector<float> y(N * s.out_size());
+  Workspace<float> ws;
   for (auto _ : state) {
-    (kIm2Col ? Conv2dForwardIm2Col<float> : Conv2dForward<float>)(SerialThreads(), s, N, w.data(),
-                                                                  b.data(), x.data(), y.data(),
-                                                                  true);
+    (kIm2Col ? Conv2dForwardIm2Col<float> : Conv2dForward<float>)(SerialThreads(), &ws, s, N,
+                                                                  w.data(), b.data(), x.data(),
+                                                                  y.data(), true);
     benchmark::DoNotOptimize(y.data());
   }
   state.SetItemsProcessed(state.iterations() * N);
@@ -226,8 +228,9 @@ void BM_ConvLayerBackward(benchmark::State& state) {
   // Without the ReLU mask dy is only read, so the loop times the layer alone.
   auto dy = RandomFloats(N * s.out_size(), 10);
   std::vector<float> dx(layer > 0 ? x.size() : 0), dw(w.size()), db(s.out_c);
+  Workspace<float> ws;
   for (auto _ : state) {
-    Conv2dBackward<float>(SerialThreads(), s, N, w.data(), x.data(), nullptr, dy.data(),
+    Conv2dBackward<float>(SerialThreads(), &ws, s, N, w.data(), x.data(), nullptr, dy.data(),
                           layer > 0 ? dx.data() : nullptr, dw.data(), db.data(), false);
     benchmark::DoNotOptimize(dw.data());
   }

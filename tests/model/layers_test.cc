@@ -208,8 +208,9 @@ TEST(AttentionTest, GradientsMatchFiniteDifferences) {
 // included), within 1e-12.
 void ExpectConvMatchesDefinition(const ConvShape& s, int N, const std::vector<double>& w,
                                  const std::vector<double>& b, const std::vector<double>& x) {
+  Workspace<double> ws;
   std::vector<double> y(N * s.out_size());
-  Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), false);
+  Conv2dForward<double>(SerialThreads(), &ws, s, N, w.data(), b.data(), x.data(), y.data(), false);
   const int k = s.kernel;
   for (int img = 0; img < N; ++img)
     for (int oc = 0; oc < s.out_c; ++oc)
@@ -235,21 +236,23 @@ void ExpectConvMatchesDefinition(const ConvShape& s, int N, const std::vector<do
 void ExpectConvGradients(const char* what, const ConvShape& s, int N, std::vector<double>& w,
                          std::vector<double>& b, std::vector<double>& x,
                          const std::vector<double>& R, bool relu = true, int checks = 20) {
+  Workspace<double> ws;
   std::vector<double> y(N * s.out_size());
   auto loss = [&] {
-    Conv2dForward<double>(SerialThreads(), s, N, w.data(), b.data(), x.data(), y.data(), relu);
+    Conv2dForward<double>(SerialThreads(), &ws, s, N, w.data(), b.data(), x.data(), y.data(), relu);
     return Dot(y, R);
   };
   loss();
   std::vector<double> dy = R, dx(x.size()), dw(w.size(), 0), db(b.size(), 0);
-  Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), y.data(), dy.data(), dx.data(),
-                         dw.data(), db.data(), relu);
+  Conv2dBackward<double>(SerialThreads(), &ws, s, N, w.data(), x.data(), y.data(), dy.data(),
+                         dx.data(), dw.data(), db.data(), relu);
   ExpectGradient((std::string(what) + " dx").c_str(), x.data(), x.size(), dx.data(), loss, checks);
   ExpectGradient((std::string(what) + " dw").c_str(), w.data(), w.size(), dw.data(), loss, checks);
   ExpectGradient((std::string(what) + " db").c_str(), b.data(), b.size(), db.data(), loss);
 }
 
 TEST(ConvTest, GradientsMatchFiniteDifferences) {
+  Workspace<double> ws;
   Rng rng(7);
   ConvShape s;
   s.in_c = 2, s.in_h = 7, s.in_w = 6, s.out_c = 3, s.kernel = 3, s.stride = 2, s.pad = 1;
@@ -267,11 +270,12 @@ TEST(ConvTest, GradientsMatchFiniteDifferences) {
     // And the backward pass of the same shape.
     std::vector<double> yy(N * q.out_size()), R2 = RandomVector(&rng, N * q.out_size());
     auto loss = [&] {
-      Conv2dForward<double>(SerialThreads(), q, N, wq.data(), b.data(), x.data(), yy.data(), false);
+      Conv2dForward<double>(SerialThreads(), &ws, q, N, wq.data(), b.data(), x.data(), yy.data(),
+                            false);
       return Dot(yy, R2);
     };
     std::vector<double> dy = R2, dx(x.size()), dw(wq.size(), 0);
-    Conv2dBackward<double>(SerialThreads(), q, N, wq.data(), x.data(), nullptr, dy.data(),
+    Conv2dBackward<double>(SerialThreads(), &ws, q, N, wq.data(), x.data(), nullptr, dy.data(),
                            dx.data(), dw.data(), nullptr, false);
     ExpectGradient("conv dx", x.data(), x.size(), dx.data(), loss, 20);
     ExpectGradient("conv dw", wq.data(), wq.size(), dw.data(), loss, 20);
@@ -345,6 +349,7 @@ TEST(ConvTest, ChannelDirectConvolutionMatchesTheDefinitionAndItsGradient) {
 // agree to rounding (they sum in different orders), and the direct path's
 // output for an image does not depend on the other images or the threads.
 TEST(ConvTest, DirectConvolutionAgreesWithIm2ColOnTheDefaultLayers) {
+  Workspace<float> ws;
   Rng rng(10);
   ConvShape s;  // 3 x 64 x 64 -> 16 x 32 x 32, then 32 channels, halving
   int direct_layers = 0;
@@ -356,12 +361,13 @@ TEST(ConvTest, DirectConvolutionAgreesWithIm2ColOnTheDefaultLayers) {
     for (auto& v : x) v = static_cast<float>(rng.Uniform(0, 1));
     std::vector<float> direct(N * s.out_size()), ref(direct.size()), two(direct.size());
     std::vector<float> one(s.out_size());
-    Conv2dForward<float>(SerialThreads(), s, N, w.data(), b.data(), x.data(), direct.data(), true);
-    Conv2dForwardIm2Col<float>(SerialThreads(), s, N, w.data(), b.data(), x.data(), ref.data(),
+    Conv2dForward<float>(SerialThreads(), &ws, s, N, w.data(), b.data(), x.data(), direct.data(),
+                         true);
+    Conv2dForwardIm2Col<float>(SerialThreads(), &ws, s, N, w.data(), b.data(), x.data(), ref.data(),
                                true);
     Threads th(2);
-    Conv2dForward<float>(th, s, N, w.data(), b.data(), x.data(), two.data(), true);
-    Conv2dForward<float>(SerialThreads(), s, 1, w.data(), b.data(), x.data() + 3 * s.in_size(),
+    Conv2dForward<float>(th, &ws, s, N, w.data(), b.data(), x.data(), two.data(), true);
+    Conv2dForward<float>(SerialThreads(), &ws, s, 1, w.data(), b.data(), x.data() + 3 * s.in_size(),
                          one.data(), true);
     for (size_t i = 0; i < direct.size(); ++i) {
       ASSERT_NEAR(direct[i], ref[i], 1e-5f * (1 + std::abs(ref[i]))) << "layer " << l << " " << i;
@@ -384,6 +390,7 @@ TEST(ConvTest, DirectConvolutionAgreesWithIm2ColOnTheDefaultLayers) {
 // (On im2col's path and on the channel path, which sums a chunk's weight
 // gradient transposed.)
 TEST(ConvTest, BackwardOfManyImagesEqualsOneImageAtATime) {
+  Workspace<double> ws;
   Rng rng(8);
   ConvShape im2col, channels;
   im2col.in_c = 2, im2col.in_h = 24, im2col.in_w = 24, im2col.out_c = 3;
@@ -394,19 +401,67 @@ TEST(ConvTest, BackwardOfManyImagesEqualsOneImageAtATime) {
     auto x = RandomVector(&rng, N * s.in_size()), dy = RandomVector(&rng, N * s.out_size());
     std::vector<double> dx(x.size()), dw(w.size(), 0), db(s.out_c, 0);
     std::vector<double> dy_all = dy;
-    Conv2dBackward<double>(SerialThreads(), s, N, w.data(), x.data(), nullptr, dy_all.data(),
+    Conv2dBackward<double>(SerialThreads(), &ws, s, N, w.data(), x.data(), nullptr, dy_all.data(),
                            dx.data(), dw.data(), db.data(), false);
     std::vector<double> dx1(s.in_size()), dw1(w.size(), 0), db1(s.out_c, 0);
     for (int i = 0; i < N; ++i) {
       std::vector<double> dyi(dy.begin() + i * s.out_size(), dy.begin() + (i + 1) * s.out_size());
-      Conv2dBackward<double>(SerialThreads(), s, 1, w.data(), x.data() + i * s.in_size(), nullptr,
-                             dyi.data(), dx1.data(), dw1.data(), db1.data(), false);
+      Conv2dBackward<double>(SerialThreads(), &ws, s, 1, w.data(), x.data() + i * s.in_size(),
+                             nullptr, dyi.data(), dx1.data(), dw1.data(), db1.data(), false);
       for (int64_t j = 0; j < s.in_size(); ++j) {
         ASSERT_NEAR(dx[i * s.in_size() + j], dx1[j], 1e-12) << "image " << i << " element " << j;
       }
     }
     for (size_t j = 0; j < dw.size(); ++j) EXPECT_NEAR(dw[j], dw1[j], 1e-10) << j;
     for (int c = 0; c < s.out_c; ++c) EXPECT_NEAR(db[c], db1[c], 1e-10) << c;
+  }
+}
+
+// One Workspace serves calls of any shape in turn: its buffers (the zero
+// padded ones too, zeroed again for each new shape) give bitwise the results
+// of a fresh Workspace, on the direct, channel and im2col paths, forward and
+// backward, on one thread and on two.
+TEST(ConvTest, AWorkspaceReusedAcrossShapesGivesTheResultsOfAFreshOne) {
+  Rng rng(12);
+  ConvShape direct;  // 3 x 64 x 64 -> 16 x 32 x 32: rows of whole packets
+  ConvShape wide = direct;
+  wide.kernel = 5, wide.pad = 2;  // the same rows, wider margins
+  ConvShape channel;              // 4-wide rows, 32 channels
+  channel.in_c = 16, channel.in_h = 8, channel.in_w = 8, channel.out_c = 32;
+  ConvShape im2col;  // 3 channels out: neither direct path
+  im2col.in_c = 2, im2col.in_h = 7, im2col.in_w = 6, im2col.out_c = 3;
+  Threads two(2);
+  Workspace<float> shared;
+  const auto random = [&](int64_t n) {
+    std::vector<float> v(n);
+    for (auto& e : v) e = static_cast<float>(rng.Uniform(-1, 1));
+    return v;
+  };
+  for (int round = 0; round < 2; ++round) {
+    for (const ConvShape& s : {direct, channel, wide, im2col, direct}) {
+      for (const Threads* th : {&SerialThreads(), static_cast<const Threads*>(&two)}) {
+        const int N = 3;
+        const auto w = random(s.weight_size()), b = random(s.out_c), x = random(N * s.in_size());
+        const auto dy = random(N * s.out_size());
+        struct Out {
+          std::vector<float> y, dy, dx, dw, db;
+        };
+        const auto run = [&](Workspace<float>* ws) {
+          Out o{std::vector<float>(N * s.out_size()), dy, std::vector<float>(x.size()),
+                std::vector<float>(w.size(), 0.f), std::vector<float>(s.out_c, 0.f)};
+          Conv2dForward<float>(*th, ws, s, N, w.data(), b.data(), x.data(), o.y.data(), true);
+          Conv2dBackward<float>(*th, ws, s, N, w.data(), x.data(), o.y.data(), o.dy.data(),
+                                o.dx.data(), o.dw.data(), o.db.data(), true);
+          return o;
+        };
+        Workspace<float> fresh;
+        const Out a = run(&fresh), c = run(&shared);
+        EXPECT_EQ(a.y, c.y) << s.in_c << "x" << s.in_w << " k" << s.kernel;
+        EXPECT_EQ(a.dx, c.dx) << s.in_c << "x" << s.in_w << " k" << s.kernel;
+        EXPECT_EQ(a.dw, c.dw) << s.in_c << "x" << s.in_w << " k" << s.kernel;
+        EXPECT_EQ(a.db, c.db) << s.in_c << "x" << s.in_w << " k" << s.kernel;
+      }
+    }
   }
 }
 
@@ -433,6 +488,7 @@ struct GruFixture {
 };
 
 TEST(GruTest, BackpropThroughTimeOver60StepsMatchesFiniteDifferences) {
+  Workspace<double> ws;
   Rng rng(8);
   const int Tn = 60, M = 3, in = 4, H = 5;
   GruFixture f(&rng, in, H, /*lora_rank=*/2);
@@ -451,8 +507,8 @@ TEST(GruTest, BackpropThroughTimeOver60StepsMatchesFiniteDifferences) {
       std::fill(v->begin(), v->end(), 0.0);
     }
     std::vector<double> dx(x.size()), dh0(h0.size());
-    GruSequenceBackward<double>(nullptr, f.p, f.g, Tn, M, x.data(), h0.data(), hs.data(), cache,
-                                R.data(), dx.data(), dh0.data(), reverse);
+    GruSequenceBackward<double>(nullptr, &ws, f.p, f.g, Tn, M, x.data(), h0.data(), hs.data(),
+                                cache, R.data(), dx.data(), dh0.data(), reverse);
     ExpectGradient("gru dx", x.data(), x.size(), dx.data(), loss);
     ExpectGradient("gru dh0", h0.data(), h0.size(), dh0.data(), loss);
     ExpectGradient("gru dW_ih", f.wih.data(), f.wih.size(), f.gwih.data(), loss);
@@ -469,7 +525,7 @@ TEST(GruTest, BackpropThroughTimeOver60StepsMatchesFiniteDifferences) {
   GruSequenceForward<double>(nullptr, f.p, Tn, M, x.data(), h0.data(), hs.data(), &cache);
   std::vector<double> only_last(R.size(), 0.0);
   for (int j = 0; j < M * H; ++j) only_last[(Tn - 1) * M * H + j] = 1.0;
-  GruSequenceBackward<double>(nullptr, f.p, f.g, Tn, M, x.data(), h0.data(), hs.data(), cache,
+  GruSequenceBackward<double>(nullptr, &ws, f.p, f.g, Tn, M, x.data(), h0.data(), hs.data(), cache,
                               only_last.data(), dx.data(), nullptr);
   for (int j = 0; j < M * in; ++j) first += std::abs(dx[j]);
   EXPECT_GT(first, 0.0);
@@ -492,6 +548,7 @@ TEST(GruTest, SequenceEqualsRepeatedSteps) {
 }
 
 TEST(BiGruTest, GradientsMatchFiniteDifferences) {
+  Workspace<double> ws;
   Rng rng(10);
   const int n = 9, in = 4, H = 3;
   GruFixture f(&rng, in, H, 0), b(&rng, in, H, 0);
@@ -504,7 +561,7 @@ TEST(BiGruTest, GradientsMatchFiniteDifferences) {
   };
   loss();
   std::vector<double> dx(x.size());
-  BiGruBackward<double>(nullptr, f.p, b.p, f.g, b.g, n, x.data(), cache, R.data(), dx.data());
+  BiGruBackward<double>(nullptr, &ws, f.p, b.p, f.g, b.g, n, x.data(), cache, R.data(), dx.data());
   ExpectGradient("bigru dx", x.data(), x.size(), dx.data(), loss);
   ExpectGradient("bigru fwd dW_hh", f.whh.data(), f.whh.size(), f.gwhh.data(), loss);
   ExpectGradient("bigru bwd dW_ih", b.wih.data(), b.wih.size(), b.gwih.data(), loss);

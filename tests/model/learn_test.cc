@@ -53,6 +53,7 @@ TEST(LearnTest, FollowTheArrowReachesOver95PercentIn150Steps) {
   TrajectoryBatch<float> batch{
       T, B, lengths.data(), {pixels.data(), nullptr}, labels.data(), tokens.data(), 4};
   Policy::Cache cache;
+  Workspace<float> ws;
   std::vector<float> grads(policy.params().size());
   for (int step = 0; step < 150; ++step) {
     for (int r = 0; r < T * B; ++r) {
@@ -67,7 +68,7 @@ TEST(LearnTest, FollowTheArrowReachesOver95PercentIn150Steps) {
       for (int a = 0; a < 4; ++a) dl[r * 4 + a] /= T * B;
     }
     std::fill(grads.begin(), grads.end(), 0.f);
-    policy.Backward(SerialThreads(), batch, cache, dl.data(), grads);
+    policy.Backward(SerialThreads(), &ws, batch, cache, dl.data(), grads);
     ASSERT_TRUE(opt.Step(SerialThreads(), &policy.params(), grads).applied);
   }
   // Evaluate with batched greedy inference on fresh frames.

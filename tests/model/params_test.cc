@@ -203,11 +203,12 @@ TEST(AdamWTest, FrozenGroupsGetNoUpdateAndTrainableOnesDo) {
   AdamW opt(o, policy.params());
   auto batch = RandomBatch<float>(c, 4, {4, 3}, 2);
   Policy::Cache cache;
+  Workspace<float> ws;
   std::vector<float> logits(4 * 2 * 4), dl(logits.size(), 0.1f);
   for (int step = 0; step < 3; ++step) {
     std::vector<float> grads(policy.params().size(), 0.f);
     policy.Forward(SerialThreads(), batch.view, &cache, logits.data());
-    policy.Backward(SerialThreads(), batch.view, cache, dl.data(), grads);
+    policy.Backward(SerialThreads(), &ws, batch.view, cache, dl.data(), grads);
     const StepReport r = opt.Step(SerialThreads(), &policy.params(), grads);
     EXPECT_TRUE(r.applied);
     EXPECT_GT(r.grad_norm, 0);

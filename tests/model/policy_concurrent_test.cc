@@ -30,11 +30,12 @@ Outputs RunWith(int threads, const ModelConfig& c, const testing::OwnedBatch<flo
   const int Tn = batch.view.T_len, B = batch.view.B;
   run.logits.resize(size_t(Tn) * B * kNumActions);
   Policy::Cache cache;
+  Workspace<float> ws;
   policy.Forward(th, batch.view, &cache, run.logits.data());
   std::vector<float> dl(run.logits.size());
   for (size_t i = 0; i < dl.size(); ++i) dl[i] = 0.01f * float(i % 7) - 0.03f;
   run.grads.assign(policy.params().size(), 0.f);
-  policy.Backward(th, batch.view, cache, dl.data(), run.grads);
+  policy.Backward(th, &ws, batch.view, cache, dl.data(), run.grads);
   AdamW opt(AdamWOptionsFrom(c, 3e-4, 10000), policy.params());
   opt.Step(th, &policy.params(), run.grads);
   run.updated.assign(policy.params().values().begin(), policy.params().values().end());

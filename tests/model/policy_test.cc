@@ -24,6 +24,7 @@ void CheckPolicyGradients(const ModelConfig& config, int T_len, std::vector<int3
   std::vector<double> R(size_t(T_len) * B * kNumActions);
   for (auto& v : R) v = rng.Uniform(-1, 1);
   typename PolicyT<double>::Cache cache;
+  Workspace<double> ws;
   std::vector<double> logits(R.size());
   auto loss = [&] {
     policy.Forward(SerialThreads(), batch.view, &cache, logits.data());
@@ -45,7 +46,7 @@ void CheckPolicyGradients(const ModelConfig& config, int T_len, std::vector<int3
     for (int b = 0; b < B; ++b)
       if (t >= lengths[b])
         for (int a = 0; a < kNumActions; ++a) dl[(size_t(t) * B + b) * kNumActions + a] = 1e3;
-  policy.Backward(SerialThreads(), batch.view, cache, dl.data(), grads);
+  policy.Backward(SerialThreads(), &ws, batch.view, cache, dl.data(), grads);
   int checked = 0;
   for (size_t id = 0; id < policy.params().tensors().size(); ++id) {
     const TensorSpec& t = policy.params().tensors()[id];
@@ -89,6 +90,7 @@ TEST(PolicyGradientTest, LoraAdaptersMatchFiniteDifferences) {
   }
   auto batch = RandomBatch<double>(c, 4, {4, 2}, 3);
   typename PolicyT<double>::Cache cache;
+  Workspace<double> ws;
   std::vector<double> logits(4 * 2 * kNumActions), R(logits.size());
   for (auto& v : R) v = rng.Uniform(-1, 1);
   auto loss = [&] {
@@ -102,7 +104,7 @@ TEST(PolicyGradientTest, LoraAdaptersMatchFiniteDifferences) {
   };
   loss();
   std::vector<double> grads(policy.params().size(), 0.0);
-  policy.Backward(SerialThreads(), batch.view, cache, R.data(), grads);
+  policy.Backward(SerialThreads(), &ws, batch.view, cache, R.data(), grads);
   for (size_t id = 0; id < policy.params().tensors().size(); ++id) {
     const TensorSpec& t = policy.params().tensors()[id];
     if (t.group != Group::kLora) continue;
@@ -204,10 +206,11 @@ TEST(PolicyModesTest, FrozenEncoderFeaturesGiveThePixelResults) {
     policy.ResetEnv(SerialThreads(), &fs, b, tok);
   }
   std::vector<float> features(size_t(4) * B * c.feature_dim);
+  Workspace<float> ws;
   for (int t = 0; t < 4; ++t) {
     const float* px = batch.pixels.data() + int64_t{t} * B * policy.frame_size();
     float* ft = features.data() + size_t(t) * B * c.feature_dim;
-    policy.EncodeFrames(SerialThreads(), B, px, ft);
+    policy.EncodeFrames(SerialThreads(), &ws, B, px, ft);
     std::vector<float> lp(B * 4), lf(B * 4);
     policy.Step(SerialThreads(), &ps, {px, nullptr}, lp.data());
     policy.Step(SerialThreads(), &fs, {nullptr, ft}, lf.data());
@@ -226,8 +229,8 @@ TEST(PolicyModesTest, FrozenEncoderFeaturesGiveThePixelResults) {
   policy.Forward(SerialThreads(), fb.view, &c2, l2.data());
   EXPECT_EQ(l1, l2);
   std::vector<float> g1(policy.params().size(), 0.f), g2(g1.size(), 0.f);
-  policy.Backward(SerialThreads(), batch.view, c1, dl.data(), g1);
-  policy.Backward(SerialThreads(), fb.view, c2, dl.data(), g2);
+  policy.Backward(SerialThreads(), &ws, batch.view, c1, dl.data(), g1);
+  policy.Backward(SerialThreads(), &ws, fb.view, c2, dl.data(), g2);
   EXPECT_EQ(g1, g2);
   EXPECT_GT(policy.params().num_trainable(), 0);
   EXPECT_LT(policy.params().num_trainable(), policy.params().size());
@@ -246,12 +249,13 @@ TEST(PolicyLoraTest, ZeroInitialisedAdaptersEqualTheBaseModel) {
   auto batch = RandomBatch<float>(base, 5, {5, 2, 4}, 51);
   std::vector<float> l0(5 * 3 * 4), l1(l0.size());
   Policy::Cache c0, c1;
+  Workspace<float> ws;
   p0.Forward(SerialThreads(), batch.view, &c0, l0.data());
   p1.Forward(SerialThreads(), batch.view, &c1, l1.data());
   EXPECT_EQ(l0, l1);
   // The adapters do receive gradients (B's gradient is non-zero at B = 0).
   std::vector<float> g(p1.params().size(), 0.f), dl(l1.size(), 1.f);
-  p1.Backward(SerialThreads(), batch.view, c1, dl.data(), g);
+  p1.Backward(SerialThreads(), &ws, batch.view, c1, dl.data(), g);
   const int b_id = p1.params().Find("head.fc1.lora_b");
   ASSERT_GE(b_id, 0);
   double norm = 0;
