@@ -107,7 +107,8 @@ void RunActor(const ActorArgs& a) {
     if (e == nullptr) Fail("{}: split '{}' has no episode {}", data.dir, split, id);
     return *e;
   };
-  env::SceneCache scenes(env_config.scenes_dir, env::NavMeshConfigSection().Read(cfg));
+  env::SceneCache scenes(env_config.scenes_dir, env::NavMeshConfigSection().Read(cfg),
+                         env::SceneFrameOf(env_config.scene_frame));
   const std::atomic<bool>& stop = InstallStopSignals();
   auto transport =
       transport::Transport::Create(transport_config, fmt::format("actor pid {}", ::getpid()));

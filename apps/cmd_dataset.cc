@@ -52,7 +52,8 @@ void RunCheck(const CheckArgs& a) {
   const config::Config cfg = LoadConfig(a.config);
   const env::EnvConfig env_config = env::EnvConfigSection().Read(cfg);
   env::SceneCache scenes(ScenesDir(a.scenes, a.dir, env_config),
-                         env::NavMeshConfigSection().Read(cfg));
+                         env::NavMeshConfigSection().Read(cfg),
+                         env::SceneFrameOf(env_config.scene_frame));
   std::vector<std::string> splits = a.splits.empty() ? env::ListSplits(a.dir) : a.splits;
   if (splits.empty()) Fail("{}: no splits (<split>/<split>.json.gz) found", a.dir);
   int64_t failed = 0, total = 0;
@@ -102,9 +103,8 @@ void RunMap(const MapArgs& a) {
     scene_path =
         (std::filesystem::path(ScenesDir("", a.dataset, env_config)) / episode->scene_id).string();
   }
-  const env::Scene scene = env::LoadScene(scene_path);
-  const auto navmesh = env::NavMesh::LoadOrBuild(scene, env::NavMeshConfigSection().Read(cfg),
-                                                 env::NavMeshPathFor(scene_path));
+  const env::Scene scene = env::LoadScene(scene_path, env::SceneFrameOf(env_config.scene_frame));
+  const auto navmesh = env::NavMeshOf(scene, scene_path, env::NavMeshConfigSection().Read(cfg));
   env::MapLayers layers;
   layers.scene = &scene;
   layers.navmesh = navmesh.get();

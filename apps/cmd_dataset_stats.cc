@@ -62,7 +62,7 @@ void RunBaselines(const BaselineArgs& a) {
   const env::Dataset eval = env::ReadDataset(a.dir, a.split);
   const std::string scenes =
       a.scenes.empty() ? (std::filesystem::path(a.dir) / "scenes").string() : a.scenes;
-  env::SceneCache cache(scenes, nav);
+  env::SceneCache cache(scenes, nav, env::SceneFrameOf(env_config.scene_frame));
   const env::gen::BaselinePriors priors = env::gen::ComputePriors(train.episodes);
   const auto results = env::gen::RunBaselines(eval.episodes, priors, &cache, env_config, a.seed);
   std::printf("%s: %zu episodes; random agent: train action frequencies; forward agent: %d steps\n",

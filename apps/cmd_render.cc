@@ -94,12 +94,13 @@ void ApplySize(const std::string& size, env::RenderConfig* rc) {
   }
 }
 
-std::shared_ptr<const env::Scene> LoadSceneArg(const std::string& scene) {
+std::shared_ptr<const env::Scene> LoadSceneArg(const std::string& scene, const env::EnvConfig& ec) {
   if (scene == kDemoScene) return std::make_shared<const env::Scene>(env::DemoHouse({}));
-  return std::make_shared<const env::Scene>(env::LoadScene(scene));
+  return std::make_shared<const env::Scene>(
+      env::LoadScene(scene, env::SceneFrameOf(ec.scene_frame)));
 }
 
-void RenderStill(const RenderArgs& a, const env::RenderConfig& rc) {
+void RenderStill(const RenderArgs& a, const env::RenderConfig& rc, const env::EnvConfig& ec) {
   if (a.scene.empty()) Fail("render: --scene is required with --pose");
   if (a.out.empty() && a.depth_out.empty())
     Fail("render: give --out F.png and/or --depth-out D.png");
@@ -107,7 +108,7 @@ void RenderStill(const RenderArgs& a, const env::RenderConfig& rc) {
   Pose pose;
   pose.position = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])};
   pose.yaw = static_cast<float>(p[3] * std::numbers::pi / 180.0);
-  auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(a.scene)));
+  auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(a.scene, ec)));
   std::vector<uint8_t> rgb(renderer->rgb_size());
   std::vector<float> depth(renderer->depth_size());
   const auto t0 = std::chrono::steady_clock::now();
@@ -173,7 +174,7 @@ void RenderVideo(const RenderArgs& a, const env::RenderConfig& rc, const env::En
   }
   const std::string scene_path =
       a.scene.empty() ? ec.scenes_dir + "/" + episode->scene_id : a.scene;
-  auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(scene_path)));
+  auto renderer = env::MakeRenderer(rc, env::SharedRenderScene(LoadSceneArg(scene_path, ec)));
   const std::vector<Pose> poses =
       a.predictions.empty() ? env::PosesAlongPath(episode->reference_path,
                                                   env::YawOfQuaternion(episode->start_rotation),
@@ -206,7 +207,7 @@ void Run(const RenderArgs& a) {
   if (!a.video.empty() || !a.strip.empty()) {
     RenderVideo(a, rc, ec);
   } else if (!a.pose.empty()) {
-    RenderStill(a, rc);
+    RenderStill(a, rc, ec);
   } else {
     Fail("render: give --pose (a still), or --video and/or --strip (an episode)");
   }

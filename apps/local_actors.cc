@@ -15,7 +15,8 @@ LocalActors::LocalActors(const config::Config& config,
     : config_(config), datasets_(datasets), transport_(transport), run_(run) {
   const auto env_config = env::EnvConfigSection().Read(config);
   scenes_ = std::make_unique<env::SceneCache>(env_config.scenes_dir,
-                                              env::NavMeshConfigSection().Read(config));
+                                              env::NavMeshConfigSection().Read(config),
+                                              env::SceneFrameOf(env_config.scene_frame));
   // Actor ids tell the run's actors apart: fresh every start.
   next_seed_ = std::random_device{}();
 }

@@ -22,6 +22,10 @@ const config::Section<EnvConfig>& EnvConfigSection() {
              "Waypoint-following oracle: switch to the next waypoint within this (m)", {0.0, 100.0})
         .Key("scenes_dir", &EnvConfig::scenes_dir,
              "Directory that dataset scene_id paths are relative to")
+        .Key("scene_frame", &EnvConfig::scene_frame,
+             "How a scene file's coordinates map to the world (Y up): habitat (its stage "
+             "config, else a bare .glb is Z up; our own scenes as they are), y_up, z_up",
+             {.choices = {"habitat", "y_up", "z_up"}})
         .Key("max_instruction_tokens", &EnvConfig::max_instruction_tokens,
              "instruction_tokens are zero padded (or cut) to this length", {1, 100000});
     return s;
@@ -54,7 +58,12 @@ const config::Section<NavMeshConfig>& NavMeshConfigSection() {
         .Key("detail_sample_dist", &NavMeshConfig::detail_sample_dist,
              "Detail mesh sample spacing (cells)", {0.0, 100.0})
         .Key("detail_sample_max_error", &NavMeshConfig::detail_sample_max_error,
-             "Detail mesh height error (cell heights)", {0.0, 100.0});
+             "Detail mesh height error (cell heights)", {0.0, 100.0})
+        .Key("source", &NavMeshConfig::source,
+             "Where a scene's navmesh comes from: auto (habitat-sim's <stem>.navmesh beside the "
+             "scene if there is one, else built and cached), habitat (that file, required), "
+             "build (always built; a habitat file is never overwritten)",
+             {.choices = {"auto", "habitat", "build"}});
     return s;
   }();
   return *section;

@@ -24,6 +24,7 @@ struct EnvConfig {
   double oracle_stop_radius_m = 0.5;       // the oracle calls STOP within this geodesic distance
   double oracle_waypoint_radius_m = 0.4;   // waypoint mode: switch to the next waypoint within this
   std::string scenes_dir = "data/scenes";  // scene_id of a dataset is relative to this
+  std::string scene_frame = "habitat";     // how scene files map to the world (scene_frame.h)
   int32_t max_instruction_tokens = 200;    // instruction_tokens are zero padded to this length
 };
 
@@ -42,6 +43,10 @@ struct NavMeshConfig {
   int32_t verts_per_poly = 6;
   double detail_sample_dist = 6.0;       // cells
   double detail_sample_max_error = 1.0;  // cell heights
+  // Where a scene's navmesh comes from (scene_cache.h): "auto" (habitat-sim's
+  // <stem>.navmesh beside the scene when there is one, else built and
+  // cached), "habitat" (that file, required) or "build" (always built).
+  std::string source = "auto";
 };
 
 const config::Section<EnvConfig>& EnvConfigSection();

@@ -124,4 +124,11 @@ std::string HabitatNavMeshBytes(const std::vector<uint8_t>& tile, const NavMeshC
   return out;
 }
 
+bool IsHabitatNavMeshFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  int32_t magic = 0;
+  in.read(reinterpret_cast<char*>(&magic), sizeof(magic));
+  return in.gcount() == sizeof(magic) && magic == kHabitatNavMeshMagic;
+}
+
 }  // namespace budvln::env

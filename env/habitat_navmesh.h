@@ -43,6 +43,9 @@ struct HabitatNavMesh {
 };
 
 HabitatNavMesh ParseHabitatNavMesh(std::string_view bytes, const std::string& file);
+// Whether `path` exists and starts with habitat's magic (budvln's own cache
+// files, which share the `<stem>.navmesh` name, do not).
+bool IsHabitatNavMeshFile(const std::string& path);
 HabitatNavMesh ReadHabitatNavMesh(const std::string& path);
 // A version 2 file of `tile` built with `settings` (the flags as habitat's
 // defaults: the three filters on, static objects off).

@@ -5,12 +5,30 @@
 #include <utility>
 
 #include "core/error.h"
+#include "env/habitat_navmesh.h"
 #include "env/scene_io.h"
 
 namespace budvln::env {
 
-SceneCache::SceneCache(std::string scenes_dir, NavMeshConfig navmesh_config)
-    : scenes_dir_(std::move(scenes_dir)), navmesh_config_(navmesh_config) {}
+std::shared_ptr<const NavMesh> NavMeshOf(const Scene& scene, const std::string& glb_path,
+                                         const NavMeshConfig& config) {
+  const std::string path = NavMeshPathFor(glb_path);
+  const bool habitat = IsHabitatNavMeshFile(path);
+  if (config.source == "habitat") {
+    if (!habitat) {
+      Fail("{}: env.navmesh.source is 'habitat' but this is {}", path,
+           std::filesystem::exists(path) ? "not a habitat-sim .navmesh" : "missing");
+    }
+    return NavMesh::LoadHabitat(path, config);
+  }
+  if (habitat && config.source == "auto") return NavMesh::LoadHabitat(path, config);
+  // A habitat file is never overwritten by our cache: built, not cached.
+  if (habitat) return NavMesh::Build(scene, config);
+  return NavMesh::LoadOrBuild(scene, config, path);
+}
+
+SceneCache::SceneCache(std::string scenes_dir, NavMeshConfig navmesh_config, SceneFrame frame)
+    : scenes_dir_(std::move(scenes_dir)), navmesh_config_(navmesh_config), frame_(frame) {}
 
 std::shared_ptr<const LoadedScene> SceneCache::Get(const std::string& scene_id) {
   std::promise<std::shared_ptr<const LoadedScene>> promise;
@@ -32,9 +50,8 @@ std::shared_ptr<const LoadedScene> SceneCache::Get(const std::string& scene_id) 
     auto loaded = std::make_shared<LoadedScene>();
     loaded->scene_id = scene_id;
     loaded->path = (std::filesystem::path(scenes_dir_) / scene_id).string();
-    loaded->scene = LoadScene(loaded->path);
-    loaded->navmesh =
-        NavMesh::LoadOrBuild(loaded->scene, navmesh_config_, NavMeshPathFor(loaded->path));
+    loaded->scene = LoadScene(loaded->path, frame_);
+    loaded->navmesh = NavMeshOf(loaded->scene, loaded->path, navmesh_config_);
     promise.set_value(std::move(loaded));
   } catch (...) {
     {

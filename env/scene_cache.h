@@ -2,8 +2,9 @@
 //
 //   Get("gen/house_003/house_003.glb")
 //     -> <scenes_dir>/gen/house_003/house_003.glb (+ .semantic.json)
-//     -> navmesh from <scenes_dir>/gen/house_003/house_003.navmesh, or built
-//        and written there (NavMesh::LoadOrBuild)
+//     -> navmesh from <scenes_dir>/gen/house_003/house_003.navmesh: habitat-sim's
+//        file, or our cache, or built and written there (NavMeshOf,
+//        env.navmesh.source)
 //     -> one shared, immutable LoadedScene for every later caller
 //
 // Thread safety: Get() and Insert() may be called from any thread;
@@ -24,8 +25,17 @@
 #include "env/env_config.h"
 #include "env/navmesh.h"
 #include "env/scene.h"
+#include "env/scene_frame.h"
 
 namespace budvln::env {
+
+// The navmesh of `scene` (loaded from `glb_path`) by env.navmesh.source:
+// habitat-sim's `<stem>.navmesh` beside it (auto, when that file is one;
+// habitat, which requires it), else built and cached in that name (our own
+// format, told apart by its magic); with a habitat file there, `build`
+// builds without caching. Throws Error naming the file.
+std::shared_ptr<const NavMesh> NavMeshOf(const Scene& scene, const std::string& glb_path,
+                                         const NavMeshConfig& config);
 
 struct LoadedScene {
   std::string scene_id;  // the key it was loaded under (a dataset's scene_id)
@@ -36,7 +46,9 @@ struct LoadedScene {
 
 class SceneCache {
  public:
-  SceneCache(std::string scenes_dir, NavMeshConfig navmesh_config);
+  // `frame`: env.scene_frame's rule for the scene files (scene_frame.h).
+  SceneCache(std::string scenes_dir, NavMeshConfig navmesh_config,
+             SceneFrame frame = SceneFrame::kHabitat);
 
   // The scene `scene_id` (a path relative to scenes_dir), loaded on first use.
   std::shared_ptr<const LoadedScene> Get(const std::string& scene_id);
@@ -54,6 +66,7 @@ class SceneCache {
 
   const std::string scenes_dir_;
   const NavMeshConfig navmesh_config_;
+  const SceneFrame frame_;
   mutable std::mutex mu_;
   std::map<std::string, Entry> entries_;  // guarded by mu_
 };

@@ -1,7 +1,9 @@
 // The .glb half of scene_io.h: geometry and materials through tinygltf.
+#include <spdlog/spdlog.h>
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "env/scene_frame.h"
 #include "env/scene_io.h"
 
 namespace budvln::env {
@@ -88,6 +91,76 @@ const unsigned char* Element(const tinygltf::Model& m, const tinygltf::Accessor&
     Fail("{}: accessor reads past the end of its buffer", path);
   }
   return buf.data.data() + offset;
+}
+
+// A node transform, column-major as glTF stores it.
+using Mat4 = std::array<double, 16>;
+
+Mat4 Identity() { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; }
+
+Mat4 Multiply(const Mat4& a, const Mat4& b) {
+  Mat4 out{};
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 4; ++r) {
+      double v = 0;
+      for (int k = 0; k < 4; ++k) v += a[k * 4 + r] * b[c * 4 + k];
+      out[c * 4 + r] = v;
+    }
+  }
+  return out;
+}
+
+double Determinant3(const Mat4& m) {
+  return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) +
+         m[8] * (m[1] * m[6] - m[5] * m[2]);
+}
+
+Vec3f Apply(const Mat4& m, const Vec3f& p) {
+  Vec3f out{};
+  for (int r = 0; r < 3; ++r) {
+    out[r] = static_cast<float>(m[r] * p[0] + m[4 + r] * p[1] + m[8 + r] * p[2] + m[12 + r]);
+  }
+  return out;
+}
+
+// The node's `matrix`, or translation * rotation * scale.
+Mat4 LocalTransform(const tinygltf::Node& n, int index, const std::string& path) {
+  if (!n.matrix.empty()) {
+    if (n.matrix.size() != 16)
+      Fail("{}: node {} has a matrix of {} values, not 16", path, index, n.matrix.size());
+    Mat4 m;
+    std::copy(n.matrix.begin(), n.matrix.end(), m.begin());
+    return m;
+  }
+  if ((!n.translation.empty() && n.translation.size() != 3) ||
+      (!n.rotation.empty() && n.rotation.size() != 4) ||
+      (!n.scale.empty() && n.scale.size() != 3)) {
+    Fail("{}: node {}: translation, rotation and scale need 3, 4 and 3 values", path, index);
+  }
+  const std::array<double, 3> t =
+      n.translation.empty()
+          ? std::array<double, 3>{0, 0, 0}
+          : std::array<double, 3>{n.translation[0], n.translation[1], n.translation[2]};
+  const std::array<double, 3> s = n.scale.empty()
+                                      ? std::array<double, 3>{1, 1, 1}
+                                      : std::array<double, 3>{n.scale[0], n.scale[1], n.scale[2]};
+  double x = 0, y = 0, z = 0, w = 1;  // the rotation quaternion, normalised
+  if (!n.rotation.empty()) {
+    x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
+    const double norm = std::sqrt(x * x + y * y + z * z + w * w);
+    if (!(norm > 0) || !std::isfinite(norm)) Fail("{}: node {} has a zero rotation", path, index);
+    x /= norm, y /= norm, z /= norm, w /= norm;
+  }
+  const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+                       2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                       2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+  Mat4 m{};
+  for (int c = 0; c < 3; ++c) {
+    for (int row = 0; row < 3; ++row) m[c * 4 + row] = r[row * 3 + c] * s[c];
+    m[12 + c] = t[c];
+  }
+  m[15] = 1;
+  return m;
 }
 
 }  // namespace
@@ -207,15 +280,27 @@ void SaveScene(const Scene& scene, const std::string& path) {
   if (!side) Fail("{}: cannot write", semantic_path);
 }
 
-Scene LoadScene(const std::string& path) {
+Scene LoadScene(const std::string& path, SceneFrame rule) {
   if (!std::filesystem::exists(path)) Fail("{}: no such scene file", path);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  // Images are not decoded: materials give base colours only, so far.
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                           const unsigned char*, int, void*) { return true; },
+                        nullptr);
   std::string err, warn;
-  if (!loader.LoadBinaryFromFile(&model, &err, &warn, path)) {
-    std::string line = err.empty() ? "not a glTF binary" : err;
+  const bool text = std::filesystem::path(path).extension() == ".gltf";
+  if (!(text ? loader.LoadASCIIFromFile(&model, &err, &warn, path)
+             : loader.LoadBinaryFromFile(&model, &err, &warn, path))) {
+    std::string line = err.empty() ? (text ? "not a glTF file" : "not a glTF binary") : err;
     std::replace(line.begin(), line.end(), '\n', ' ');
     Fail("{}: {}", path, line);
+  }
+  // A file that requires an extension may not be read without it (glTF 2.0,
+  // extensionsRequired); budvln implements none.
+  if (!model.extensionsRequired.empty()) {
+    Fail("{}: requires the glTF extension {}, which budvln does not implement", path,
+         model.extensionsRequired.front());
   }
   Scene scene;
   scene.id = std::filesystem::path(path).stem().string();
@@ -226,28 +311,89 @@ Scene LoadScene(const std::string& path) {
     if (f.size() >= 3) mat.rgb = {LinearToSrgb(f[0]), LinearToSrgb(f[1]), LinearToSrgb(f[2])};
     scene.materials.push_back(mat);
   }
-  std::map<int, uint32_t> vertex_base;  // POSITION accessor -> first vertex
+  // The default scene's node tree (the first scene's when none is named;
+  // every root node's when the file has no scene), each node's transform
+  // applied parent first, a mesh placed once per node that uses it.
+  std::vector<int> roots;
+  if (!model.scenes.empty()) {
+    const int s =
+        model.defaultScene >= 0 && model.defaultScene < static_cast<int>(model.scenes.size())
+            ? model.defaultScene
+            : 0;
+    roots = model.scenes[s].nodes;
+  } else {
+    std::vector<bool> child(model.nodes.size(), false);
+    for (const tinygltf::Node& n : model.nodes) {
+      for (int c : n.children) {
+        if (c >= 0 && c < static_cast<int>(child.size())) child[c] = true;
+      }
+    }
+    for (size_t i = 0; i < model.nodes.size(); ++i) {
+      if (!child[i]) roots.push_back(static_cast<int>(i));
+    }
+  }
+  struct Placed {
+    int node;
+    Mat4 world;
+  };
+  std::vector<Placed> placed;  // nodes with a mesh, in depth-first order
+  struct Visit {
+    int node, depth;
+    Mat4 parent;
+  };
+  std::vector<Visit> stack;
+  for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, 0, Identity()});
+  while (!stack.empty()) {
+    const Visit v = stack.back();
+    stack.pop_back();
+    if (v.node < 0 || v.node >= static_cast<int>(model.nodes.size())) {
+      Fail("{}: node {} does not exist", path, v.node);
+    }
+    // A valid file is a forest; deeper than its node count means a cycle.
+    if (v.depth > static_cast<int>(model.nodes.size())) {
+      Fail("{}: the node hierarchy has a cycle (through node {})", path, v.node);
+    }
+    const tinygltf::Node& n = model.nodes[v.node];
+    const Mat4 world = Multiply(v.parent, LocalTransform(n, v.node, path));
+    if (n.mesh >= 0) {
+      if (n.mesh >= static_cast<int>(model.meshes.size())) {
+        Fail("{}: node {} names mesh {}, which does not exist", path, v.node, n.mesh);
+      }
+      placed.push_back({v.node, world});
+    }
+    for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) {
+      stack.push_back({*c, v.depth + 1, world});
+    }
+  }
+  std::map<std::pair<int, int>, uint32_t> vertex_base;  // (node, POSITION accessor) -> first vertex
   int default_material = -1;
-  for (const tinygltf::Mesh& mesh : model.meshes) {
-    for (const tinygltf::Primitive& prim : mesh.primitives) {
-      if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;
+  int skipped = 0;  // primitives that are points or lines, or have no positions
+  for (const Placed& at : placed) {
+    const bool identity = at.world == Identity();
+    // A mirroring transform turns the triangles' winding around: undone here.
+    const bool mirrored = Determinant3(at.world) < 0;
+    for (const tinygltf::Primitive& prim : model.meshes[model.nodes[at.node].mesh].primitives) {
+      const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
       const auto it = prim.attributes.find("POSITION");
-      if (it == prim.attributes.end() || it->second < 0 ||
+      if ((mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+           mode != TINYGLTF_MODE_TRIANGLE_FAN) ||
+          it == prim.attributes.end() || it->second < 0 ||
           it->second >= static_cast<int>(model.accessors.size())) {
+        ++skipped;
         continue;
       }
       const tinygltf::Accessor& pa = model.accessors[it->second];
       if (pa.type != TINYGLTF_TYPE_VEC3 || pa.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
         Fail("{}: POSITION accessor {} is not float VEC3", path, it->second);
       }
-      auto [base, fresh] =
-          vertex_base.try_emplace(it->second, static_cast<uint32_t>(scene.vertices.size()));
+      auto [base, fresh] = vertex_base.try_emplace({at.node, it->second},
+                                                   static_cast<uint32_t>(scene.vertices.size()));
       if (fresh) {
         for (size_t i = 0; i < pa.count; ++i) {
           const unsigned char* p = Element(model, pa, i, path);
           Vec3f v;
           std::memcpy(v.data(), p, sizeof(v));
-          scene.vertices.push_back(v);
+          scene.vertices.push_back(identity ? v : Apply(at.world, v));
         }
       }
       std::vector<uint32_t> idx;
@@ -262,6 +408,9 @@ Scene LoadScene(const std::string& path) {
       } else {
         for (size_t i = 0; i < pa.count; ++i) idx.push_back(static_cast<uint32_t>(i));
       }
+      for (uint32_t i : idx) {
+        if (i >= pa.count) Fail("{}: index {} out of range {}", path, i, pa.count);
+      }
       int material = prim.material;
       if (material < 0 || material >= static_cast<int>(scene.materials.size())) {
         if (default_material < 0) {
@@ -275,18 +424,35 @@ Scene LoadScene(const std::string& path) {
           prim.extras.Get(kObjectExtra).IsInt()) {
         object = prim.extras.Get(kObjectExtra).GetNumberAsInt();
       }
-      for (size_t t = 0; t + 2 < idx.size(); t += 3) {
-        std::array<uint32_t, 3> tri{};
-        for (int k = 0; k < 3; ++k) {
-          if (idx[t + k] >= pa.count)
-            Fail("{}: index {} out of range {}", path, idx[t + k], pa.count);
-          tri[k] = base->second + idx[t + k];
-        }
-        scene.triangles.push_back(tri);
+      const auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
+        if (mirrored) std::swap(b, c);
+        scene.triangles.push_back({base->second + a, base->second + b, base->second + c});
         scene.triangle_material.push_back(static_cast<uint16_t>(material));
         scene.triangle_object.push_back(object);
+      };
+      if (mode == TINYGLTF_MODE_TRIANGLES) {
+        for (size_t t = 0; t + 2 < idx.size(); t += 3) add(idx[t], idx[t + 1], idx[t + 2]);
+      } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        // Every other triangle of a strip is wound the other way round.
+        for (size_t t = 0; t + 2 < idx.size(); ++t) {
+          if (t % 2 == 0) {
+            add(idx[t], idx[t + 1], idx[t + 2]);
+          } else {
+            add(idx[t + 1], idx[t], idx[t + 2]);
+          }
+        }
+      } else {
+        for (size_t t = 1; t + 1 < idx.size(); ++t) add(idx[0], idx[t], idx[t + 1]);
       }
     }
+  }
+  if (skipped > 0) {
+    spdlog::info("{}: {} primitive(s) skipped (points, lines or no POSITION)", path, skipped);
+  }
+  // Into the world frame (scene_frame.h); our own scenes are there already.
+  const StageFrame frame = StageFrameFor(path, rule);
+  if (!frame.identity()) {
+    for (Vec3f& v : scene.vertices) v = frame.ToWorld(v);
   }
   if (!scene.vertices.empty()) {
     scene.bounds.min = scene.bounds.max = scene.vertices[0];

@@ -1,4 +1,4 @@
-// Scene files: glTF 2.0 binary (`.glb`, via tinygltf) for the geometry and
+// Scene files: glTF 2.0 (`.glb`, or `.gltf` to read, via tinygltf) for the geometry and
 // materials, so a scene we write opens in any glTF viewer, plus a sidecar
 // JSON (`<stem>.semantic.json` next to the .glb) for the semantics: scene id,
 // exact material colours and textures, objects and rooms.
@@ -10,9 +10,13 @@
 // back the scene exactly (same vertices, triangles and order), and saving is
 // deterministic, so save(load(save(s))) is byte-identical to save(s).
 //
-// Foreign .glb files (e.g. Matterport scenes) load as triangles with their
-// materials' base colours (node transforms are not applied; non-triangle
-// primitives are skipped); without a sidecar they have no objects or rooms.
+// Foreign .glb files (e.g. Matterport scenes) load as a viewer shows them:
+// the default scene's node tree with every node's transform (matrix or TRS,
+// parent first; a mesh once per node that uses it), triangle lists, strips
+// and fans (points and lines skipped, counted in one log line), then placed
+// in the world frame by env.scene_frame's rule (scene_frame.h). Materials
+// give their base colours; normals, texture coordinates and vertex colours
+// are not read yet. Without a sidecar they have no objects or rooms.
 //
 // Thread safety: the functions are reentrant. Errors: unreadable or malformed
 // files throw budvln::Error naming the file and, for the sidecar, the field.
@@ -21,6 +25,7 @@
 #include <string>
 
 #include "env/scene.h"
+#include "env/scene_frame.h"
 
 namespace budvln::env {
 
@@ -32,8 +37,9 @@ std::string NavMeshPathFor(const std::string& glb_path);
 // Writes `path` (.glb) and its sidecar. Throws Error on failure.
 void SaveScene(const Scene& scene, const std::string& path);
 
-// Reads `path` and, when it exists, its sidecar. Throws Error.
-Scene LoadScene(const std::string& path);
+// Reads `path` and, when it exists, its sidecar, in the world frame by
+// `rule` (our own scenes, with a sidecar, are never moved). Throws Error.
+Scene LoadScene(const std::string& path, SceneFrame rule = SceneFrame::kHabitat);
 
 // The sidecar alone, as text (used by SaveScene; exposed for tests).
 std::string SemanticsToJson(const Scene& scene);

@@ -1,12 +1,16 @@
 // Scene files (env/scene_io.h): arbitrary bytes as a .glb (tinygltf and our
-// reader of it), and arbitrary text as the semantic sidecar of a valid scene.
-// The first byte picks which. Either an Error or a scene.
+// reader of it, node tree included), arbitrary text as the semantic sidecar
+// of a valid scene, and as the habitat stage config beside a valid foreign
+// .glb (env/scene_frame.h). The first byte picks which. Either an Error or
+// a scene.
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "core/error.h"
 #include "env/sample_scenes.h"
+#include "env/scene_frame.h"
 #include "env/scene_io.h"
 #include "fuzz_io.h"
 
@@ -14,9 +18,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   static const std::string glb = budvln::fuzz::ScratchPath("scene.glb");
   try {
-    if (data[0] % 2 == 0) {
+    if (data[0] % 3 == 0) {
       budvln::fuzz::WriteScratch(glb, data + 1, size - 1);
       budvln::env::LoadScene(glb);
+    } else if (data[0] % 3 == 2) {
+      // A foreign .glb (ours without its sidecar), written once, and the
+      // fuzzed text as its <stem>.stage_config.json.
+      static const std::string stage = [] {
+        const std::string path = budvln::fuzz::ScratchPath("stage.glb");
+        budvln::env::SaveScene(budvln::env::TwoRooms(4.f, 1.f), path);
+        std::remove(budvln::env::SemanticPathFor(path).c_str());
+        return path;
+      }();
+      static const std::string config = budvln::fuzz::ScratchPath("stage.stage_config.json");
+      budvln::fuzz::WriteScratch(config, data + 1, size - 1);
+      budvln::env::LoadScene(stage, budvln::env::SceneFrame::kHabitat);
     } else {
       static const budvln::env::Scene base = budvln::env::TwoRooms(4.f, 1.f);
       budvln::env::Scene scene = base;

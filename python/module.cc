@@ -408,7 +408,8 @@ PYBIND11_MODULE(budvln, m) {
                                        ? env::ReadPredictions(predictions.cast<std::string>())
                                        : PredictionsFrom(predictions.cast<py::dict>());
         env::SceneCache scenes(env::ScenesDirOf(root, ec.scenes_dir),
-                               env::NavMeshConfigSection().Read(cfg));
+                               env::NavMeshConfigSection().Read(cfg),
+                               env::SceneFrameOf(ec.scene_frame));
         std::map<int64_t, EpisodeMetrics> per;
         {
           py::gil_scoped_release release;
@@ -438,7 +439,8 @@ PYBIND11_MODULE(budvln, m) {
         const env::EnvConfig ec = env::EnvConfigSection().Read(cfg);
         const env::RenderConfig rc = env::RenderConfigSection().Read(cfg);
         env::SceneCache scenes(env::ScenesDirOf(root, ec.scenes_dir),
-                               env::NavMeshConfigSection().Read(cfg));
+                               env::NavMeshConfigSection().Read(cfg),
+                               env::SceneFrameOf(ec.scene_frame));
         const View v =
             RenderPose(&scenes, scene_id, Pose{{position[0], position[1], position[2]}, yaw}, rc);
         py::array_t<uint8_t> rgb({rc.height, rc.width, 3});

@@ -34,7 +34,8 @@ VecEnv::VecEnv(const config::Config& config, const std::string& dataset, const s
   if (threads < 1) Fail("VecEnv: threads must be at least 1 (got {})", threads);
   if (dataset_.episodes.empty()) Fail("{}: split '{}' has no episodes", dataset, split);
   scenes_ = std::make_unique<env::SceneCache>(env::ScenesDirOf(dataset, env_.scenes_dir),
-                                              env::NavMeshConfigSection().Read(config));
+                                              env::NavMeshConfigSection().Read(config),
+                                              env::SceneFrameOf(env_.scene_frame));
   order_.resize(dataset_.episodes.size());
   std::iota(order_.begin(), order_.end(), size_t{0});
   Rng rng = Rng::Stream(seed, "vec env episode order");

@@ -18,6 +18,8 @@
 #include "env/nav_query.h"
 #include "env/navmesh.h"
 #include "env/sample_scenes.h"
+#include "env/scene_cache.h"
+#include "env/scene_io.h"
 #include "testing.h"
 
 namespace budvln::env {
@@ -85,6 +87,51 @@ TEST(HabitatNavMesh, MalformedFilesAreErrorsNamingFileAndProblem) {
   EXPECT_NE(ErrorOf(lying).find("the header's counts make"), std::string::npos) << ErrorOf(lying);
   for (const std::string& e : {ErrorOf(v3), ErrorOf(lying)}) {
     EXPECT_EQ(e.find('\n'), std::string::npos);
+  }
+}
+
+// env.navmesh.source: habitat's file beside a scene is used (auto, habitat)
+// and never overwritten (build builds without caching); our own cache in
+// that name is not habitat's (habitat then fails naming the file).
+TEST(HabitatNavMesh, SourceChoosesHabitatsFileOrABuildAndNeverOverwritesIt) {
+  testing::TempDir dir;
+  const Scene scene = TwoRooms(6, 1.2f);
+  const std::string glb = (dir.path() / "rooms.glb").string();
+  SaveScene(scene, glb);
+  // habitat's file, built for a wider agent: told apart by its walkable area.
+  NavMeshConfig wide;
+  wide.agent_radius_m = 0.3;
+  const auto habitat = NavMesh::Build(scene, wide);
+  habitat->SaveHabitat(NavMeshPathFor(glb));
+  const std::string bytes = ReadFile(NavMeshPathFor(glb));
+  const auto area = [](const std::shared_ptr<const NavMesh>& m) {
+    return m->island_area(m->largest_island());
+  };
+  const double built_area = area(NavMesh::Build(scene, NavMeshConfig{}));
+  ASSERT_GT(built_area, area(habitat) + 0.5);
+  NavMeshConfig c;
+  for (const char* source : {"auto", "habitat"}) {
+    c.source = source;
+    EXPECT_DOUBLE_EQ(area(NavMeshOf(scene, glb, c)), area(habitat)) << source;
+  }
+  c.source = "build";
+  EXPECT_DOUBLE_EQ(area(NavMeshOf(scene, glb, c)), built_area);
+  EXPECT_TRUE(ReadFile(NavMeshPathFor(glb)) == bytes) << "habitat's file was overwritten";
+  // Without habitat's file: auto builds and caches in our format, which
+  // `habitat` refuses, naming the file.
+  fs::remove(NavMeshPathFor(glb));
+  c.source = "auto";
+  EXPECT_DOUBLE_EQ(area(NavMeshOf(scene, glb, c)), built_area);
+  ASSERT_TRUE(fs::exists(NavMeshPathFor(glb)));
+  EXPECT_FALSE(IsHabitatNavMeshFile(NavMeshPathFor(glb)));
+  c.source = "habitat";
+  try {
+    NavMeshOf(scene, glb, c);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(NavMeshPathFor(glb)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a habitat-sim .navmesh"), std::string::npos)
+        << e.what();
   }
 }
 

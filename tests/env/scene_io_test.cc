@@ -85,6 +85,14 @@ TEST(SceneIo, GlbWithoutSidecarLoadsGeometryAndColours) {
   const Scene loaded = LoadScene(path);
   EXPECT_EQ(loaded.id, "rooms");
   EXPECT_EQ(loaded.triangles, scene.triangles);
+  // Without its sidecar the file is a foreign one: habitat's rule takes a
+  // bare .glb as Z up, (x, y, z) -> (x, z, -y); y_up leaves it as it is.
+  ASSERT_EQ(loaded.vertices.size(), scene.vertices.size());
+  for (size_t i = 0; i < scene.vertices.size(); ++i) {
+    const Vec3f& v = scene.vertices[i];
+    ASSERT_EQ(loaded.vertices[i], (Vec3f{v[0], v[2], -v[1]})) << i;
+  }
+  EXPECT_EQ(LoadScene(path, SceneFrame::kYUp).vertices, scene.vertices);
   ASSERT_EQ(loaded.materials.size(), scene.materials.size());
   // sRGB -> linear baseColorFactor -> sRGB is exact for 8-bit colours.
   for (size_t i = 0; i < scene.materials.size(); ++i) {
