@@ -26,6 +26,8 @@ transport:
   initial_peers: []
   # Use shared memory between processes of one host (DDS data-sharing, SHM); false: UDP only, immune to processes killed with SIGKILL holding its locks
   shared_memory: true
+  # Remove the Fast DDS shared-memory files (/dev/shm) of processes that ended without closing them (killed), when a transport opens and closes
+  clean_dead_shm: true
 security:
   # DDS Security: authenticated participants, encrypted topics, access control
   enabled: false
@@ -106,6 +108,8 @@ env:
   oracle_waypoint_radius_m: 0.4
   # Directory that dataset scene_id paths are relative to
   scenes_dir: data/scenes
+  # How a scene file's coordinates map to the world (Y up): habitat (its stage config, else a bare .glb is Z up; our own scenes as they are), y_up, z_up
+  scene_frame: habitat
   # instruction_tokens are zero padded (or cut) to this length
   max_instruction_tokens: 200
   navmesh:
@@ -135,6 +139,8 @@ env:
     detail_sample_dist: 6.0
     # Detail mesh height error (cell heights)
     detail_sample_max_error: 1.0
+    # Where a scene's navmesh comes from: auto (habitat-sim's <stem>.navmesh beside the scene if there is one, else built and cached), habitat (that file, required), build (always built; a habitat file is never overwritten)
+    source: auto
 render:
   # Renderer: embree (ray caster, the fast one) or osmesa (llvmpipe rasterizer)
   backend: embree

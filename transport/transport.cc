@@ -7,6 +7,7 @@
 #include "core/log.h"
 #include "transport/dds_link.h"
 #include "transport/memory_link.h"
+#include "transport/shm_reaper.h"
 
 namespace budvln::transport {
 
@@ -34,7 +35,10 @@ const config::Section<TransportConfig>& TransportConfigSection() {
                 "Hosts to discover by unicast: IP (all participant slots) or IP:port")
            .Key("shared_memory", &TransportConfig::shared_memory,
                 "Use shared memory between processes of one host (DDS data-sharing, SHM); false: "
-                "UDP only, immune to processes killed with SIGKILL holding its locks");
+                "UDP only, immune to processes killed with SIGKILL holding its locks")
+           .Key("clean_dead_shm", &TransportConfig::clean_dead_shm,
+                "Remove the Fast DDS shared-memory files (/dev/shm) of processes that ended "
+                "without closing them (killed), when a transport opens and closes");
   return *section;
 }
 
@@ -78,6 +82,16 @@ void WarnOpenDomain(const TransportConfig& config) {
 }
 }  // namespace
 
+namespace {
+
+void ReportReaped(const ShmReaped& r, const char* whose) {
+  if (r.files == 0) return;
+  spdlog::info("transport: removed {} Fast DDS shared-memory files ({:.1f} MiB) {}", r.files,
+               static_cast<double>(r.bytes) / (1 << 20), whose);
+}
+
+}  // namespace
+
 std::unique_ptr<Transport> Transport::Create(const TransportConfig& config,
                                              std::string_view participant_name) {
   if (config.backend == "memory") {
@@ -97,7 +111,18 @@ std::unique_ptr<Transport> Transport::Create(const TransportConfig& config,
   o.shared_memory = config.shared_memory;
   o.security = config.security;
   if (!config.security && config.profile != "loopback") WarnOpenDomain(config);
-  return std::make_unique<Transport>(MakeDdsLink(o));
+  if (config.clean_dead_shm) ReportReaped(RemoveDeadFastDdsShm(), "left by ended processes");
+  return std::make_unique<Transport>(MakeDdsLink(o), config.clean_dead_shm);
+}
+
+Transport::~Transport() {
+  link_.reset();  // this process's own files go with its participant
+  // What processes killed while this one ran left behind (a short grace:
+  // files changed in the last seconds may be a starting process's).
+  if (clean_dead_shm_) {
+    ReportReaped(RemoveDeadFastDdsShm("/dev/shm", std::chrono::seconds(3)),
+                 "left by processes that ended during the run");
+  }
 }
 
 }  // namespace budvln::transport

@@ -67,6 +67,10 @@ struct TransportConfig {
   // killed with SIGKILL can no longer leave a mutex locked that another
   // process then times out on (docs/distributed.md, "Faults").
   bool shared_memory = true;
+  // Remove the Fast DDS shared-memory files that processes which ended
+  // without closing them left in /dev/shm (transport/shm_reaper.h), when a
+  // dds transport opens and when it closes.
+  bool clean_dead_shm = true;
   // Not a config key: the participant's DDS Security identity, from the
   // `security` section (SecurityFor(config, role), transport/security.h).
   std::optional<SecurityFiles> security;
@@ -93,7 +97,11 @@ class Transport {
   // `participant_name` is what `budvln transport probe` shows.
   static std::unique_ptr<Transport> Create(const TransportConfig& config,
                                            std::string_view participant_name = "budvln");
-  explicit Transport(std::unique_ptr<Link> link) : link_(std::move(link)) {}
+  explicit Transport(std::unique_ptr<Link> link, bool clean_dead_shm = false)
+      : link_(std::move(link)), clean_dead_shm_(clean_dead_shm) {}
+  ~Transport();
+  Transport(const Transport&) = delete;
+  Transport& operator=(const Transport&) = delete;
 
   // An endpoint of run `run` (which must be valid) in its partition.
   template <typename R>
@@ -113,6 +121,7 @@ class Transport {
 
  private:
   std::unique_ptr<Link> link_;
+  bool clean_dead_shm_ = false;
 };
 
 // The XML participant profile of a TransportConfig::profile value.

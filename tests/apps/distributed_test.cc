@@ -214,8 +214,13 @@ class DistributedTest : public RunTest {
 class ShmSampler {
  public:
   explicit ShmSampler(std::vector<pid_t> pids)
-      : thread_([this, pids = std::move(pids)] {
+      : pids_(std::move(pids)), thread_([this] {
           while (!stop_.load()) {
+            std::vector<pid_t> pids;
+            {
+              std::lock_guard<std::mutex> lock(mu_);
+              pids = pids_;
+            }
             for (pid_t pid : pids) {
               const auto mapped = transport::testing::ShmGuard::MappedBy(pid);
               std::lock_guard<std::mutex> lock(mu_);
@@ -225,6 +230,11 @@ class ShmSampler {
           }
         }) {}
   ~ShmSampler() { Stop(); }
+  // Samples `pid` too from now on (a process started later).
+  void Add(pid_t pid) {
+    std::lock_guard<std::mutex> lock(mu_);
+    pids_.push_back(pid);
+  }
   std::set<std::string> Stop() {
     stop_.store(true);
     if (thread_.joinable()) thread_.join();
@@ -234,10 +244,24 @@ class ShmSampler {
 
  private:
   std::mutex mu_;
+  std::vector<pid_t> pids_;  // guarded by mu_
   std::set<std::string> seen_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
+
+// Of the Fast DDS shared-memory files `ours` names, those still on the host
+// that no live process maps (with their lock files): what a run left.
+std::set<std::string> LeftBehind(const std::set<std::string>& ours) {
+  std::set<std::string> present;
+  for (const std::string& f : transport::testing::ShmGuard::List()) {
+    const std::string base = f.ends_with("_el") ? f.substr(0, f.size() - 3) : f;
+    if (!f.starts_with("fastrtps_port") && (ours.count(f) != 0 || ours.count(base) != 0)) {
+      present.insert(f);
+    }
+  }
+  return transport::testing::ShmGuard::Unmapped(present);
+}
 
 TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   Reference();
@@ -260,13 +284,7 @@ TEST_F(DistributedTest, ActorProcessesGiveTheActorThreadsResult) {
   // files of one participant while ActorsKilledAsTheRunProgressesAndReplaced
   // ran beside it).
   EXPECT_FALSE(ours.empty()) << "no shared-memory file seen: the check would be vacuous";
-  std::set<std::string> remaining;
-  for (const std::string& f : transport::testing::ShmGuard::List()) {
-    if (ours.count(f) != 0) remaining.insert(f);
-  }
-  for (const std::string& f : transport::testing::ShmGuard::Unmapped(remaining)) {
-    ADD_FAILURE() << "left behind: " << f;
-  }
+  for (const std::string& f : LeftBehind(ours)) ADD_FAILURE() << "left behind: /dev/shm/" << f;
 }
 
 TEST_F(DistributedTest, ActorsKilledAsTheRunProgressesAndReplaced) {
@@ -358,6 +376,7 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
   }
   std::vector<pid_t> started = {learner.pid};
   for (const Process& a : actors) started.push_back(a.pid);
+  ShmSampler shm(started);  // every process's Fast DDS files, killed ones' too
   auto lines = [&] {
     std::ifstream in(run / "metrics.jsonl");
     int n = 0;
@@ -388,6 +407,7 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
       learner_log = "learner-resumed-dds" + std::to_string(resumes);
       learner = Start("learner" + common + " --resume", learner_log);
       started.push_back(learner.pid);
+      shm.Add(learner.pid);
       continue;
     }
     const int target = at + 1 + static_cast<int>(rng.UniformInt(2));
@@ -402,6 +422,7 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
       learner_log = "learner-resumed" + std::to_string(learner_kills);
       learner = Start("learner" + common + " --resume", learner_log);
       started.push_back(learner.pid);
+      shm.Add(learner.pid);
       at = 0;  // the resumed run cuts metrics.jsonl back to its last commit
       continue;
     }
@@ -412,6 +433,7 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
       logs[v] = "actor-new" + std::to_string(actor_kills);
       actors[v] = Start("actor" + common, logs[v]);
       started.push_back(actors[v].pid);
+      shm.Add(actors[v].pid);
     }
   }
   ASSERT_TRUE(learner.Wait(std::chrono::seconds(60))) << Tail(learner_log);
@@ -434,6 +456,12 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
   for (const auto& e : fs::recursive_directory_iterator(run)) {
     EXPECT_NE(e.path().extension(), ".tmp") << "left behind: " << e.path();
   }
+  // Nor the Fast DDS shared-memory files of the processes killed on the
+  // way: the processes that ended cleanly removed them (transport.
+  // clean_dead_shm), their own with them.
+  const std::set<std::string> ours = shm.Stop();
+  EXPECT_FALSE(ours.empty()) << "no shared-memory file seen: the check would be vacuous";
+  for (const std::string& f : LeftBehind(ours)) ADD_FAILURE() << "left behind: /dev/shm/" << f;
   // The learner's memory does not grow with the faults: the largest resident
   // size of the run's second half is within 25% of the first half's.
   ASSERT_GT(rss.size(), 10u);
@@ -503,7 +531,7 @@ TEST_F(DistributedTest, TwoRunsOnOneDomainAtOnceEachEndAsAlone) {
   std::this_thread::sleep_for(std::chrono::seconds(1));
   Process learner_a = Start("learner" + a_args, "learner_a");
   ASSERT_NO_FATAL_FAILURE(WaitForTheRun(learner_b, "learner_b", {{&actor_b, "actor_b"}}, "proc_b"));
-  EXPECT_TRUE(actor_a.Alive()) << "run b's end stopped run a's actor";
+  EXPECT_TRUE(actor_a.Alive()) << "run b's end stopped run a's actor:\n" << Tail("actor_a");
   ASSERT_NO_FATAL_FAILURE(WaitForTheRun(learner_a, "learner_a", {{&actor_a, "actor_a"}}, "proc_a"));
   ExpectSameAsReference("proc_a", "solo_a");
   ExpectSameAsReference("proc_b", "solo_b");

@@ -8,7 +8,7 @@ target_link_libraries(budvln_transport_testkit PUBLIC budvln::core budvln_testin
 budvln_apply_flags(budvln_transport_testkit)
 
 budvln_test(transport
-  SRCS codec_test.cc reassembler_test.cc
+  SRCS codec_test.cc reassembler_test.cc shm_reaper_test.cc
   DEPS budvln::transport budvln_transport_testkit
   TIMEOUT 60)
 

@@ -15,6 +15,7 @@
 
 #include "sample_records.h"
 #include "shm_guard.h"
+#include "transport/shm_reaper.h"
 #include "transport/transport.h"
 
 extern char** environ;
@@ -124,6 +125,49 @@ TEST(MultiProcess, SharedMemoryOffCrossesProcessesWithoutSharedMemoryFiles) {
     } else {
       EXPECT_TRUE(added.empty()) << "shared_memory off, yet " << *added.begin() << " appeared";
     }
+  }
+}
+
+// A peer killed with SIGKILL cannot remove its Fast DDS shared-memory files
+// (its SHM segment and lock file, its writers' data-sharing pools); once no
+// live process maps them, RemoveDeadFastDdsShm (which every dds transport
+// runs when it opens and closes) removes every one of them.
+TEST(MultiProcess, AKilledPeersSharedMemoryFilesAreRemoved) {
+  testing::ShmGuard shm;
+  TransportConfig config;
+  config.domain_id = testing::FreshDomainId();
+  config.profile = "loopback";
+  config.clean_dead_shm = false;  // the explicit call below is what is tested
+  std::set<std::string> theirs;
+  {
+    auto learner = Transport::Create(config, "learner");
+    auto reader = learner->MakeReader<Rollout>(testing::kTestRun);
+    const pid_t peer =
+        Spawn({BUDVLN_TRANSPORT_PEER, std::to_string(config.domain_id), "1", "1000000", "0"});
+    Rollout r;
+    for (int received = 0; received < 50;) {
+      ASSERT_EQ(reader->Take(&r, milliseconds(30000)), ReadResult::kOk);
+      ++received;
+    }
+    for (const std::string& f : testing::ShmGuard::MappedBy(peer)) {
+      if (!f.starts_with("fastrtps_port") && !f.starts_with("sem.")) theirs.insert(f);
+    }
+    ASSERT_EQ(::kill(peer, SIGKILL), 0);
+    EXPECT_EQ(Wait(peer), -1);
+  }  // the learner lets go of the peer's pools
+  ASSERT_FALSE(theirs.empty()) << "the peer mapped no shared-memory file: nothing to check";
+  // Lock files are not mapped: the peer's segments' ones are found by name.
+  std::set<std::string> left;
+  for (const std::string& f : testing::ShmGuard::List()) {
+    if (theirs.count(f) != 0 || (f.ends_with("_el") && theirs.count(f.substr(0, f.size() - 3)))) {
+      left.insert(f);
+    }
+  }
+  ASSERT_FALSE(testing::ShmGuard::Unmapped(left).empty()) << "the kill left nothing to remove";
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  RemoveDeadFastDdsShm("/dev/shm", std::chrono::seconds(1));
+  for (const std::string& f : testing::ShmGuard::List()) {
+    EXPECT_EQ(left.count(f), 0u) << "left behind: " << f;
   }
 }
 
