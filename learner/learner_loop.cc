@@ -134,19 +134,26 @@ void LearnerLoop::Accumulate(const Status& s) {
   if (s.wall_seconds >= prev.wall_seconds) prev = s;
 }
 
-void LearnerLoop::LogActors() const {
-  for (const auto& [id, a] : actors_) {
+void LearnerLoop::LogActors() {
+  for (auto& [id, a] : actors_) {
     const Status& s = a.last;
-    const double busy =
-        s.seconds_render + s.seconds_env + s.seconds_inference + s.seconds_transport;
+    // The shares of the interval since the previous line, so that a phase's
+    // split (pretraining renders, fine-tuning also infers) is not averaged
+    // with the phases before it.
+    const Status& p = a.logged;
+    const double render = s.seconds_render - p.seconds_render, env = s.seconds_env - p.seconds_env;
+    const double inference = s.seconds_inference - p.seconds_inference;
+    const double transport = s.seconds_transport - p.seconds_transport;
+    const double busy = render + env + inference + transport;
     auto share = [&](double v) { return busy > 0 ? 100.0 * v / busy : 0.0; };
     spdlog::info(
         "actor {:016x} {} pid {}: {} slots, weights v{} (lag {}), {:.0f} steps/s, {} steps, {} "
-        "rollouts; time render {:.0f}% env {:.0f}% inference {:.0f}% transport {:.0f}%",
+        "rollouts; time since the last line: render {:.0f}% env {:.0f}% inference {:.0f}% "
+        "transport {:.0f}%",
         id, s.host, s.pid, a.slots, a.weights_version,
         published_ > a.weights_version ? published_ - a.weights_version : 0, a.steps_per_second,
-        s.env_steps, s.rollouts, share(s.seconds_render), share(s.seconds_env),
-        share(s.seconds_inference), share(s.seconds_transport));
+        s.env_steps, s.rollouts, share(render), share(env), share(inference), share(transport));
+    a.logged = s;
   }
 }
 

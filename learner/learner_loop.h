@@ -46,6 +46,7 @@ struct LiveActor {
   int outstanding = 0;
   std::chrono::steady_clock::time_point last_seen;
   Status last;                  // its latest heartbeat (counters since it started)
+  Status logged;                // the heartbeat LogActors() last reported on
   double steps_per_second = 0;  // env steps between its last two heartbeats
   bool leaving = false;         // announced 0 slots: draining, then gone
 };
@@ -122,7 +123,10 @@ class LearnerLoop {
   void set_last_status(std::map<uint64_t, Status> last) { last_status_ = std::move(last); }
   // One log line per live actor: host, pid, slots, weights lag, steps/s and
   // where its time goes.
-  void LogActors() const;
+  // One info line per actor: its slots, weights, speed, and how its time
+  // split between render, env, inference and transport since the previous
+  // line (since it started, for the first).
+  void LogActors();
   uint64_t resent_tasks() const { return resent_; }
   // Broadcast latencies heard since the last call: one per actor and weights
   // version it installed, from Publish() to that actor's taking them
