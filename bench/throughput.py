@@ -34,6 +34,8 @@ import sys
 import tempfile
 import time
 
+import provenance  # bench/provenance.py
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TICK = os.sysconf("SC_CLK_TCK")
 
@@ -461,7 +463,7 @@ def main():
                                            capture_output=True).returncode != 0:
         fail("/usr/bin/python3 cannot import torch (apt-get install python3-torch, "
              "or --no-peer)")
-    load_before = " ".join(open("/proc/loadavg").read().split()[:3])
+    load_before = provenance.load()
     try:
         config = os.path.join(work, "throughput.yaml")
 
@@ -521,16 +523,12 @@ learner: {{method: budvln, updates: {args.updates}, instructions_per_update: 8,
                 cases.append(c)
         alone = measure_alone_limits_peer(args.build, pin, args.cores, args.min_time,
                                           not args.no_peer)
-        commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
-                                capture_output=True, text=True).stdout.strip() or "unknown"
-        dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True).stdout.strip()
         res = {
             "command": "bench/throughput.py " + " ".join(sys.argv[1:]),
-            "commit": commit + (" (with uncommitted changes)" if dirty else ""),
-            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+            "commit": provenance.commit(),
+            "date": provenance.now(),
             "load_before": load_before,
-            "load_after": " ".join(open("/proc/loadavg").read().split()[:3]),
+            "load_after": provenance.load(),
             "cpu": next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo")
                          if l.startswith("model name")), "unknown"),
             "cores": args.cores, "envs": args.envs, "updates": args.updates,
