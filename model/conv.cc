@@ -975,7 +975,7 @@ void Conv2dBackward(const Threads& th, Workspace<T>* ws, const ConvShape& s, int
   const int64_t part = s.weight_size() + s.out_c;
   // The call's buffer, reused between calls (a fresh multi-MB buffer costs
   // page faults); the pieces below write their own chunk's part of it.
-  std::vector<T>& partial = ws->caller().Vector(Role::kConvPartials);
+  auto& partial = ws->caller().Vector(Role::kConvPartials);
   partial.assign(params ? size_t(chunks) * part : 0, T(0));
   T* const partials = partial.data();
   th.For(chunks, [&](int64_t chunk) {

@@ -125,7 +125,7 @@ void PolicyT<T>::Backward(const Threads& th, Workspace<T>* ws, const TrajectoryB
   typename Workspace<T>::Buffers& buf = ws->caller();
 
   // dlogits with padded rows zeroed [R, 4].
-  std::vector<T>& dl = buf.Vector(Role::kBackwardLogits);
+  auto& dl = buf.Vector(Role::kBackwardLogits);
   dl.assign(dlogits, dlogits + int64_t{R} * kNumActions);
   for (int t = 0; t < Tn; ++t) {
     for (int b = 0; b < B; ++b) {
@@ -134,9 +134,9 @@ void PolicyT<T>::Backward(const Threads& th, Workspace<T>* ws, const TrajectoryB
     }
   }
   // Head: logits = fc2 relu(fc1 LayerNorm([h, c])).
-  std::vector<T>& da1 = buf.Vector(Role::kBackwardHidden1);
-  std::vector<T>& du = buf.Vector(Role::kBackwardNormOut);
-  std::vector<T>& dz = buf.Vector(Role::kBackwardNormIn);
+  auto& da1 = buf.Vector(Role::kBackwardHidden1);
+  auto& du = buf.Vector(Role::kBackwardNormOut);
+  auto& dz = buf.Vector(Role::kBackwardNormIn);
   da1.resize(int64_t{R} * Hh);
   du.resize(int64_t{R} * D);
   dz.resize(int64_t{R} * D);
@@ -149,8 +149,8 @@ void PolicyT<T>::Backward(const Threads& th, Workspace<T>* ws, const TrajectoryB
                        du.data(), dz.data(), params_.grad(grads, norm_g_),
                        params_.grad(grads, norm_b_));
   // Split dz into dh [R, S] and dc [R, 2Hi].
-  std::vector<T>& dh = buf.Vector(Role::kBackwardState);
-  std::vector<T>& dq = buf.Vector(Role::kBackwardQuery);
+  auto& dh = buf.Vector(Role::kBackwardState);
+  auto& dq = buf.Vector(Role::kBackwardQuery);
   dh.resize(int64_t{R} * S);
   dq.resize(int64_t{R} * A);
   for (int r = 0; r < R; ++r)
@@ -207,7 +207,7 @@ void PolicyT<T>::Backward(const Threads& th, Workspace<T>* ws, const TrajectoryB
   // takes a gradient (with features given, or the encoder frozen, only the
   // action embedding's columns are).
   const bool visual_grad = batch.obs.pixels && NeedsGrad(Group::kVisual, {&visual_fc_});
-  std::vector<T>& dx = buf.Vector(Role::kBackwardGruIn);
+  auto& dx = buf.Vector(Role::kBackwardGruIn);
   dx.resize(int64_t{R} * (F + Ea));
   GruSequenceBackward<T>(pth, ws, Gru(state_gru_), GruGrad(state_gru_, grads), Tn, B, k.x.data(),
                          nullptr, k.h.data(), k.state_gru, dh.data(), dx.data(), nullptr,
@@ -223,7 +223,7 @@ void PolicyT<T>::Backward(const Threads& th, Workspace<T>* ws, const TrajectoryB
   }
   // Visual encoder: f = relu(fc(flat)), flat = CNN(pixels).
   if (!visual_grad) return;
-  std::vector<T>& df = buf.Vector(Role::kBackwardFeatures);
+  auto& df = buf.Vector(Role::kBackwardFeatures);
   df.resize(int64_t{R} * F);
   for (int r = 0; r < R; ++r)
     std::copy_n(dx.data() + int64_t{r} * (F + Ea), F, df.data() + int64_t{r} * F);

@@ -22,6 +22,7 @@
 // run on the same thread and reuse the buffer); the model's loops never do.
 #pragma once
 
+#include <tbb/cache_aligned_allocator.h>
 #include <tbb/enumerable_thread_specific.h>
 
 #include <array>
@@ -70,25 +71,29 @@ enum class Role : int {
 template <typename T>
 class Workspace {
  public:
+  // A buffer: its values start on a cache line (tbb::cache_aligned_allocator),
+  // so a kernel's vector loads split no more lines than on any other run.
+  using Vec = std::vector<T, tbb::cache_aligned_allocator<T>>;
+
   // The grow-only buffers of one thread, or of the call.
   class Buffers {
    public:
     // Buffer `role`, at least n values; its contents are what its last
     // user left there.
     T* Get(Role role, size_t n) {
-      std::vector<T>& v = values_[Index(role)];
+      Vec& v = values_[Index(role)];
       if (v.size() < n) v.resize(n);
       return v.data();
     }
     // The same buffer itself, for users that size it exactly.
-    std::vector<T>& Vector(Role role) { return values_[Index(role)]; }
+    Vec& Vector(Role role) { return values_[Index(role)]; }
     // n values, all zero when first returned for `key` and then holding what
     // the users of that key wrote: for users that write the same positions
     // for every call of a key and read zeros everywhere else (padding). The
     // buffer is cleared again when the key or n changes.
     using Key = std::array<int, 8>;
     T* Zeroed(Role role, size_t n, const Key& key) {
-      std::vector<T>& v = values_[Index(role)];
+      Vec& v = values_[Index(role)];
       std::optional<Key>& zeroed_for = zeroed_for_[Index(role)];
       if (v.size() != n || zeroed_for != key) {
         v.assign(n, T(0));
@@ -103,7 +108,7 @@ class Workspace {
    private:
     static constexpr size_t kRoles = static_cast<size_t>(Role::kCount);
     static size_t Index(Role role) { return static_cast<size_t>(role); }
-    std::array<std::vector<T>, kRoles> values_;
+    std::array<Vec, kRoles> values_;
     std::array<std::optional<Key>, kRoles> zeroed_for_;
     std::array<std::vector<std::vector<T>>, kRoles> layers_;
     std::array<std::vector<const T*>, kRoles> pointers_;
@@ -123,7 +128,12 @@ class Workspace {
 
  private:
   Buffers caller_;
-  tbb::enumerable_thread_specific<Buffers> threads_;
+  // A native thread-local key per Workspace: local() is a key lookup, not
+  // the default's hash of the thread id, which cost up to 12% of the small
+  // layers' per-image work (bench/ab/conv_ab.sh).
+  tbb::enumerable_thread_specific<Buffers, tbb::cache_aligned_allocator<Buffers>,
+                                  tbb::ets_key_per_instance>
+      threads_;
 };
 
 }  // namespace budvln::model
