@@ -23,12 +23,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <condition_variable>
+#include <exception>
 #include <functional>
-#include <future>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "apps/build_info.h"
@@ -117,26 +121,102 @@ class PyVecEnv {
     return Observation(self);
   }
 
+  // On the calling thread (no hand-over: a thread started per step cost a
+  // fifth of an 8-env step at 64x64; bench/python_env.py).
   py::tuple Step(const py::object& self, const py::object& actions) {
-    Send(actions);
-    return Recv(self);
+    Idle("step");
+    actions_ = Actions(actions);
+    {
+      py::gil_scoped_release release;
+      env_.Step(actions_);
+    }
+    return Results(self);
   }
 
+  // The step on the object's worker thread, made once and kept.
   void Send(const py::object& actions) {
     Idle("send");
     actions_ = Actions(actions);
-    pending_ = std::async(std::launch::async, [this] { env_.Step(actions_); });
+    worker_.Start([this] { env_.Step(actions_); });
   }
 
   py::tuple Recv(const py::object& self) {
-    if (!pending_) throw Error("VecEnv.recv: no send() is pending");
+    if (!worker_.busy()) throw Error("VecEnv.recv: no send() is pending");
     {
       py::gil_scoped_release release;
-      pending_->wait();
+      worker_.Wait();  // rethrows the step's Error
     }
-    auto done = std::move(*pending_);
-    pending_.reset();
-    done.get();  // rethrows the step's Error
+    return Results(self);
+  }
+
+  int num_envs() const { return env_.num_envs(); }
+
+ private:
+  // One thread that runs one job at a time for Send/Recv.
+  class Worker {
+   public:
+    Worker() = default;
+    ~Worker() {
+      if (!thread_.joinable()) return;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        quit_ = true;
+      }
+      cv_.notify_all();
+      thread_.join();
+    }
+    bool busy() const { return busy_; }
+    void Start(std::function<void()> job) {
+      if (!thread_.joinable()) thread_ = std::thread([this] { Loop(); });
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        job_ = std::move(job);
+        finished_ = false;
+        error_ = nullptr;
+      }
+      busy_ = true;
+      cv_.notify_all();
+    }
+    void Wait() {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [this] { return finished_; });
+      busy_ = false;
+      if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+    }
+
+   private:
+    void Loop() {
+      std::unique_lock<std::mutex> lock(mu_);
+      for (;;) {
+        cv_.wait(lock, [this] { return quit_ || job_; });
+        if (quit_) return;
+        auto job = std::move(job_);
+        job_ = nullptr;
+        lock.unlock();
+        std::exception_ptr error;
+        try {
+          job();
+        } catch (...) {
+          error = std::current_exception();
+        }
+        lock.lock();
+        error_ = error;
+        finished_ = true;
+        cv_.notify_all();
+      }
+    }
+    std::mutex mu_;
+    std::condition_variable cv_;
+    std::function<void()> job_;  // guarded by mu_
+    bool finished_ = false;      // guarded by mu_
+    bool quit_ = false;          // guarded by mu_
+    std::exception_ptr error_;   // guarded by mu_
+    bool busy_ = false;          // Python's thread only (under the GIL)
+    std::thread thread_;
+  };
+
+  // The observation, rewards, done flags and infos of the last step.
+  py::tuple Results(const py::object& self) {
     const int n = env_.num_envs();
     py::list info;
     for (int i = 0; i < n; ++i) {
@@ -152,11 +232,10 @@ class PyVecEnv {
                           info);
   }
 
-  int num_envs() const { return env_.num_envs(); }
-
- private:
   void Idle(const char* what) const {
-    if (pending_) throw Error(fmt::format("VecEnv.{}: a send() is pending; recv() it first", what));
+    if (worker_.busy()) {
+      throw Error(fmt::format("VecEnv.{}: a send() is pending; recv() it first", what));
+    }
   }
 
   std::vector<int32_t> Actions(const py::object& actions) const {
@@ -203,7 +282,7 @@ class PyVecEnv {
 
   VecEnv env_;
   std::vector<int32_t> actions_;
-  std::optional<std::future<void>> pending_;
+  Worker worker_;  // declared last: its thread stops before env_ goes
 };
 
 py::dict EpisodeDict(const Episode& e) {
