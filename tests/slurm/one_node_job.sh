@@ -36,13 +36,13 @@ chmod 755 "$work"
 
 # munge: a key and a daemon of this test's own (its socket in $work).
 mkdir -p "$work/munge"
-chmod 700 "$work/munge"
+chmod 755 "$work/munge"
 dd if=/dev/urandom of="$work/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$work/munge/munge.key"
 socket="$work/munge/munge.socket"
 munged --force --key-file="$work/munge/munge.key" --socket="$socket" \
   --pid-file="$work/munge/munged.pid" --log-file="$work/munge/munged.log" \
-  --seed-file="$work/munge/munge.seed" --foreground &
+  --seed-file="$work/munge/munge.seed" --foreground 2>"$work/munge/stderr" &
 pids+=($!)
 
 host=$(hostname -s)
