@@ -87,7 +87,7 @@ model:
     grad_clip_norm: 1.0
     # Learning-rate schedule
     lr_schedule: cosine
-    # Linear warmup steps
+    # Linear warmup steps (each phase takes at most a tenth of its updates)
     warmup_steps: 100
     # Cosine floor as a fraction of lr
     min_lr_ratio: 0.1

@@ -41,7 +41,8 @@ const config::Section<ModelConfig>& ModelConfigSection() {
                 "Clip the global gradient L2 norm to this (0: off)", {0.0, 1e9})
            .Key("optim.lr_schedule", &C::lr_schedule, "Learning-rate schedule",
                 {std::nullopt, std::nullopt, {"constant", "warmup", "cosine"}})
-           .Key("optim.warmup_steps", &C::warmup_steps, "Linear warmup steps", {0, 1e9})
+           .Key("optim.warmup_steps", &C::warmup_steps,
+                "Linear warmup steps (each phase takes at most a tenth of its updates)", {0, 1e9})
            .Key("optim.min_lr_ratio", &C::min_lr_ratio, "Cosine floor as a fraction of lr",
                 {0.0, 1.0});
   return *section;
