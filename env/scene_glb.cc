@@ -386,8 +386,11 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
       if (pa.type != TINYGLTF_TYPE_VEC3 || pa.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
         Fail("{}: POSITION accessor {} is not float VEC3", path, it->second);
       }
-      auto [base, fresh] = vertex_base.try_emplace({at.node, it->second},
-                                                   static_cast<uint32_t>(scene.vertices.size()));
+      // (No structured binding: clang 14 cannot capture one in the lambda below.)
+      const auto inserted = vertex_base.try_emplace({at.node, it->second},
+                                                    static_cast<uint32_t>(scene.vertices.size()));
+      const uint32_t first = inserted.first->second;
+      const bool fresh = inserted.second;
       if (fresh) {
         for (size_t i = 0; i < pa.count; ++i) {
           const unsigned char* p = Element(model, pa, i, path);
@@ -426,7 +429,7 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
       }
       const auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
         if (mirrored) std::swap(b, c);
-        scene.triangles.push_back({base->second + a, base->second + b, base->second + c});
+        scene.triangles.push_back({first + a, first + b, first + c});
         scene.triangle_material.push_back(static_cast<uint16_t>(material));
         scene.triangle_object.push_back(object);
       };

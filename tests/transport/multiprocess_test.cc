@@ -164,8 +164,10 @@ TEST(MultiProcess, AKilledPeersSharedMemoryFilesAreRemoved) {
     }
   }
   ASSERT_FALSE(testing::ShmGuard::Unmapped(left).empty()) << "the kill left nothing to remove";
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  RemoveDeadFastDdsShm("/dev/shm", std::chrono::seconds(1));
+  // The grace a closing transport uses: other tests' processes starting now
+  // keep their newest files.
+  std::this_thread::sleep_for(std::chrono::milliseconds(3500));
+  RemoveDeadFastDdsShm("/dev/shm", std::chrono::seconds(3));
   for (const std::string& f : testing::ShmGuard::List()) {
     EXPECT_EQ(left.count(f), 0u) << "left behind: " << f;
   }
