@@ -5,11 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <vector>
 
 #include "core/error.h"
+#include "core/run_dir.h"
 #include "env/json_fields.h"
 #include "env/scene_io.h"
 
@@ -22,14 +21,6 @@ namespace jf = json_fields;
 double Dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 Vec3d Cross(const Vec3d& a, const Vec3d& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in) Fail("{}: cannot read", path.string());
-  return text.str();
 }
 
 // up, front and scale of a stage attributes object, where it sets them.
@@ -65,7 +56,7 @@ void ApplyDatasetDefaults(const fs::path& glb, StageFrame* frame) {
     }
     std::sort(configs.begin(), configs.end());
     const std::string file = configs.front().string();
-    const jf::Json json = jf::Parse(Slurp(configs.front()), file);
+    const jf::Json json = jf::Parse(ReadFile(configs.front()), file);
     if (json.is_object() && json.contains("stages") && json["stages"].is_object() &&
         json["stages"].contains("default_attributes")) {
       ApplyAttributes(json["stages"]["default_attributes"],
@@ -132,7 +123,7 @@ StageFrame StageFrameFor(const std::string& glb_path, SceneFrame rule) {
   if (rule == SceneFrame::kHabitat && fs::exists(config)) {
     ApplyDatasetDefaults(glb, &frame);
     const std::string file = config.string();
-    ApplyAttributes(jf::Parse(Slurp(config), file), jf::Where{file, ""}, &frame);
+    ApplyAttributes(jf::Parse(ReadFile(config), file), jf::Where{file, ""}, &frame);
     frame.source = file;
   } else {
     frame.up = {0, 0, 1};
