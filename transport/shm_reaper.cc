@@ -29,9 +29,20 @@ std::string GroupOf(std::string name) {
   return name;
 }
 
-// The names of the files under `dir` that a live process maps.
-std::set<std::string> MappedUnder(const fs::path& dir) {
-  const std::string prefix = dir.string() + "/";
+// Whether no live process holds `lock` locked (a lock we cannot open or
+// test counts as held).
+bool LockIsFree(const fs::path& lock) {
+  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+  ::close(fd);  // releases the lock just taken
+  return free;
+}
+
+}  // namespace
+
+std::set<std::string> FilesMappedUnder(const std::string& dir) {
+  const std::string prefix = dir + "/";
   std::set<std::string> mapped;
   std::error_code ec;
   for (const auto& proc : fs::directory_iterator("/proc", ec)) {
@@ -47,18 +58,6 @@ std::set<std::string> MappedUnder(const fs::path& dir) {
   return mapped;
 }
 
-// Whether no live process holds `lock` locked (a lock we cannot open or
-// test counts as held).
-bool LockIsFree(const fs::path& lock) {
-  const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
-  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
-  ::close(fd);  // releases the lock just taken
-  return free;
-}
-
-}  // namespace
-
 ShmReaped RemoveDeadFastDdsShm(const std::string& dir, std::chrono::seconds grace) {
   ShmReaped out;
   std::map<std::string, std::vector<fs::path>> groups;
@@ -68,7 +67,7 @@ ShmReaped RemoveDeadFastDdsShm(const std::string& dir, std::chrono::seconds grac
     if (Candidate(name)) groups[GroupOf(name)].push_back(e.path());
   }
   if (groups.empty()) return out;
-  const std::set<std::string> mapped = MappedUnder(fs::path(dir));
+  const std::set<std::string> mapped = FilesMappedUnder(dir);
   const auto recent = fs::file_time_type::clock::now() - grace;
   for (const auto& [group, files] : groups) {
     bool alive = false;

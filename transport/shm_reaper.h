@@ -25,6 +25,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <set>
 #include <string>
 
 namespace budvln::transport {
@@ -33,6 +34,10 @@ struct ShmReaped {
   int files = 0;       // files removed
   uint64_t bytes = 0;  // their sizes
 };
+
+// The names of the files directly under `dir` that some live process maps
+// now (from every /proc/<pid>/maps).
+std::set<std::string> FilesMappedUnder(const std::string& dir);
 
 ShmReaped RemoveDeadFastDdsShm(const std::string& dir = "/dev/shm",
                                std::chrono::seconds grace = std::chrono::seconds(10));

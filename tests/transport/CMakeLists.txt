@@ -4,7 +4,7 @@
 # scripts/test build them and run them under ThreadSanitizer too.
 add_library(budvln_transport_testkit STATIC sample_records.cc fresh_domain.cc shm_guard.cc)
 target_include_directories(budvln_transport_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(budvln_transport_testkit PUBLIC budvln::core budvln_testing)
+target_link_libraries(budvln_transport_testkit PUBLIC budvln::core budvln::transport budvln_testing)
 budvln_apply_flags(budvln_transport_testkit)
 
 budvln_test(transport

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <string_view>
 
+#include "transport/shm_reaper.h"
+
 namespace budvln::transport::testing {
 namespace fs = std::filesystem;
 
@@ -23,14 +25,6 @@ void AddMapped(const fs::path& proc, std::set<std::string>* mapped) {
   }
 }
 
-// Every /dev/shm path mapped by a live process.
-std::set<std::string> MappedShm() {
-  std::set<std::string> mapped;
-  std::error_code ec;
-  for (const auto& proc : fs::directory_iterator("/proc", ec)) AddMapped(proc.path(), &mapped);
-  return mapped;
-}
-
 }  // namespace
 
 std::set<std::string> ShmGuard::List() {
@@ -44,7 +38,7 @@ std::set<std::string> ShmGuard::List() {
 }
 
 std::set<std::string> ShmGuard::Unmapped(const std::set<std::string>& names) {
-  const std::set<std::string> mapped = MappedShm();
+  const std::set<std::string> mapped = FilesMappedUnder("/dev/shm");
   std::set<std::string> out;
   for (const std::string& name : names) {
     if (mapped.count(name)) continue;
