@@ -15,6 +15,7 @@ namespace {
 using std::chrono::milliseconds;
 constexpr milliseconds kPoll{0};
 constexpr milliseconds kWriteRetry{200};
+constexpr std::chrono::seconds kSilenceWarning{60};
 
 double Seconds(transport::Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
@@ -31,7 +32,8 @@ ActorLoop::ActorLoop(const ActorConfig& config, ActorCore* core, transport::Tran
       control_(transport->MakeReader<Control>(run)),
       rollouts_(transport->MakeWriter<Rollout>(run)),
       status_(transport->MakeWriter<Status>(run)),
-      started_(transport::Clock::now()) {
+      last_heard_(transport::Clock::now()),
+      started_(last_heard_) {
   BUDVLN_CHECK(actor_id_ != 0 && run_.valid());
   core_->set_actor_id(actor_id_);
 }
@@ -71,6 +73,7 @@ void ActorLoop::DrainWeights() {
   // Two buffers that trade places keep their capacity: no allocation (and no
   // page faults) per version once both have held one.
   while (weights_->Take(&incoming_, transport::After(kPoll)) == transport::ReadResult::kOk) {
+    last_heard_ = transport::Clock::now();
     if (!have_next_ || incoming_.version > next_weights_.version) {
       // Clocks of two hosts may disagree by more than the latency.
       next_weights_latency_ = std::max(0.0, UnixSeconds() - incoming_.published_at);
@@ -105,6 +108,7 @@ void ActorLoop::DrainTasks(milliseconds wait) {
   Task t;
   auto deadline = transport::After(wait);
   while (tasks_->Take(&t, deadline) == transport::ReadResult::kOk) {
+    last_heard_ = transport::Clock::now();
     if (t.actor_id == 0 || t.actor_id == actor_id_) {
       spdlog::debug("actor {:016x}: task {} (version {})", actor_id_, t.task_id, t.policy_version);
       pending_.push_back(t);
@@ -116,6 +120,7 @@ void ActorLoop::DrainTasks(milliseconds wait) {
 void ActorLoop::DrainControl() {
   Control c;
   while (control_->Take(&c, transport::After(kPoll)) == transport::ReadResult::kOk) {
+    last_heard_ = transport::Clock::now();
     if (c.sequence <= control_sequence_) continue;
     control_sequence_ = c.sequence;
     if (c.command == ControlCommand::kStop) draining_ = true;
@@ -137,6 +142,16 @@ void ActorLoop::DrainControl() {
   }
 }
 
+void ActorLoop::WarnIfSilent(const char* waiting_for) {
+  const auto now = transport::Clock::now();
+  if (now - last_heard_ < kSilenceWarning || now - last_silence_warning_ < kSilenceWarning) return;
+  last_silence_warning_ = now;
+  spdlog::warn(
+      "actor {:016x}: waiting for the learner ({}); nothing from it for {:.0f} s (is it "
+      "running on this domain? 'budvln transport probe' lists who is)",
+      actor_id_, waiting_for, Seconds(now - last_heard_));
+}
+
 bool ActorLoop::Send(const Rollout& r) {
   while (!stop_.load()) {
     switch (rollouts_->Write(r, kWriteRetry)) {
@@ -145,6 +160,7 @@ bool ActorLoop::Send(const Rollout& r) {
         return true;
       case transport::WriteResult::kTimeout:
         Heartbeat(false);
+        WarnIfSilent("taking a rollout");
         continue;  // back-pressure
       case transport::WriteResult::kClosed:
         return false;
@@ -169,6 +185,7 @@ uint64_t ActorLoop::Run() {
     // Waiting for work while idle is idle time, not transport time.
     if (!idle) seconds_transport_ += Seconds(transport::Clock::now() - t0);
     DrainTasks(idle ? wait : kPoll);
+    if (core_->Idle() && !draining_) WarnIfSilent(pending_.empty() ? "work" : "its weights");
     if (draining_) pending_.clear();
     // Start the tasks whose weights are here, in arrival order.
     while (!weights_stale_ && !pending_.empty() && core_->free_slots() > 0 &&

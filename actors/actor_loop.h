@@ -16,6 +16,9 @@
 //   status   <- heartbeat every actors.heartbeat_seconds: actor id, slots,
 //               weights version, counters; the last one, on leaving, has
 //               zero slots so the learner stops sending it tasks at once
+//   silence  -> a warning every minute in which nothing came from the
+//               learner while the actor waited for work, or a rollout waited
+//               for the learner to take it (a stalled link shows in the log)
 //
 // Shutdown order: a kStop control -> the loop finishes its running tasks,
 // sends their rollouts and returns from Run(); Stop() -> Run() returns after
@@ -57,6 +60,7 @@ class ActorLoop {
   void DrainTasks(std::chrono::milliseconds wait);
   void DrainControl();
   bool Send(const Rollout& r);
+  void WarnIfSilent(const char* waiting_for);
 
   ActorConfig config_;
   ActorCore* core_;
@@ -81,6 +85,8 @@ class ActorLoop {
   bool weights_stale_ = false;  // the core's weights are a previous learner's
   uint64_t sent_ = 0;
   transport::Clock::time_point last_heartbeat_{};
+  transport::Clock::time_point last_heard_;  // a task, weights or command arrived
+  transport::Clock::time_point last_silence_warning_{};
   transport::Clock::time_point started_;
   double seconds_transport_ = 0;  // taking tasks, weights, control; writing rollouts
 };

@@ -96,9 +96,12 @@ class DistributedTest : public RunTest {
   }
 
   // The end of a process's log, for failure messages.
-  std::string Tail(const std::string& log) const {
-    const std::string text = ReadFile(runs_.path() / (log + ".err"));
-    return text.size() > 3000 ? text.substr(text.size() - 3000) : text;
+  // `ext` ".out": what went to standard output, where Fast DDS prints its
+  // own errors.
+  std::string Tail(const std::string& log, size_t chars = 3000,
+                   const std::string& ext = ".err") const {
+    const std::string text = ReadFile(runs_.path() / (log + ext));
+    return text.size() > chars ? text.substr(text.size() - chars) : text;
   }
 
   // `prefix` runs before the binary (e.g. "ip netns exec NS", which execs it:
@@ -123,7 +126,16 @@ class DistributedTest : public RunTest {
                      const std::vector<std::pair<const Process*, std::string>>& actors,
                      const std::string& name,
                      std::chrono::seconds timeout = std::chrono::seconds(600)) {
-    ASSERT_TRUE(learner.Wait(timeout)) << Tail(learner_log);
+    if (!learner.Wait(timeout)) {
+      // What each actor was doing says which side of the link stalled.
+      std::string report;
+      for (const auto& [actor, log] : actors) {
+        report += "\n--- " + log + (actor->Alive() ? " (running)" : " (ended)") + ":\n" +
+                  Tail(log, 1500) + Tail(log, 1000, ".out");
+      }
+      FAIL() << "the learner did not end in " << timeout.count() << " s:\n"
+             << Tail(learner_log) << Tail(learner_log, 1000, ".out") << report;
+    }
     for (const auto& [actor, log] : actors) {
       EXPECT_TRUE(actor->Wait(std::chrono::seconds(30))) << Tail(log);
     }
@@ -531,7 +543,13 @@ TEST_F(DistributedTest, TwoRunsOnOneDomainAtOnceEachEndAsAlone) {
   std::this_thread::sleep_for(std::chrono::seconds(1));
   Process learner_a = Start("learner" + a_args, "learner_a");
   ASSERT_NO_FATAL_FAILURE(WaitForTheRun(learner_b, "learner_b", {{&actor_b, "actor_b"}}, "proc_b"));
-  EXPECT_TRUE(actor_a.Alive()) << "run b's end stopped run a's actor:\n" << Tail("actor_a");
+  // Run a's actor outlives run b, unless run a has ended too (on a loaded
+  // machine it may): then its learner ends within seconds, which it could not
+  // do had run b's stop taken its only actor away.
+  if (!actor_a.Alive()) {
+    EXPECT_TRUE(learner_a.Wait(std::chrono::seconds(30))) << "run b's end stopped run a's actor:\n"
+                                                          << Tail("actor_a");
+  }
   ASSERT_NO_FATAL_FAILURE(WaitForTheRun(learner_a, "learner_a", {{&actor_a, "actor_a"}}, "proc_a"));
   ExpectSameAsReference("proc_a", "solo_a");
   ExpectSameAsReference("proc_b", "solo_b");
