@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/log.h"
 #include "sample_records.h"
 #include "transport/transport.h"
 
@@ -39,6 +40,10 @@ int main(int argc, char** argv) {
                  argv[0]);
     return 2;
   }
+  // spdlog's registry is made on the first log call; made here, before the
+  // writer threads, rather than by two of them at once inside libspdlog,
+  // whose (thread-safe) static initialisation ThreadSanitizer cannot see.
+  InitLogging("info");
   TransportConfig config;
   config.domain_id = std::atoi(argv[1]);
   config.profile = "loopback";
