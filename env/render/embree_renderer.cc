@@ -30,6 +30,7 @@ struct ShadeParams {
   float intensity;
   float falloff;
   float max_depth;
+  bool eye_light;  // a scene without rooms: the sentinel light is at the eye
 };
 
 // sqrt of 16 floats. Spelled with intrinsics because std::sqrt's errno
@@ -130,7 +131,7 @@ struct PacketShader {
         lx[i] = f ? fx : bx;
         ly[i] = f ? fy : by;
         lz[i] = f ? fz : bz;
-        lit[i] = room[i] != no_room ? 1.f : 0.f;
+        lit[i] = room[i] != no_room || sp.eye_light ? 1.f : 0.f;
       }
     } else {
       for (int i = 0; i < kLanes; ++i) {
@@ -138,7 +139,7 @@ struct PacketShader {
         lx[i] = lights.x[r];
         ly[i] = lights.y[r];
         lz[i] = lights.z[r];
-        lit[i] = r != no_room ? 1.f : 0.f;
+        lit[i] = r != no_room || sp.eye_light ? 1.f : 0.f;
       }
     }
     for (int i = 0; i < kLanes; ++i) {
@@ -224,8 +225,10 @@ EmbreeRenderer::EmbreeRenderer(const RenderConfig& config, std::shared_ptr<const
     light_columns_.y.push_back(l[1]);
     light_columns_.z.push_back(l[2]);
   }
+  // The sentinel of surfaces without a room: unlit, or in a scene without
+  // rooms the light at the eye (moved there for every view, shading.h).
   for (auto* column : {&light_columns_.x, &light_columns_.y, &light_columns_.z}) {
-    column->push_back(0.f);  // the sentinel of surfaces without a room
+    column->push_back(0.f);
   }
   for (int k = 0; k < 3; ++k)
     background_[k] = static_cast<uint8_t>(this->config().background_rgb[k]);
@@ -244,9 +247,14 @@ template <bool kShade>
 int64_t EmbreeRenderer::Trace(const Camera& cam, uint8_t* rgb, float* depth) {
   const RTCScene scene = render_scene().embree().handle();
   const std::vector<ShadeTriangle>& tris = render_scene().lookup();
-  const ShadeParams sp{static_cast<float>(config().ambient),
-                       static_cast<float>(config().light_intensity),
-                       static_cast<float>(config().light_falloff), cam.max_depth_m};
+  const ShadeParams sp{
+      static_cast<float>(config().ambient), static_cast<float>(config().light_intensity),
+      static_cast<float>(config().light_falloff), cam.max_depth_m, lights().empty()};
+  if (sp.eye_light) {
+    light_columns_.x.back() = cam.origin[0];
+    light_columns_.y.back() = cam.origin[1];
+    light_columns_.z.back() = cam.origin[2];
+  }
   const int w = width();
   const int h = height();
   RTCIntersectContext context;

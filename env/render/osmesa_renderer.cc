@@ -162,6 +162,7 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
   glUniform1f(glGetUniformLocation(gl_->program, "u_falloff"),
               static_cast<float>(this->config().light_falloff));
   glUniform1f(gl_->u_max_depth, static_cast<float>(this->config().max_depth_m));
+  glUniform1f(glGetUniformLocation(gl_->program, "u_eye_light"), lights().empty() ? 1.f : 0.f);
 
   // Geometry: three vertices per triangle, so per-triangle values can be flat.
   const Scene& s = render_scene().scene();

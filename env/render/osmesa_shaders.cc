@@ -56,6 +56,7 @@ uniform float u_ambient;
 uniform float u_intensity;
 uniform float u_falloff;
 uniform float u_max_depth;
+uniform float u_eye_light;  // 1: a scene without rooms, lit from the eye
 layout(location = 0) out vec4 o_rgb;
 layout(location = 1) out float o_depth;
 
@@ -122,8 +123,8 @@ void main() {{
   else uv = p.xy;
   float tex = TextureFactor(v_texture, uv.x, uv.y);
   float diffuse = 0.0;
-  if (light.w > 0.5) {{
-    vec3 l = light.xyz - p;
+  if (light.w > 0.5 || u_eye_light > 0.5) {{
+    vec3 l = (light.w > 0.5 ? light.xyz : u_cam) - p;
     float d2 = dot(l, l);
     float ndl = s * dot(n, l);
     if (ndl > 0.0) diffuse = u_intensity * ndl / (sqrt(d2) * (1.0 + u_falloff * d2));

@@ -8,7 +8,10 @@
 // (Diffuse() below fixes the order of operations) where n is the triangle's
 // geometric normal turned toward the camera, l the unit vector to the ceiling
 // light of the room on the side of the triangle
-// the camera sees, d the distance to that light (no light: diffuse = 0). No
+// the camera sees, d the distance to that light (no light: diffuse = 0). A
+// scene without rooms (a foreign file: habitat's stages, Matterport scans)
+// has one light instead, at the eye, for every surface; otherwise it would
+// be drawn in flat base colours, its shapes visible only as silhouettes. No
 // shadows. Colours are the materials' 8-bit values / 255, written back with
 // round-to-nearest and clamping; no gamma curve is applied.
 //

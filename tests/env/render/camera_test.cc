@@ -35,7 +35,11 @@ TEST_P(CameraTest, WallAtKnownDistanceFillsThePredictedRows) {
   constexpr float kHeight = 2.f;
   auto scene = Share(render_testing::WallAhead(kDistance, kHeight, 100.f));
   for (const Size& size : kSizes) {
-    auto renderer = MakeRenderer(Config(GetParam(), size.width, size.height, size.hfov_deg), scene);
+    // A scene without rooms is lit from the eye (shading.h); with no light
+    // the wall has the ambient term alone, one value on every pixel.
+    RenderConfig config = Config(GetParam(), size.width, size.height, size.hfov_deg);
+    config.light_intensity = 0;
+    auto renderer = MakeRenderer(config, scene);
     const auto frame = RenderOne(renderer.get(), Pose{});
     const double tan_v = std::tan(Radians(size.hfov_deg / 2)) * size.height / size.width;
     const double low = -kCameraHeight / kDistance;

@@ -2,12 +2,11 @@
 // meets it, when BUDVLN_REAL_DATA names ../shared/data: a navmesh built with
 // habitat's default settings has a large main island whose geodesic
 // distances behave, and both backends draw frames of it that show the floor
-// (not blank, not all background, depth receding) and agree with each other.
-// Foreign scenes are drawn in their materials' base colours, without lights
-// (shading.h lights rooms, and a foreign scene has none), so colour is not
-// judged beyond the floor standing out from the background.
+// (not blank, not all background, depth receding, shaded by the light at the
+// eye that a scene without rooms gets, shading.h) and agree with each other.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -95,6 +94,7 @@ TEST(RealScene, StageFloor1HasAWalkableMainIslandAndFramesThatShowIt) {
   auto osmesa = MakeRenderer(Config(kBackendOsmesa, 64, 64), shared);
   const float max_depth = static_cast<float>(embree->config().max_depth_m);
   int frames = 0;
+  double worst_diff = 0;
   for (size_t i = 0; i < 8; ++i) {
     for (int h = 0; h < 4; ++h) {
       const Pose pose{inside[i].position, static_cast<float>(h * M_PI / 2)};
@@ -114,13 +114,16 @@ TEST(RealScene, StageFloor1HasAWalkableMainIslandAndFramesThatShowIt) {
       // near the horizon are farther): between a quarter and half the view.
       EXPECT_GE(hits, static_cast<int>(a.depth.size() / 4));
       EXPECT_GT(StdDev(depth), 0.05) << "depth varies (a floor recedes)";
-      EXPECT_GE(colours.size(), 2u) << "the floor stands out from the background";
+      EXPECT_GT(colours.size(), 8u) << "the floor is shaded, not one flat colour";
       EXPECT_GT(StdDev(grey), 2.0);
-      EXPECT_LT(render_testing::MeanAbsDiff(a.rgb, b.rgb), 2.0) << "the backends agree";
+      const double diff = render_testing::MeanAbsDiff(a.rgb, b.rgb);
+      worst_diff = std::max(worst_diff, diff);
+      EXPECT_LT(diff, 1.0) << "the backends agree (as on generated houses)";
       ++frames;
     }
   }
   EXPECT_EQ(frames, 32);
+  std::printf("largest mean |rgb difference| of the backends: %.3f\n", worst_diff);
 }
 
 }  // namespace
