@@ -90,9 +90,11 @@ class DistributedTest : public RunTest {
   }
   // A domain of this test's own, away from the transport tests' (1-200).
   static int Domain() { return testing::ReserveDomainId(201, 232); }
-  static std::string Dds(int domain = Domain()) {
+  // shared_memory false: UDP only, no data-sharing or SHM transport
+  // (docs/distributed.md, "Faults": what a SIGKILL on one host can do).
+  static std::string Dds(int domain = Domain(), bool shared_memory = true) {
     return "transport: {backend: dds, profile: loopback, domain_id: " + std::to_string(domain) +
-           "}\n";
+           (shared_memory ? "" : ", shared_memory: false") + "}\n";
   }
 
   // The end of a process's log, for failure messages.
@@ -487,9 +489,18 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
 // Regression: while the killed learner's reader was still matched, every
 // timed-out rollout write burned a message id, and once `depth` ids were
 // burned the credit window could never open again (the run stalled).
+//
+// Over UDP only: the learner is SIGKILLed next to actors that must keep
+// running, and with shared memory a learner killed while it holds an
+// actor's data-sharing mutex makes Fast DDS end that actor ("Interprocess
+// mutex timeout"; docs/distributed.md, "Faults"), which no actor of this
+// test may do. (The chaos test keeps shared memory and restarts such
+// actors, as a supervisor would.) Seen once in CI, most likely this: the
+// resumed learner heard from neither actor for 10 minutes (the test did not
+// print the actors' logs yet).
 TEST_F(DistributedTest, LearnerKilledAndResumedWhileItsActorsKeepRunning) {
   Reference();
-  const std::string common = Args("restart", Dds());
+  const std::string common = Args("restart", Dds(Domain(), /*shared_memory=*/false));
   Process learner = Start("learner" + common, "learner0");
   Process a1 = Start("actor" + common, "actor1");
   Process a2 = Start("actor" + common, "actor2");
