@@ -21,6 +21,7 @@ constexpr milliseconds kWriteTimeout{1000};
 // Polls inside a round are tens of milliseconds apart; a longer gap is time
 // the learner was busy elsewhere or not running at all (LoopOptions).
 constexpr milliseconds kUnpolled{1000};
+constexpr milliseconds kAnnounceEvery{2000};  // header: Announce()
 
 std::chrono::steady_clock::duration Seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -68,6 +69,12 @@ Clock::duration LearnerLoop::PollStatus(Clock::time_point now) {
     for (auto& [id, a] : actors_) a.last_seen += unpolled;
   }
   last_poll_ = now;
+  if (!who_.empty() && !stopped_ && now - last_announce_ > kAnnounceEvery) {
+    last_announce_ = now;
+    Control c;
+    c.command = ControlCommand::kRun;
+    SendControl(c);
+  }
   while (status_->Take(&s, transport::After(kPoll)) == transport::ReadResult::kOk) {
     Accumulate(s);
     auto found = actors_.find(s.actor_id);
@@ -286,12 +293,14 @@ void LearnerLoop::SendControl(Control c) {
 
 void LearnerLoop::Announce(const std::string& who) {
   who_ = who;
+  last_announce_ = Now();
   Control c;
   c.command = ControlCommand::kRun;
   SendControl(c);
 }
 
 void LearnerLoop::StopActors() {
+  stopped_ = true;  // no kRun after the stop
   Control c;
   c.command = ControlCommand::kStop;
   SendControl(c);

@@ -106,7 +106,11 @@ class LearnerLoop {
   // Tells the run's actors who the learner is (`who`: host, pid, run
   // directory), so actors can say whom they joined; a different `who` of
   // the same run is a restarted learner (--resume). Also what actors not
-  // yet bound to a run hear (`budvln actor` without actors.join).
+  // yet bound to a run hear (`budvln actor` without actors.join). Repeated
+  // every 2 s while rounds poll, until StopActors(): an actor
+  // whose reader matched too late for the first (Fast DDS 2.9 can fail to
+  // hand a late data-sharing reader the transient-local history: an actor
+  // started with its learner waited for it for good) hears the next.
   void Announce(const std::string& who);
   // Tells every actor to finish and exit.
   void StopActors();
@@ -151,7 +155,9 @@ class LearnerLoop {
   LoopOptions options_;
   RunId run_;
   std::string run_name_;
-  std::string who_;  // Announce()'s argument
+  std::string who_;                                        // Announce()'s argument
+  std::chrono::steady_clock::time_point last_announce_{};  // Now() of the last kRun
+  bool stopped_ = false;                                   // StopActors() was called
   std::unique_ptr<transport::Writer<Task>> tasks_;
   std::unique_ptr<transport::Writer<Weights>> weights_;
   std::unique_ptr<transport::Writer<Control>> control_;
