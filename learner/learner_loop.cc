@@ -69,12 +69,7 @@ Clock::duration LearnerLoop::PollStatus(Clock::time_point now) {
     for (auto& [id, a] : actors_) a.last_seen += unpolled;
   }
   last_poll_ = now;
-  if (!who_.empty() && !stopped_ && now - last_announce_ > kAnnounceEvery) {
-    last_announce_ = now;
-    Control c;
-    c.command = ControlCommand::kRun;
-    SendControl(c);
-  }
+  if (!who_.empty() && !stopped_ && now - last_announce_ > kAnnounceEvery) SendRun(now);
   while (status_->Take(&s, transport::After(kPoll)) == transport::ReadResult::kOk) {
     Accumulate(s);
     auto found = actors_.find(s.actor_id);
@@ -293,7 +288,11 @@ void LearnerLoop::SendControl(Control c) {
 
 void LearnerLoop::Announce(const std::string& who) {
   who_ = who;
-  last_announce_ = Now();
+  SendRun(Now());
+}
+
+void LearnerLoop::SendRun(Clock::time_point now) {
+  last_announce_ = now;
   Control c;
   c.command = ControlCommand::kRun;
   SendControl(c);

@@ -141,10 +141,13 @@ class LearnerLoop {
 
  private:
   std::chrono::steady_clock::time_point Now() const;
-  // Reads heartbeats and drops actors past their deadline at `now`; returns
+  // Reads heartbeats and drops actors past their deadline at `now` (and
+  // repeats the announcement when it is due: Announce()); returns
   // the gap since the previous poll when it exceeded kUnpolled (every
   // deadline has been moved by it), else zero.
   std::chrono::steady_clock::duration PollStatus(std::chrono::steady_clock::time_point now);
+  // Sends the kRun announcement (Announce()), first or repeated, at `now`.
+  void SendRun(std::chrono::steady_clock::time_point now);
   uint64_t NextControlSequence();
   void Accumulate(const Status& s);
   bool Dispatch(Task* task);  // false: no actor with a free slot

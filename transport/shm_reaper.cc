@@ -39,22 +39,33 @@ bool LockIsFree(const fs::path& lock) {
   return free;
 }
 
+// Adds to *mapped the names of the files under `dir` that the process of
+// /proc entry `proc` maps (none when it has ended).
+void AddMappedBy(const fs::path& proc, const std::string& dir, std::set<std::string>* mapped) {
+  const std::string prefix = dir + "/";
+  std::ifstream maps(proc / "maps");
+  for (std::string line; std::getline(maps, line);) {
+    const size_t at = line.find(prefix);
+    if (at == std::string::npos) continue;
+    std::string name = line.substr(at + prefix.size());
+    if (name.ends_with(" (deleted)")) name.resize(name.size() - 10);
+    mapped->insert(name);
+  }
+}
+
 }  // namespace
 
 std::set<std::string> FilesMappedUnder(const std::string& dir) {
-  const std::string prefix = dir + "/";
   std::set<std::string> mapped;
   std::error_code ec;
-  for (const auto& proc : fs::directory_iterator("/proc", ec)) {
-    std::ifstream maps(proc.path() / "maps");
-    for (std::string line; std::getline(maps, line);) {
-      const size_t at = line.find(prefix);
-      if (at == std::string::npos) continue;
-      std::string name = line.substr(at + prefix.size());
-      if (name.ends_with(" (deleted)")) name.resize(name.size() - 10);
-      mapped.insert(name);
-    }
-  }
+  for (const auto& proc : fs::directory_iterator("/proc", ec))
+    AddMappedBy(proc.path(), dir, &mapped);
+  return mapped;
+}
+
+std::set<std::string> FilesMappedBy(int pid, const std::string& dir) {
+  std::set<std::string> mapped;
+  AddMappedBy(fs::path("/proc") / std::to_string(pid), dir, &mapped);
   return mapped;
 }
 

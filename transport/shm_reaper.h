@@ -38,6 +38,8 @@ struct ShmReaped {
 // The names of the files directly under `dir` that some live process maps
 // now (from every /proc/<pid>/maps).
 std::set<std::string> FilesMappedUnder(const std::string& dir);
+// The same for one process (empty when it has ended).
+std::set<std::string> FilesMappedBy(int pid, const std::string& dir);
 
 ShmReaped RemoveDeadFastDdsShm(const std::string& dir = "/dev/shm",
                                std::chrono::seconds grace = std::chrono::seconds(10));

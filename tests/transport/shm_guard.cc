@@ -1,7 +1,6 @@
 #include "shm_guard.h"
 
 #include <filesystem>
-#include <fstream>
 #include <string_view>
 
 #include "transport/shm_reaper.h"
@@ -13,16 +12,6 @@ namespace {
 
 bool IsFastDdsShm(std::string_view name) {
   return name.starts_with("fastrtps_") || name.starts_with("fast_datasharing");
-}
-
-// The /dev/shm paths one process (its /proc entry) maps.
-void AddMapped(const fs::path& proc, std::set<std::string>* mapped) {
-  std::ifstream maps(proc / "maps");
-  std::string line;
-  while (std::getline(maps, line)) {
-    const size_t at = line.find("/dev/shm/");
-    if (at != std::string::npos) mapped->insert(line.substr(at + 9));
-  }
 }
 
 }  // namespace
@@ -53,9 +42,8 @@ std::set<std::string> ShmGuard::Unmapped(const std::set<std::string>& names) {
 }
 
 std::set<std::string> ShmGuard::MappedBy(int pid) {
-  std::set<std::string> mapped, out;
-  AddMapped(fs::path("/proc") / std::to_string(pid), &mapped);
-  for (const std::string& name : mapped) {
+  std::set<std::string> out;
+  for (const std::string& name : FilesMappedBy(pid, "/dev/shm")) {
     if (IsFastDdsShm(name)) out.insert(name);
   }
   return out;

@@ -1,5 +1,6 @@
 // habitat-sim's stage_floor1 (its stage config scales it by 2) as an agent
-// meets it, when BUDVLN_REAL_DATA names ../shared/data: a navmesh built with
+// meets it, when BUDVLN_REAL_DATA names a folder holding habitat-sim's test
+// scenes under habitat-sim/scenes/ (docs/real-data.md): a navmesh built with
 // habitat's default settings has a large main island whose geodesic
 // distances behave, and both backends draw frames of it that show the floor
 // (not blank, not all background, depth receding, shaded by the light at the
@@ -81,7 +82,8 @@ TEST(RealScene, StageFloor1HasAWalkableMainIslandAndFramesThatShowIt) {
   // edge (nearer, an agent facing out looks past the floor's end), four
   // headings each, by both backends.
   std::vector<NavPoint> inside;
-  while (inside.size() < 8) {
+  for (int tries = 0; inside.size() < 8; ++tries) {
+    ASSERT_LT(tries, 1000) << "hardly any of the main island is 3 m inside the edge";
     const NavPoint p = query.RandomPoint(&rng, main);
     const Vec3f& q = p.position;
     if (q[0] - scene->bounds.min[0] > 3 && scene->bounds.max[0] - q[0] > 3 &&
