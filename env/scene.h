@@ -36,6 +36,30 @@ struct Material {
   std::string name;              // e.g. "kitchen_floor", "sofa_red"
   std::array<uint8_t, 3> rgb{};  // base colour (sRGB)
   Texture texture = Texture::kPlain;
+  // Index into Scene::images when the base colour is an image (a foreign
+  // file's baseColorTexture, with its baseColorFactor baked in), sampled at
+  // the vertices' uvs; rgb is then unused. -1: no image.
+  int32_t image = -1;
+};
+
+// How texture coordinates outside [0, 1] map into an image (glTF sampler
+// wrapS / wrapT).
+enum class Wrap : uint8_t { kRepeat = 0, kClamp = 1, kMirror = 2 };
+
+// A decoded base-colour image with its mip levels: level 0 as decoded (sRGB
+// bytes, RGB, row 0 the top of the image, which is v = 0), each next level
+// half the size (rounded down, at least 1) down to 1x1, averaged in linear
+// light (env/scene_texture.h). u runs along a row, v down the rows.
+struct MipLevel {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> rgb;  // width * height * 3
+};
+struct TextureImage {
+  std::string name;  // where it came from, for logs and errors
+  std::vector<MipLevel> levels;
+  Wrap wrap_u = Wrap::kRepeat;
+  Wrap wrap_v = Wrap::kRepeat;
 };
 
 // A semantic object: one piece of furniture or a landmark.
@@ -65,10 +89,20 @@ struct Room {
 struct Scene {
   std::string id;  // e.g. "gen/house_003" (the dataset's scene_id without ".glb")
   std::vector<Vec3f> vertices;
+  // Per-vertex attributes of foreign files (glTF NORMAL, TEXCOORD_0,
+  // COLOR_0): each is empty, or has one entry per vertex. normals are unit
+  // shading normals in the world frame ((0, 0, 0) where a primitive had
+  // none: the triangle's own normal is used); colors multiply the base
+  // colour (sRGB-encoded, in [0, 1]; (1, 1, 1) where a primitive had none).
+  // Our own generated scenes have none of them.
+  std::vector<Vec3f> normals;
+  std::vector<std::array<float, 2>> uvs;
+  std::vector<Vec3f> colors;
   std::vector<std::array<uint32_t, 3>> triangles;
   std::vector<uint16_t> triangle_material;  // index into materials, one per triangle
   std::vector<int32_t> triangle_object;     // SceneObject::instance_id, or -1 (structure)
   std::vector<Material> materials;
+  std::vector<TextureImage> images;  // Material::image indexes here
   std::vector<SceneObject> objects;
   std::vector<Room> rooms;
   Aabb bounds;  // of all vertices

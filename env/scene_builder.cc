@@ -39,7 +39,7 @@ uint16_t SceneBuilder::AddMaterial(const std::string& name, std::array<uint8_t, 
     if (scene_.materials[i].name == name) return static_cast<uint16_t>(i);
   }
   if (scene_.materials.size() >= UINT16_MAX) Fail("SceneBuilder: too many materials");
-  scene_.materials.push_back(Material{name, rgb, texture});
+  scene_.materials.push_back(Material{name, rgb, texture, -1});
   return static_cast<uint16_t>(scene_.materials.size() - 1);
 }
 

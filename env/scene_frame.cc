@@ -90,6 +90,18 @@ Vec3f StageFrame::ToWorld(const Vec3f& p) const {
   return out;
 }
 
+Vec3f StageFrame::NormalToWorld(const Vec3f& n) const {
+  Vec3d out{};
+  for (int r = 0; r < 3; ++r) {
+    out[r] = (rotation[3 * r] * n[0] + rotation[3 * r + 1] * n[1] + rotation[3 * r + 2] * n[2]) /
+             scale[r];
+  }
+  const double len = std::sqrt(Dot(out, out));
+  if (!(len > 0) || !std::isfinite(len)) return {0.f, 0.f, 0.f};
+  return {static_cast<float>(out[0] / len), static_cast<float>(out[1] / len),
+          static_cast<float>(out[2] / len)};
+}
+
 std::array<double, 9> RotationToWorld(const Vec3d& up, const Vec3d& front,
                                       const std::string& where) {
   constexpr double kTolerance = 1e-4;

@@ -45,6 +45,10 @@ struct StageFrame {
   std::string source;  // what set it: a config file's path, "bare glb (Z up)", "y_up", ...
   bool identity() const;
   Vec3f ToWorld(const Vec3f& p) const;
+  // A unit normal n in the file's coordinates, unit in the world's (the
+  // inverse transpose of scale * rotation: scale^-1 * rotation * n);
+  // (0, 0, 0) stays (0, 0, 0).
+  Vec3f NormalToWorld(const Vec3f& n) const;
 };
 
 // The rotation taking `up` to +Y and `front` to -Z (both unit length and

@@ -8,12 +8,19 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
+#include <optional>
+#include <span>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.h"
+#include "core/run_dir.h"
 #include "env/scene_frame.h"
 #include "env/scene_io.h"
+#include "env/scene_pack.h"
+#include "env/scene_texture.h"
 
 namespace budvln::env {
 namespace {
@@ -23,15 +30,10 @@ constexpr int kArrayBuffer = 34962;         // GL_ARRAY_BUFFER
 constexpr int kElementArrayBuffer = 34963;  // GL_ELEMENT_ARRAY_BUFFER
 constexpr double kSrgbMax = 255.0;
 
-// sRGB <-> linear for glTF's baseColorFactor, which is linear.
-double SrgbToLinear(uint8_t c) {
-  const double s = c / kSrgbMax;
-  return s <= 0.04045 ? s / 12.92 : std::pow((s + 0.055) / 1.055, 2.4);
-}
-uint8_t LinearToSrgb(double l) {
-  l = std::clamp(l, 0.0, 1.0);
-  const double s = l <= 0.0031308 ? l * 12.92 : 1.055 * std::pow(l, 1 / 2.4) - 0.055;
-  return static_cast<uint8_t>(std::lround(s * kSrgbMax));
+// A material colour byte to glTF's linear baseColorFactor and back.
+double ByteToLinear(uint8_t c) { return SrgbToLinear(c / kSrgbMax); }
+uint8_t LinearToByte(double l) {
+  return static_cast<uint8_t>(std::lround(LinearToSrgb(l) * kSrgbMax));
 }
 
 std::string WithExtension(const std::string& glb_path, const std::string& ext) {
@@ -123,6 +125,130 @@ Vec3f Apply(const Mat4& m, const Vec3f& p) {
   return out;
 }
 
+// The columns of the matrix normals transform by: the inverse transpose of
+// m's 3x3 part up to a positive factor (its cofactor matrix, with the sign
+// of the determinant), so a mirroring node keeps normals pointing out.
+std::array<Vec3d, 3> NormalColumns(const Mat4& m) {
+  const Vec3d a0{m[0], m[1], m[2]}, a1{m[4], m[5], m[6]}, a2{m[8], m[9], m[10]};
+  const auto cross = [](const Vec3d& a, const Vec3d& b) {
+    return Vec3d{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  const double sign = Determinant3(m) < 0 ? -1.0 : 1.0;
+  std::array<Vec3d, 3> cols = {cross(a1, a2), cross(a2, a0), cross(a0, a1)};
+  for (Vec3d& c : cols) {
+    for (double& x : c) x *= sign;
+  }
+  return cols;
+}
+
+// n transformed by NormalColumns, unit length ((0, 0, 0) stays (0, 0, 0)).
+Vec3f TransformNormal(const std::array<Vec3d, 3>& cols, const float* n) {
+  Vec3d out{};
+  for (int r = 0; r < 3; ++r) out[r] = cols[0][r] * n[0] + cols[1][r] * n[1] + cols[2][r] * n[2];
+  const double len = std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
+  if (!(len > 0) || !std::isfinite(len)) return {0.f, 0.f, 0.f};
+  return {static_cast<float>(out[0] / len), static_cast<float>(out[1] / len),
+          static_cast<float>(out[2] / len)};
+}
+
+// The accessor of attribute `name` of `prim`, or nullptr when it has none.
+const tinygltf::Accessor* Attribute(const tinygltf::Model& m, const tinygltf::Primitive& prim,
+                                    const char* name, const std::string& path) {
+  const auto it = prim.attributes.find(name);
+  if (it == prim.attributes.end()) return nullptr;
+  if (it->second < 0 || it->second >= static_cast<int>(m.accessors.size())) {
+    Fail("{}: {} accessor {} does not exist", path, name, it->second);
+  }
+  return &m.accessors[it->second];
+}
+
+std::string TypeName(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR:
+      return "SCALAR";
+    case TINYGLTF_TYPE_VEC2:
+      return "VEC2";
+    case TINYGLTF_TYPE_VEC3:
+      return "VEC3";
+    case TINYGLTF_TYPE_VEC4:
+      return "VEC4";
+    default:
+      return fmt::format("{}", type);
+  }
+}
+
+// Checks that accessor `a` of attribute `name` holds `count` elements of one
+// of `types`, float or (unless float_only) normalised unsigned byte or short.
+void CheckAttribute(const tinygltf::Accessor& a, const char* name, std::initializer_list<int> types,
+                    bool float_only, size_t count, const std::string& path) {
+  if (std::find(types.begin(), types.end(), a.type) == types.end()) {
+    std::string want;
+    for (int t : types) want += (want.empty() ? "" : " or ") + TypeName(t);
+    Fail("{}: {} accessor has type {}, not {}", path, name, TypeName(a.type), want);
+  }
+  const int c = a.componentType;
+  if (c != TINYGLTF_COMPONENT_TYPE_FLOAT &&
+      (float_only || (c != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                      c != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT))) {
+    Fail("{}: {} accessor has component type {}, which budvln does not read", path, name, c);
+  }
+  if (a.count < count) {
+    Fail("{}: {} accessor has {} elements for {} positions", path, name, a.count, count);
+  }
+}
+
+// Element i of an accessor CheckAttribute accepted, as `n` floats
+// (normalised integers scaled to [0, 1]).
+void ReadFloats(const tinygltf::Model& m, const tinygltf::Accessor& a, size_t i, int n, float* out,
+                const std::string& path) {
+  const unsigned char* p = Element(m, a, i, path);
+  for (int k = 0; k < n; ++k) {
+    switch (a.componentType) {
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        out[k] = static_cast<float>(p[k]) / 255.f;
+        break;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t v;
+        std::memcpy(&v, p + 2 * k, sizeof(v));
+        out[k] = static_cast<float>(v) / 65535.f;
+        break;
+      }
+      default:
+        std::memcpy(out + k, p + 4 * k, sizeof(float));
+    }
+  }
+}
+
+// What a glTF extension that budvln refuses is, for its error line.
+std::string ExtensionWhat(const std::string& name) {
+  if (name == "KHR_draco_mesh_compression") return " (Draco-compressed geometry)";
+  if (name == "EXT_meshopt_compression") return " (meshopt-compressed buffers)";
+  if (name == "KHR_texture_basisu") return " (KTX2/Basis Universal textures)";
+  if (name == "KHR_mesh_quantization") return " (quantized vertex attributes)";
+  return "";
+}
+
+// The encoded bytes of glTF image `index`: its bufferView's, bounds-checked,
+// or what tinygltf read from its uri (kept by the loader callback).
+std::span<const uint8_t> ImageBytes(const tinygltf::Model& m, int index, const std::string& path) {
+  const tinygltf::Image& img = m.images[index];
+  const std::string what =
+      fmt::format("{}: image {} ('{}')", path, index, img.uri.empty() ? img.name : img.uri);
+  if (img.bufferView >= 0) {
+    if (img.bufferView >= static_cast<int>(m.bufferViews.size())) {
+      Fail("{}: bufferView {} does not exist", what, img.bufferView);
+    }
+    const tinygltf::BufferView& view = m.bufferViews[img.bufferView];
+    if (view.buffer < 0 || view.buffer >= static_cast<int>(m.buffers.size()) ||
+        view.byteOffset + view.byteLength > m.buffers[view.buffer].data.size()) {
+      Fail("{}: its bufferView reads past the end of its buffer", what);
+    }
+    return {m.buffers[view.buffer].data.data() + view.byteOffset, view.byteLength};
+  }
+  if (img.image.empty()) Fail("{}: cannot be read (a missing or empty file)", what);
+  return {img.image.data(), img.image.size()};
+}
+
 // The node's `matrix`, or translation * rotation * scale.
 Mat4 LocalTransform(const tinygltf::Node& n, int index, const std::string& path) {
   if (!n.matrix.empty()) {
@@ -206,12 +332,95 @@ void SaveScene(const Scene& scene, const std::string& path) {
   pos.minValues = {bounds.min[0], bounds.min[1], bounds.min[2]};
   pos.maxValues = {bounds.max[0], bounds.max[1], bounds.max[2]};
   model.accessors.push_back(pos);
+  // Vertex attributes, when the scene has them (foreign or baked scenes;
+  // generated ones have none, so their files are unchanged by this).
+  std::map<std::string, int> attributes = {{"POSITION", 0}};
+  const auto add_attribute = [&](const char* name, const void* data, size_t count, int type,
+                                 size_t element) {
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = buffer.data.size();
+    AppendBytes(&buffer.data, data, count * element);
+    view.byteLength = buffer.data.size() - view.byteOffset;
+    view.target = kArrayBuffer;
+    model.bufferViews.push_back(view);
+    tinygltf::Accessor a;
+    a.bufferView = static_cast<int>(model.bufferViews.size() - 1);
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.type = type;
+    a.count = count;
+    model.accessors.push_back(a);
+    attributes[name] = static_cast<int>(model.accessors.size() - 1);
+  };
+  const auto check_count = [&](size_t n, const char* what) {
+    if (n != 0 && n != scene.vertices.size()) {
+      Fail("{}: scene '{}' has {} {} for {} vertices", path, scene.id, n, what,
+           scene.vertices.size());
+    }
+  };
+  check_count(scene.normals.size(), "normals");
+  check_count(scene.uvs.size(), "uvs");
+  check_count(scene.colors.size(), "colours");
+  if (!scene.normals.empty()) {
+    add_attribute("NORMAL", scene.normals.data(), scene.normals.size(), TINYGLTF_TYPE_VEC3,
+                  sizeof(Vec3f));
+  }
+  if (!scene.uvs.empty()) {
+    add_attribute("TEXCOORD_0", scene.uvs.data(), scene.uvs.size(), TINYGLTF_TYPE_VEC2,
+                  sizeof(scene.uvs[0]));
+  }
+  if (!scene.colors.empty()) {
+    // Held sRGB-encoded; glTF's COLOR_0 is linear.
+    std::vector<Vec3f> linear(scene.colors.size());
+    for (size_t i = 0; i < linear.size(); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        linear[i][c] = static_cast<float>(SrgbToLinear(scene.colors[i][c]));
+      }
+    }
+    add_attribute("COLOR_0", linear.data(), linear.size(), TINYGLTF_TYPE_VEC3, sizeof(Vec3f));
+  }
+  // Images: level 0 as an embedded PNG, with its sampler (the factor is
+  // baked into the texels already, so the material's factor is 1).
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    const TextureImage& image = scene.images[i];
+    if (image.levels.empty()) Fail("{}: image {} of scene '{}' is empty", path, i, scene.id);
+    const std::vector<uint8_t> png =
+        EncodePng(image.levels[0], fmt::format("{}: image {} ('{}')", path, i, image.name));
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = buffer.data.size();
+    AppendBytes(&buffer.data, png.data(), png.size());
+    view.byteLength = png.size();
+    model.bufferViews.push_back(view);
+    while (buffer.data.size() % 4 != 0) buffer.data.push_back(0);  // keep accessors aligned
+    tinygltf::Image gimage;
+    gimage.name = image.name;
+    gimage.mimeType = "image/png";
+    gimage.bufferView = static_cast<int>(model.bufferViews.size() - 1);
+    model.images.push_back(gimage);
+    tinygltf::Sampler sampler;
+    sampler.wrapS = GlOfWrap(image.wrap_u);
+    sampler.wrapT = GlOfWrap(image.wrap_v);
+    model.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.source = static_cast<int>(i);
+    texture.sampler = static_cast<int>(i);
+    model.textures.push_back(texture);
+  }
 
   for (const Material& mat : scene.materials) {
     tinygltf::Material m;
     m.name = mat.name;
-    m.pbrMetallicRoughness.baseColorFactor = {SrgbToLinear(mat.rgb[0]), SrgbToLinear(mat.rgb[1]),
-                                              SrgbToLinear(mat.rgb[2]), 1.0};
+    m.pbrMetallicRoughness.baseColorFactor = {ByteToLinear(mat.rgb[0]), ByteToLinear(mat.rgb[1]),
+                                              ByteToLinear(mat.rgb[2]), 1.0};
+    if (mat.image >= 0) {
+      if (mat.image >= static_cast<int32_t>(scene.images.size())) {
+        Fail("{}: material '{}' has image {} of {}", path, mat.name, mat.image,
+             scene.images.size());
+      }
+      m.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
+      m.pbrMetallicRoughness.baseColorTexture.index = mat.image;
+    }
     m.pbrMetallicRoughness.metallicFactor = 0.0;
     m.pbrMetallicRoughness.roughnessFactor = 1.0;
     model.materials.push_back(m);
@@ -244,7 +453,7 @@ void SaveScene(const Scene& scene, const std::string& path) {
     idx.count = (end - begin) * 3;
     model.accessors.push_back(idx);
     tinygltf::Primitive prim;
-    prim.attributes["POSITION"] = 0;
+    prim.attributes = attributes;
     prim.indices = static_cast<int>(model.accessors.size() - 1);
     prim.material = scene.triangle_material[begin];
     prim.mode = TINYGLTF_MODE_TRIANGLES;
@@ -280,18 +489,35 @@ void SaveScene(const Scene& scene, const std::string& path) {
   if (!side) Fail("{}: cannot write", semantic_path);
 }
 
-Scene LoadScene(const std::string& path, SceneFrame rule) {
-  if (!std::filesystem::exists(path)) Fail("{}: no such scene file", path);
+namespace {
+
+// The scene of the glTF file `path` (its bytes in `glb` when the caller read
+// them: a .glb), placed by `frame`; LoadScene without the scene pack.
+Scene ParseScene(const std::string& path, const StageFrame& frame, const std::string* glb) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
-  // Images are not decoded: materials give base colours only, so far.
-  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                           const unsigned char*, int, void*) { return true; },
-                        nullptr);
+  // Images are decoded by us, after the extension check below: the callback
+  // keeps a uri image's bytes (tinygltf read the file); a bufferView image's
+  // are read from the buffer, bounds-checked (ImageBytes).
+  loader.SetImageLoader(
+      [](tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+         const unsigned char* bytes, int size, void*) {
+        if (image->bufferView < 0 && bytes != nullptr && size > 0) {
+          image->image.assign(bytes, bytes + size);
+        }
+        return true;
+      },
+      nullptr);
   std::string err, warn;
   const bool text = std::filesystem::path(path).extension() == ".gltf";
-  if (!(text ? loader.LoadASCIIFromFile(&model, &err, &warn, path)
-             : loader.LoadBinaryFromFile(&model, &err, &warn, path))) {
+  const bool parsed =
+      glb != nullptr ? loader.LoadBinaryFromMemory(
+                           &model, &err, &warn, reinterpret_cast<const unsigned char*>(glb->data()),
+                           static_cast<unsigned int>(glb->size()),
+                           std::filesystem::path(path).parent_path().string())
+                     : (text ? loader.LoadASCIIFromFile(&model, &err, &warn, path)
+                             : loader.LoadBinaryFromFile(&model, &err, &warn, path));
+  if (!parsed) {
     std::string line = err.empty() ? (text ? "not a glTF file" : "not a glTF binary") : err;
     std::replace(line.begin(), line.end(), '\n', ' ');
     Fail("{}: {}", path, line);
@@ -299,16 +525,56 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
   // A file that requires an extension may not be read without it (glTF 2.0,
   // extensionsRequired); budvln implements none.
   if (!model.extensionsRequired.empty()) {
-    Fail("{}: requires the glTF extension {}, which budvln does not implement", path,
-         model.extensionsRequired.front());
+    const std::string& ext = model.extensionsRequired.front();
+    Fail("{}: requires the glTF extension {}{}, which budvln does not implement", path, ext,
+         ExtensionWhat(ext));
   }
   Scene scene;
   scene.id = std::filesystem::path(path).stem().string();
+  // Base-colour images: each glTF image decoded once; one TextureImage per
+  // (image, sampler wraps, factor), the factor baked in (scene_texture.h).
+  std::map<int, MipLevel> decoded;
+  std::map<std::tuple<int, Wrap, Wrap, std::array<double, 3>>, int32_t> made;
   for (const tinygltf::Material& m : model.materials) {
     Material mat;
     mat.name = m.name;
     const auto& f = m.pbrMetallicRoughness.baseColorFactor;
-    if (f.size() >= 3) mat.rgb = {LinearToSrgb(f[0]), LinearToSrgb(f[1]), LinearToSrgb(f[2])};
+    if (f.size() >= 3) mat.rgb = {LinearToByte(f[0]), LinearToByte(f[1]), LinearToByte(f[2])};
+    const int tex = m.pbrMetallicRoughness.baseColorTexture.index;
+    if (tex >= 0) {
+      if (tex >= static_cast<int>(model.textures.size())) {
+        Fail("{}: material '{}' names texture {}, which does not exist", path, m.name, tex);
+      }
+      const tinygltf::Texture& t = model.textures[tex];
+      if (t.source < 0 || t.source >= static_cast<int>(model.images.size())) {
+        Fail("{}: texture {} has no image budvln can read (source {})", path, tex, t.source);
+      }
+      Wrap wrap_u = Wrap::kRepeat, wrap_v = Wrap::kRepeat;
+      if (t.sampler >= 0) {
+        if (t.sampler >= static_cast<int>(model.samplers.size())) {
+          Fail("{}: texture {} names sampler {}, which does not exist", path, tex, t.sampler);
+        }
+        wrap_u = WrapOfGl(model.samplers[t.sampler].wrapS);
+        wrap_v = WrapOfGl(model.samplers[t.sampler].wrapT);
+      }
+      const std::array<double, 3> factor =
+          f.size() >= 3 ? std::array<double, 3>{f[0], f[1], f[2]} : std::array<double, 3>{1, 1, 1};
+      const auto key = std::make_tuple(t.source, wrap_u, wrap_v, factor);
+      auto found = made.find(key);
+      if (found == made.end()) {
+        auto level = decoded.find(t.source);
+        if (level == decoded.end()) {
+          const std::string what = fmt::format("{}: image {}", path, t.source);
+          level =
+              decoded.emplace(t.source, DecodeImage(ImageBytes(model, t.source, path), what)).first;
+        }
+        const tinygltf::Image& img = model.images[t.source];
+        scene.images.push_back(MakeTexture(level->second, factor, wrap_u, wrap_v,
+                                           img.uri.empty() ? img.name : img.uri));
+        found = made.emplace(key, static_cast<int32_t>(scene.images.size() - 1)).first;
+      }
+      mat.image = found->second;
+    }
     scene.materials.push_back(mat);
   }
   // The default scene's node tree (the first scene's when none is named;
@@ -365,30 +631,61 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
       stack.push_back({*c, v.depth + 1, world});
     }
   }
-  std::map<std::pair<int, int>, uint32_t> vertex_base;  // (node, POSITION accessor) -> first vertex
+  const auto is_triangles = [](const tinygltf::Primitive& prim) {
+    const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP ||
+           mode == TINYGLTF_MODE_TRIANGLE_FAN;
+  };
+  // Which per-vertex attributes the scene carries: those any drawn
+  // primitive has (the others' vertices get the neutral value, scene.h).
+  bool has_normals = false, has_uvs = false, has_colors = false;
+  for (const Placed& at : placed) {
+    for (const tinygltf::Primitive& prim : model.meshes[model.nodes[at.node].mesh].primitives) {
+      if (!is_triangles(prim)) continue;
+      has_normals |= prim.attributes.count("NORMAL") > 0;
+      has_uvs |= prim.attributes.count("TEXCOORD_0") > 0;
+      has_colors |= prim.attributes.count("COLOR_0") > 0;
+    }
+  }
+  // (node, POSITION, NORMAL, TEXCOORD_0, COLOR_0 accessors) -> first vertex
+  std::map<std::array<int, 5>, uint32_t> vertex_base;
   int default_material = -1;
   int skipped = 0;  // primitives that are points or lines, or have no positions
   for (const Placed& at : placed) {
     const bool identity = at.world == Identity();
     // A mirroring transform turns the triangles' winding around: undone here.
     const bool mirrored = Determinant3(at.world) < 0;
+    const std::array<Vec3d, 3> normal_columns = NormalColumns(at.world);
     for (const tinygltf::Primitive& prim : model.meshes[model.nodes[at.node].mesh].primitives) {
-      const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
       const auto it = prim.attributes.find("POSITION");
-      if ((mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-           mode != TINYGLTF_MODE_TRIANGLE_FAN) ||
-          it == prim.attributes.end() || it->second < 0 ||
+      if (!is_triangles(prim) || it == prim.attributes.end() || it->second < 0 ||
           it->second >= static_cast<int>(model.accessors.size())) {
         ++skipped;
         continue;
       }
+      const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
       const tinygltf::Accessor& pa = model.accessors[it->second];
       if (pa.type != TINYGLTF_TYPE_VEC3 || pa.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
         Fail("{}: POSITION accessor {} is not float VEC3", path, it->second);
       }
+      const tinygltf::Accessor* na = Attribute(model, prim, "NORMAL", path);
+      const tinygltf::Accessor* ta = Attribute(model, prim, "TEXCOORD_0", path);
+      const tinygltf::Accessor* ca = Attribute(model, prim, "COLOR_0", path);
+      if (na != nullptr) CheckAttribute(*na, "NORMAL", {TINYGLTF_TYPE_VEC3}, true, pa.count, path);
+      if (ta != nullptr)
+        CheckAttribute(*ta, "TEXCOORD_0", {TINYGLTF_TYPE_VEC2}, false, pa.count, path);
+      if (ca != nullptr) {
+        CheckAttribute(*ca, "COLOR_0", {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4}, false, pa.count,
+                       path);
+      }
+      const auto index_of = [&](const char* name) {
+        const auto a = prim.attributes.find(name);
+        return a == prim.attributes.end() ? -1 : a->second;
+      };
       // (No structured binding: clang 14 cannot capture one in the lambda below.)
-      const auto inserted = vertex_base.try_emplace({at.node, it->second},
-                                                    static_cast<uint32_t>(scene.vertices.size()));
+      const auto inserted = vertex_base.try_emplace(
+          {at.node, it->second, index_of("NORMAL"), index_of("TEXCOORD_0"), index_of("COLOR_0")},
+          static_cast<uint32_t>(scene.vertices.size()));
       const uint32_t first = inserted.first->second;
       const bool fresh = inserted.second;
       if (fresh) {
@@ -397,6 +694,24 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
           Vec3f v;
           std::memcpy(v.data(), p, sizeof(v));
           scene.vertices.push_back(identity ? v : Apply(at.world, v));
+          if (has_normals) {
+            float n[3] = {0.f, 0.f, 0.f};
+            if (na != nullptr) ReadFloats(model, *na, i, 3, n, path);
+            scene.normals.push_back(TransformNormal(normal_columns, n));
+          }
+          if (has_uvs) {
+            std::array<float, 2> uv{0.f, 0.f};
+            if (ta != nullptr) ReadFloats(model, *ta, i, 2, uv.data(), path);
+            scene.uvs.push_back(uv);
+          }
+          if (has_colors) {
+            // Linear in the file; stored sRGB-encoded, as base colours are.
+            float c[4] = {1.f, 1.f, 1.f, 1.f};
+            if (ca != nullptr) ReadFloats(model, *ca, i, 3, c, path);
+            scene.colors.push_back({static_cast<float>(LinearToSrgb(c[0])),
+                                    static_cast<float>(LinearToSrgb(c[1])),
+                                    static_cast<float>(LinearToSrgb(c[2]))});
+          }
         }
       }
       std::vector<uint32_t> idx;
@@ -418,7 +733,7 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
       if (material < 0 || material >= static_cast<int>(scene.materials.size())) {
         if (default_material < 0) {
           default_material = static_cast<int>(scene.materials.size());
-          scene.materials.push_back(Material{"default", {200, 200, 200}, Texture::kPlain});
+          scene.materials.push_back(Material{"default", {200, 200, 200}, Texture::kPlain, -1});
         }
         material = default_material;
       }
@@ -452,10 +767,17 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
   if (skipped > 0) {
     spdlog::info("{}: {} primitive(s) skipped (points, lines or no POSITION)", path, skipped);
   }
+  // Images need texture coordinates; without any, materials keep their colour.
+  if (scene.uvs.empty() && !scene.images.empty()) {
+    spdlog::info("{}: {} image(s) not drawn: no primitive has TEXCOORD_0", path,
+                 scene.images.size());
+    for (Material& m : scene.materials) m.image = -1;
+    scene.images.clear();
+  }
   // Into the world frame (scene_frame.h); our own scenes are there already.
-  const StageFrame frame = StageFrameFor(path, rule);
   if (!frame.identity()) {
     for (Vec3f& v : scene.vertices) v = frame.ToWorld(v);
+    for (Vec3f& n : scene.normals) n = frame.NormalToWorld(n);
   }
   if (!scene.vertices.empty()) {
     scene.bounds.min = scene.bounds.max = scene.vertices[0];
@@ -474,6 +796,26 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
     if (!in) Fail("{}: cannot read", semantic_path);
     ApplySemanticsJson(text.str(), semantic_path, &scene);
   }
+  return scene;
+}
+
+}  // namespace
+
+Scene LoadScene(const std::string& path, SceneFrame rule) {
+  if (!std::filesystem::exists(path)) Fail("{}: no such scene file", path);
+  const StageFrame frame = StageFrameFor(path, rule);
+  // Only a self-contained foreign .glb is packed (scene_pack.h).
+  if (std::filesystem::path(path).extension() != ".glb" ||
+      std::filesystem::exists(SemanticPathFor(path))) {
+    return ParseScene(path, frame, nullptr);
+  }
+  const std::string glb = ReadFile(path);
+  const uint64_t key =
+      ScenePackKey({reinterpret_cast<const uint8_t*>(glb.data()), glb.size()}, frame);
+  const std::string pack = ScenePackPathFor(path);
+  if (std::optional<Scene> packed = ReadScenePack(pack, key)) return std::move(*packed);
+  Scene scene = ParseScene(path, frame, &glb);
+  if (!scene.images.empty()) WriteScenePack(scene, key, pack);
   return scene;
 }
 

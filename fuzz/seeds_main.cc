@@ -1,15 +1,20 @@
 // Writes seed corpora: one encoding of each record kind (and of a few shapes
-// of rollout, and two of another run) into RECORDS_DIR; with the other two
-// arguments also a checkpoint of fuzz_model.h's policy into CHECKPOINT_DIR
-// and a saved run state (state.json) into RUN_STATE_DIR.
+// of rollout, and two of another run) into RECORDS_DIR; with the other
+// arguments also a checkpoint of fuzz_model.h's policy into CHECKPOINT_DIR,
+// a saved run state (state.json) into RUN_STATE_DIR and a scene pack of a
+// small textured scene (scene_fuzz.cc's selector byte 3 first) into
+// SCENE_DIR.
 //
-//   budvln_fuzz_seeds RECORDS_DIR [CHECKPOINT_DIR RUN_STATE_DIR]
+//   budvln_fuzz_seeds RECORDS_DIR [CHECKPOINT_DIR RUN_STATE_DIR [SCENE_DIR]]
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "env/render/texture_bake.h"
+#include "env/sample_scenes.h"
+#include "env/scene_pack.h"
 #include "fuzz_model.h"
 #include "learner/run_state.h"
 #include "model/checkpoint.h"
@@ -35,8 +40,10 @@ void Write(const std::string& dir, const std::string& name, const R& record,
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 && argc != 4) {
-    std::fprintf(stderr, "usage: budvln_fuzz_seeds RECORDS_DIR [CHECKPOINT_DIR RUN_STATE_DIR]\n");
+  if (argc != 2 && argc != 4 && argc != 5) {
+    std::fprintf(
+        stderr,
+        "usage: budvln_fuzz_seeds RECORDS_DIR [CHECKPOINT_DIR RUN_STATE_DIR [SCENE_DIR]]\n");
     return 2;
   }
   namespace t = budvln::transport::testing;
@@ -50,7 +57,7 @@ int main(int argc, char** argv) {
   Write(dir, "control", t::MakeControl(&rng));
   Write(dir, "control_other_run", t::MakeControl(&rng), t::kOtherRun);
   Write(dir, "task_other_run", t::MakeTask(&rng), t::kOtherRun);
-  if (argc == 4) {
+  if (argc >= 4) {
     namespace fs = std::filesystem;
     const budvln::model::Policy policy(budvln::fuzz::FuzzModel());
     std::ofstream(std::string(argv[2]) + "/policy.ckpt", std::ios::binary)
@@ -68,6 +75,14 @@ int main(int argc, char** argv) {
     fs::copy_file(tmp / "state.json", fs::path(argv[3]) / "state.json",
                   fs::copy_options::overwrite_existing);
     fs::remove_all(tmp);
+  }
+  if (argc == 5) {
+    // Two rooms with their patterns baked into 8x8 images: every field of
+    // a pack, small enough to keep the fuzzer fast.
+    const budvln::env::Scene scene =
+        budvln::env::BakeTextures(budvln::env::TwoRooms(4.f, 1.f), {1.f, 8});
+    std::ofstream(std::string(argv[4]) + "/scenepack", std::ios::binary)
+        << '\x03' << budvln::env::EncodeScenePack(scene, 7);
   }
   return 0;
 }

@@ -33,6 +33,14 @@ struct ShadeParams {
   bool eye_light;  // a scene without rooms: the sentinel light is at the eye
 };
 
+// What a foreign scene's surfaces add (shading.h): vertex normals, colours
+// and images, read per lane. Null for generated scenes, which have none.
+struct SurfaceInputs {
+  const Scene* scene;
+  const std::vector<float>* texel_density;
+  float pixel_angle;  // 2 tan(hfov / 2) / width
+};
+
 // sqrt of 16 floats. Spelled with intrinsics because std::sqrt's errno
 // semantics keep the compiler from vectorizing it; IEEE square roots are
 // correctly rounded at every width, so the result is the same on every ISA.
@@ -69,7 +77,8 @@ struct PacketShader {
 
   // tris: RenderScene::lookup(); lights: the room lights plus a sentinel.
   void Shade(const RTCRayHit16& packet, const int* hit, const std::vector<ShadeTriangle>& tris,
-             const LightColumns& lights, const ShadeParams& sp, const uint8_t* background) {
+             const LightColumns& lights, const ShadeParams& sp, const uint8_t* background,
+             const SurfaceInputs* surface) {
     const auto miss = static_cast<int32_t>(tris.size() - 1);
     const auto no_room = static_cast<int32_t>(lights.x.size() - 1);
     for (int i = 0; i < kLanes; ++i) {
@@ -150,6 +159,7 @@ struct PacketShader {
     ApplyTexture<Texture::kTiles, shading::Tiles>(kinds);
     ApplyTexture<Texture::kCarpet, shading::Carpet>(kinds);
     ApplyTexture<Texture::kPaint, shading::Paint>(kinds);
+    if (surface != nullptr) ApplySurface(packet, hit, tris, *surface);
     for (int i = 0; i < kLanes; ++i) {
       const float x = lx[i] - px[i], y = ly[i] - py[i], z = lz[i] - pz[i];
       d2[i] = x * x + y * y + z * z;
@@ -177,6 +187,61 @@ struct PacketShader {
       out[3 * i + 0] = static_cast<uint8_t>(r8[i]);
       out[3 * i + 1] = static_cast<uint8_t>(g8[i]);
       out[3 * i + 2] = static_cast<uint8_t>(b8[i]);
+    }
+  }
+
+  // Per lane, one scalar pass (foreign scenes only): the image colour or
+  // the base colour times the vertex colours, and the interpolated vertex
+  // normal turned to the seen side, by the hit's barycentric coordinates.
+  void ApplySurface(const RTCRayHit16& packet, const int* hit,
+                    const std::vector<ShadeTriangle>& tris, const SurfaceInputs& in) {
+    const Scene& s = *in.scene;
+    for (int i = 0; i < kLanes; ++i) {
+      if (!hit[i]) continue;
+      const auto& tri = s.triangles[prim[i]];
+      const float b1 = packet.hit.u[i], b2 = packet.hit.v[i];
+      const float b0 = 1.f - b1 - b2;
+      const auto mix3 = [&](const Vec3f& a, const Vec3f& b, const Vec3f& c, int k) {
+        return b0 * a[k] + b1 * b[k] + b2 * c[k];
+      };
+      const int16_t image = tris[prim[i]].image;
+      if (image >= 0) {
+        const auto& ta = s.uvs[tri[0]];
+        const auto& tb = s.uvs[tri[1]];
+        const auto& tc = s.uvs[tri[2]];
+        const float tu = b0 * ta[0] + b1 * tb[0] + b2 * tc[0];
+        const float tv = b0 * ta[1] + b1 * tb[1] + b2 * tc[1];
+        const float dx = packet.ray.dir_x[i], dy = packet.ray.dir_y[i], dz = packet.ray.dir_z[i];
+        const float len = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const float cos_abs = std::fabs(nx[i] * dx + ny[i] * dy + nz[i] * dz) / len;
+        const TextureImage& img = s.images[image];
+        const float lod =
+            shading::ImageLod((*in.texel_density)[prim[i]], packet.ray.tfar[i] * len,
+                              in.pixel_angle, cos_abs, static_cast<int>(img.levels.size()));
+        float rgb[3];
+        shading::SampleImage(img, tu, tv, lod, rgb);
+        cr[i] = rgb[0];
+        cg[i] = rgb[1];
+        cb[i] = rgb[2];
+      }
+      if (!s.colors.empty()) {
+        const Vec3f &ca = s.colors[tri[0]], &cb_ = s.colors[tri[1]], &cc = s.colors[tri[2]];
+        cr[i] *= mix3(ca, cb_, cc, 0);
+        cg[i] *= mix3(ca, cb_, cc, 1);
+        cb[i] *= mix3(ca, cb_, cc, 2);
+      }
+      if (!s.normals.empty()) {
+        const Vec3f &na = s.normals[tri[0]], &nb = s.normals[tri[1]], &nc = s.normals[tri[2]];
+        float sx = mix3(na, nb, nc, 0), sy = mix3(na, nb, nc, 1), sz = mix3(na, nb, nc, 2);
+        const float len2 = sx * sx + sy * sy + sz * sz;
+        if (len2 > shading::kMinNormalLength2) {
+          const float sign = sx * nx[i] + sy * ny[i] + sz * nz[i] < 0.f ? -1.f : 1.f;
+          const float inv = sign / std::sqrt(len2);
+          nx[i] = sx * inv;
+          ny[i] = sy * inv;
+          nz[i] = sz * inv;
+        }
+      }
     }
   }
 
@@ -257,6 +322,10 @@ int64_t EmbreeRenderer::Trace(const Camera& cam, uint8_t* rgb, float* depth) {
   }
   const int w = width();
   const int h = height();
+  const SurfaceInputs surface{&render_scene().scene(), &render_scene().texel_density(),
+                              2.f * cam.tan_half_hfov / static_cast<float>(w)};
+  [[maybe_unused]] const SurfaceInputs* surface_ptr =
+      render_scene().has_surface_attributes() ? &surface : nullptr;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -300,7 +369,8 @@ int64_t EmbreeRenderer::Trace(const Camera& cam, uint8_t* rgb, float* depth) {
         hits += hit[i];
       }
       if constexpr (kShade) {
-        if (rgb != nullptr) shader.Shade(packet, hit, tris, light_columns_, sp, background_);
+        if (rgb != nullptr)
+          shader.Shade(packet, hit, tris, light_columns_, sp, background_, surface_ptr);
         alignas(64) float lane_depth[kLanes];
         for (int i = 0; i < kLanes; ++i) {
           lane_depth[i] = hit[i] ? std::min(packet.ray.tfar[i], sp.max_depth) : sp.max_depth;

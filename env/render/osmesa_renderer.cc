@@ -5,6 +5,7 @@
 #include <GL/glext.h>
 #include <GL/osmesa.h>
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdlib>
@@ -34,7 +35,23 @@ struct GlVertex {
   int32_t texture;
   float light_front[4];
   float light_back[4];
+  float shading_normal[3];  // foreign scenes' vertex normals (scene.h), else 0
+  float uv[2];
+  float color[3];
+  float texel_density;
 };
+
+GLint GlWrap(Wrap w) {
+  switch (w) {
+    case Wrap::kClamp:
+      return GL_CLAMP_TO_EDGE;
+    case Wrap::kMirror:
+      return GL_MIRRORED_REPEAT;
+    case Wrap::kRepeat:
+      break;
+  }
+  return GL_REPEAT;
+}
 
 std::string ShaderLog(GLuint object, bool program) {
   GLint length = 0;
@@ -96,6 +113,16 @@ struct OsmesaRenderer::Gl {
   std::array<GLuint, 3> renderbuffers{};  // colour, depth in metres, z-buffer
   GLsizei vertex_count = 0;
   GLint u_view_proj = -1, u_cam = -1, u_forward = -1, u_max_depth = -1;
+  GLint u_has_image = -1, u_levels = -1, u_pixel_angle = -1;
+  // The scene's images (scene.h), and the runs of vertices drawn with each:
+  // triangles are uploaded grouped by image, in scene order within a group.
+  std::vector<GLuint> textures;
+  struct Draw {
+    GLint first;
+    GLsizei count;
+    int image;  // -1: none
+  };
+  std::vector<Draw> draws;
 
   // Runs also when the renderer's constructor throws half way.
   ~Gl() {
@@ -104,6 +131,8 @@ struct OsmesaRenderer::Gl {
       glDeleteFramebuffers(1, &fbo);  // zero names are ignored by GL
       glDeleteRenderbuffers(3, renderbuffers.data());
       glDeleteBuffers(1, &vbo);
+      if (!textures.empty())
+        glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
       glDeleteVertexArrays(1, &vao);
       glDeleteProgram(program);
     }
@@ -163,13 +192,34 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
               static_cast<float>(this->config().light_falloff));
   glUniform1f(gl_->u_max_depth, static_cast<float>(this->config().max_depth_m));
   glUniform1f(glGetUniformLocation(gl_->program, "u_eye_light"), lights().empty() ? 1.f : 0.f);
+  glUniform1f(glGetUniformLocation(gl_->program, "u_surface"),
+              render_scene().has_surface_attributes() ? 1.f : 0.f);
+  glUniform1i(glGetUniformLocation(gl_->program, "u_image"), 0);  // texture unit 0
+  gl_->u_has_image = glGetUniformLocation(gl_->program, "u_has_image");
+  gl_->u_levels = glGetUniformLocation(gl_->program, "u_levels");
+  gl_->u_pixel_angle = glGetUniformLocation(gl_->program, "u_pixel_angle");
+  // One pixel's angle, as the ray caster computes it (camera.h).
+  glUniform1f(gl_->u_pixel_angle,
+              2.f * MakeCamera(Pose{}, this->config()).tan_half_hfov / static_cast<float>(width()));
 
-  // Geometry: three vertices per triangle, so per-triangle values can be flat.
+  // Geometry: three vertices per triangle, so per-triangle values can be
+  // flat; grouped by image (stable: generated scenes keep scene order).
   const Scene& s = render_scene().scene();
   const auto& tris = render_scene().triangles();
+  const auto& density = render_scene().texel_density();
+  std::vector<uint32_t> order(tris.size());
+  for (size_t t = 0; t < order.size(); ++t) order[t] = static_cast<uint32_t>(t);
+  std::stable_sort(order.begin(), order.end(),
+                   [&tris](uint32_t a, uint32_t b) { return tris[a].image < tris[b].image; });
   std::vector<GlVertex> vertices(3 * tris.size());
-  for (size_t t = 0; t < tris.size(); ++t) {
+  for (size_t slot = 0; slot < order.size(); ++slot) {
+    const size_t t = order[slot];
     const ShadeTriangle& st = tris[t];
+    const int image = st.image;
+    if (gl_->draws.empty() || gl_->draws.back().image != image) {
+      gl_->draws.push_back({static_cast<GLint>(3 * slot), 0, image});
+    }
+    gl_->draws.back().count += 3;
     GlVertex proto{};
     for (int k = 0; k < 3; ++k) {
       proto.normal[k] = st.normal[k];
@@ -186,13 +236,24 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
     };
     set_light(st.room_front, proto.light_front);
     set_light(st.room_back, proto.light_back);
+    proto.color[0] = proto.color[1] = proto.color[2] = 1.f;
+    proto.texel_density = density.empty() ? 0.f : density[t];
     for (int k = 0; k < 3; ++k) {
-      GlVertex& v = vertices[3 * t + k];
+      GlVertex& v = vertices[3 * slot + k];
       v = proto;
-      const Vec3f& p = s.vertices[s.triangles[t][k]];
+      const uint32_t index = s.triangles[t][k];
+      const Vec3f& p = s.vertices[index];
       v.pos[0] = p[0];
       v.pos[1] = p[1];
       v.pos[2] = p[2];
+      for (int c = 0; c < 3; ++c) {
+        if (!s.normals.empty()) v.shading_normal[c] = s.normals[index][c];
+        if (!s.colors.empty()) v.color[c] = s.colors[index][c];
+      }
+      if (!s.uvs.empty()) {
+        v.uv[0] = s.uvs[index][0];
+        v.uv[1] = s.uvs[index][1];
+      }
     }
   }
   gl_->vertex_count = static_cast<GLsizei>(vertices.size());
@@ -215,7 +276,36 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
                          reinterpret_cast<const void*>(offsetof(GlVertex, texture)));
   attrib(kAttrLightFront, 4, offsetof(GlVertex, light_front));
   attrib(kAttrLightBack, 4, offsetof(GlVertex, light_back));
+  attrib(kAttrShadingNormal, 3, offsetof(GlVertex, shading_normal));
+  attrib(kAttrUv, 2, offsetof(GlVertex, uv));
+  attrib(kAttrColor, 3, offsetof(GlVertex, color));
+  attrib(kAttrTexelDensity, 1, offsetof(GlVertex, texel_density));
   CheckGl("uploading the scene");
+
+  // Images, with the mip levels the scene made (scene_texture.h), so GL
+  // filters exactly the pyramid the ray caster does.
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  gl_->textures.resize(s.images.size());
+  if (!s.images.empty()) {
+    glGenTextures(static_cast<GLsizei>(s.images.size()), gl_->textures.data());
+  }
+  for (size_t i = 0; i < s.images.size(); ++i) {
+    const TextureImage& image = s.images[i];
+    glBindTexture(GL_TEXTURE_2D, gl_->textures[i]);
+    for (size_t level = 0; level < image.levels.size(); ++level) {
+      const MipLevel& l = image.levels[level];
+      glTexImage2D(GL_TEXTURE_2D, static_cast<GLint>(level), GL_RGB8, l.width, l.height, 0, GL_RGB,
+                   GL_UNSIGNED_BYTE, l.rgb.data());
+    }
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL,
+                    static_cast<GLint>(image.levels.size() - 1));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GlWrap(image.wrap_u));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GlWrap(image.wrap_v));
+  }
+  CheckGl("uploading the scene's images");
 
   // Offscreen targets.
   glGenFramebuffers(1, &gl_->fbo);
@@ -299,7 +389,16 @@ void OsmesaRenderer::DrawView(const Camera& cam, uint8_t* rgb, float* depth) {
   glClearBufferfv(GL_COLOR, 0, clear_rgb);
   glClearBufferfv(GL_COLOR, 1, clear_depth);
   glClearBufferfv(GL_DEPTH, 0, &clear_z);
-  if (gl_->vertex_count > 0) glDrawArrays(GL_TRIANGLES, 0, gl_->vertex_count);
+  for (const Gl::Draw& d : gl_->draws) {
+    if (d.image >= 0) {
+      glActiveTexture(GL_TEXTURE0);
+      glBindTexture(GL_TEXTURE_2D, gl_->textures[static_cast<size_t>(d.image)]);
+      glUniform1f(gl_->u_levels,
+                  static_cast<float>(render_scene().scene().images[d.image].levels.size()));
+    }
+    glUniform1f(gl_->u_has_image, d.image >= 0 ? 1.f : 0.f);
+    glDrawArrays(GL_TRIANGLES, d.first, d.count);
+  }
   if (rgb != nullptr) {
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, width(), height(), GL_RGB, GL_UNSIGNED_BYTE, rgb);

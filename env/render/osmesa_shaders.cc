@@ -19,8 +19,16 @@ layout(location = {}) in vec3 a_rgb;
 layout(location = {}) in int a_texture;
 layout(location = {}) in vec4 a_light_front;  // xyz, w = 1 when the side has a room
 layout(location = {}) in vec4 a_light_back;
+layout(location = {}) in vec3 a_shading_normal;
+layout(location = {}) in vec2 a_uv;
+layout(location = {}) in vec3 a_color;
+layout(location = {}) in float a_texel_density;
 uniform mat4 u_view_proj;
 out vec3 v_pos;
+out vec3 v_shading_normal;
+out vec2 v_uv;
+out vec3 v_color;
+flat out float v_texel_density;
 flat out vec3 v_normal;
 flat out vec3 v_rgb;
 flat out int v_texture;
@@ -33,11 +41,15 @@ void main() {{
   v_texture = a_texture;
   v_light_front = a_light_front;
   v_light_back = a_light_back;
+  v_shading_normal = a_shading_normal;
+  v_uv = a_uv;
+  v_color = a_color;
+  v_texel_density = a_texel_density;
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }}
 )",
                      kAttrPosition, kAttrNormal, kAttrRgb, kAttrTexture, kAttrLightFront,
-                     kAttrLightBack);
+                     kAttrLightBack, kAttrShadingNormal, kAttrUv, kAttrColor, kAttrTexelDensity);
 }
 
 std::string OsmesaFragmentShader() {
@@ -50,6 +62,10 @@ flat in vec3 v_rgb;
 flat in int v_texture;
 flat in vec4 v_light_front;
 flat in vec4 v_light_back;
+in vec3 v_shading_normal;
+in vec2 v_uv;
+in vec3 v_color;
+flat in float v_texel_density;
 uniform vec3 u_cam;
 uniform vec3 u_forward;
 uniform float u_ambient;
@@ -57,6 +73,11 @@ uniform float u_intensity;
 uniform float u_falloff;
 uniform float u_max_depth;
 uniform float u_eye_light;  // 1: a scene without rooms, lit from the eye
+uniform float u_surface;    // 1: the scene has vertex normals, uvs, colours or images
+uniform float u_has_image;  // 1: this draw's triangles take their colour from u_image
+uniform float u_levels;     // its mip levels
+uniform float u_pixel_angle;
+uniform sampler2D u_image;
 layout(location = 0) out vec4 o_rgb;
 layout(location = 1) out float o_depth;
 
@@ -122,14 +143,30 @@ void main() {{
   else if (a.x >= a.z) uv = p.zy;
   else uv = p.xy;
   float tex = TextureFactor(v_texture, uv.x, uv.y);
+  vec3 base = v_rgb;
+  vec3 seen = s * n;
+  if (u_surface > 0.5) {{  // a foreign scene's images, vertex colours and normals
+    if (u_has_image > 0.5) {{
+      float len = length(dir);
+      float cos_abs = abs(dot(seen, dir)) / len;
+      float footprint = v_texel_density * len * u_pixel_angle / max(cos_abs, {min_cos});
+      float lod = min(footprint > 1.0 ? log2(footprint) : 0.0, u_levels - 1.0);
+      base = textureLod(u_image, v_uv, lod).rgb;
+    }}
+    base *= v_color;
+    float len2 = dot(v_shading_normal, v_shading_normal);
+    if (len2 > {min_normal2}) {{
+      seen = v_shading_normal * ((dot(v_shading_normal, seen) < 0.0 ? -1.0 : 1.0) / sqrt(len2));
+    }}
+  }}
   float diffuse = 0.0;
   if (light.w > 0.5 || u_eye_light > 0.5) {{
     vec3 l = (light.w > 0.5 ? light.xyz : u_cam) - p;
     float d2 = dot(l, l);
-    float ndl = s * dot(n, l);
+    float ndl = u_surface > 0.5 ? dot(seen, l) : s * dot(n, l);
     if (ndl > 0.0) diffuse = u_intensity * ndl / (sqrt(d2) * (1.0 + u_falloff * d2));
   }}
-  o_rgb = vec4(clamp(v_rgb * (tex * (u_ambient + diffuse)), 0.0, 1.0), 1.0);
+  o_rgb = vec4(clamp(base * (tex * (u_ambient + diffuse)), 0.0, 1.0), 1.0);
   o_depth = min(dot(dir, u_forward), u_max_depth);
 }}
 )",
@@ -147,7 +184,9 @@ void main() {{
       fmt::arg("t_planks", static_cast<int>(Texture::kPlanks)),
       fmt::arg("t_tiles", static_cast<int>(Texture::kTiles)),
       fmt::arg("t_carpet", static_cast<int>(Texture::kCarpet)),
-      fmt::arg("t_paint", static_cast<int>(Texture::kPaint)));
+      fmt::arg("t_paint", static_cast<int>(Texture::kPaint)),
+      fmt::arg("min_cos", Glsl(kMinFootprintCos)),
+      fmt::arg("min_normal2", Glsl(kMinNormalLength2)));
 }
 
 }  // namespace budvln::env

@@ -17,6 +17,10 @@ inline constexpr unsigned kAttrRgb = 2;
 inline constexpr unsigned kAttrTexture = 3;
 inline constexpr unsigned kAttrLightFront = 4;
 inline constexpr unsigned kAttrLightBack = 5;
+inline constexpr unsigned kAttrShadingNormal = 6;  // (0, 0, 0): none, the geometric normal
+inline constexpr unsigned kAttrUv = 7;
+inline constexpr unsigned kAttrColor = 8;
+inline constexpr unsigned kAttrTexelDensity = 9;
 
 std::string OsmesaVertexShader();
 std::string OsmesaFragmentShader();

@@ -111,7 +111,52 @@ void Validate(const Scene& s) {
       Fail("scene '{}': material '{}' has unknown texture {}", s.id, m.name,
            static_cast<int>(m.texture));
     }
+    if (m.image >= static_cast<int32_t>(s.images.size())) {
+      Fail("scene '{}': material '{}' has image {} of {}", s.id, m.name, m.image, s.images.size());
+    }
+    if (m.image >= 0 && s.uvs.empty()) {
+      Fail("scene '{}': material '{}' has an image but no vertex has texture coordinates", s.id,
+           m.name);
+    }
   }
+  const auto per_vertex = [&](size_t n, const char* what) {
+    if (n != 0 && n != s.vertices.size()) {
+      Fail("scene '{}': {} {} for {} vertices", s.id, n, what, s.vertices.size());
+    }
+  };
+  per_vertex(s.normals.size(), "normals");
+  per_vertex(s.uvs.size(), "uvs");
+  per_vertex(s.colors.size(), "colours");
+  if (s.images.size() > static_cast<size_t>(std::numeric_limits<int16_t>::max())) {
+    Fail("scene '{}': {} images, more than the renderer supports", s.id, s.images.size());
+  }
+  for (const TextureImage& image : s.images) {
+    if (image.levels.empty()) Fail("scene '{}': image '{}' has no pixels", s.id, image.name);
+    for (const MipLevel& l : image.levels) {
+      if (l.width <= 0 || l.height <= 0 ||
+          l.rgb.size() != static_cast<size_t>(l.width) * l.height * 3) {
+        Fail("scene '{}': image '{}' has a {}x{} level of {} bytes", s.id, image.name, l.width,
+             l.height, l.rgb.size());
+      }
+    }
+  }
+}
+
+// Texels per metre of triangle t at level 0 of its image (0 if degenerate).
+float TexelDensity(const Scene& s, size_t t, const TextureImage& image) {
+  const auto& tri = s.triangles[t];
+  const Vec3f world = Cross(Sub(s.vertices[tri[1]], s.vertices[tri[0]]),
+                            Sub(s.vertices[tri[2]], s.vertices[tri[0]]));
+  const auto& a = s.uvs[tri[0]];
+  const auto& b = s.uvs[tri[1]];
+  const auto& c = s.uvs[tri[2]];
+  const double uv_area2 =
+      std::fabs(double{b[0] - a[0]} * (c[1] - a[1]) - double{b[1] - a[1]} * (c[0] - a[0])) *
+      image.levels[0].width * image.levels[0].height;
+  const double world_area2 = std::sqrt(double{world[0]} * world[0] + double{world[1]} * world[1] +
+                                       double{world[2]} * world[2]);
+  if (!(world_area2 > 0) || !(uv_area2 > 0)) return 0.f;
+  return static_cast<float>(std::sqrt(uv_area2 / world_area2));
 }
 
 }  // namespace
@@ -155,6 +200,16 @@ RenderScene::RenderScene(std::shared_ptr<const Scene> scene) : scene_(std::move(
     st.room_front = static_cast<int16_t>(RoomOf(s, light_anchors_, front));
     st.room_back = static_cast<int16_t>(RoomOf(s, light_anchors_, back));
     st.texture = m.texture;
+    st.image = static_cast<int16_t>(m.image);
+  }
+  surface_attributes_ =
+      !s.normals.empty() || !s.uvs.empty() || !s.colors.empty() || !s.images.empty();
+  if (!s.images.empty()) {
+    texel_density_.assign(s.triangles.size(), 0.f);
+    for (size_t t = 0; t < s.triangles.size(); ++t) {
+      const int32_t image = s.materials[s.triangle_material[t]].image;
+      if (image >= 0) texel_density_[t] = TexelDensity(s, t, s.images[image]);
+    }
   }
   BuildLookup();
   embree_ = std::make_unique<EmbreeScene>(s);
@@ -165,7 +220,7 @@ RenderScene::~RenderScene() = default;
 void RenderScene::BuildLookup() {
   const auto no_room = static_cast<int16_t>(scene_->rooms.size());
   lookup_ = triangles_;
-  lookup_.push_back(ShadeTriangle{{0.f, 1.f, 0.f}, {0.f, 0.f, 0.f}, -1, -1, Texture::kPlain});
+  lookup_.push_back(ShadeTriangle{{0.f, 1.f, 0.f}, {0.f, 0.f, 0.f}, -1, -1, Texture::kPlain, -1});
   for (ShadeTriangle& t : lookup_) {
     if (t.room_front < 0) t.room_front = no_room;
     if (t.room_back < 0) t.room_back = no_room;

@@ -32,7 +32,9 @@ struct ShadeTriangle {
   int16_t room_front = -1;  // room on the side the normal points to, or -1
   int16_t room_back = -1;   // room on the other side, or -1
   Texture texture = Texture::kPlain;
+  int16_t image = -1;  // Scene::images index of the material's image, or -1
 };
+static_assert(sizeof(ShadeTriangle) == 32, "one record per hit: keep it half a cache line");
 
 class RenderScene {
  public:
@@ -55,6 +57,14 @@ class RenderScene {
   // Per room: the centre of its ceiling (floor polygon centroid at
   // ceiling_y); a renderer hangs the light render.light_drop_m below it.
   const std::vector<Vec3f>& light_anchors() const { return light_anchors_; }
+  // Per triangle, its level-0 texel density (texels per metre, shading.h
+  // ImageLod) when its material has an image, else 0; empty when no
+  // material has one.
+  const std::vector<float>& texel_density() const { return texel_density_; }
+  // Whether the scene has vertex normals, uvs, colours or images (a foreign
+  // file's, scene.h): the renderers' slower per-pixel path, off for
+  // generated scenes.
+  bool has_surface_attributes() const { return surface_attributes_; }
   const EmbreeScene& embree() const { return *embree_; }
 
  private:
@@ -64,6 +74,8 @@ class RenderScene {
   std::vector<ShadeTriangle> triangles_;
   std::vector<ShadeTriangle> lookup_;
   std::vector<Vec3f> light_anchors_;
+  std::vector<float> texel_density_;
+  bool surface_attributes_ = false;
   std::unique_ptr<EmbreeScene> embree_;
 };
 

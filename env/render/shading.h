@@ -15,6 +15,17 @@
 // shadows. Colours are the materials' 8-bit values / 255, written back with
 // round-to-nearest and clamping; no gamma curve is applied.
 //
+// Foreign scenes add what their files carry (scene.h), none of which our
+// generated scenes have, so their pictures are unchanged by it:
+// - base_rgb is the material's image, filtered trilinearly (ImageLod,
+//   SampleImage below) at the triangle's interpolated uvs, when it has one;
+// - the vertex colours, interpolated, multiply base_rgb;
+// - the interpolated vertex normal, normalised and turned to the side the
+//   camera sees (the side of the geometric normal turned toward it), is n
+//   in the diffuse term; where the vertices had none, the geometric normal.
+// Interpolation is by the hit's barycentric coordinates in the ray caster
+// and perspective-correct in the rasterizer: the same values.
+//
 // Procedural textures use world coordinates projected on the plane the
 // normal is most aligned with (TexturePlane), so a floor's planks run along
 // x and a wall's paint mottling is continuous across triangles. The noise is
@@ -173,6 +184,83 @@ inline float TextureFactor(Texture texture, float u, float v) {
 inline float Diffuse(float intensity, float falloff, float ndl, float d2, float sqrt_d2) {
   const float q = intensity * ndl / (sqrt_d2 * (1.f + falloff * d2));
   return ndl > 0.f ? q : 0.f;
+}
+
+// The mip level of an image texture a pixel reads: the log2 of the number
+// of level-0 texels its footprint spans on the surface,
+//   lod = log2(texels_per_metre * dist * pixel_angle / max(cos, kMinFootprintCos))
+// where dist is the eye-to-point distance, pixel_angle = 2 tan(hfov / 2) /
+// width (one pixel's angle at the image centre), cos = |cos| of the angle
+// between the ray and the surface normal (a grazing view stretches the
+// footprint), texels_per_metre the triangle's level-0 texel density (the
+// square root of its area in texels over its area in m^2). Clamped to
+// [0, levels - 1]: level 0 is filtered bilinearly, larger footprints blend
+// the two nearest levels, so a textured wall seen at 64x64 shows its
+// average colours instead of aliased single texels.
+inline constexpr float kMinFootprintCos = 0.05f;
+// An interpolated vertex normal shorter than this (squared) is none: the
+// vertices had no normals, or they cancel; the geometric normal is used.
+inline constexpr float kMinNormalLength2 = 1e-12f;
+
+inline float ImageLod(float texels_per_metre, float dist, float pixel_angle, float cos_abs,
+                      int levels) {
+  const float footprint =
+      texels_per_metre * dist * pixel_angle / std::max(cos_abs, kMinFootprintCos);
+  const float lod = footprint > 1.f ? std::log2(footprint) : 0.f;
+  return std::min(lod, static_cast<float>(levels - 1));
+}
+
+// Texel index i of a row (or column) of n texels, wrapped (glTF samplers).
+inline int WrapTexel(int i, int n, Wrap wrap) {
+  switch (wrap) {
+    case Wrap::kClamp:
+      return std::clamp(i, 0, n - 1);
+    case Wrap::kMirror: {
+      int m = i % (2 * n);
+      if (m < 0) m += 2 * n;
+      return m < n ? m : 2 * n - 1 - m;
+    }
+    case Wrap::kRepeat:
+      break;
+  }
+  const int m = i % n;
+  return m < 0 ? m + n : m;
+}
+
+// Bilinear sample of one level at (u, v) (texel centres at (i + 0.5) / n),
+// channels in [0, 1].
+inline void SampleLevel(const MipLevel& level, Wrap wrap_u, Wrap wrap_v, float u, float v,
+                        float out[3]) {
+  const float x = u * static_cast<float>(level.width) - 0.5f;
+  const float y = v * static_cast<float>(level.height) - 0.5f;
+  const float x0f = std::floor(x), y0f = std::floor(y);
+  const float fx = x - x0f, fy = y - y0f;
+  // Far outside [0, 1] (a broken uv) the index would overflow: wrap first.
+  constexpr float kMaxIndex = 1 << 24;
+  const int x0 = static_cast<int>(std::clamp(x0f, -kMaxIndex, kMaxIndex));
+  const int y0 = static_cast<int>(std::clamp(y0f, -kMaxIndex, kMaxIndex));
+  const int xa = WrapTexel(x0, level.width, wrap_u), xb = WrapTexel(x0 + 1, level.width, wrap_u);
+  const int ya = WrapTexel(y0, level.height, wrap_v), yb = WrapTexel(y0 + 1, level.height, wrap_v);
+  const uint8_t* row_a = level.rgb.data() + static_cast<size_t>(ya) * level.width * 3;
+  const uint8_t* row_b = level.rgb.data() + static_cast<size_t>(yb) * level.width * 3;
+  for (int c = 0; c < 3; ++c) {
+    const float top = Mix(row_a[3 * xa + c], row_a[3 * xb + c], fx);
+    const float bottom = Mix(row_b[3 * xa + c], row_b[3 * xb + c], fx);
+    out[c] = Mix(top, bottom, fy) * (1.f / 255.f);
+  }
+}
+
+// Trilinear sample of an image at (u, v) and level `lod` (ImageLod).
+inline void SampleImage(const TextureImage& image, float u, float v, float lod, float out[3]) {
+  const int levels = static_cast<int>(image.levels.size());
+  const int l0 = std::clamp(static_cast<int>(lod), 0, levels - 1);
+  const float f = lod - static_cast<float>(l0);
+  SampleLevel(image.levels[l0], image.wrap_u, image.wrap_v, u, v, out);
+  if (f > 0.f && l0 + 1 < levels) {
+    float next[3];
+    SampleLevel(image.levels[l0 + 1], image.wrap_u, image.wrap_v, u, v, next);
+    for (int c = 0; c < 3; ++c) out[c] = Mix(out[c], next[c], f);
+  }
 }
 
 // A colour channel in [0, 1] (values outside are clamped, NaN reads 0) to 8

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "env/render/image_io.h"
 #include "env/scene_frame.h"
 #include "env/scene_io.h"
 #include "testing.h"
@@ -170,6 +171,116 @@ TEST(SceneGltf, CyclesMissingNodesAndRequiredExtensionsAreOneLineErrors) {
   EXPECT_NE(ext.find("KHR_draco_mesh_compression"), std::string::npos) << ext;
   EXPECT_NE(ext.find("bad.gltf"), std::string::npos) << ext;
   for (const std::string& e : {cycle, missing, ext}) EXPECT_EQ(e.find('\n'), std::string::npos);
+}
+
+// A quad with NORMAL, TEXCOORD_0 and COLOR_0 (normalised unsigned shorts) and
+// a material whose baseColorTexture is `image_uri` (a PNG beside the file)
+// with baseColorFactor (0.5, 1, 1) and clamp / mirrored-repeat wraps; its
+// node scales y by 3. `color_type` is COLOR_0's accessor type.
+std::string WriteAttributedGltf(const fs::path& dir, const std::string& image_uri,
+                                const std::string& color_type = "VEC4") {
+  std::string bin;
+  const auto put = [&bin](const void* p, size_t n) { bin.append(static_cast<const char*>(p), n); };
+  const float positions[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  const float n = 1.f / std::sqrt(0.6f * 0.6f + 0.8f * 0.8f);
+  const float normals[12] = {0, 0.6f * n, 0.8f * n, 0, 0.6f * n, 0.8f * n,
+                             0, 0.6f * n, 0.8f * n, 0, 0.6f * n, 0.8f * n};
+  const float uvs[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+  const uint16_t colors[16] = {65535, 0, 0,     65535, 0,     65535, 0,     65535,
+                               0,     0, 65535, 65535, 65535, 65535, 65535, 65535};
+  const uint16_t indices[6] = {0, 1, 2, 0, 2, 3};
+  put(positions, sizeof(positions));  // 0..47
+  put(normals, sizeof(normals));      // 48..95
+  put(uvs, sizeof(uvs));              // 96..127
+  put(colors, sizeof(colors));        // 128..159
+  put(indices, sizeof(indices));      // 160..171
+  testing::WriteText((dir / "attributed.bin").string(), bin);
+  const std::string json = R"({"asset": {"version": "2.0"},
+    "buffers": [{"uri": "attributed.bin", "byteLength": 172}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                    {"buffer": 0, "byteOffset": 48, "byteLength": 48},
+                    {"buffer": 0, "byteOffset": 96, "byteLength": 32},
+                    {"buffer": 0, "byteOffset": 128, "byteLength": 32},
+                    {"buffer": 0, "byteOffset": 160, "byteLength": 12}],
+    "accessors": [
+      {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+       "min": [0, 0, 0], "max": [1, 1, 0]},
+      {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+      {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+      {"bufferView": 3, "componentType": 5123, "normalized": true, "count": 4, "type": ")" +
+                           color_type + R"("},
+      {"bufferView": 4, "componentType": 5123, "count": 6, "type": "SCALAR"}],
+    "images": [{"uri": ")" +
+                           image_uri + R"("}],
+    "samplers": [{"wrapS": 33071, "wrapT": 33648}],
+    "textures": [{"source": 0, "sampler": 0}],
+    "materials": [{"name": "painted", "pbrMetallicRoughness": {
+       "baseColorFactor": [0.5, 1, 1, 1], "baseColorTexture": {"index": 0}}}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2,
+                                               "COLOR_0": 3}, "indices": 4, "material": 0}]}],
+    "nodes": [{"mesh": 0, "scale": [1, 3, 1]}],
+    "scenes": [{"nodes": [0]}]})";
+  const fs::path path = dir / "attributed.gltf";
+  testing::WriteText(path.string(), json);
+  return path.string();
+}
+
+TEST(SceneGltf, NormalsUvsColoursAndTexturesAreReadAsTheFileHasThem) {
+  testing::TempDir dir;
+  // A 4x2 white PNG: the factor halves its red in linear light (sRGB 188).
+  WritePng((dir.path() / "white.png").string(), std::vector<uint8_t>(4 * 2 * 3, 255), 4, 2);
+  const Scene s = LoadScene(WriteAttributedGltf(dir.path(), "white.png"), SceneFrame::kYUp);
+  ASSERT_EQ(s.vertices.size(), 4u);
+  ASSERT_EQ(s.normals.size(), 4u);
+  ASSERT_EQ(s.uvs.size(), 4u);
+  ASSERT_EQ(s.colors.size(), 4u);
+  // The node scales y by 3: normals go by the inverse transpose, so
+  // (0, 0.6, 0.8) becomes (0, 0.2, 0.8) normalised, not (0, 1.8, 0.8).
+  const float len = std::sqrt(0.2f * 0.2f + 0.8f * 0.8f);
+  ExpectNear(s.normals[0], {0.f, 0.2f / len, 0.8f / len}, "normal");
+  ExpectNear(s.vertices[2], {1.f, 3.f, 0.f}, "scaled vertex");
+  EXPECT_EQ(s.uvs[2], (std::array<float, 2>{1.f, 0.f}));
+  // COLOR_0 is linear in the file; stored sRGB-encoded: 1 -> 1, 0 -> 0.
+  ExpectNear(s.colors[0], {1.f, 0.f, 0.f}, "red vertex");
+  ExpectNear(s.colors[3], {1.f, 1.f, 1.f}, "white vertex");
+  ASSERT_EQ(s.images.size(), 1u);
+  ASSERT_EQ(s.materials.size(), 1u);
+  EXPECT_EQ(s.materials[0].image, 0);
+  const TextureImage& image = s.images[0];
+  EXPECT_EQ(image.wrap_u, Wrap::kClamp);
+  EXPECT_EQ(image.wrap_v, Wrap::kMirror);
+  ASSERT_EQ(image.levels.size(), 3u);  // 4x2, 2x1, 1x1
+  EXPECT_EQ(image.levels[0].width, 4);
+  EXPECT_EQ(image.levels[0].height, 2);
+  EXPECT_EQ(image.levels[0].rgb[0], 188);
+  EXPECT_EQ(image.levels[0].rgb[1], 255);
+  EXPECT_EQ(image.levels[2].rgb[0], 188);
+}
+
+TEST(SceneGltf, BadImagesAndAttributesAreOneLineErrorsNamingTheFile) {
+  testing::TempDir dir;
+  const auto error_of = [&](const std::string& image, const std::string& color_type) {
+    try {
+      LoadScene(WriteAttributedGltf(dir.path(), image, color_type), SceneFrame::kYUp);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string missing = error_of("nowhere.png", "VEC4");
+  EXPECT_NE(missing.find("attributed.gltf"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("nowhere.png"), std::string::npos) << missing;
+  testing::WriteText((dir.path() / "garbage.png").string(), "not an image at all");
+  const std::string garbage = error_of("garbage.png", "VEC4");
+  EXPECT_NE(garbage.find("attributed.gltf"), std::string::npos) << garbage;
+  EXPECT_NE(garbage.find("decode"), std::string::npos) << garbage;
+  WritePng((dir.path() / "ok.png").string(), std::vector<uint8_t>(3, 9), 1, 1);
+  const std::string scalar_colour = error_of("ok.png", "SCALAR");
+  EXPECT_NE(scalar_colour.find("COLOR_0"), std::string::npos) << scalar_colour;
+  for (const std::string& e : {missing, garbage, scalar_colour}) {
+    EXPECT_FALSE(e.empty());
+    EXPECT_EQ(e.find('\n'), std::string::npos);
+  }
 }
 
 // habitat-sim's test scenes (BUDVLN_REAL_DATA/habitat-sim/scenes). The

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "env/nav_query.h"
+#include "env/render/texture_bake.h"
 #include "env/sample_scenes.h"
 #include "env/scene_cache.h"
 #include "testing.h"
@@ -74,6 +75,30 @@ TEST(SceneIo, GlbRoundTripIsExactAndByteStable) {
   SaveScene(loaded, again);
   EXPECT_EQ(ReadFile(path), ReadFile(again));
   EXPECT_EQ(ReadFile(SemanticPathFor(path)), ReadFile(SemanticPathFor(again)));
+}
+
+TEST(SceneIo, ABakedSceneRoundTripsWithItsUvsAndImages) {
+  testing::TempDir dir;
+  const Scene scene = BakeTextures(RoomGrid(2, 3, 4), {1.f, 16});
+  ASSERT_FALSE(scene.images.empty());
+  const std::string path = (dir / "baked.glb").string();
+  SaveScene(scene, path);
+  const Scene loaded = LoadScene(path);
+  ExpectSameScene(scene, loaded);
+  EXPECT_EQ(scene.uvs, loaded.uvs);
+  ASSERT_EQ(scene.images.size(), loaded.images.size());
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    ASSERT_EQ(scene.images[i].levels.size(), loaded.images[i].levels.size());
+    for (size_t k = 0; k < scene.images[i].levels.size(); ++k) {
+      EXPECT_EQ(scene.images[i].levels[k].rgb, loaded.images[i].levels[k].rgb) << i << " " << k;
+    }
+  }
+  for (size_t m = 0; m < scene.materials.size(); ++m) {
+    EXPECT_EQ(scene.materials[m].image, loaded.materials[m].image);
+  }
+  const std::string again = (dir / "again.glb").string();
+  SaveScene(loaded, again);
+  EXPECT_EQ(ReadFile(path), ReadFile(again)) << "saving is deterministic with images too";
 }
 
 TEST(SceneIo, GlbWithoutSidecarLoadsGeometryAndColours) {

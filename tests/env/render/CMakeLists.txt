@@ -11,6 +11,7 @@ budvln_apply_flags(budvln_render_testing)
 
 budvln_test(env_render
   SRCS camera_test.cc backend_agreement_test.cc golden_test.cc render_scene_test.cc video_test.cc
+       texture_test.cc
        real_scene_test.cc
   DEPS budvln::env budvln_render_testing)
 budvln_test(env_render_concurrent
