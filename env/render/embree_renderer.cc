@@ -37,7 +37,7 @@ struct ShadeParams {
 // and images, read per lane. Null for generated scenes, which have none.
 struct SurfaceInputs {
   const Scene* scene;
-  const std::vector<float>* texel_density;
+  const std::vector<ImageTriangle>* image_triangles;
   float pixel_angle;  // 2 tan(hfov / 2) / width
 };
 
@@ -193,8 +193,10 @@ struct PacketShader {
   // Per lane, one scalar pass (foreign scenes only): the image colour or
   // the base colour times the vertex colours, and the interpolated vertex
   // normal turned to the seen side, by the hit's barycentric coordinates.
-  void ApplySurface(const RTCRayHit16& packet, const int* hit,
-                    const std::vector<ShadeTriangle>& tris, const SurfaceInputs& in) {
+  // Kept out of Shade, whose loops are the generated scenes' hot path.
+  [[gnu::noinline]] void ApplySurface(const RTCRayHit16& packet, const int* hit,
+                                      const std::vector<ShadeTriangle>& tris,
+                                      const SurfaceInputs& in) {
     const Scene& s = *in.scene;
     for (int i = 0; i < kLanes; ++i) {
       if (!hit[i]) continue;
@@ -206,18 +208,16 @@ struct PacketShader {
       };
       const int16_t image = tris[prim[i]].image;
       if (image >= 0) {
-        const auto& ta = s.uvs[tri[0]];
-        const auto& tb = s.uvs[tri[1]];
-        const auto& tc = s.uvs[tri[2]];
-        const float tu = b0 * ta[0] + b1 * tb[0] + b2 * tc[0];
-        const float tv = b0 * ta[1] + b1 * tb[1] + b2 * tc[1];
+        const ImageTriangle& it = (*in.image_triangles)[prim[i]];
+        const float tu = b0 * it.uv[0][0] + b1 * it.uv[1][0] + b2 * it.uv[2][0];
+        const float tv = b0 * it.uv[0][1] + b1 * it.uv[1][1] + b2 * it.uv[2][1];
         const float dx = packet.ray.dir_x[i], dy = packet.ray.dir_y[i], dz = packet.ray.dir_z[i];
         const float len = std::sqrt(dx * dx + dy * dy + dz * dz);
         const float cos_abs = std::fabs(nx[i] * dx + ny[i] * dy + nz[i] * dz) / len;
         const TextureImage& img = s.images[image];
         const float lod =
-            shading::ImageLod((*in.texel_density)[prim[i]], packet.ray.tfar[i] * len,
-                              in.pixel_angle, cos_abs, static_cast<int>(img.levels.size()));
+            shading::ImageLod(it.texel_density, packet.ray.tfar[i] * len, in.pixel_angle, cos_abs,
+                              static_cast<int>(img.levels.size()));
         float rgb[3];
         shading::SampleImage(img, tu, tv, lod, rgb);
         cr[i] = rgb[0];
@@ -322,7 +322,7 @@ int64_t EmbreeRenderer::Trace(const Camera& cam, uint8_t* rgb, float* depth) {
   }
   const int w = width();
   const int h = height();
-  const SurfaceInputs surface{&render_scene().scene(), &render_scene().texel_density(),
+  const SurfaceInputs surface{&render_scene().scene(), &render_scene().image_triangles(),
                               2.f * cam.tan_half_hfov / static_cast<float>(w)};
   [[maybe_unused]] const SurfaceInputs* surface_ptr =
       render_scene().has_surface_attributes() ? &surface : nullptr;

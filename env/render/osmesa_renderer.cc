@@ -206,7 +206,7 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
   // flat; grouped by image (stable: generated scenes keep scene order).
   const Scene& s = render_scene().scene();
   const auto& tris = render_scene().triangles();
-  const auto& density = render_scene().texel_density();
+  const auto& image_triangles = render_scene().image_triangles();
   std::vector<uint32_t> order(tris.size());
   for (size_t t = 0; t < order.size(); ++t) order[t] = static_cast<uint32_t>(t);
   std::stable_sort(order.begin(), order.end(),
@@ -237,7 +237,7 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
     set_light(st.room_front, proto.light_front);
     set_light(st.room_back, proto.light_back);
     proto.color[0] = proto.color[1] = proto.color[2] = 1.f;
-    proto.texel_density = density.empty() ? 0.f : density[t];
+    proto.texel_density = image_triangles.empty() ? 0.f : image_triangles[t].texel_density;
     for (int k = 0; k < 3; ++k) {
       GlVertex& v = vertices[3 * slot + k];
       v = proto;

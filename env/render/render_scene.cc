@@ -205,10 +205,16 @@ RenderScene::RenderScene(std::shared_ptr<const Scene> scene) : scene_(std::move(
   surface_attributes_ =
       !s.normals.empty() || !s.uvs.empty() || !s.colors.empty() || !s.images.empty();
   if (!s.images.empty()) {
-    texel_density_.assign(s.triangles.size(), 0.f);
+    image_triangles_.assign(s.triangles.size(), ImageTriangle{});
     for (size_t t = 0; t < s.triangles.size(); ++t) {
       const int32_t image = s.materials[s.triangle_material[t]].image;
-      if (image >= 0) texel_density_[t] = TexelDensity(s, t, s.images[image]);
+      if (image < 0) continue;
+      ImageTriangle& it = image_triangles_[t];
+      for (int k = 0; k < 3; ++k) {
+        it.uv[k][0] = s.uvs[s.triangles[t][k]][0];
+        it.uv[k][1] = s.uvs[s.triangles[t][k]][1];
+      }
+      it.texel_density = TexelDensity(s, t, s.images[image]);
     }
   }
   BuildLookup();

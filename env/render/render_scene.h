@@ -36,6 +36,12 @@ struct ShadeTriangle {
 };
 static_assert(sizeof(ShadeTriangle) == 32, "one record per hit: keep it half a cache line");
 
+struct ImageTriangle {
+  float uv[3][2];  // of vertices 0, 1, 2
+  float texel_density;
+  float unused;  // pads the record to 32 bytes
+};
+
 class RenderScene {
  public:
   // Validates `scene` (indices in range, one material per triangle) and
@@ -57,10 +63,11 @@ class RenderScene {
   // Per room: the centre of its ceiling (floor polygon centroid at
   // ceiling_y); a renderer hangs the light render.light_drop_m below it.
   const std::vector<Vec3f>& light_anchors() const { return light_anchors_; }
-  // Per triangle, its level-0 texel density (texels per metre, shading.h
-  // ImageLod) when its material has an image, else 0; empty when no
-  // material has one.
-  const std::vector<float>& texel_density() const { return texel_density_; }
+  // Per triangle, what sampling its image needs in one record (the ray
+  // caster reads it per hit): its vertices' uvs and its level-0 texel
+  // density (texels per metre, shading.h ImageLod); zeros when its
+  // material has no image; empty when no material has one.
+  const std::vector<ImageTriangle>& image_triangles() const { return image_triangles_; }
   // Whether the scene has vertex normals, uvs, colours or images (a foreign
   // file's, scene.h): the renderers' slower per-pixel path, off for
   // generated scenes.
@@ -74,7 +81,7 @@ class RenderScene {
   std::vector<ShadeTriangle> triangles_;
   std::vector<ShadeTriangle> lookup_;
   std::vector<Vec3f> light_anchors_;
-  std::vector<float> texel_density_;
+  std::vector<ImageTriangle> image_triangles_;
   bool surface_attributes_ = false;
   std::unique_ptr<EmbreeScene> embree_;
 };

@@ -212,6 +212,7 @@ inline float ImageLod(float texels_per_metre, float dist, float pixel_angle, flo
 
 // Texel index i of a row (or column) of n texels, wrapped (glTF samplers).
 inline int WrapTexel(int i, int n, Wrap wrap) {
+  if (static_cast<unsigned>(i) < static_cast<unsigned>(n)) return i;  // the common case
   switch (wrap) {
     case Wrap::kClamp:
       return std::clamp(i, 0, n - 1);
@@ -231,6 +232,10 @@ inline int WrapTexel(int i, int n, Wrap wrap) {
 // channels in [0, 1].
 inline void SampleLevel(const MipLevel& level, Wrap wrap_u, Wrap wrap_v, float u, float v,
                         float out[3]) {
+  // A repeating coordinate is first taken into [0, 1) (the same texels, and
+  // no division per texel below): only the edge texels then need wrapping.
+  if (wrap_u == Wrap::kRepeat) u -= std::floor(u);
+  if (wrap_v == Wrap::kRepeat) v -= std::floor(v);
   const float x = u * static_cast<float>(level.width) - 0.5f;
   const float y = v * static_cast<float>(level.height) - 0.5f;
   const float x0f = std::floor(x), y0f = std::floor(y);

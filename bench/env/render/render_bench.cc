@@ -163,7 +163,7 @@ void BM_EmbreeShadedVsRaw(benchmark::State& state) {
 
 // A house of scan size, textured (docs/real-data.md): the demo house grown
 // to 40 x 42 rooms (about a million triangles), its patterns baked into
-// images (texture_bake.h) at 256 texels/m, and the same house with those
+// images (texture_bake.h) at 400 texels/m (about 100 MB of them), and the same house with those
 // images dropped (flat colours, same geometry and uvs).
 struct LargeFixture {
   std::shared_ptr<const RenderScene> textured, plain;
@@ -178,7 +178,7 @@ const LargeFixture& Large() {
     spec.rows = 40;
     spec.cols = 42;
     BakeOptions bake;
-    bake.texels_per_m = 256;
+    bake.texels_per_m = 400;
     auto textured = std::make_shared<const Scene>(BakeTextures(DemoHouse(spec), bake));
     Scene plain = *textured;
     plain.images.clear();
@@ -265,7 +265,7 @@ const LargeFile& LargeGlb() {
       spec.rows = 40;
       spec.cols = 42;
       BakeOptions bake;
-      bake.texels_per_m = 256;
+      bake.texels_per_m = 400;
       const Scene scene = BakeTextures(DemoHouse(spec), bake);
       SaveScene(scene, f->path);
       f->decoded_bytes = static_cast<double>(scene.vertices.size() * sizeof(Vec3f) +
