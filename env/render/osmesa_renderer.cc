@@ -168,8 +168,9 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
   MakeCurrent();
 
   // Program.
-  const GLuint vs = Compile(GL_VERTEX_SHADER, OsmesaVertexShader());
-  const GLuint fs = Compile(GL_FRAGMENT_SHADER, OsmesaFragmentShader());
+  const bool surface = render_scene().has_surface_attributes();
+  const GLuint vs = Compile(GL_VERTEX_SHADER, OsmesaVertexShader(surface));
+  const GLuint fs = Compile(GL_FRAGMENT_SHADER, OsmesaFragmentShader(surface));
   gl_->program = glCreateProgram();
   glAttachShader(gl_->program, vs);
   glAttachShader(gl_->program, fs);
@@ -192,8 +193,6 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
               static_cast<float>(this->config().light_falloff));
   glUniform1f(gl_->u_max_depth, static_cast<float>(this->config().max_depth_m));
   glUniform1f(glGetUniformLocation(gl_->program, "u_eye_light"), lights().empty() ? 1.f : 0.f);
-  glUniform1f(glGetUniformLocation(gl_->program, "u_surface"),
-              render_scene().has_surface_attributes() ? 1.f : 0.f);
   glUniform1i(glGetUniformLocation(gl_->program, "u_image"), 0);  // texture unit 0
   gl_->u_has_image = glGetUniformLocation(gl_->program, "u_has_image");
   gl_->u_levels = glGetUniformLocation(gl_->program, "u_levels");

@@ -11,24 +11,27 @@ namespace {
 std::string Glsl(float x) { return fmt::format("{:.9e}", x); }
 }  // namespace
 
-std::string OsmesaVertexShader() {
+std::string OsmesaVertexShader(bool surface) {
   return fmt::format(R"(#version 330 core
+#define SURFACE {surface}
 layout(location = {}) in vec3 a_pos;
 layout(location = {}) in vec3 a_normal;
 layout(location = {}) in vec3 a_rgb;
 layout(location = {}) in int a_texture;
 layout(location = {}) in vec4 a_light_front;  // xyz, w = 1 when the side has a room
 layout(location = {}) in vec4 a_light_back;
+#if SURFACE
 layout(location = {}) in vec3 a_shading_normal;
 layout(location = {}) in vec2 a_uv;
 layout(location = {}) in vec3 a_color;
 layout(location = {}) in float a_texel_density;
-uniform mat4 u_view_proj;
-out vec3 v_pos;
 out vec3 v_shading_normal;
 out vec2 v_uv;
 out vec3 v_color;
 flat out float v_texel_density;
+#endif
+uniform mat4 u_view_proj;
+out vec3 v_pos;
 flat out vec3 v_normal;
 flat out vec3 v_rgb;
 flat out int v_texture;
@@ -41,31 +44,41 @@ void main() {{
   v_texture = a_texture;
   v_light_front = a_light_front;
   v_light_back = a_light_back;
+#if SURFACE
   v_shading_normal = a_shading_normal;
   v_uv = a_uv;
   v_color = a_color;
   v_texel_density = a_texel_density;
+#endif
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }}
 )",
                      kAttrPosition, kAttrNormal, kAttrRgb, kAttrTexture, kAttrLightFront,
-                     kAttrLightBack, kAttrShadingNormal, kAttrUv, kAttrColor, kAttrTexelDensity);
+                     kAttrLightBack, kAttrShadingNormal, kAttrUv, kAttrColor, kAttrTexelDensity,
+                     fmt::arg("surface", surface ? 1 : 0));
 }
 
-std::string OsmesaFragmentShader() {
+std::string OsmesaFragmentShader(bool surface) {
   using namespace shading;  // NOLINT: the constants below
   return fmt::format(
       R"(#version 330 core
+#define SURFACE {surface}
 in vec3 v_pos;
 flat in vec3 v_normal;
 flat in vec3 v_rgb;
 flat in int v_texture;
 flat in vec4 v_light_front;
 flat in vec4 v_light_back;
+#if SURFACE
 in vec3 v_shading_normal;
 in vec2 v_uv;
 in vec3 v_color;
 flat in float v_texel_density;
+uniform float u_has_image;  // 1: this draw's triangles take their colour from u_image
+uniform float u_levels;     // its mip levels
+uniform float u_pixel_angle;
+uniform sampler2D u_image;
+#endif
 uniform vec3 u_cam;
 uniform vec3 u_forward;
 uniform float u_ambient;
@@ -73,11 +86,6 @@ uniform float u_intensity;
 uniform float u_falloff;
 uniform float u_max_depth;
 uniform float u_eye_light;  // 1: a scene without rooms, lit from the eye
-uniform float u_surface;    // 1: the scene has vertex normals, uvs, colours or images
-uniform float u_has_image;  // 1: this draw's triangles take their colour from u_image
-uniform float u_levels;     // its mip levels
-uniform float u_pixel_angle;
-uniform sampler2D u_image;
 layout(location = 0) out vec4 o_rgb;
 layout(location = 1) out float o_depth;
 
@@ -144,8 +152,9 @@ void main() {{
   else uv = p.xy;
   float tex = TextureFactor(v_texture, uv.x, uv.y);
   vec3 base = v_rgb;
+#if SURFACE  // a foreign scene's images, vertex colours and normals
   vec3 seen = s * n;
-  if (u_surface > 0.5) {{  // a foreign scene's images, vertex colours and normals
+  {{
     if (u_has_image > 0.5) {{
       float len = length(dir);
       float cos_abs = abs(dot(seen, dir)) / len;
@@ -159,11 +168,16 @@ void main() {{
       seen = v_shading_normal * ((dot(v_shading_normal, seen) < 0.0 ? -1.0 : 1.0) / sqrt(len2));
     }}
   }}
+#endif
   float diffuse = 0.0;
   if (light.w > 0.5 || u_eye_light > 0.5) {{
     vec3 l = (light.w > 0.5 ? light.xyz : u_cam) - p;
     float d2 = dot(l, l);
-    float ndl = u_surface > 0.5 ? dot(seen, l) : s * dot(n, l);
+#if SURFACE
+    float ndl = dot(seen, l);
+#else
+    float ndl = s * dot(n, l);
+#endif
     if (ndl > 0.0) diffuse = u_intensity * ndl / (sqrt(d2) * (1.0 + u_falloff * d2));
   }}
   o_rgb = vec4(clamp(base * (tex * (u_ambient + diffuse)), 0.0, 1.0), 1.0);
@@ -185,8 +199,8 @@ void main() {{
       fmt::arg("t_tiles", static_cast<int>(Texture::kTiles)),
       fmt::arg("t_carpet", static_cast<int>(Texture::kCarpet)),
       fmt::arg("t_paint", static_cast<int>(Texture::kPaint)),
-      fmt::arg("min_cos", Glsl(kMinFootprintCos)),
-      fmt::arg("min_normal2", Glsl(kMinNormalLength2)));
+      fmt::arg("min_cos", Glsl(kMinFootprintCos)), fmt::arg("min_normal2", Glsl(kMinNormalLength2)),
+      fmt::arg("surface", surface ? 1 : 0));
 }
 
 }  // namespace budvln::env

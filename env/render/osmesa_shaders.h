@@ -22,7 +22,11 @@ inline constexpr unsigned kAttrUv = 7;
 inline constexpr unsigned kAttrColor = 8;
 inline constexpr unsigned kAttrTexelDensity = 9;
 
-std::string OsmesaVertexShader();
-std::string OsmesaFragmentShader();
+// `surface`: the scene has vertex normals, uvs, colours or images
+// (RenderScene::has_surface_attributes); without, the shaders are the
+// plain model alone, which llvmpipe runs much faster (it would evaluate the
+// texture path under a uniform branch for every fragment).
+std::string OsmesaVertexShader(bool surface);
+std::string OsmesaFragmentShader(bool surface);
 
 }  // namespace budvln::env
