@@ -1,6 +1,9 @@
 #include "core/run_dir.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
@@ -29,7 +32,10 @@ const config::Section<RunConfig>& RunConfigSection() {
 }
 
 void WriteFileAtomic(const fs::path& path, const std::string& contents) {
-  const fs::path tmp = path.string() + ".tmp";
+  // A temporary name of this process and call, so that processes (or
+  // threads) writing the same file at once never write into each other's.
+  static std::atomic<uint64_t> calls{0};
+  const fs::path tmp = fmt::format("{}.{}-{}.tmp", path.string(), ::getpid(), calls.fetch_add(1));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) Fail("cannot write '{}': {}", tmp.string(), std::strerror(errno));
@@ -39,7 +45,11 @@ void WriteFileAtomic(const fs::path& path, const std::string& contents) {
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
-  if (ec) Fail("cannot rename '{}' to '{}': {}", tmp.string(), path.string(), ec.message());
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    Fail("cannot rename '{}' to '{}': {}", tmp.string(), path.string(), ec.message());
+  }
 }
 
 std::string ReadFile(const fs::path& path) {

@@ -74,8 +74,10 @@ class RunDir {
   size_t metrics_lines_ = 0;  // guarded by *metrics_mu_
 };
 
-// Writes `contents` to `path` atomically (temporary file + rename), so a
-// reader or a crash never sees a half-written file. Throws Error on failure.
+// Writes `contents` to `path` atomically (a temporary file of this process
+// and call, then a rename), so a reader or a crash never sees a half-written
+// file, and processes writing the same file at once each leave a whole one.
+// Throws Error on failure.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& contents);
 
 // Reads a whole file. Throws Error naming the file on failure.

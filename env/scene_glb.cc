@@ -88,10 +88,14 @@ const unsigned char* Element(const tinygltf::Model& m, const tinygltf::Accessor&
   if (stride <= 0) Fail("{}: accessor with an invalid stride", path);
   const size_t element = static_cast<size_t>(tinygltf::GetComponentSizeInBytes(a.componentType) *
                                              tinygltf::GetNumComponentsInType(a.type));
-  const size_t offset = view.byteOffset + a.byteOffset + i * static_cast<size_t>(stride);
-  if (offset + element > buf.data.size() || offset + element > view.byteOffset + view.byteLength) {
+  // Every term checked against what is left, so no sum can wrap around.
+  const size_t size = buf.data.size();
+  if (view.byteOffset > size || view.byteLength > size - view.byteOffset ||
+      a.byteOffset > view.byteLength || element > view.byteLength - a.byteOffset ||
+      (i > 0 && (view.byteLength - a.byteOffset - element) / static_cast<size_t>(stride) < i)) {
     Fail("{}: accessor reads past the end of its buffer", path);
   }
+  const size_t offset = view.byteOffset + a.byteOffset + i * static_cast<size_t>(stride);
   return buf.data.data() + offset;
 }
 
@@ -240,7 +244,8 @@ std::span<const uint8_t> ImageBytes(const tinygltf::Model& m, int index, const s
     }
     const tinygltf::BufferView& view = m.bufferViews[img.bufferView];
     if (view.buffer < 0 || view.buffer >= static_cast<int>(m.buffers.size()) ||
-        view.byteOffset + view.byteLength > m.buffers[view.buffer].data.size()) {
+        view.byteOffset > m.buffers[view.buffer].data.size() ||
+        view.byteLength > m.buffers[view.buffer].data.size() - view.byteOffset) {
       Fail("{}: its bufferView reads past the end of its buffer", what);
     }
     return {m.buffers[view.buffer].data.data() + view.byteOffset, view.byteLength};
@@ -493,7 +498,10 @@ namespace {
 
 // The scene of the glTF file `path` (its bytes in `glb` when the caller read
 // them: a .glb), placed by `frame`; LoadScene without the scene pack.
-Scene ParseScene(const std::string& path, const StageFrame& frame, const std::string* glb) {
+// *self_contained (if given) tells whether every buffer and image was in
+// the file itself (the GLB binary chunk or a data URI), none another file.
+Scene ParseScene(const std::string& path, const StageFrame& frame, const std::string* glb,
+                 bool* self_contained = nullptr) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   // Images are decoded by us, after the extension check below: the callback
@@ -528,6 +536,15 @@ Scene ParseScene(const std::string& path, const StageFrame& frame, const std::st
     const std::string& ext = model.extensionsRequired.front();
     Fail("{}: requires the glTF extension {}{}, which budvln does not implement", path, ext,
          ExtensionWhat(ext));
+  }
+  if (self_contained != nullptr) {
+    const auto external = [](const std::string& uri) {
+      return !uri.empty() && uri.rfind("data:", 0) != 0;
+    };
+    *self_contained = std::none_of(model.buffers.begin(), model.buffers.end(),
+                                   [&](const tinygltf::Buffer& b) { return external(b.uri); }) &&
+                      std::none_of(model.images.begin(), model.images.end(),
+                                   [&](const tinygltf::Image& i) { return external(i.uri); });
   }
   Scene scene;
   scene.id = std::filesystem::path(path).stem().string();
@@ -702,6 +719,7 @@ Scene ParseScene(const std::string& path, const StageFrame& frame, const std::st
           if (has_uvs) {
             std::array<float, 2> uv{0.f, 0.f};
             if (ta != nullptr) ReadFloats(model, *ta, i, 2, uv.data(), path);
+            for (float& x : uv) x = std::isfinite(x) ? x : 0.f;  // a broken file's NaN or inf
             scene.uvs.push_back(uv);
           }
           if (has_colors) {
@@ -814,8 +832,11 @@ Scene LoadScene(const std::string& path, SceneFrame rule) {
       ScenePackKey({reinterpret_cast<const uint8_t*>(glb.data()), glb.size()}, frame);
   const std::string pack = ScenePackPathFor(path);
   if (std::optional<Scene> packed = ReadScenePack(pack, key)) return std::move(*packed);
-  Scene scene = ParseScene(path, frame, &glb);
-  if (!scene.images.empty()) WriteScenePack(scene, key, pack);
+  bool self_contained = false;
+  Scene scene = ParseScene(path, frame, &glb, &self_contained);
+  // A .glb whose images or buffers are other files is never packed: the
+  // key covers the .glb's bytes only.
+  if (!scene.images.empty() && self_contained) WriteScenePack(scene, key, pack);
   return scene;
 }
 

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +19,9 @@ namespace budvln::env {
 namespace {
 
 constexpr uint32_t kMagic = 0x50535642;  // "BVSP" little-endian
+// The version of the layout and of what is packed: bump it with any change
+// to how LoadScene decodes a file (attributes, images, mip levels, frames),
+// so packs made by an older budvln are rebuilt, not reused.
 constexpr uint32_t kVersion = 1;
 
 class Writer {
@@ -156,6 +161,9 @@ Scene DecodeScenePack(std::span<const uint8_t> bytes, uint64_t key, const std::s
   s.triangle_material = r.Array<uint16_t>("triangle_material");
   s.triangle_object = r.Array<int32_t>("triangle_object");
   const size_t nv = s.vertices.size(), nt = s.triangles.size();
+  for (const auto& uv : s.uvs) {
+    if (!std::isfinite(uv[0]) || !std::isfinite(uv[1])) Fail("{}: a uv is not finite", what);
+  }
   for (const auto& [n, field] :
        {std::pair{s.normals.size(), "normals"}, std::pair{s.uvs.size(), "uvs"},
         std::pair{s.colors.size(), "colors"}}) {
@@ -204,7 +212,17 @@ Scene DecodeScenePack(std::span<const uint8_t> bytes, uint64_t key, const std::s
         Fail("{}: image {} level {} is {}x{} with {} bytes", what, i, k, l.width, l.height,
              l.rgb.size());
       }
+      if (k > 0) {
+        const MipLevel& up = image.levels.back();
+        if (l.width != std::max(1, up.width / 2) || l.height != std::max(1, up.height / 2)) {
+          Fail("{}: image {} level {} is {}x{} below a {}x{} level", what, i, k, l.width, l.height,
+               up.width, up.height);
+        }
+      }
       image.levels.push_back(std::move(l));
+    }
+    if (image.levels.back().width != 1 || image.levels.back().height != 1) {
+      Fail("{}: image {} has no 1x1 level", what, i);
     }
     s.images.push_back(std::move(image));
   }

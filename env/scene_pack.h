@@ -5,9 +5,11 @@
 // again (a Matterport scan: tens of MB of them).
 //
 // LoadScene (scene_io.h) writes `<stem>.scenepack` beside a self-contained
-// `.glb` that has images, and reads it on later loads when its key matches:
-// a hash of the .glb's bytes, of the placement in the world (scene_frame.h)
-// and of this format's version. A missing, stale or corrupt pack is not an
+// `.glb` that has images (its buffers and images all inside it: a .glb
+// naming other files is never packed), and reads it on later loads when its
+// key matches: a hash of the .glb's bytes, of the placement in the world
+// (scene_frame.h) and of the pack version (bumped with any change to how
+// files are decoded). A missing, stale or corrupt pack is not an
 // error (the .glb is loaded and the pack rewritten); a pack that cannot be
 // written (a read-only folder) is a warning. Our own scenes (with a
 // sidecar), and `.gltf` files, whose images are other files, are never
@@ -15,8 +17,9 @@
 //
 // Layout (little-endian): "BVSP", version, key, then the scene's fields,
 // each array as a count and its elements; every count is checked against
-// the bytes left and every index against what it indexes before anything
-// is allocated or used.
+// the file's size before anything is allocated, every index against what
+// it indexes, every image's mip chain against the halving rule, before the
+// scene is used.
 //
 // Thread safety: pure functions of their arguments and files.
 #pragma once

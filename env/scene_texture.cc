@@ -67,7 +67,8 @@ MipLevel DecodeImage(std::span<const uint8_t> bytes, const std::string& what) {
   try {
     const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1,
                       const_cast<uint8_t*>(bytes.data()));  // read only
-    decoded = cv::imdecode(raw, cv::IMREAD_COLOR);
+    // glTF uvs address the pixels as stored: no EXIF rotation.
+    decoded = cv::imdecode(raw, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception& e) {
     Fail("{}: cannot decode the image: {}", what, e.what());
   }
@@ -75,7 +76,11 @@ MipLevel DecodeImage(std::span<const uint8_t> bytes, const std::string& what) {
     Fail("{}: not a PNG or JPEG image OpenCV can decode", what);
   }
   cv::Mat rgb;
-  cv::cvtColor(decoded, rgb, cv::COLOR_BGR2RGB);
+  try {
+    cv::cvtColor(decoded, rgb, cv::COLOR_BGR2RGB);
+  } catch (const cv::Exception& e) {
+    Fail("{}: cannot convert the image to RGB: {}", what, e.what());
+  }
   MipLevel level;
   level.width = rgb.cols;
   level.height = rgb.rows;

@@ -282,7 +282,8 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
   CheckGl("uploading the scene");
 
   // Images, with the mip levels the scene made (scene_texture.h), so GL
-  // filters exactly the pyramid the ray caster does.
+  // filters the same pyramid the ray caster does (within llvmpipe's
+  // filtering precision).
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   gl_->textures.resize(s.images.size());
   if (!s.images.empty()) {

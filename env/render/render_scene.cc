@@ -1,5 +1,6 @@
 #include "env/render/render_scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -132,12 +133,25 @@ void Validate(const Scene& s) {
   }
   for (const TextureImage& image : s.images) {
     if (image.levels.empty()) Fail("scene '{}': image '{}' has no pixels", s.id, image.name);
-    for (const MipLevel& l : image.levels) {
+    for (size_t k = 0; k < image.levels.size(); ++k) {
+      const MipLevel& l = image.levels[k];
       if (l.width <= 0 || l.height <= 0 ||
           l.rgb.size() != static_cast<size_t>(l.width) * l.height * 3) {
         Fail("scene '{}': image '{}' has a {}x{} level of {} bytes", s.id, image.name, l.width,
              l.height, l.rgb.size());
       }
+      // The halving chain down to 1x1 that GL's mipmapping needs.
+      const bool halves = k == 0 || (l.width == std::max(1, image.levels[k - 1].width / 2) &&
+                                     l.height == std::max(1, image.levels[k - 1].height / 2));
+      if (!halves) Fail("scene '{}': image '{}' level {} does not halve", s.id, image.name, k);
+    }
+    if (image.levels.back().width != 1 || image.levels.back().height != 1) {
+      Fail("scene '{}': image '{}' has no 1x1 level", s.id, image.name);
+    }
+  }
+  for (const auto& uv : s.uvs) {
+    if (!std::isfinite(uv[0]) || !std::isfinite(uv[1])) {
+      Fail("scene '{}': a vertex has a uv that is not finite", s.id);
     }
   }
 }

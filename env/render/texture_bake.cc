@@ -35,12 +35,13 @@ int PlaneOf(const Vec3f& n) {
   return u == 3.f ? 1 : 2;  // (z, y) or (x, y)
 }
 
-MipLevel BakePattern(const Material& m, int side, int texels_per_m) {
+// side x side texels covering period_m x period_m metres of the pattern.
+MipLevel BakePattern(const Material& m, int side, float period_m) {
   MipLevel level;
   level.width = side;
   level.height = side;
   level.rgb.resize(static_cast<size_t>(side) * side * 3);
-  const float step = 1.f / static_cast<float>(texels_per_m);
+  const float step = period_m / static_cast<float>(side);
   for (int y = 0; y < side; ++y) {
     for (int x = 0; x < side; ++x) {
       const float f = shading::TextureFactor(m.texture, (static_cast<float>(x) + 0.5f) * step,
@@ -75,7 +76,7 @@ Scene BakeTextures(const Scene& scene, const BakeOptions& options) {
   // One image per patterned material, in material order.
   for (Material& m : out.materials) {
     if (m.texture == Texture::kPlain) continue;
-    out.images.push_back(MakeTexture(BakePattern(m, side, options.texels_per_m), {1, 1, 1},
+    out.images.push_back(MakeTexture(BakePattern(m, side, options.period_m), {1, 1, 1},
                                      Wrap::kRepeat, Wrap::kRepeat, "baked " + m.name));
     m.image = static_cast<int32_t>(out.images.size() - 1);
     m.texture = Texture::kPlain;

@@ -4,14 +4,12 @@
 // exporting it and for measuring the renderers on textured scenes.
 //
 // Each patterned material gets one image of `period_m` x `period_m` metres
-// of its pattern at `texels_per_m`, in the material's colour (texel = the
-// renderer's base colour times the pattern's brightness at the texel's
-// centre, as 8-bit sRGB), repeated over its surfaces. A vertex's uv is its
-// position on the plane its face is most aligned with (shading.h
-// TexturePlane, the plane the renderer textures it on) divided by the
-// period, so a baked surface shows the pattern it showed before, filtered,
-// with a seam every period_m (the patterns are not periodic). Plain
-// materials keep their colour and get no image.
+// of its pattern at `texels_per_m` (rounded up to whole texels), in the material's colour (texel =
+// the renderer's base colour times the pattern's brightness at the texel's centre, as 8-bit sRGB),
+// repeated over its surfaces. A vertex's uv is its position on the plane its face is most aligned
+// with (shading.h TexturePlane, the plane the renderer textures it on) divided by the period, so a
+// baked surface shows the pattern it showed before, filtered, with a seam every period_m (the
+// patterns are not periodic). Plain materials keep their colour and get no image.
 //
 // Thread safety: a pure function.
 #pragma once

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -33,7 +34,8 @@ void Put(std::string* s, T v) {
 
 // A .glb (glTF binary container) of a textured quad: positions, uvs and
 // indices, and `png` embedded through a bufferView as its base colour.
-std::string TexturedQuadGlb(const std::string& png) {
+// With `image_uri` set, the image is that file beside the .glb instead.
+std::string TexturedQuadGlb(const std::string& png, const std::string& image_uri = "") {
   std::string bin;
   const float positions[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
   const float uvs[8] = {0, 1, 1, 1, 1, 0, 0, 0};
@@ -43,20 +45,24 @@ std::string TexturedQuadGlb(const std::string& png) {
   bin.append(reinterpret_cast<const char*>(indices), sizeof(indices));      // 80..91
   bin += png;                                                               // 92..
   Pad(&bin, '\0');
-  std::string json = R"({"asset": {"version": "2.0"},
+  std::string json =
+      R"({"asset": {"version": "2.0"},
     "buffers": [{"byteLength": )" +
-                     std::to_string(bin.size()) + R"(}],
+      std::to_string(bin.size()) + R"(}],
     "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
                     {"buffer": 0, "byteOffset": 48, "byteLength": 32},
                     {"buffer": 0, "byteOffset": 80, "byteLength": 12},
                     {"buffer": 0, "byteOffset": 92, "byteLength": )" +
-                     std::to_string(png.size()) + R"(}],
+      std::to_string(png.size()) + R"(}],
     "accessors": [
       {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
        "min": [0, 0, 0], "max": [1, 1, 0]},
       {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
       {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}],
-    "images": [{"bufferView": 3, "mimeType": "image/png"}],
+    "images": [)" +
+      (image_uri.empty() ? std::string(R"({"bufferView": 3, "mimeType": "image/png"})")
+                         : R"({"uri": ")" + image_uri + R"("})") +
+      R"(],
     "textures": [{"source": 0}],
     "materials": [{"name": "poster", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
     "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2,
@@ -87,24 +93,37 @@ std::string Png(const fs::path& dir) {
   return ReadFile(path);
 }
 
+// Every field a pack holds.
 void ExpectSameScene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.id, b.id);
   EXPECT_EQ(a.vertices, b.vertices);
+  EXPECT_EQ(a.normals, b.normals);
   EXPECT_EQ(a.uvs, b.uvs);
+  EXPECT_EQ(a.colors, b.colors);
   EXPECT_EQ(a.triangles, b.triangles);
   EXPECT_EQ(a.triangle_material, b.triangle_material);
+  EXPECT_EQ(a.triangle_object, b.triangle_object);
   ASSERT_EQ(a.materials.size(), b.materials.size());
   for (size_t i = 0; i < a.materials.size(); ++i) {
     EXPECT_EQ(a.materials[i].name, b.materials[i].name);
+    EXPECT_EQ(a.materials[i].rgb, b.materials[i].rgb);
+    EXPECT_EQ(a.materials[i].texture, b.materials[i].texture);
     EXPECT_EQ(a.materials[i].image, b.materials[i].image);
   }
   ASSERT_EQ(a.images.size(), b.images.size());
   for (size_t i = 0; i < a.images.size(); ++i) {
+    EXPECT_EQ(a.images[i].name, b.images[i].name);
+    EXPECT_EQ(a.images[i].wrap_u, b.images[i].wrap_u);
+    EXPECT_EQ(a.images[i].wrap_v, b.images[i].wrap_v);
     ASSERT_EQ(a.images[i].levels.size(), b.images[i].levels.size());
     for (size_t k = 0; k < a.images[i].levels.size(); ++k) {
+      EXPECT_EQ(a.images[i].levels[k].width, b.images[i].levels[k].width);
+      EXPECT_EQ(a.images[i].levels[k].height, b.images[i].levels[k].height);
       EXPECT_EQ(a.images[i].levels[k].rgb, b.images[i].levels[k].rgb);
     }
   }
+  EXPECT_EQ(a.bounds.min, b.bounds.min);
+  EXPECT_EQ(a.bounds.max, b.bounds.max);
 }
 
 TEST(ScenePack, ATexturedGlbIsPackedOnceAndReadBackFromThePack) {
@@ -149,6 +168,14 @@ TEST(ScenePack, MalformedPacksAreOneLineErrorsAndNeverMisread) {
     return DecodeScenePack({reinterpret_cast<const uint8_t*>(b.data()), b.size()}, key, "x.pack");
   };
   ExpectSameScene(decode(good, 42), scene);
+  // Every field round-trips, the ones this quad lacks too.
+  Scene full = scene;
+  full.normals.assign(full.vertices.size(), Vec3f{0.f, 0.6f, 0.8f});
+  full.colors.assign(full.vertices.size(), Vec3f{0.5f, 0.25f, 1.f});
+  full.triangle_object = {7, -1};
+  full.materials[0].texture = Texture::kTiles;
+  full.images[0].wrap_v = Wrap::kMirror;
+  ExpectSameScene(decode(EncodeScenePack(full, 42), 42), full);
   const auto error_of = [&](const std::string& b, uint64_t key) {
     try {
       decode(b, key);
@@ -173,6 +200,27 @@ TEST(ScenePack, MalformedPacksAreOneLineErrorsAndNeverMisread) {
   bad.materials[0].image = 5;
   EXPECT_NE(error_of(EncodeScenePack(bad, 42), 42).find("image 5"), std::string::npos);
   EXPECT_FALSE(error_of(good + "x", 42).empty()) << "trailing bytes";
+  // A mip chain that does not halve (GL could not draw it).
+  bad = scene;
+  bad.images[0].levels[1].width = 3;
+  bad.images[0].levels[1].rgb.resize(3 * 3 * bad.images[0].levels[1].height);
+  EXPECT_NE(error_of(EncodeScenePack(bad, 42), 42).find("level 1"), std::string::npos);
+  // A uv that is not a number.
+  bad = scene;
+  bad.uvs[0][0] = std::nanf("");
+  EXPECT_NE(error_of(EncodeScenePack(bad, 42), 42).find("not finite"), std::string::npos);
+}
+
+TEST(ScenePack, AGlbWhoseImageIsAnotherFileIsNotPacked) {
+  // The key covers the .glb's bytes only: a changed poster.png beside it
+  // would leave a pack stale, so none is made.
+  testing::TempDir dir;
+  const fs::path glb = dir.path() / "poster.glb";
+  Png(dir.path());
+  testing::WriteText(glb.string(), TexturedQuadGlb("", "poster.png"));
+  const Scene scene = LoadScene(glb.string(), SceneFrame::kHabitat);
+  ASSERT_EQ(scene.images.size(), 1u) << "the external image is read";
+  EXPECT_FALSE(fs::exists(ScenePackPathFor(glb.string())));
 }
 
 }  // namespace

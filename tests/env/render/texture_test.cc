@@ -150,6 +150,53 @@ TEST(TextureTest, WrapModesAndBilinearSamplingFollowGl) {
   EXPECT_FLOAT_EQ(out[0], 1.f);
 }
 
+TEST(TextureTest, TheMipLevelIsTheLog2OfThePixelsFootprintInTexels) {
+  // 256 texels per metre seen 1 m away, a pixel 1/32 rad wide, head on: a
+  // footprint of 8 texels, level 3.
+  EXPECT_FLOAT_EQ(shading::ImageLod(256.f, 1.f, 1.f / 32, 1.f, 10), 3.f);
+  EXPECT_FLOAT_EQ(shading::ImageLod(256.f, 2.f, 1.f / 32, 1.f, 10), 4.f) << "twice as far";
+  EXPECT_FLOAT_EQ(shading::ImageLod(256.f, 1.f, 1.f / 32, 0.5f, 10), 4.f) << "at 60 degrees";
+  EXPECT_FLOAT_EQ(shading::ImageLod(256.f, 1.f, 1.f / 32, 1.f, 3), 2.f) << "the last level";
+  EXPECT_FLOAT_EQ(shading::ImageLod(16.f, 1.f, 1.f / 32, 1.f, 10), 0.f) << "magnified: level 0";
+  // A grazing view's footprint is bounded by kMinFootprintCos.
+  EXPECT_FLOAT_EQ(shading::ImageLod(256.f, 1.f, 1.f / 32, 1e-6f, 20),
+                  std::log2(8.f / shading::kMinFootprintCos));
+}
+
+TEST(TextureTest, WrapModesAgreeBetweenTheBackendsOutsideTheUnitSquare) {
+  // The quadrant image over uvs from -1 to 2: repeated, clamped or
+  // mirrored, as GL's sampler does it and as shading.h does.
+  const MipLevel quadrants = Image(32, 32, [](int x, int y) {
+    return std::array<uint8_t, 3>{static_cast<uint8_t>(x < 16 ? 230 : 20),
+                                  static_cast<uint8_t>(y < 16 ? 230 : 20), 90};
+  });
+  std::vector<double> centres;
+  for (Wrap wrap : {Wrap::kRepeat, Wrap::kClamp, Wrap::kMirror}) {
+    const TextureImage image = MakeTexture(quadrants, {1, 1, 1}, wrap, wrap, "wrapped");
+    Scene wall = ViewFillingWall({128, 128, 128}, &image);
+    wall.uvs = {{-1.f, 2.f}, {2.f, 2.f}, {2.f, -1.f}, {-1.f, -1.f}};
+    const Pair p = RenderBoth(wall, 96);
+    const double diff = render_testing::MeanAbsDiff(p.embree.rgb, p.osmesa.rgb);
+    std::printf("wrap %d: mean |rgb diff| %.3f\n", static_cast<int>(wrap), diff);
+    EXPECT_LT(diff, kMaxMeanRgbDiff) << "wrap " << static_cast<int>(wrap);
+    // Pixel column 24 reads u = -0.23: repeat takes it to 0.77 (the right
+    // half: red low), clamp to the first texel (red high), mirror to 0.23
+    // (the left half: red high); column 4 reads u = -0.86: repeat 0.14
+    // (high), clamp high, mirror 0.86 (low).
+    centres.push_back(Pixel(p.embree, 96, 24, 48)[0]);
+    centres.push_back(Pixel(p.embree, 96, 4, 48)[0]);
+  }
+  std::printf(
+      "red at u = -0.23 / -0.86: repeat %.0f / %.0f, clamp %.0f / %.0f, mirror %.0f / %.0f\n",
+      centres[0], centres[1], centres[2], centres[3], centres[4], centres[5]);
+  EXPECT_LT(centres[0], 40) << "repeat";
+  EXPECT_GT(centres[1], 90) << "repeat";
+  EXPECT_GT(centres[2], 90) << "clamp";
+  EXPECT_GT(centres[3], 90) << "clamp";
+  EXPECT_GT(centres[4], 90) << "mirror";
+  EXPECT_LT(centres[5], 40) << "mirror";
+}
+
 TEST(TextureTest, BothBackendsPutTheImageWhereItsUvsSay) {
   // Quadrants: red top left, green top right, blue bottom left, white.
   const TextureImage quadrants =
