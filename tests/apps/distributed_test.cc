@@ -451,11 +451,26 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
     }
   }
   ASSERT_TRUE(learner.Wait(std::chrono::seconds(60))) << Tail(learner_log);
-  for (const Process& a : actors) EXPECT_TRUE(a.Wait(std::chrono::seconds(30)));
+  // Every actor ends after the learner's stop, except one the schedule
+  // started so late that the run had stopped when it looked for it: such an
+  // actor waits for a new run of that name, as it should (apps/cmd_actor.cc
+  // FindRun: "its learner has stopped"), and is ended here.
+  int late = 0;
+  for (size_t i = 0; i < actors.size(); ++i) {
+    if (actors[i].Wait(std::chrono::seconds(30))) continue;
+    const std::string err = ReadFile(runs_.path() / (logs[i] + ".err"));
+    const bool bound = err.find("actor: serving run") != std::string::npos;
+    EXPECT_FALSE(bound) << "an actor of the run did not end after its stop: " << logs[i] << "\n"
+                        << Tail(logs[i]);
+    EXPECT_NE(err.find("its learner has stopped"), std::string::npos) << Tail(logs[i]);
+    actors[i].Reap();
+    ++late;
+  }
+  EXPECT_LE(late, 1) << "only the last actor started can arrive after the stop";
   std::printf(
       "%d actors and %d learners killed, %d actors that Fast DDS ended restarted, %d "
-      "learners it ended resumed\n",
-      actor_kills, learner_kills, restarts, resumes);
+      "learners it ended resumed, %d actor arrived after the stop\n",
+      actor_kills, learner_kills, restarts, resumes, late);
   EXPECT_EQ(actor_kills, 10) << "the run ended before the schedule's 10 actor kills";
   EXPECT_EQ(learner_kills, 2) << "the run ended before the schedule's 2 learner kills";
   ASSERT_TRUE(fs::exists(run / "finetuned.ckpt")) << Tail(learner_log);
