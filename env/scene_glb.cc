@@ -99,6 +99,26 @@ const unsigned char* Element(const tinygltf::Model& m, const tinygltf::Accessor&
   return buf.data.data() + offset;
 }
 
+// Appends `bytes` bytes at `data` to buffer 0 as a new buffer view (for
+// `target`) and an accessor of `count` elements over it; its index.
+int AddAccessor(tinygltf::Model* model, tinygltf::Buffer* buffer, const void* data, size_t bytes,
+                int target, int component_type, int type, size_t count) {
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buffer->data.size();
+  AppendBytes(&buffer->data, data, bytes);
+  view.byteLength = bytes;
+  view.target = target;
+  model->bufferViews.push_back(view);
+  tinygltf::Accessor a;
+  a.bufferView = static_cast<int>(model->bufferViews.size() - 1);
+  a.componentType = component_type;
+  a.type = type;
+  a.count = count;
+  model->accessors.push_back(a);
+  return static_cast<int>(model->accessors.size() - 1);
+}
+
 // A node transform, column-major as glTF stores it.
 using Mat4 = std::array<double, 16>;
 
@@ -314,17 +334,10 @@ void SaveScene(const Scene& scene, const std::string& path) {
   model.asset.generator = "budvln";
   tinygltf::Buffer buffer;
   // Positions.
-  AppendBytes(&buffer.data, scene.vertices.data(), scene.vertices.size() * sizeof(Vec3f));
-  tinygltf::BufferView pos_view;
-  pos_view.buffer = 0;
-  pos_view.byteLength = buffer.data.size();
-  pos_view.target = kArrayBuffer;
-  model.bufferViews.push_back(pos_view);
-  tinygltf::Accessor pos;
-  pos.bufferView = 0;
-  pos.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  pos.type = TINYGLTF_TYPE_VEC3;
-  pos.count = scene.vertices.size();
+  AddAccessor(&model, &buffer, scene.vertices.data(), scene.vertices.size() * sizeof(Vec3f),
+              kArrayBuffer, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3,
+              scene.vertices.size());
+  tinygltf::Accessor& pos = model.accessors[0];
   // glTF requires the POSITION bounds; computed here, not trusted from scene.bounds.
   Aabb bounds;
   if (!scene.vertices.empty()) bounds.min = bounds.max = scene.vertices[0];
@@ -336,26 +349,13 @@ void SaveScene(const Scene& scene, const std::string& path) {
   }
   pos.minValues = {bounds.min[0], bounds.min[1], bounds.min[2]};
   pos.maxValues = {bounds.max[0], bounds.max[1], bounds.max[2]};
-  model.accessors.push_back(pos);
   // Vertex attributes, when the scene has them (foreign or baked scenes;
   // generated ones have none, so their files are unchanged by this).
   std::map<std::string, int> attributes = {{"POSITION", 0}};
   const auto add_attribute = [&](const char* name, const void* data, size_t count, int type,
                                  size_t element) {
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = buffer.data.size();
-    AppendBytes(&buffer.data, data, count * element);
-    view.byteLength = buffer.data.size() - view.byteOffset;
-    view.target = kArrayBuffer;
-    model.bufferViews.push_back(view);
-    tinygltf::Accessor a;
-    a.bufferView = static_cast<int>(model.bufferViews.size() - 1);
-    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    a.type = type;
-    a.count = count;
-    model.accessors.push_back(a);
-    attributes[name] = static_cast<int>(model.accessors.size() - 1);
+    attributes[name] = AddAccessor(&model, &buffer, data, count * element, kArrayBuffer,
+                                   TINYGLTF_COMPONENT_TYPE_FLOAT, type, count);
   };
   const auto check_count = [&](size_t n, const char* what) {
     if (n != 0 && n != scene.vertices.size()) {
@@ -443,23 +443,12 @@ void SaveScene(const Scene& scene, const std::string& path) {
       Fail("{}: triangle {} has material {} of {}", path, begin, scene.triangle_material[begin],
            scene.materials.size());
     }
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = buffer.data.size();
-    AppendBytes(&buffer.data, scene.triangles.data() + begin,
-                (end - begin) * sizeof(scene.triangles[0]));
-    view.byteLength = buffer.data.size() - view.byteOffset;
-    view.target = kElementArrayBuffer;
-    model.bufferViews.push_back(view);
-    tinygltf::Accessor idx;
-    idx.bufferView = static_cast<int>(model.bufferViews.size() - 1);
-    idx.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    idx.type = TINYGLTF_TYPE_SCALAR;
-    idx.count = (end - begin) * 3;
-    model.accessors.push_back(idx);
     tinygltf::Primitive prim;
     prim.attributes = attributes;
-    prim.indices = static_cast<int>(model.accessors.size() - 1);
+    prim.indices =
+        AddAccessor(&model, &buffer, scene.triangles.data() + begin,
+                    (end - begin) * sizeof(scene.triangles[0]), kElementArrayBuffer,
+                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, (end - begin) * 3);
     prim.material = scene.triangle_material[begin];
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     tinygltf::Value::Object extras;

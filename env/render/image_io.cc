@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/run_dir.h"
+#include "env/scene_texture.h"
 
 namespace budvln::env {
 
@@ -29,24 +31,10 @@ void WritePng(const std::string& path, std::span<const uint8_t> rgb, int width, 
 }
 
 RgbImage ReadPng(const std::string& path) {
-  cv::Mat bgr;
-  try {
-    bgr = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    Fail("{}: cannot read image: {}", path, e.what());
-  }
-  if (bgr.empty()) Fail("{}: missing or not an image", path);
-  cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  RgbImage out;
-  out.width = rgb.cols;
-  out.height = rgb.rows;
-  out.rgb.resize(static_cast<size_t>(out.width) * out.height * 3);
-  for (int y = 0; y < rgb.rows; ++y) {
-    std::copy_n(rgb.ptr<uint8_t>(y), static_cast<size_t>(out.width) * 3,
-                out.rgb.data() + static_cast<size_t>(y) * out.width * 3);
-  }
-  return out;
+  const std::string bytes = ReadFile(path);  // Error naming the path if it is missing
+  MipLevel level =
+      DecodeImage({reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()}, path);
+  return RgbImage{level.width, level.height, std::move(level.rgb)};
 }
 
 std::vector<uint8_t> DepthToRgb(std::span<const float> depth, float max_depth_m) {

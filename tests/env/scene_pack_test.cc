@@ -16,12 +16,14 @@
 #include "env/render/image_io.h"
 #include "env/scene_frame.h"
 #include "env/scene_io.h"
+#include "scene_testing.h"
 #include "testing.h"
 
 namespace budvln::env {
 namespace {
 
 namespace fs = std::filesystem;
+using scene_testing::ExpectSameScene;
 
 void Pad(std::string* s, char with) {
   while (s->size() % 4 != 0) s->push_back(with);
@@ -91,39 +93,6 @@ std::string Png(const fs::path& dir) {
   const fs::path path = dir / "poster.png";
   WritePng(path.string(), rgb, 4, 4);
   return ReadFile(path);
-}
-
-// Every field a pack holds.
-void ExpectSameScene(const Scene& a, const Scene& b) {
-  EXPECT_EQ(a.id, b.id);
-  EXPECT_EQ(a.vertices, b.vertices);
-  EXPECT_EQ(a.normals, b.normals);
-  EXPECT_EQ(a.uvs, b.uvs);
-  EXPECT_EQ(a.colors, b.colors);
-  EXPECT_EQ(a.triangles, b.triangles);
-  EXPECT_EQ(a.triangle_material, b.triangle_material);
-  EXPECT_EQ(a.triangle_object, b.triangle_object);
-  ASSERT_EQ(a.materials.size(), b.materials.size());
-  for (size_t i = 0; i < a.materials.size(); ++i) {
-    EXPECT_EQ(a.materials[i].name, b.materials[i].name);
-    EXPECT_EQ(a.materials[i].rgb, b.materials[i].rgb);
-    EXPECT_EQ(a.materials[i].texture, b.materials[i].texture);
-    EXPECT_EQ(a.materials[i].image, b.materials[i].image);
-  }
-  ASSERT_EQ(a.images.size(), b.images.size());
-  for (size_t i = 0; i < a.images.size(); ++i) {
-    EXPECT_EQ(a.images[i].name, b.images[i].name);
-    EXPECT_EQ(a.images[i].wrap_u, b.images[i].wrap_u);
-    EXPECT_EQ(a.images[i].wrap_v, b.images[i].wrap_v);
-    ASSERT_EQ(a.images[i].levels.size(), b.images[i].levels.size());
-    for (size_t k = 0; k < a.images[i].levels.size(); ++k) {
-      EXPECT_EQ(a.images[i].levels[k].width, b.images[i].levels[k].width);
-      EXPECT_EQ(a.images[i].levels[k].height, b.images[i].levels[k].height);
-      EXPECT_EQ(a.images[i].levels[k].rgb, b.images[i].levels[k].rgb);
-    }
-  }
-  EXPECT_EQ(a.bounds.min, b.bounds.min);
-  EXPECT_EQ(a.bounds.max, b.bounds.max);
 }
 
 TEST(ScenePack, ATexturedGlbIsPackedOnceAndReadBackFromThePack) {
