@@ -152,6 +152,11 @@ TEST(MultiProcess, AKilledPeersSharedMemoryFilesAreRemoved) {
     for (const std::string& f : testing::ShmGuard::MappedBy(peer)) {
       if (!f.starts_with("fastrtps_port") && !f.starts_with("sem.")) theirs.insert(f);
     }
+    // Our reader goes before the kill: a peer killed while it holds the
+    // mutex of a reader's data-sharing notification makes Fast DDS end the
+    // reader's process (docs/distributed.md, "Faults"), this test's.
+    reader.reset();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
     ASSERT_EQ(::kill(peer, SIGKILL), 0);
     EXPECT_EQ(Wait(peer), -1);
   }  // the learner lets go of the peer's pools
