@@ -35,7 +35,7 @@ class Writer {
   void Array(const std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     Value<uint64_t>(v.size());
-    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void String(const std::string& s) {
     Value<uint64_t>(s.size());
@@ -67,7 +67,7 @@ class Reader {
       Fail("{}: {} has {} elements, more than the file holds", what_, field, n);
     }
     std::vector<T> v(n);
-    std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), bytes_.data() + at_, n * sizeof(T));  // no null dest
     at_ += n * sizeof(T);
     return v;
   }
