@@ -73,36 +73,43 @@ T ReadComponent(const unsigned char* p, int component_type) {
   }
 }
 
-// Pointer to element `i` of an accessor, bounds-checked against its buffer.
+// The bytes of buffer view `index`, bounds-checked against its buffer (each
+// term against what is left, so no sum can wrap around on a crafted offset).
+std::span<const unsigned char> ViewBytes(const tinygltf::Model& m, int index,
+                                         const std::string& what) {
+  if (index < 0 || index >= static_cast<int>(m.bufferViews.size())) {
+    Fail("{}: bufferView {} does not exist", what, index);
+  }
+  const tinygltf::BufferView& view = m.bufferViews[index];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(m.buffers.size())) {
+    Fail("{}: bufferView without a valid buffer", what);
+  }
+  const std::vector<unsigned char>& data = m.buffers[view.buffer].data;
+  if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset) {
+    Fail("{}: bufferView reads past the end of its buffer", what);
+  }
+  return {data.data() + view.byteOffset, view.byteLength};
+}
+
+// Pointer to element `i` of an accessor, bounds-checked against its view.
 const unsigned char* Element(const tinygltf::Model& m, const tinygltf::Accessor& a, size_t i,
                              const std::string& path) {
-  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(m.bufferViews.size())) {
-    Fail("{}: accessor without a valid bufferView", path);
-  }
-  const tinygltf::BufferView& view = m.bufferViews[a.bufferView];
-  if (view.buffer < 0 || view.buffer >= static_cast<int>(m.buffers.size())) {
-    Fail("{}: bufferView without a valid buffer", path);
-  }
-  const tinygltf::Buffer& buf = m.buffers[view.buffer];
-  const int stride = a.ByteStride(view);
+  const std::span<const unsigned char> view = ViewBytes(m, a.bufferView, path);
+  const int stride = a.ByteStride(m.bufferViews[a.bufferView]);
   if (stride <= 0) Fail("{}: accessor with an invalid stride", path);
   const size_t element = static_cast<size_t>(tinygltf::GetComponentSizeInBytes(a.componentType) *
                                              tinygltf::GetNumComponentsInType(a.type));
-  // Every term checked against what is left, so no sum can wrap around.
-  const size_t size = buf.data.size();
-  if (view.byteOffset > size || view.byteLength > size - view.byteOffset ||
-      a.byteOffset > view.byteLength || element > view.byteLength - a.byteOffset ||
-      (i > 0 && (view.byteLength - a.byteOffset - element) / static_cast<size_t>(stride) < i)) {
+  if (a.byteOffset > view.size() || element > view.size() - a.byteOffset ||
+      (i > 0 && (view.size() - a.byteOffset - element) / static_cast<size_t>(stride) < i)) {
     Fail("{}: accessor reads past the end of its buffer", path);
   }
-  const size_t offset = view.byteOffset + a.byteOffset + i * static_cast<size_t>(stride);
-  return buf.data.data() + offset;
+  return view.data() + a.byteOffset + i * static_cast<size_t>(stride);
 }
 
 // Appends `bytes` bytes at `data` to buffer 0 as a new buffer view (for
-// `target`) and an accessor of `count` elements over it; its index.
-int AddAccessor(tinygltf::Model* model, tinygltf::Buffer* buffer, const void* data, size_t bytes,
-                int target, int component_type, int type, size_t count) {
+// `target`, 0 for none); its index.
+int AddBufferView(tinygltf::Model* model, tinygltf::Buffer* buffer, const void* data, size_t bytes,
+                  int target) {
   tinygltf::BufferView view;
   view.buffer = 0;
   view.byteOffset = buffer->data.size();
@@ -110,8 +117,14 @@ int AddAccessor(tinygltf::Model* model, tinygltf::Buffer* buffer, const void* da
   view.byteLength = bytes;
   view.target = target;
   model->bufferViews.push_back(view);
+  return static_cast<int>(model->bufferViews.size() - 1);
+}
+
+// AddBufferView, and an accessor of `count` elements over it; its index.
+int AddAccessor(tinygltf::Model* model, tinygltf::Buffer* buffer, const void* data, size_t bytes,
+                int target, int component_type, int type, size_t count) {
   tinygltf::Accessor a;
-  a.bufferView = static_cast<int>(model->bufferViews.size() - 1);
+  a.bufferView = AddBufferView(model, buffer, data, bytes, target);
   a.componentType = component_type;
   a.type = type;
   a.count = count;
@@ -258,18 +271,7 @@ std::span<const uint8_t> ImageBytes(const tinygltf::Model& m, int index, const s
   const tinygltf::Image& img = m.images[index];
   const std::string what =
       fmt::format("{}: image {} ('{}')", path, index, img.uri.empty() ? img.name : img.uri);
-  if (img.bufferView >= 0) {
-    if (img.bufferView >= static_cast<int>(m.bufferViews.size())) {
-      Fail("{}: bufferView {} does not exist", what, img.bufferView);
-    }
-    const tinygltf::BufferView& view = m.bufferViews[img.bufferView];
-    if (view.buffer < 0 || view.buffer >= static_cast<int>(m.buffers.size()) ||
-        view.byteOffset > m.buffers[view.buffer].data.size() ||
-        view.byteLength > m.buffers[view.buffer].data.size() - view.byteOffset) {
-      Fail("{}: its bufferView reads past the end of its buffer", what);
-    }
-    return {m.buffers[view.buffer].data.data() + view.byteOffset, view.byteLength};
-  }
+  if (img.bufferView >= 0) return ViewBytes(m, img.bufferView, what);
   if (img.image.empty()) Fail("{}: cannot be read (a missing or empty file)", what);
   return {img.image.data(), img.image.size()};
 }
@@ -357,15 +359,7 @@ void SaveScene(const Scene& scene, const std::string& path) {
     attributes[name] = AddAccessor(&model, &buffer, data, count * element, kArrayBuffer,
                                    TINYGLTF_COMPONENT_TYPE_FLOAT, type, count);
   };
-  const auto check_count = [&](size_t n, const char* what) {
-    if (n != 0 && n != scene.vertices.size()) {
-      Fail("{}: scene '{}' has {} {} for {} vertices", path, scene.id, n, what,
-           scene.vertices.size());
-    }
-  };
-  check_count(scene.normals.size(), "normals");
-  check_count(scene.uvs.size(), "uvs");
-  check_count(scene.colors.size(), "colours");
+  CheckSurfaces(scene, path);
   if (!scene.normals.empty()) {
     add_attribute("NORMAL", scene.normals.data(), scene.normals.size(), TINYGLTF_TYPE_VEC3,
                   sizeof(Vec3f));
@@ -388,20 +382,13 @@ void SaveScene(const Scene& scene, const std::string& path) {
   // baked into the texels already, so the material's factor is 1).
   for (size_t i = 0; i < scene.images.size(); ++i) {
     const TextureImage& image = scene.images[i];
-    if (image.levels.empty()) Fail("{}: image {} of scene '{}' is empty", path, i, scene.id);
     const std::vector<uint8_t> png =
         EncodePng(image.levels[0], fmt::format("{}: image {} ('{}')", path, i, image.name));
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = buffer.data.size();
-    AppendBytes(&buffer.data, png.data(), png.size());
-    view.byteLength = png.size();
-    model.bufferViews.push_back(view);
-    while (buffer.data.size() % 4 != 0) buffer.data.push_back(0);  // keep accessors aligned
     tinygltf::Image gimage;
+    gimage.bufferView = AddBufferView(&model, &buffer, png.data(), png.size(), 0);
+    while (buffer.data.size() % 4 != 0) buffer.data.push_back(0);  // keep accessors aligned
     gimage.name = image.name;
     gimage.mimeType = "image/png";
-    gimage.bufferView = static_cast<int>(model.bufferViews.size() - 1);
     model.images.push_back(gimage);
     tinygltf::Sampler sampler;
     sampler.wrapS = GlOfWrap(image.wrap_u);
@@ -419,10 +406,6 @@ void SaveScene(const Scene& scene, const std::string& path) {
     m.pbrMetallicRoughness.baseColorFactor = {ByteToLinear(mat.rgb[0]), ByteToLinear(mat.rgb[1]),
                                               ByteToLinear(mat.rgb[2]), 1.0};
     if (mat.image >= 0) {
-      if (mat.image >= static_cast<int32_t>(scene.images.size())) {
-        Fail("{}: material '{}' has image {} of {}", path, mat.name, mat.image,
-             scene.images.size());
-      }
       m.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
       m.pbrMetallicRoughness.baseColorTexture.index = mat.image;
     }
@@ -637,8 +620,11 @@ Scene ParseScene(const std::string& path, const StageFrame& frame, const std::st
       stack.push_back({*c, v.depth + 1, world});
     }
   }
-  const auto is_triangles = [](const tinygltf::Primitive& prim) {
-    const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  const auto mode_of = [](const tinygltf::Primitive& prim) {
+    return prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  };
+  const auto is_triangles = [&](const tinygltf::Primitive& prim) {
+    const int mode = mode_of(prim);
     return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP ||
            mode == TINYGLTF_MODE_TRIANGLE_FAN;
   };
@@ -669,7 +655,7 @@ Scene ParseScene(const std::string& path, const StageFrame& frame, const std::st
         ++skipped;
         continue;
       }
-      const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+      const int mode = mode_of(prim);
       const tinygltf::Accessor& pa = model.accessors[it->second];
       if (pa.type != TINYGLTF_TYPE_VEC3 || pa.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
         Fail("{}: POSITION accessor {} is not float VEC3", path, it->second);

@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/run_dir.h"
+#include "env/scene_texture.h"
 
 namespace budvln::env {
 
@@ -161,14 +162,6 @@ Scene DecodeScenePack(std::span<const uint8_t> bytes, uint64_t key, const std::s
   s.triangle_material = r.Array<uint16_t>("triangle_material");
   s.triangle_object = r.Array<int32_t>("triangle_object");
   const size_t nv = s.vertices.size(), nt = s.triangles.size();
-  for (const auto& uv : s.uvs) {
-    if (!std::isfinite(uv[0]) || !std::isfinite(uv[1])) Fail("{}: a uv is not finite", what);
-  }
-  for (const auto& [n, field] :
-       {std::pair{s.normals.size(), "normals"}, std::pair{s.uvs.size(), "uvs"},
-        std::pair{s.colors.size(), "colors"}}) {
-    if (n != 0 && n != nv) Fail("{}: {} {} for {} vertices", what, n, field, nv);
-  }
   if (s.triangle_material.size() != nt || s.triangle_object.size() != nt) {
     Fail("{}: {} triangles but {} materials and {} objects of them", what, nt,
          s.triangle_material.size(), s.triangle_object.size());
@@ -207,32 +200,13 @@ Scene DecodeScenePack(std::span<const uint8_t> bytes, uint64_t key, const std::s
       l.width = r.Value<int>("a level's width");
       l.height = r.Value<int>("a level's height");
       l.rgb = r.Array<uint8_t>("a level's texels");
-      if (l.width <= 0 || l.height <= 0 ||
-          l.rgb.size() != static_cast<size_t>(l.width) * static_cast<size_t>(l.height) * 3) {
-        Fail("{}: image {} level {} is {}x{} with {} bytes", what, i, k, l.width, l.height,
-             l.rgb.size());
-      }
-      if (k > 0) {
-        const MipLevel& up = image.levels.back();
-        if (l.width != std::max(1, up.width / 2) || l.height != std::max(1, up.height / 2)) {
-          Fail("{}: image {} level {} is {}x{} below a {}x{} level", what, i, k, l.width, l.height,
-               up.width, up.height);
-        }
-      }
       image.levels.push_back(std::move(l));
-    }
-    if (image.levels.back().width != 1 || image.levels.back().height != 1) {
-      Fail("{}: image {} has no 1x1 level", what, i);
     }
     s.images.push_back(std::move(image));
   }
-  for (const Material& m : s.materials) {
-    if (m.image < -1 || m.image >= static_cast<int32_t>(s.images.size())) {
-      Fail("{}: material '{}' names image {} of {}", what, m.name, m.image, s.images.size());
-    }
-  }
   s.bounds = r.Value<Aabb>("the bounds");
   if (!r.AtEnd()) Fail("{}: bytes after the scene", what);
+  CheckSurfaces(s, what);
   return s;
 }
 

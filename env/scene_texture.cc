@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "core/error.h"
 
@@ -128,6 +129,49 @@ TextureImage MakeTexture(MipLevel level0, const std::array<double, 3>& factor, W
     image.levels.push_back(Halve(image.levels.back(), to_linear));
   }
   return image;
+}
+
+void CheckSurfaces(const Scene& s, const std::string& what) {
+  const size_t nv = s.vertices.size();
+  for (const auto& [n, field] :
+       {std::pair{s.normals.size(), "normals"}, std::pair{s.uvs.size(), "uvs"},
+        std::pair{s.colors.size(), "colours"}}) {
+    if (n != 0 && n != nv) Fail("{}: {} {} for {} vertices", what, n, field, nv);
+  }
+  for (const auto& uv : s.uvs) {
+    if (!std::isfinite(uv[0]) || !std::isfinite(uv[1])) Fail("{}: a uv is not finite", what);
+  }
+  for (size_t i = 0; i < s.images.size(); ++i) {
+    const TextureImage& image = s.images[i];
+    if (image.levels.empty()) Fail("{}: image {} ('{}') has no pixels", what, i, image.name);
+    for (size_t k = 0; k < image.levels.size(); ++k) {
+      const MipLevel& l = image.levels[k];
+      if (l.width <= 0 || l.height <= 0 ||
+          l.rgb.size() != static_cast<size_t>(l.width) * static_cast<size_t>(l.height) * 3) {
+        Fail("{}: image {} ('{}') level {} is {}x{} with {} bytes", what, i, image.name, k, l.width,
+             l.height, l.rgb.size());
+      }
+      // The halving chain down to 1x1 that GL's mipmapping needs.
+      if (k > 0) {
+        const MipLevel& up = image.levels[k - 1];
+        if (l.width != std::max(1, up.width / 2) || l.height != std::max(1, up.height / 2)) {
+          Fail("{}: image {} ('{}') level {} is {}x{} below a {}x{} level", what, i, image.name, k,
+               l.width, l.height, up.width, up.height);
+        }
+      }
+    }
+    if (image.levels.back().width != 1 || image.levels.back().height != 1) {
+      Fail("{}: image {} ('{}') has no 1x1 level", what, i, image.name);
+    }
+  }
+  for (const Material& m : s.materials) {
+    if (m.image < -1 || m.image >= static_cast<int32_t>(s.images.size())) {
+      Fail("{}: material '{}' names image {} of {}", what, m.name, m.image, s.images.size());
+    }
+    if (m.image >= 0 && s.uvs.empty()) {
+      Fail("{}: material '{}' has an image but no vertex has texture coordinates", what, m.name);
+    }
+  }
 }
 
 Wrap WrapOfGl(int gl_wrap) {

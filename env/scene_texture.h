@@ -38,6 +38,13 @@ std::vector<uint8_t> EncodePng(const MipLevel& level, const std::string& what);
 TextureImage MakeTexture(MipLevel level0, const std::array<double, 3>& factor, Wrap wrap_u,
                          Wrap wrap_v, std::string name);
 
+// Checks what the renderers and the scene file writers rely on in a scene's
+// surfaces: normals, uvs and colours empty or one per vertex, uvs finite,
+// every material's image in range (and uvs when it has one), every image a
+// halving chain of levels down to 1x1 with width * height * 3 bytes each.
+// Throws Error prefixed with `what` (a file, or the scene) otherwise.
+void CheckSurfaces(const Scene& scene, const std::string& what);
+
 // The glTF sampler wrap mode (33071 clamp to edge, 33648 mirrored repeat,
 // anything else repeat, glTF's default).
 Wrap WrapOfGl(int gl_wrap);

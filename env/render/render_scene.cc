@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "env/render/embree_scene.h"
+#include "env/scene_texture.h"
 
 namespace budvln::env {
 
@@ -112,48 +113,11 @@ void Validate(const Scene& s) {
       Fail("scene '{}': material '{}' has unknown texture {}", s.id, m.name,
            static_cast<int>(m.texture));
     }
-    if (m.image >= static_cast<int32_t>(s.images.size())) {
-      Fail("scene '{}': material '{}' has image {} of {}", s.id, m.name, m.image, s.images.size());
-    }
-    if (m.image >= 0 && s.uvs.empty()) {
-      Fail("scene '{}': material '{}' has an image but no vertex has texture coordinates", s.id,
-           m.name);
-    }
   }
-  const auto per_vertex = [&](size_t n, const char* what) {
-    if (n != 0 && n != s.vertices.size()) {
-      Fail("scene '{}': {} {} for {} vertices", s.id, n, what, s.vertices.size());
-    }
-  };
-  per_vertex(s.normals.size(), "normals");
-  per_vertex(s.uvs.size(), "uvs");
-  per_vertex(s.colors.size(), "colours");
   if (s.images.size() > static_cast<size_t>(std::numeric_limits<int16_t>::max())) {
     Fail("scene '{}': {} images, more than the renderer supports", s.id, s.images.size());
   }
-  for (const TextureImage& image : s.images) {
-    if (image.levels.empty()) Fail("scene '{}': image '{}' has no pixels", s.id, image.name);
-    for (size_t k = 0; k < image.levels.size(); ++k) {
-      const MipLevel& l = image.levels[k];
-      if (l.width <= 0 || l.height <= 0 ||
-          l.rgb.size() != static_cast<size_t>(l.width) * l.height * 3) {
-        Fail("scene '{}': image '{}' has a {}x{} level of {} bytes", s.id, image.name, l.width,
-             l.height, l.rgb.size());
-      }
-      // The halving chain down to 1x1 that GL's mipmapping needs.
-      const bool halves = k == 0 || (l.width == std::max(1, image.levels[k - 1].width / 2) &&
-                                     l.height == std::max(1, image.levels[k - 1].height / 2));
-      if (!halves) Fail("scene '{}': image '{}' level {} does not halve", s.id, image.name, k);
-    }
-    if (image.levels.back().width != 1 || image.levels.back().height != 1) {
-      Fail("scene '{}': image '{}' has no 1x1 level", s.id, image.name);
-    }
-  }
-  for (const auto& uv : s.uvs) {
-    if (!std::isfinite(uv[0]) || !std::isfinite(uv[1])) {
-      Fail("scene '{}': a vertex has a uv that is not finite", s.id);
-    }
-  }
+  CheckSurfaces(s, fmt::format("scene '{}'", s.id));
 }
 
 // Texels per metre of triangle t at level 0 of its image (0 if degenerate).
