@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "env/render/osmesa_shaders.h"
+#include "env/scene_texture.h"
 
 namespace budvln::env {
 
@@ -40,18 +41,6 @@ struct GlVertex {
   float color[3];
   float texel_density;
 };
-
-GLint GlWrap(Wrap w) {
-  switch (w) {
-    case Wrap::kClamp:
-      return GL_CLAMP_TO_EDGE;
-    case Wrap::kMirror:
-      return GL_MIRRORED_REPEAT;
-    case Wrap::kRepeat:
-      break;
-  }
-  return GL_REPEAT;
-}
 
 std::string ShaderLog(GLuint object, bool program) {
   GLint length = 0;
@@ -302,8 +291,8 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
                     static_cast<GLint>(image.levels.size() - 1));
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GlWrap(image.wrap_u));
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GlWrap(image.wrap_v));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GlOfWrap(image.wrap_u));
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GlOfWrap(image.wrap_v));
   }
   CheckGl("uploading the scene's images");
 
