@@ -4,7 +4,8 @@ scripts/unimodal's runs instead). Two experiments, each from its own runs:
 
 - the pre-registered r2r experiment, the main one (scripts/r2r_report.py),
   from what its runs committed under results/r2r/, with intervals and paired
-  differences from `budvln compare`;
+  differences from `budvln compare`, then the exploratory arms run after its
+  result (scripts/r2r_exploratory_report.py, results/r2r_exploratory/);
 - the quickstart comparison, the small one, from the runs of
   scripts/experiments under --root: the final evaluations (NE, OS, SR, SPL,
   nDTW on val_seen and val_unseen, mean and standard deviation over seeds),
@@ -23,6 +24,7 @@ import statistics
 import subprocess
 import sys
 
+import r2r_exploratory_report
 import r2r_report
 
 ROWS = [("il", "IL (pretrained)"), ("dagger", "DAgger"), ("rect_only", "Rect only"),
@@ -553,6 +555,8 @@ def main():
     ap.add_argument("--root", default="results/quickstart",
                     help="the quickstart comparison's runs (a results folder or run directory)")
     ap.add_argument("--r2r", default="results/r2r", help="the r2r experiment's results folder")
+    ap.add_argument("--exploratory", default="results/r2r_exploratory",
+                    help="the r2r exploratory arms' results folder")
     ap.add_argument("--budvln", default="build/release/budvln",
                     help="the binary whose `budvln compare` computes the intervals")
     ap.add_argument("--out", default="docs/results.md")
@@ -568,10 +572,11 @@ def main():
            "pre-registered r2r experiment (the main one: 10,819 training episodes in 61 houses, "
            "every arm from the same IL checkpoint per seed) and the quickstart comparison (the "
            "main job's small benchmark). Written by `scripts/results.py` from the committed "
-           "results folders (`results/r2r/`, `results/quickstart/`), so every number here "
+           "results folders (`results/r2r/`, `results/r2r_exploratory/`, `results/quickstart/`), so every number here "
            "regenerates from the repository.\n"]
     out += prereg
     out += r2r_report.section(a.r2r, a.budvln, os.path.dirname(a.out), prereg_commit)
+    out += r2r_exploratory_report.section(a.r2r, a.exploratory, a.budvln)
     out += quickstart(a)
     with open(a.out, "w") as f:
         f.write("\n".join(out) + "\n")
