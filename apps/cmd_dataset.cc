@@ -1,6 +1,10 @@
 // `budvln dataset check DIR` validates a VLN-CE dataset against our env and
 // prints statistics; `budvln dataset map` draws a top-down PNG of a scene
-// with the navmesh, rooms, objects and an episode's reference and agent path.
+// with the navmesh, rooms, objects and an episode's reference and agent path;
+// `budvln dataset export-habitat IN OUT` writes a generated dataset in
+// habitat-sim's layout (gen/habitat_export.h).
+#include <fmt/ranges.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -15,6 +19,7 @@
 #include "env/map.h"
 #include "env/scene_cache.h"
 #include "env/scene_io.h"
+#include "gen/habitat_export.h"
 
 namespace budvln::apps {
 namespace {
@@ -39,6 +44,12 @@ struct MapArgs {
   std::string predictions;
   std::string out;
   double scale = env::MapOptions{}.pixels_per_metre;
+};
+
+struct ExportArgs {
+  ConfigArgs config;
+  std::string in, out, scenes;
+  env::gen::HabitatExportOptions options;
 };
 
 // --scenes, else <dir>/scenes when it exists (where `budvln generate` puts
@@ -129,6 +140,21 @@ void RunMap(const MapArgs& a) {
   std::printf("%s: %dx%d map of %s\n", a.out.c_str(), size[0], size[1], scene.id.c_str());
 }
 
+void RunExport(ExportArgs a) {
+  const config::Config cfg = LoadConfig(a.config);
+  const env::EnvConfig env_config = env::EnvConfigSection().Read(cfg);
+  a.options.navmesh = env::NavMeshConfigSection().Read(cfg);
+  a.options.scenes_dir = ScenesDir(a.scenes, a.in, env_config);
+  const env::gen::HabitatExportSummary s = env::gen::ExportHabitat(a.in, a.out, a.options);
+  std::printf("%s: exported %lld episodes in %zu scenes (splits: %s) for habitat-sim\n",
+              a.out.c_str(), static_cast<long long>(s.episodes), s.scene_ids.size(),
+              fmt::format("{}", fmt::join(s.splits, ", ")).c_str());
+  std::printf("  episodes: %s/datasets/%s/<split>/<split>.json.gz\n", a.out.c_str(),
+              s.name.c_str());
+  std::printf("  scenes:   %s/scene_datasets/<scene_id> (+ .navmesh, .stage_config.json)\n",
+              a.out.c_str());
+}
+
 }  // namespace
 
 void RegisterDatasetCommand(CLI::App* app) {
@@ -159,6 +185,30 @@ void RegisterDatasetCommand(CLI::App* app) {
   m->add_option("--scale", map.scale, "Pixels per metre")->capture_default_str();
   m->add_option("-o,--out", map.out, "Output PNG")->required();
   m->callback([] { RunMap(map); });
+
+  static ExportArgs ex;
+  auto* x = cmd->add_subcommand(
+      "export-habitat",
+      "Write a generated dataset for habitat-sim and VLN-CE: Z-up textured .glb, habitat "
+      ".navmesh, scene dataset config, datasets/<name>/<split>/<split>.json.gz");
+  AddConfigOptions(x, &ex.config);
+  x->add_option("in", ex.in, "Dataset root holding <split>/<split>.json.gz")->required();
+  x->add_option("out", ex.out, "habitat data folder to write (scene_datasets/, datasets/)")
+      ->required();
+  x->add_option("--name", ex.options.name, "Folder under datasets/ (default: IN's name)");
+  x->add_option("--split", ex.options.splits, "Split to export (repeatable; default: all)");
+  x->add_option("--scenes", ex.scenes,
+                "Scenes directory (default: IN/scenes if present, else env.scenes_dir)");
+  x->add_option("--texels-per-m", ex.options.bake.texels_per_m,
+                "Resolution of the baked pattern textures")
+      ->capture_default_str();
+  x->add_option("--period", ex.options.bake.period_m,
+                "Metres of pattern one baked texture covers before it repeats")
+      ->capture_default_str();
+  x->add_option("--threads", ex.options.threads, "Worker threads (0: every core)")
+      ->capture_default_str();
+  x->add_flag("--overwrite", ex.options.overwrite, "Replace files that exist in OUT");
+  x->callback([] { RunExport(ex); });
 }
 
 }  // namespace budvln::apps

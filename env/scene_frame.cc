@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -102,6 +103,39 @@ Vec3f StageFrame::NormalToWorld(const Vec3f& n) const {
           static_cast<float>(out[2] / len)};
 }
 
+Vec3f StageFrame::ToFile(const Vec3f& world) const {
+  // rotation is orthonormal: its inverse is its transpose.
+  Vec3f out{};
+  for (int c = 0; c < 3; ++c) {
+    out[c] = static_cast<float>(rotation[c] * (world[0] / scale[0]) +
+                                rotation[3 + c] * (world[1] / scale[1]) +
+                                rotation[6 + c] * (world[2] / scale[2]));
+  }
+  return out;
+}
+
+Vec3f StageFrame::NormalToFile(const Vec3f& n) const {
+  // The inverse of NormalToWorld: rotation^T * (scale * n), renormalised.
+  Vec3d out{};
+  for (int c = 0; c < 3; ++c) {
+    out[c] = rotation[c] * n[0] * scale[0] + rotation[3 + c] * n[1] * scale[1] +
+             rotation[6 + c] * n[2] * scale[2];
+  }
+  const double len = std::sqrt(Dot(out, out));
+  if (!(len > 0) || !std::isfinite(len)) return {0.f, 0.f, 0.f};
+  return {static_cast<float>(out[0] / len), static_cast<float>(out[1] / len),
+          static_cast<float>(out[2] / len)};
+}
+
+StageFrame ZUpFrame(std::string source) {
+  StageFrame frame;
+  frame.up = {0, 0, 1};
+  frame.front = {0, 1, 0};
+  frame.source = std::move(source);
+  frame.rotation = RotationToWorld(frame.up, frame.front, frame.source);
+  return frame;
+}
+
 std::array<double, 9> RotationToWorld(const Vec3d& up, const Vec3d& front,
                                       const std::string& where) {
   constexpr double kTolerance = 1e-4;
@@ -137,13 +171,10 @@ StageFrame StageFrameFor(const std::string& glb_path, SceneFrame rule) {
     const std::string file = config.string();
     ApplyAttributes(jf::Parse(ReadFile(config), file), jf::Where{file, ""}, &frame);
     frame.source = file;
-  } else {
-    frame.up = {0, 0, 1};
-    frame.front = {0, 1, 0};
-    frame.source = rule == SceneFrame::kZUp ? "env.scene_frame z_up" : "a bare .glb (Z up)";
+    frame.rotation = RotationToWorld(frame.up, frame.front, frame.source);
+    return frame;
   }
-  frame.rotation = RotationToWorld(frame.up, frame.front, frame.source);
-  return frame;
+  return ZUpFrame(rule == SceneFrame::kZUp ? "env.scene_frame z_up" : "a bare .glb (Z up)");
 }
 
 }  // namespace budvln::env

@@ -49,7 +49,18 @@ struct StageFrame {
   // inverse transpose of scale * rotation: scale^-1 * rotation * n);
   // (0, 0, 0) stays (0, 0, 0).
   Vec3f NormalToWorld(const Vec3f& n) const;
+  // The inverses, from the world to the file's coordinates (writing a scene
+  // in this frame): ToFile(ToWorld(p)) == p up to rounding, exactly when the
+  // rotation only permutes and negates axes and the scale is 1 (a Z-up
+  // stage).
+  Vec3f ToFile(const Vec3f& world) const;
+  Vec3f NormalToFile(const Vec3f& n) const;
 };
+
+// A Matterport-style stage: up [0,0,1], front [0,1,0], so a file point
+// (x, y, z) lands at world (x, z, -y), and world (x, y, z) is written at
+// (x, -z, y). What a bare .glb is taken to be; `source` names why.
+StageFrame ZUpFrame(std::string source);
 
 // The rotation taking `up` to +Y and `front` to -Z (both unit length and
 // orthogonal, within 1e-4); Error naming `where` otherwise.

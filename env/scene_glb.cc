@@ -14,6 +14,7 @@
 #include <span>
 #include <sstream>
 #include <tuple>
+#include <utility>
 
 #include "core/error.h"
 #include "core/run_dir.h"
@@ -325,7 +326,7 @@ std::string NavMeshPathFor(const std::string& glb_path) {
   return WithExtension(glb_path, ".navmesh");
 }
 
-void SaveScene(const Scene& scene, const std::string& path) {
+std::string EncodeGlb(const Scene& scene, const std::string& path) {
   const size_t nt = scene.triangles.size();
   if (scene.triangle_material.size() != nt || scene.triangle_object.size() != nt) {
     Fail("{}: scene '{}' has {} triangles but {} materials and {} objects per triangle", path,
@@ -455,10 +456,15 @@ void SaveScene(const Scene& scene, const std::string& path) {
   if (!writer.WriteGltfSceneToStream(&model, glb, /*prettyPrint=*/false, /*writeBinary=*/true)) {
     Fail("{}: tinygltf could not encode the scene", path);
   }
+  return std::move(glb).str();
+}
+
+void SaveScene(const Scene& scene, const std::string& path) {
+  const std::string glb = EncodeGlb(scene, path);
   const std::string semantic_path = SemanticPathFor(path);
   {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << glb.str();
+    out << glb;
     if (!out) Fail("{}: cannot write", path);
   }
   std::ofstream side(semantic_path, std::ios::binary | std::ios::trunc);

@@ -50,6 +50,11 @@ std::string NavMeshPathFor(const std::string& glb_path);
 // scene has none, and its file is as before. Throws Error on failure.
 void SaveScene(const Scene& scene, const std::string& path);
 
+// The .glb bytes SaveScene writes for `scene` (no sidecar), for a file that
+// is to be read as a foreign scene (habitat export). `path` names the file
+// in errors. Throws Error.
+std::string EncodeGlb(const Scene& scene, const std::string& path);
+
 // Reads `path` and, when it exists, its sidecar, in the world frame by
 // `rule` (our own scenes, with a sidecar, are never moved). Throws Error.
 Scene LoadScene(const std::string& path, SceneFrame rule = SceneFrame::kHabitat);

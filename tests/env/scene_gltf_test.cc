@@ -150,6 +150,27 @@ TEST(SceneGltf, FrameRulesPlaceAFileInTheWorld) {
   EXPECT_THROW(SceneFrameOf("x_up"), Error);
 }
 
+// ToFile and NormalToFile undo ToWorld and NormalToWorld, for a rotated,
+// unevenly scaled stage and for the Z-up stage, where the round trip is
+// exact (the rotation permutes and negates axes).
+TEST(SceneGltf, WritingInAFrameUndoesPlacingInIt) {
+  StageFrame tilted;
+  tilted.up = {0, 0.6, 0.8};
+  tilted.front = {0, 0.8, -0.6};
+  tilted.scale = {2, 0.5, 3};
+  tilted.rotation = RotationToWorld(tilted.up, tilted.front, "tilted");
+  const StageFrame z_up = ZUpFrame("test");
+  EXPECT_EQ(z_up.ToFile({1.f, 2.f, 3.f}), (Vec3f{1.f, -3.f, 2.f}));
+  for (const Vec3f& p : {Vec3f{1.5f, -2.25f, 7.f}, Vec3f{-0.3f, 0.1f, 9.f}}) {
+    EXPECT_EQ(z_up.ToFile(z_up.ToWorld(p)), p);
+    ExpectNear(tilted.ToFile(tilted.ToWorld(p)), p, "tilted round trip");
+  }
+  const Vec3f n{0.f, 0.6f, 0.8f};
+  ExpectNear(tilted.NormalToFile(tilted.NormalToWorld(n)), n, "tilted normal");
+  ExpectNear(z_up.NormalToFile(z_up.NormalToWorld(n)), n, "z-up normal");
+  EXPECT_EQ(tilted.NormalToFile({0.f, 0.f, 0.f}), (Vec3f{0.f, 0.f, 0.f}));
+}
+
 TEST(SceneGltf, CyclesMissingNodesAndRequiredExtensionsAreOneLineErrors) {
   testing::TempDir dir;
   const auto error_of = [&](const std::string& nodes, const std::string& rest) {

@@ -1,6 +1,6 @@
-// `budvln generate`, `budvln dataset check`, `dataset stats` and `dataset
-// baselines` end to end on the tiny preset (a binary that depends on the
-// budvln target).
+// `budvln generate`, `budvln dataset check`, `dataset stats`, `dataset
+// baselines` and `dataset export-habitat` end to end on the tiny preset (a
+// binary that depends on the budvln target).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -40,6 +40,35 @@ TEST(GenerateCli, GeneratesACheckedDatasetWithStatsAndBaselines) {
   const auto bad = budvln::testing::RunBudvln("generate --preset huge --out " + out);
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("unknown preset 'huge'"), std::string::npos) << bad.err;
+}
+
+// The export, then `dataset check` on it as a user would run it (habitat's
+// layout, scene ids under scene_datasets/), and a second export refused.
+TEST(GenerateCli, ExportsForHabitatAndTheExportPassesTheCheck) {
+  budvln::testing::TempDir dir;
+  const std::string in = (dir.path() / "tiny").string();
+  const std::string out = (dir.path() / "habitat").string();
+  ASSERT_EQ(budvln::testing::RunBudvln("generate --preset tiny --seed 3 --quiet --out " + in).code,
+            0);
+  const std::string args = "dataset export-habitat " + in + " " + out +
+                           " --name tiny --split val_unseen --texels-per-m 16 --threads 2";
+  const auto ex = budvln::testing::RunBudvln(args);
+  ASSERT_EQ(ex.code, 0) << ex.out << ex.err;
+  EXPECT_NE(
+      ex.out.find(out + ": exported 12 episodes in 2 scenes (splits: val_unseen) for habitat-sim"),
+      std::string::npos)
+      << ex.out;
+  const auto check = budvln::testing::RunBudvln(
+      "dataset check " + out + "/datasets/tiny --scenes " + out + "/scene_datasets");
+  EXPECT_EQ(check.code, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("ok: 12 of 12 episodes ok"), std::string::npos) << check.out;
+  const auto again = budvln::testing::RunBudvln(args);
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.err.find("exists; export-habitat never overwrites (pass --overwrite)"),
+            std::string::npos)
+      << again.err;
+  EXPECT_EQ(budvln::testing::CountLines(again.err), 1) << again.err;
+  EXPECT_EQ(budvln::testing::RunBudvln(args + " --overwrite").code, 0);
 }
 
 // Without --quiet a bar on stderr: one update per finished house, in order,
