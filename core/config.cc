@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 namespace budvln::config {
 
@@ -239,7 +239,7 @@ class Loader {
              Where(source_, kv.first), prefix.empty() ? "" : " under '" + prefix + "'");
       }
       const std::string name = kv.first.as<std::string>();
-      const std::string key = prefix.empty() ? name : prefix + "." + name;
+      const std::string key = prefix.empty() ? name : fmt::format("{}.{}", prefix, name);
       // YAML parsers keep both entries of a repeated key; silently taking
       // one would drop settings the user wrote.
       if (!seen.insert(name).second) {
@@ -281,7 +281,9 @@ Config Config::Load(const Schema& schema, const std::string& path,
   Config config(schema);
   if (!path.empty()) {
     std::ifstream in(path);
-    if (!in) Fail("cannot open config file '{}': {}", path, std::strerror(errno));
+    if (!in) {
+      Fail("cannot open config file '{}': {}", path, std::generic_category().message(errno));
+    }
     YAML::Node root;
     try {
       root = YAML::Load(in);

@@ -175,7 +175,8 @@ struct TypeOf<std::vector<std::string>> {
 
 template <typename T>
 Value ToValue(const T& v) {
-  if constexpr (std::is_same_v<T, bool>) {
+  // The bool and string branches read alike but convert different types.
+  if constexpr (std::is_same_v<T, bool>) {  // NOLINT(bugprone-branch-clone)
     return v;
   } else if constexpr (std::is_integral_v<T>) {
     return static_cast<int64_t>(v);

@@ -64,10 +64,14 @@ struct Voidify {
 }  // namespace budvln
 
 // Always-on invariant check: BUDVLN_CHECK(ptr != nullptr) << "context";
+// Unparenthesised on purpose: the caller's `<< ...` must bind to the
+// stream, inside the conditional.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define BUDVLN_CHECK(condition)                 \
   (condition) ? (void)0                         \
               : ::budvln::internal::Voidify() & \
                     ::budvln::internal::CheckFailure(__FILE__, __LINE__, #condition).stream()
+// NOLINTEND(bugprone-macro-parentheses)
 
 #define BUDVLN_CHECK_OP_(a, op, b) BUDVLN_CHECK((a)op(b)) << "(" << (a) << " vs " << (b) << ") "
 

@@ -6,13 +6,19 @@
 #include <atomic>
 #include <cctype>
 #include <cerrno>
-#include <cstring>
 #include <sstream>
+#include <system_error>
 
 #include "core/error.h"
 #include "core/log.h"
 
 namespace budvln {
+namespace {
+
+// errno's text; std::strerror may share one buffer between threads.
+std::string ErrnoMessage() { return std::generic_category().message(errno); }
+
+}  // namespace
 
 namespace fs = std::filesystem;
 
@@ -38,10 +44,10 @@ void WriteFileAtomic(const fs::path& path, const std::string& contents) {
   const fs::path tmp = fmt::format("{}.{}-{}.tmp", path.string(), ::getpid(), calls.fetch_add(1));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) Fail("cannot write '{}': {}", tmp.string(), std::strerror(errno));
+    if (!out) Fail("cannot write '{}': {}", tmp.string(), ErrnoMessage());
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
     out.flush();
-    if (!out) Fail("cannot write '{}': {}", tmp.string(), std::strerror(errno));
+    if (!out) Fail("cannot write '{}': {}", tmp.string(), ErrnoMessage());
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
@@ -54,7 +60,7 @@ void WriteFileAtomic(const fs::path& path, const std::string& contents) {
 
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) Fail("cannot open '{}': {}", path.string(), std::strerror(errno));
+  if (!in) Fail("cannot open '{}': {}", path.string(), ErrnoMessage());
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();

@@ -33,6 +33,7 @@ struct RunId {
   // The first 8 hex digits, for log lines (like a short git hash).
   std::string Short() const { return Hex().substr(0, 8); }
 
+  // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy reads the defaulted <=>'s literal 0
   friend auto operator<=>(const RunId&, const RunId&) = default;
 };
 

@@ -128,11 +128,13 @@ Summary Summarize(const std::vector<EvaluatedEpisode>& episodes, const Bootstrap
   if (episodes.empty()) Fail("bootstrap: no episodes");
   Summary s;
   std::vector<int64_t> paths;
+  paths.reserve(episodes.size());
   for (const auto& e : episodes) paths.push_back(e.path_id);
   s.episodes = static_cast<int64_t>(episodes.size());
   s.paths = CountPaths(paths);
   for (int m = 0; m < kNumReportedMetrics; ++m) {
     std::vector<double> values;
+    values.reserve(episodes.size());
     for (const auto& e : episodes) values.push_back(e.metrics.*kReportedMetrics[m].member);
     s.metrics[m] = ClusterBootstrap(values, paths, options);
   }

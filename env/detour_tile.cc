@@ -99,7 +99,7 @@ std::string ValidateDetourTile(const uint8_t* data, size_t size) {
         return fmt::format("polygon {}: vertex {} is beyond the tile's {} vertices", p,
                            poly.verts[j], h.vertCount);
       }
-      const unsigned short nei = poly.neis[j];
+      const uint16_t nei = poly.neis[j];
       if (nei != 0 && (nei & DT_EXT_LINK) == 0 && nei - 1 >= h.polyCount) {
         return fmt::format("polygon {}: neighbour {} is beyond the tile's {} polygons", p, nei - 1,
                            h.polyCount);

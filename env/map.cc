@@ -81,6 +81,7 @@ std::array<int, 2> DrawTopDownMap(const MapLayers& layers, const MapOptions& opt
   }
   auto polyline = [&](const std::vector<Vec3d>& path_points, const cv::Scalar& colour) {
     std::vector<cv::Point> pts;
+    pts.reserve(path_points.size());
     for (const Vec3d& p : path_points) pts.push_back(px(p[0], p[2]));
     if (pts.size() >= 2) cv::polylines(img, pts, false, colour, kLineWidth, cv::LINE_AA);
     for (const cv::Point& p : pts) cv::circle(img, p, kLineWidth, colour, cv::FILLED);

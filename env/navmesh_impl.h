@@ -13,7 +13,7 @@ namespace budvln::env {
 
 // Polygons pass the query filter iff they carry this flag (every walkable
 // polygon does).
-inline constexpr unsigned short kWalkableFlag = 0x01;
+inline constexpr uint16_t kWalkableFlag = 0x01;  // Detour's flags are unsigned short
 
 struct NavMesh::Impl {
   ~Impl();

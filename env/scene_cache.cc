@@ -28,7 +28,9 @@ std::shared_ptr<const NavMesh> NavMeshOf(const Scene& scene, const std::string& 
 }
 
 SceneCache::SceneCache(std::string scenes_dir, NavMeshConfig navmesh_config, SceneFrame frame)
-    : scenes_dir_(std::move(scenes_dir)), navmesh_config_(navmesh_config), frame_(frame) {}
+    : scenes_dir_(std::move(scenes_dir)),
+      navmesh_config_(std::move(navmesh_config)),
+      frame_(frame) {}
 
 std::shared_ptr<const LoadedScene> SceneCache::Get(const std::string& scene_id) {
   std::promise<std::shared_ptr<const LoadedScene>> promise;

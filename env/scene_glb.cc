@@ -98,8 +98,10 @@ const unsigned char* Element(const tinygltf::Model& m, const tinygltf::Accessor&
   const std::span<const unsigned char> view = ViewBytes(m, a.bufferView, path);
   const int stride = a.ByteStride(m.bufferViews[a.bufferView]);
   if (stride <= 0) Fail("{}: accessor with an invalid stride", path);
-  const size_t element = static_cast<size_t>(tinygltf::GetComponentSizeInBytes(a.componentType) *
-                                             tinygltf::GetNumComponentsInType(a.type));
+  const int element_bytes =
+      tinygltf::GetComponentSizeInBytes(a.componentType) * tinygltf::GetNumComponentsInType(a.type);
+  if (element_bytes <= 0) Fail("{}: accessor of an unknown component or element type", path);
+  const auto element = static_cast<size_t>(element_bytes);
   if (a.byteOffset > view.size() || element > view.size() - a.byteOffset ||
       (i > 0 && (view.size() - a.byteOffset - element) / static_cast<size_t>(stride) < i)) {
     Fail("{}: accessor reads past the end of its buffer", path);

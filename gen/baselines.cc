@@ -70,6 +70,7 @@ std::vector<BaselineResult> RunBaselines(const std::vector<Episode>& episodes,
     }
   }
   std::vector<BaselineResult> out;
+  out.reserve(kNumAgents);
   for (int a = 0; a < kNumAgents; ++a) out.push_back({kAgentNames[a], tables[a].Mean()});
   return out;
 }

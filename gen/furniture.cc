@@ -115,7 +115,9 @@ const std::map<std::string, Category>& Catalogue() {
           m->width = Draw({0.9f, 1.4f}, r), m->depth = 0.35f, m->height = Draw({1.7f, 2.0f}, r);
           const float x = m->width / 2;
           k->Main(-x, x, 0, m->height, 0, 0.35f);
-          for (float y = 0.4f; y < m->height - 0.3f; y += 0.4f) {
+          // A float counter on purpose: every dataset depends on these sums.
+          for (float y = 0.4f; y < m->height - 0.3f;
+               y += 0.4f) {  // NOLINT(clang-analyzer-security.FloatLoopCounter)
             k->Add(-x + 0.05f, x - 0.05f, y, y + 0.25f, 0.35f, 0.37f, "books", {150, 60, 40});
           }
         }}},

@@ -1,5 +1,7 @@
 #include "gen/instructions.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -154,8 +156,9 @@ Instruction WriteR2r(const Scene& scene, const PathAnalysis& path, Rng* rng) {
       if (!exited) {
         exited = true;
         priority = kRequired;
-        text = Fill(PickPhrase(ph.exit_room, rng), "", RoomOf(scene, start.room, rng), "") +
-               " and " + text;
+        text = fmt::format(
+            "{} and {}",
+            Fill(PickPhrase(ph.exit_room, rng), "", RoomOf(scene, start.room, rng), ""), text);
       }
       clauses.push_back({text, priority, e.sample, mentions});
     } else if (e.kind == PathEvent::kPassLandmark) {
@@ -190,7 +193,7 @@ Instruction WriteR2r(const Scene& scene, const PathAnalysis& path, Rng* rng) {
   auto words = [&]() { return CountWords(text_of(clauses, join_seed)); };
   const int target = static_cast<int>(
       std::clamp(std::lround(kR2rTargetWords + kR2rTargetSpread * rng->Normal()),
-                 static_cast<long>(kR2rMinWords), static_cast<long>(kR2rMaxWords)));
+                 static_cast<int64_t>(kR2rMinWords), static_cast<int64_t>(kR2rMaxWords)));
   while (words() > target) {
     auto victim =
         std::min_element(clauses.begin(), clauses.end(),

@@ -47,7 +47,8 @@ void Sample(const PathPlan& plan, PathAnalysis* a) {
     if (len <= 0) continue;
     const double yaw = Yaw(path[i - 1], path[i]);
     double t = kSampleSpacing - carry;
-    for (; t <= len; t += kSampleSpacing) {
+    // A float counter on purpose: every dataset depends on these sums.
+    for (; t <= len; t += kSampleSpacing) {  // NOLINT(clang-analyzer-security.FloatLoopCounter)
       const double f = t / len;
       a->samples.push_back(
           {static_cast<float>(path[i - 1][0] + f * (path[i][0] - path[i - 1][0])),

@@ -34,6 +34,7 @@ namespace {
 // data.train_blind.
 std::vector<std::string> BlindChoices() {
   std::vector<std::string> names;
+  names.reserve(kNumBlinds);
   for (int b = 0; b < kNumBlinds; ++b) names.push_back(BlindName(static_cast<Blind>(b)));
   return names;
 }

@@ -35,7 +35,7 @@ void TrainingSession::EvaluateDuring(const std::string& phase, int update,
                                      const model::Policy& weights) {
   const std::string tag = fmt::format("{}-{}", phase, update);
   for (const std::string& split : data_.eval_splits) {
-    const std::string stage = "eval/" + tag + "/" + split;
+    const std::string stage = fmt::format("eval/{}/{}", tag, split);
     if (state_.Finished(stage)) continue;
     const EvalSummary e = RunEvaluation(split, tag, weights);
     spdlog::info("[{}] {} SR {:.1f} SPL {:.1f} NE {:.2f} ({} episodes)", tag, split,

@@ -144,7 +144,7 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
   // Inputs, time-major: row t * B + b.
   const int64_t frame = pixels ? policy_->frame_size() : policy_->feature_dim();
   obs_.assign(static_cast<size_t>(int64_t{T} * B * frame), 0.f);
-  actions_.assign(static_cast<size_t>(T * B), 0);
+  actions_.assign(static_cast<size_t>(T) * B, 0);
   lengths_.resize(static_cast<size_t>(B));
   size_t stride = 1;
   for (const auto& s : chunk) {
@@ -171,7 +171,7 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
       } else {
         std::copy_n(&o.features[static_cast<size_t>(t) * o.dim], o.dim, dst);
       }
-      actions_[static_cast<size_t>(t * B + b)] = static_cast<int32_t>(tr.steps[t].action);
+      actions_[static_cast<size_t>(t) * B + b] = static_cast<int32_t>(tr.steps[t].action);
     }
     const auto& tok = tokens(chunk[b].rollout->split, chunk[b].rollout->episode_id);
     std::copy(tok.begin(), tok.end(), tokens_.begin() + static_cast<int64_t>(b * stride));
@@ -189,7 +189,7 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
   batch.tokens = tokens_.data();
   batch.token_stride = static_cast<int>(stride);
 
-  const size_t rows = static_cast<size_t>(T * B);
+  const size_t rows = static_cast<size_t>(T) * B;
   logits_.resize(rows * kA);
   policy_->Forward(*threads_, batch, &cache_, logits_.data());
   const bool any_grpo = std::any_of(chunk.begin(), chunk.end(), [](const Sequence& s) {

@@ -1034,6 +1034,8 @@ void Conv2dBackward(const Threads& th, Workspace<T>* ws, const ConvShape& s, int
   }
 }
 
+// The argument is a type, which cannot be parenthesised.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define BUDVLN_INSTANTIATE_CONV(T)                                                                \
   template void Conv2dForward<T>(const Threads&, Workspace<T>*, const ConvShape&, int, const T*,  \
                                  const T*, const T*, T*, bool);                                   \
@@ -1042,6 +1044,8 @@ void Conv2dBackward(const Threads& th, Workspace<T>* ws, const ConvShape& s, int
                                        const T*, const T*, const T*, T*, bool);                   \
   template void Conv2dBackward<T>(const Threads&, Workspace<T>*, const ConvShape&, int, const T*, \
                                   const T*, const T*, T*, T*, T*, T*, bool);
+
+// NOLINTEND(bugprone-macro-parentheses)
 
 BUDVLN_INSTANTIATE_CONV(float)
 BUDVLN_INSTANTIATE_CONV(double)

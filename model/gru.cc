@@ -176,6 +176,8 @@ void BiGruBackward(const Threads* th, Workspace<T>* ws, const GruParams<T>& fwd,
   }
 }
 
+// The argument is a type, which cannot be parenthesised.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define BUDVLN_INSTANTIATE_GRU(T)                                                                  \
   template void GruStepForward<T>(const Threads*, const GruParams<T>&, int, const T*, const T*,    \
                                   T*, T*, T*);                                                     \
@@ -191,6 +193,8 @@ void BiGruBackward(const Threads* th, Workspace<T>* ws, const GruParams<T>& fwd,
   template void BiGruBackward<T>(const Threads*, Workspace<T>*, const GruParams<T>&,               \
                                  const GruParams<T>&, const GruGrads<T>&, const GruGrads<T>&, int, \
                                  const T*, const BiGruCache<T>&, const T*, T*);
+
+// NOLINTEND(bugprone-macro-parentheses)
 
 BUDVLN_INSTANTIATE_GRU(float)
 BUDVLN_INSTANTIATE_GRU(double)

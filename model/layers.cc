@@ -272,6 +272,8 @@ void AttentionBackward(int n, int d, int dv, const T* q, const T* keys, const T*
   }
 }
 
+// The argument is a type, which cannot be parenthesised.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define BUDVLN_INSTANTIATE_LAYERS(T)                                                               \
   template void LinearForward<T>(const Threads*, const LinearParams<T>&, int, const T*, T*, bool); \
   template void LinearBackwardInput<T>(const Threads*, const LinearParams<T>&, int, const T*, T*,  \
@@ -294,6 +296,8 @@ void AttentionBackward(int n, int d, int dv, const T* q, const T* keys, const T*
   template void AttentionForward<T>(int, int, int, const T*, const T*, const T*, T*, T*);          \
   template void AttentionBackward<T>(int, int, int, const T*, const T*, const T*, const T*,        \
                                      const T*, T*, T*, T*, T*);
+
+// NOLINTEND(bugprone-macro-parentheses)
 
 BUDVLN_INSTANTIATE_LAYERS(float)
 BUDVLN_INSTANTIATE_LAYERS(double)

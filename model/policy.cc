@@ -121,18 +121,17 @@ void PolicyT<T>::Initialise() {
       return t.name.size() >= suffix.size() &&
              t.name.compare(t.name.size() - suffix.size(), suffix.size(), suffix) == 0;
     };
-    double bound = 0;
-    if (ends_with(".lora_b")) {
-      continue;  // zeros
-    } else if (ends_with("norm.g")) {
+    if (ends_with(".lora_b") || ends_with("norm.b")) continue;  // zeros
+    if (ends_with("norm.g")) {
       std::fill_n(v, t.size, T(1));
       continue;
-    } else if (ends_with("norm.b")) {
-      continue;
-    } else if (t.name == "instr.embed" || t.name == "state.action_embed") {
+    }
+    if (t.name == "instr.embed" || t.name == "state.action_embed") {
       for (int64_t j = 0; j < t.size; ++j) v[j] = static_cast<T>(rng.Normal());
       continue;
-    } else if (t.name.rfind("instr_gru", 0) == 0 || t.name.rfind("state_gru", 0) == 0) {
+    }
+    double bound = 0;
+    if (t.name.rfind("instr_gru", 0) == 0 || t.name.rfind("state_gru", 0) == 0) {
       const int hidden =
           t.name.rfind("instr_gru", 0) == 0 ? config_.instruction_hidden : config_.state_hidden;
       bound = 1.0 / std::sqrt(double(hidden));

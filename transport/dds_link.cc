@@ -32,7 +32,8 @@ uint64_t NewStreamId() {
 
 class DdsWriter final : public ByteWriter {
  public:
-  DdsWriter(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec, const std::string& partition)
+  DdsWriter(const std::shared_ptr<DdsParticipant>& p, const TopicSpec& spec,
+            const std::string& partition)
       : spec_(spec),
         stream_(NewStreamId()),
         w_(internal::CreateChunkWriter(p, internal::DataTopic(spec, partition))) {
@@ -117,7 +118,8 @@ class DdsWriter final : public ByteWriter {
 
 class DdsReader final : public ByteReader {
  public:
-  DdsReader(std::shared_ptr<DdsParticipant> p, const TopicSpec& spec, const std::string& partition)
+  DdsReader(const std::shared_ptr<DdsParticipant>& p, const TopicSpec& spec,
+            const std::string& partition)
       : spec_(spec), assembler_(spec.max_message_bytes) {
     r_ = internal::CreateChunkReader(p, internal::DataTopic(spec, partition), [this] {
       std::lock_guard<std::mutex> lock(mu_);

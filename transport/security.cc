@@ -8,11 +8,11 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 #include <vector>
 
 #include "core/error.h"
@@ -69,13 +69,14 @@ namespace {
 // on failure.
 void Run(const std::vector<std::string>& args) {
   int pipe_fds[2];
-  if (::pipe(pipe_fds) != 0) Fail("security: pipe: {}", std::strerror(errno));
+  if (::pipe(pipe_fds) != 0) Fail("security: pipe: {}", std::generic_category().message(errno));
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 1);
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 2);
   posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = 0;
@@ -86,7 +87,9 @@ void Run(const std::vector<std::string>& args) {
   char buffer[4096];
   for (ssize_t n; (n = ::read(pipe_fds[0], buffer, sizeof buffer)) > 0;) output.append(buffer, n);
   ::close(pipe_fds[0]);
-  if (rc != 0) Fail("security: cannot run {}: {} (is it installed?)", args[0], std::strerror(rc));
+  if (rc != 0)
+    Fail("security: cannot run {}: {} (is it installed?)", args[0],
+         std::generic_category().message(rc));
   int status = 0;
   ::waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {

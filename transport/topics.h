@@ -34,7 +34,9 @@ namespace budvln::transport {
 enum class Topic : uint8_t { kTasks = 0, kRollouts = 1, kWeights = 2, kStatus = 3, kControl = 4 };
 inline constexpr int kNumTopics = 5;
 
-struct TopicSpec {
+// Fields in reading order (designated initializers follow it); a few
+// instances, so the padding does not matter.
+struct TopicSpec {  // NOLINT(clang-analyzer-optin.performance.Padding)
   Topic topic;
   std::string_view name;  // the DDS topic name, e.g. "budvln/rollouts"
   bool reliable;

@@ -16,6 +16,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -59,6 +60,7 @@ int BenchDomain() {
 
 pid_t Spawn(const std::vector<std::string>& args) {
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = -1;
@@ -170,7 +172,9 @@ const std::string& SecurityDir() {
     auto* d = new std::string("/tmp/budvln_bench_security_" + std::to_string(getpid()));
     InitSecurity({.dir = *d, .actors = 1, .force = true});
     std::atexit([] {
-      std::system(("rm -rf /tmp/budvln_bench_security_" + std::to_string(getpid())).c_str());
+      std::error_code ignored;
+      std::filesystem::remove_all("/tmp/budvln_bench_security_" + std::to_string(getpid()),
+                                  ignored);
     });
     return d;
   }();

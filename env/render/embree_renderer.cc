@@ -310,7 +310,7 @@ int64_t EmbreeRenderer::TraceOnly(const Pose& pose) {
 
 template <bool kShade>
 int64_t EmbreeRenderer::Trace(const Camera& cam, uint8_t* rgb, float* depth) {
-  const RTCScene scene = render_scene().embree().handle();
+  RTCScene scene = render_scene().embree().handle();
   const std::vector<ShadeTriangle>& tris = render_scene().lookup();
   const ShadeParams sp{
       static_cast<float>(config().ambient), static_cast<float>(config().light_intensity),

@@ -87,7 +87,8 @@ void SetRasterThreads(int threads) {
   std::call_once(once, [threads] {
     // Mesa reads it when the first context is made; overwrite = 0 lets a
     // user's LP_NUM_THREADS win.
-    setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);
+    // Once, before the first context (call_once): the process's only setenv.
+    setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 0);  // NOLINT(concurrency-mt-unsafe)
   });
 }
 
@@ -254,14 +255,17 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
   const auto attrib = [](GLuint location, GLint size, size_t offset) {
     glEnableVertexAttribArray(location);
     glVertexAttribPointer(location, size, GL_FLOAT, GL_FALSE, sizeof(GlVertex),
-                          reinterpret_cast<const void*>(offset));
+                          reinterpret_cast<const void*>(
+                              offset));  // NOLINT(performance-no-int-to-ptr): GL's buffer offset
   };
   attrib(kAttrPosition, 3, offsetof(GlVertex, pos));
   attrib(kAttrNormal, 3, offsetof(GlVertex, normal));
   attrib(kAttrRgb, 3, offsetof(GlVertex, rgb));
   glEnableVertexAttribArray(kAttrTexture);
-  glVertexAttribIPointer(kAttrTexture, 1, GL_INT, sizeof(GlVertex),
-                         reinterpret_cast<const void*>(offsetof(GlVertex, texture)));
+  glVertexAttribIPointer(
+      kAttrTexture, 1, GL_INT, sizeof(GlVertex),
+      reinterpret_cast<const void*>(  // NOLINT(performance-no-int-to-ptr): GL's buffer offset
+          offsetof(GlVertex, texture)));
   attrib(kAttrLightFront, 4, offsetof(GlVertex, light_front));
   attrib(kAttrLightBack, 4, offsetof(GlVertex, light_back));
   attrib(kAttrShadingNormal, 3, offsetof(GlVertex, shading_normal));

@@ -1,5 +1,7 @@
 #include "env/render/video.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -85,7 +87,7 @@ void OverlayText(std::span<uint8_t> rgb, int width, int height, const std::strin
   std::istringstream words(text);
   std::string word, line;
   while (words >> word) {
-    const std::string candidate = line.empty() ? word : line + " " + word;
+    const std::string candidate = line.empty() ? word : fmt::format("{} {}", line, word);
     if (!line.empty() && cv::getTextSize(candidate, font, scale, thickness, &baseline).width >
                              width - 2 * kMarginPx) {
       lines.push_back(line);

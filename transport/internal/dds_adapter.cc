@@ -48,7 +48,8 @@ const std::string& LoadProfiles(const std::string& file) {
   std::lock_guard<std::mutex> lock(mu);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   if (source.empty()) {
-    const char* env = std::getenv(kProfilesEnv);
+    // The process's only setenv (osmesa_renderer.cc) sets another variable, once.
+    const char* env = std::getenv(kProfilesEnv);  // NOLINT(concurrency-mt-unsafe)
     if (!file.empty()) {
       if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
         Fail("transport.profiles_file: cannot load DDS profiles from '{}'", file);
@@ -91,7 +92,7 @@ void AddInitialPeer(const std::string& peer, int domain_id, dds::DomainParticipa
   std::vector<uint32_t> ports;
   if (colon != std::string::npos) {
     char* end = nullptr;
-    const unsigned long port = std::strtoul(peer.c_str() + colon + 1, &end, 10);
+    const uint64_t port = std::strtoull(peer.c_str() + colon + 1, &end, 10);
     if (*end != '\0' || port == 0 || port > 65535) {
       Fail("transport.initial_peers: bad port in '{}' (expected IP or IP:port)", peer);
     }
@@ -414,17 +415,21 @@ ChunkTopic FlowTopic(const TopicSpec& spec, const std::string& partition) {
 
 std::unique_ptr<DdsChunkWriter> CreateChunkWriter(std::shared_ptr<DdsParticipant> participant,
                                                   const ChunkTopic& topic) {
-  if (topic.big_chunks) return std::make_unique<ChunkWriter<wire::BigChunk>>(participant, topic);
-  return std::make_unique<ChunkWriter<wire::SmallChunk>>(participant, topic);
+  if (topic.big_chunks) {
+    return std::make_unique<ChunkWriter<wire::BigChunk>>(std::move(participant), topic);
+  }
+  return std::make_unique<ChunkWriter<wire::SmallChunk>>(std::move(participant), topic);
 }
 
 std::unique_ptr<DdsChunkReader> CreateChunkReader(std::shared_ptr<DdsParticipant> participant,
                                                   const ChunkTopic& topic,
                                                   std::function<void()> on_data) {
   if (topic.big_chunks) {
-    return std::make_unique<ChunkReader<wire::BigChunk>>(participant, topic, std::move(on_data));
+    return std::make_unique<ChunkReader<wire::BigChunk>>(std::move(participant), topic,
+                                                         std::move(on_data));
   }
-  return std::make_unique<ChunkReader<wire::SmallChunk>>(participant, topic, std::move(on_data));
+  return std::make_unique<ChunkReader<wire::SmallChunk>>(std::move(participant), topic,
+                                                         std::move(on_data));
 }
 
 EndpointQos ProfileQos(const TopicSpec& spec, bool writer, const std::string& profiles_file) {

@@ -10,6 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -237,9 +238,9 @@ void BM_TexturedVsPlain(benchmark::State& state) {
 
 // Resident memory of this process (bytes), from /proc/self/statm.
 double ResidentBytes() {
-  long pages = 0, resident = 0;
+  int64_t pages = 0, resident = 0;
   if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    if (std::fscanf(f, "%" SCNd64 " %" SCNd64, &pages, &resident) != 2) resident = 0;
     std::fclose(f);
   }
   return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE));
