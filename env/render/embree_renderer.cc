@@ -190,14 +190,17 @@ struct PacketShader {
     }
   }
 
-  // Per lane, one scalar pass (foreign scenes only): the image colour or
-  // the base colour times the vertex colours, and the interpolated vertex
-  // normal turned to the seen side, by the hit's barycentric coordinates.
-  // Kept out of Shade, whose loops are the generated scenes' hot path.
+  // What a foreign scene's surfaces add (shading.h), in passes over the
+  // lanes: the images' colours, then per lane the vertex colours and the
+  // interpolated vertex normal turned to the seen side, by the hit's
+  // barycentric coordinates. Kept out of Shade, whose loops are the
+  // generated scenes' hot path.
   [[gnu::noinline]] void ApplySurface(const RTCRayHit16& packet, const int* hit,
                                       const std::vector<ShadeTriangle>& tris,
                                       const SurfaceInputs& in) {
     const Scene& s = *in.scene;
+    if (!s.images.empty()) ApplyImages(packet, hit, tris, in);
+    if (s.colors.empty() && s.normals.empty()) return;
     for (int i = 0; i < kLanes; ++i) {
       if (!hit[i]) continue;
       const auto& tri = s.triangles[prim[i]];
@@ -206,24 +209,6 @@ struct PacketShader {
       const auto mix3 = [&](const Vec3f& a, const Vec3f& b, const Vec3f& c, int k) {
         return b0 * a[k] + b1 * b[k] + b2 * c[k];
       };
-      const int16_t image = tris[prim[i]].image;
-      if (image >= 0) {
-        const ImageTriangle& it = (*in.image_triangles)[prim[i]];
-        const float tu = b0 * it.uv[0][0] + b1 * it.uv[1][0] + b2 * it.uv[2][0];
-        const float tv = b0 * it.uv[0][1] + b1 * it.uv[1][1] + b2 * it.uv[2][1];
-        const float dx = packet.ray.dir_x[i], dy = packet.ray.dir_y[i], dz = packet.ray.dir_z[i];
-        const float len = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const float cos_abs = std::fabs(nx[i] * dx + ny[i] * dy + nz[i] * dz) / len;
-        const TextureImage& img = s.images[image];
-        const float lod =
-            shading::ImageLod(it.texel_density, packet.ray.tfar[i] * len, in.pixel_angle, cos_abs,
-                              static_cast<int>(img.levels.size()));
-        float rgb[3];
-        shading::SampleImage(img, tu, tv, lod, rgb);
-        cr[i] = rgb[0];
-        cg[i] = rgb[1];
-        cb[i] = rgb[2];
-      }
       if (!s.colors.empty()) {
         const Vec3f &ca = s.colors[tri[0]], &cb_ = s.colors[tri[1]], &cc = s.colors[tri[2]];
         cr[i] *= mix3(ca, cb_, cc, 0);
@@ -242,6 +227,59 @@ struct PacketShader {
           nz[i] = sz * inv;
         }
       }
+    }
+  }
+
+  // The image colour of every lane whose triangle's material has one: the
+  // uvs and footprints of all 16 lanes in vector passes (a lane without an
+  // image reads zeros and is skipped after), then per lane its level of
+  // detail and trilinear sample (shading.h ImageLod, SampleImage; the same
+  // operations as one call of each per lane, so the same bits).
+  void ApplyImages(const RTCRayHit16& packet, const int* hit,
+                   const std::vector<ShadeTriangle>& tris, const SurfaceInputs& in) {
+    static constexpr ImageTriangle kNoImage{};
+    alignas(64) int32_t image[kLanes];
+    alignas(64) float u0[kLanes], u1[kLanes], u2[kLanes], v0[kLanes], v1[kLanes], v2[kLanes];
+    alignas(64) float density[kLanes], len2[kLanes], len[kLanes], tu[kLanes], tv[kLanes];
+    alignas(64) float footprint[kLanes];
+    bool any = false;
+    for (int i = 0; i < kLanes; ++i) {
+      image[i] = hit[i] ? tris[prim[i]].image : -1;
+      any |= image[i] >= 0;
+      const ImageTriangle& it = image[i] >= 0 ? (*in.image_triangles)[prim[i]] : kNoImage;
+      u0[i] = it.uv[0][0];
+      v0[i] = it.uv[0][1];
+      u1[i] = it.uv[1][0];
+      v1[i] = it.uv[1][1];
+      u2[i] = it.uv[2][0];
+      v2[i] = it.uv[2][1];
+      density[i] = it.texel_density;
+    }
+    if (!any) return;
+    for (int i = 0; i < kLanes; ++i) {
+      const float dx = packet.ray.dir_x[i], dy = packet.ray.dir_y[i], dz = packet.ray.dir_z[i];
+      len2[i] = dx * dx + dy * dy + dz * dz;
+    }
+    Sqrt16(len2, len);
+    for (int i = 0; i < kLanes; ++i) {
+      const float b1 = packet.hit.u[i], b2 = packet.hit.v[i];
+      const float b0 = 1.f - b1 - b2;
+      tu[i] = b0 * u0[i] + b1 * u1[i] + b2 * u2[i];
+      tv[i] = b0 * v0[i] + b1 * v1[i] + b2 * v2[i];
+      const float dx = packet.ray.dir_x[i], dy = packet.ray.dir_y[i], dz = packet.ray.dir_z[i];
+      const float cos_abs = std::fabs(nx[i] * dx + ny[i] * dy + nz[i] * dz) / len[i];
+      footprint[i] =
+          shading::Footprint(density[i], packet.ray.tfar[i] * len[i], in.pixel_angle, cos_abs);
+    }
+    for (int i = 0; i < kLanes; ++i) {
+      if (image[i] < 0) continue;
+      const TextureImage& img = in.scene->images[image[i]];
+      const float lod = shading::LodOfFootprint(footprint[i], static_cast<int>(img.levels.size()));
+      float rgb[3];
+      shading::SampleImage(img, tu[i], tv[i], lod, rgb);
+      cr[i] = rgb[0];
+      cg[i] = rgb[1];
+      cb[i] = rgb[2];
     }
   }
 

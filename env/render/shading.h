@@ -202,12 +202,19 @@ inline constexpr float kMinFootprintCos = 0.05f;
 // vertices had no normals, or they cancel; the geometric normal is used.
 inline constexpr float kMinNormalLength2 = 1e-12f;
 
-inline float ImageLod(float texels_per_metre, float dist, float pixel_angle, float cos_abs,
-                      int levels) {
-  const float footprint =
-      texels_per_metre * dist * pixel_angle / std::max(cos_abs, kMinFootprintCos);
+// Its two halves, for callers that compute footprints for many pixels at
+// once (the ray caster's packets): ImageLod(...) ==
+// LodOfFootprint(Footprint(...), levels), bit for bit.
+inline float Footprint(float texels_per_metre, float dist, float pixel_angle, float cos_abs) {
+  return texels_per_metre * dist * pixel_angle / std::max(cos_abs, kMinFootprintCos);
+}
+inline float LodOfFootprint(float footprint, int levels) {
   const float lod = footprint > 1.f ? std::log2(footprint) : 0.f;
   return std::min(lod, static_cast<float>(levels - 1));
+}
+inline float ImageLod(float texels_per_metre, float dist, float pixel_angle, float cos_abs,
+                      int levels) {
+  return LodOfFootprint(Footprint(texels_per_metre, dist, pixel_angle, cos_abs), levels);
 }
 
 // Texel index i of a row (or column) of n texels, wrapped (glTF samplers).
@@ -230,8 +237,8 @@ inline int WrapTexel(int i, int n, Wrap wrap) {
 
 // Bilinear sample of one level at (u, v) (texel centres at (i + 0.5) / n),
 // channels in [0, 1].
-inline void SampleLevel(const MipLevel& level, Wrap wrap_u, Wrap wrap_v, float u, float v,
-                        float out[3]) {
+[[gnu::always_inline]] inline void SampleLevel(const MipLevel& level, Wrap wrap_u, Wrap wrap_v,
+                                               float u, float v, float out[3]) {
   // A repeating coordinate is first taken into [0, 1) (the same texels, and
   // no division per texel below): only the edge texels then need wrapping.
   if (wrap_u == Wrap::kRepeat) u -= std::floor(u);
@@ -256,7 +263,8 @@ inline void SampleLevel(const MipLevel& level, Wrap wrap_u, Wrap wrap_v, float u
 }
 
 // Trilinear sample of an image at (u, v) and level `lod` (ImageLod).
-inline void SampleImage(const TextureImage& image, float u, float v, float lod, float out[3]) {
+[[gnu::always_inline]] inline void SampleImage(const TextureImage& image, float u, float v,
+                                               float lod, float out[3]) {
   const int levels = static_cast<int>(image.levels.size());
   const int l0 = std::clamp(static_cast<int>(lod), 0, levels - 1);
   const float f = lod - static_cast<float>(l0);
