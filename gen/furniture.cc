@@ -116,8 +116,8 @@ const std::map<std::string, Category>& Catalogue() {
           const float x = m->width / 2;
           k->Main(-x, x, 0, m->height, 0, 0.35f);
           // A float counter on purpose: every dataset depends on these sums.
-          for (float y = 0.4f; y < m->height - 0.3f;
-               y += 0.4f) {  // NOLINT(clang-analyzer-security.FloatLoopCounter)
+          // NOLINTNEXTLINE(clang-analyzer-security.FloatLoopCounter)
+          for (float y = 0.4f; y < m->height - 0.3f; y += 0.4f) {
             k->Add(-x + 0.05f, x - 0.05f, y, y + 0.25f, 0.35f, 0.37f, "books", {150, 60, 40});
           }
         }}},

@@ -48,7 +48,8 @@ void Sample(const PathPlan& plan, PathAnalysis* a) {
     const double yaw = Yaw(path[i - 1], path[i]);
     double t = kSampleSpacing - carry;
     // A float counter on purpose: every dataset depends on these sums.
-    for (; t <= len; t += kSampleSpacing) {  // NOLINT(clang-analyzer-security.FloatLoopCounter)
+    // NOLINTNEXTLINE(clang-analyzer-security.FloatLoopCounter)
+    for (; t <= len; t += kSampleSpacing) {
       const double f = t / len;
       a->samples.push_back(
           {static_cast<float>(path[i - 1][0] + f * (path[i][0] - path[i - 1][0])),

@@ -254,18 +254,18 @@ OsmesaRenderer::OsmesaRenderer(const RenderConfig& config, std::shared_ptr<const
                vertices.data(), GL_STATIC_DRAW);
   const auto attrib = [](GLuint location, GLint size, size_t offset) {
     glEnableVertexAttribArray(location);
+    // GL takes the attribute's byte offset in the bound buffer as a pointer.
     glVertexAttribPointer(location, size, GL_FLOAT, GL_FALSE, sizeof(GlVertex),
-                          reinterpret_cast<const void*>(
-                              offset));  // NOLINT(performance-no-int-to-ptr): GL's buffer offset
+                          // NOLINTNEXTLINE(performance-no-int-to-ptr)
+                          reinterpret_cast<const void*>(offset));
   };
   attrib(kAttrPosition, 3, offsetof(GlVertex, pos));
   attrib(kAttrNormal, 3, offsetof(GlVertex, normal));
   attrib(kAttrRgb, 3, offsetof(GlVertex, rgb));
   glEnableVertexAttribArray(kAttrTexture);
-  glVertexAttribIPointer(
-      kAttrTexture, 1, GL_INT, sizeof(GlVertex),
-      reinterpret_cast<const void*>(  // NOLINT(performance-no-int-to-ptr): GL's buffer offset
-          offsetof(GlVertex, texture)));
+  glVertexAttribIPointer(kAttrTexture, 1, GL_INT, sizeof(GlVertex),
+                         // NOLINTNEXTLINE(performance-no-int-to-ptr): GL's buffer offset
+                         reinterpret_cast<const void*>(offsetof(GlVertex, texture)));
   attrib(kAttrLightFront, 4, offsetof(GlVertex, light_front));
   attrib(kAttrLightBack, 4, offsetof(GlVertex, light_back));
   attrib(kAttrShadingNormal, 3, offsetof(GlVertex, shading_normal));
