@@ -45,15 +45,16 @@ std::vector<std::string> CheckedParts(const std::string& scene_id, const std::st
   return parts;
 }
 
-ordered_json Vec(double x, double y, double z) { return ordered_json::array({x, y, z}); }
+ordered_json Vec(const Vec3d& v) { return ordered_json::array({v[0], v[1], v[2]}); }
 
 // The scene dataset config of folder <top>: stage defaults for a Z-up
 // stage, and where its stage configs and meshes are (globs relative to it).
 std::string DatasetConfigJson(const std::set<std::string>& globs) {
   ordered_json config;
   ordered_json& stages = config["stages"];
+  const StageFrame frame = ZUpFrame(kZUpSource);
   stages["default_attributes"] = {
-      {"up", Vec(0, 0, 1)}, {"front", Vec(0, 1, 0)}, {"origin", Vec(0, 0, 0)}};
+      {"up", Vec(frame.up)}, {"front", Vec(frame.front)}, {"origin", Vec({0, 0, 0})}};
   ordered_json json_paths = ordered_json::array(), glb_paths = ordered_json::array();
   for (const std::string& g : globs) {
     json_paths.push_back(g + ".stage_config.json");
@@ -64,8 +65,9 @@ std::string DatasetConfigJson(const std::set<std::string>& globs) {
 }
 
 std::string StageConfigJson(const std::string& glb_name) {
+  const StageFrame frame = ZUpFrame(kZUpSource);
   const ordered_json config = {
-      {"render_asset", glb_name}, {"up", Vec(0, 0, 1)}, {"front", Vec(0, 1, 0)}};
+      {"render_asset", glb_name}, {"up", Vec(frame.up)}, {"front", Vec(frame.front)}};
   return config.dump(2) + "\n";
 }
 
