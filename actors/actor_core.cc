@@ -47,6 +47,14 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
         render_config.width, render_config.height, model_config.image_width,
         model_config.image_height);
   }
+  if (policy_.external_encoder()) {
+    encoder_ = std::make_unique<model::OnnxEncoder>(model::RgbEncoderSpec(model_config),
+                                                    render_config.height, render_config.width,
+                                                    threads_->num_threads());
+    if (encoder_->hash() != model_config.encoder_hash) {
+      Fail("{}: the encoder file changed while the run started", model_config.rgb_encoder_onnx);
+    }
+  }
   const int m = config.envs;
   block_ = config.inference_block;
   const int blocks = (m + block_ - 1) / block_;
@@ -64,7 +72,7 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
   // Per-row buffers cover whole blocks; padding rows stay zero.
   const size_t rows = size_t(blocks) * block_;
   frames_.assign(rows * render_config.width * render_config.height * 3, 0);
-  input_.assign(rows * policy_.frame_size(), 0.f);
+  if (!encoder_) input_.assign(rows * policy_.frame_size(), 0.f);
   features_.assign(rows * policy_.feature_dim(), 0.f);
   logits_.assign(rows * kNumActions, 0.f);
   actions_.assign(rows, 0);
@@ -161,20 +169,26 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     const bool need_features = block_features[size_t(b)];
     if (!block_policy[size_t(b)] && !need_features) continue;
     const int64_t row0 = int64_t{b} * block_;
-    for (int64_t i = row0; i < row0 + block_; ++i) {
-      model::PixelsToInput(&frames_[size_t(i) * frame_bytes], render_config_.height,
-                           render_config_.width, &input_[size_t(i * fsize)]);
-    }
-    if (need_features) {
-      // In the scratch of the block's state, which its Step uses next.
-      policy_.EncodeFrames(*threads_, &states_[size_t(b)].ws, block_, &input_[size_t(row0 * fsize)],
-                           &features_[size_t(row0 * fdim)]);
+    if (encoder_) {
+      // An ONNX encoder's features are the policy's only input.
+      encoder_->Encode(block_, &frames_[size_t(row0) * frame_bytes],
+                       &features_[size_t(row0 * fdim)]);
+    } else {
+      for (int64_t i = row0; i < row0 + block_; ++i) {
+        model::PixelsToInput(&frames_[size_t(i) * frame_bytes], render_config_.height,
+                             render_config_.width, &input_[size_t(i * fsize)]);
+      }
+      if (need_features) {
+        // In the scratch of the block's state, which its Step uses next.
+        policy_.EncodeFrames(*threads_, &states_[size_t(b)].ws, block_,
+                             &input_[size_t(row0 * fsize)], &features_[size_t(row0 * fdim)]);
+      }
     }
     if (block_policy[size_t(b)]) {
       model::StepObs<float> obs;
       // Encoding first and stepping from the features is the same arithmetic
       // as stepping from pixels (same functions, same shapes): bitwise equal.
-      if (need_features) {
+      if (need_features || encoder_) {
         obs.features = &features_[size_t(row0 * fdim)];
       } else {
         obs.pixels = &input_[size_t(row0 * fsize)];

@@ -7,7 +7,8 @@
 //   Tick():  free runners take GRPO group members nobody has started yet
 //            (actors.help_groups), so a group's members run side by side
 //            -> render every active runner's view (parallel over runners)
-//            -> features (frozen encoder) when rollouts carry features
+//            -> features (frozen encoder) when rollouts carry features, or
+//               always from an ONNX encoder (model.rgb_encoder.onnx)
 //            -> Policy::Step in blocks of exactly actors.inference_block rows
 //               (rows that need no policy this step are computed and
 //               ignored; the last block is padded), skipping blocks in
@@ -38,6 +39,7 @@
 #include "actors/episode_runner.h"
 #include "env/render/renderer.h"
 #include "env/scene_cache.h"
+#include "model/onnx_encoder.h"
 #include "model/policy.h"
 #include "model/threads.h"
 
@@ -103,6 +105,7 @@ class ActorCore {
   env::SceneCache* scenes_;
   const model::Threads* threads_;
   model::Policy policy_;
+  std::unique_ptr<model::OnnxEncoder> encoder_;        // model.rgb_encoder.onnx, else null
   int block_ = 1;                                      // rows per policy call
   std::vector<model::Policy::InferenceState> states_;  // one per block
   uint64_t weights_version_ = 0;

@@ -36,6 +36,7 @@
 #include "env/scene_cache.h"
 #include "learner/session.h"
 #include "model/model_config.h"
+#include "model/onnx_encoder.h"
 #include "transport/transport.h"
 
 namespace budvln::apps {
@@ -119,7 +120,7 @@ void RunActor(const ActorArgs& a) {
   tbb::global_control tbb_budget(tbb::global_control::max_allowed_parallelism,
                                  static_cast<size_t>(actor_config.threads));
   model::Threads threads(actor_config.threads);
-  actors::ActorCore core(actor_config, model::ModelConfigSection().Read(cfg), env_config,
+  actors::ActorCore core(actor_config, model::ReadModelConfig(cfg), env_config,
                          env::RenderConfigSection().Read(cfg),
                          actors::TriggerConfigSection().Read(cfg), lookup, &scenes, &threads);
   const RunId run = FindRun(*transport, actor_config, stop);

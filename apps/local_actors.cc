@@ -6,6 +6,7 @@
 #include "core/log.h"
 #include "env/render/render_config.h"
 #include "model/model_config.h"
+#include "model/onnx_encoder.h"
 
 namespace budvln::apps {
 
@@ -34,7 +35,7 @@ void LocalActors::Stop() {
 void LocalActors::Start() {
   Stop();
   const auto actor_config = actors::ActorConfigSection().Read(config_);
-  const auto model_config = model::ModelConfigSection().Read(config_);
+  const auto model_config = model::ReadModelConfig(config_);
   const auto env_config = env::EnvConfigSection().Read(config_);
   const auto render_config = env::RenderConfigSection().Read(config_);
   const auto triggers = actors::TriggerConfigSection().Read(config_);

@@ -97,6 +97,9 @@ file(STRINGS "${_inc_budvln_dep_opencv}/opencv2/core/version.hpp" _cv_ver REGEX 
 string(REGEX REPLACE "[^0-9;]" "" _cv_ver "${_cv_ver}")
 string(REPLACE ";" "." _cv_ver "${_cv_ver}")
 _budvln_record(opencv "${_cv_ver}")
+# OpenCV's DNN module: the frozen pretrained encoders (model/onnx_encoder.h).
+budvln_find_plain(budvln_dep_opencv_dnn libopencv-dnn-dev
+  HEADER opencv2/dnn.hpp PATH_SUFFIX opencv4 LIBS opencv_dnn)
 
 pkg_check_modules(BUDVLN_OSMESA QUIET IMPORTED_TARGET osmesa)
 if(NOT BUDVLN_OSMESA_FOUND)

@@ -48,6 +48,17 @@ model:
   conv_stride: 2
   # Per-frame feature size
   feature_dim: 256
+  rgb_encoder:
+    # Frozen pretrained RGB encoder (ONNX file) replacing the CNN; empty: none
+    onnx: ""
+    # Side of the encoder's square input (frames are resized); 0: the frame's size
+    size: 0
+    # Per-channel mean subtracted from [0, 1] RGB values
+    mean: [0.485, 0.456, 0.406]
+    # Per-channel divisor after the mean is subtracted
+    std: [0.229, 0.224, 0.225]
+    # The encoder layer whose output are the features; empty: the network's output
+    output: ""
   # Instruction vocabulary size
   vocab_size: 2504
   # Longest instruction (tokens) accepted

@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
     const budvln::model::Policy policy(budvln::fuzz::FuzzModel());
     std::ofstream(std::string(argv[2]) + "/policy.ckpt", std::ios::binary)
         << budvln::model::SerializeCheckpoint(policy.params());
+    const budvln::model::Policy encoded(budvln::fuzz::FuzzEncoderModel());
+    std::ofstream(std::string(argv[2]) + "/policy_encoder.ckpt", std::ios::binary)
+        << budvln::model::SerializeCheckpoint(encoded.params());
     // A run state in the middle of fine-tuning, with every kind of member.
     const fs::path tmp = fs::temp_directory_path() / "budvln_fuzz_seed_state";
     budvln::learner::RunStateStore store(tmp);

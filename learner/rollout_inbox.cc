@@ -73,6 +73,19 @@ std::string CheckRolloutShape(const Rollout& r, const Task& task, const InboxCon
       if (o.kind == ObsKind::kNone || per_step == 0 || have != per_step * n) {
         return fmt::format("trajectory {}: observations do not match its {} steps", i, n);
       }
+      if (o.kind != task.observations) {
+        return fmt::format("trajectory {}: observations of kind {} where the task asked for {}", i,
+                           static_cast<int>(o.kind), static_cast<int>(task.observations));
+      }
+      if (o.kind == ObsKind::kPixels && config.frame_height > 0 &&
+          (o.height != config.frame_height || o.width != config.frame_width)) {
+        return fmt::format("trajectory {}: frames of {}x{}, the model takes {}x{}", i, o.height,
+                           o.width, config.frame_height, config.frame_width);
+      }
+      if (o.kind == ObsKind::kFeatures && config.feature_dim > 0 && o.dim != config.feature_dim) {
+        return fmt::format("trajectory {}: {} features per step, the model takes {}", i, o.dim,
+                           config.feature_dim);
+      }
     }
     for (size_t s = 0; s < n; ++s) {
       if (static_cast<int>(t.steps[s].action) >= kNumActions) {

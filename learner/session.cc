@@ -11,6 +11,7 @@
 #include "core/log.h"
 #include "learner/session_internal.h"
 #include "model/checkpoint.h"
+#include "model/onnx_encoder.h"
 
 namespace budvln::learner {
 
@@ -23,7 +24,7 @@ TrainingSession::TrainingSession(const config::Config& config, RunDir* run, Lear
       learner_(LearnerConfigSection().Read(config)),
       pretrain_(PretrainConfigSection().Read(config)),
       data_(DataConfigSection().Read(config)),
-      model_(model::ModelConfigSection().Read(config)),
+      model_(model::ReadModelConfig(config)),
       seed_(RunConfigSection().Read(config).seed),
       run_(run),
       loop_(loop),

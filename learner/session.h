@@ -114,6 +114,9 @@ class TrainingSession {
   Blind EvalBlind() const;
   // What training hides from the policy (data.train_blind).
   Blind TrainBlind() const;
+  // What training rollouts carry: features when the visual group is frozen
+  // or an ONNX encoder sees for the policy, else pixels.
+  ObsKind TrainObservations(bool freeze_visual) const;
 
   // Loads weights from a checkpoint into the current policy.
   void LoadWeights(const std::string& checkpoint);

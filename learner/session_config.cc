@@ -79,4 +79,9 @@ Blind TrainingSession::EvalBlind() const {
 
 Blind TrainingSession::TrainBlind() const { return BlindNamed(data_.train_blind); }
 
+ObsKind TrainingSession::TrainObservations(bool freeze_visual) const {
+  const bool features = freeze_visual || !model_.rgb_encoder_onnx.empty();
+  return features ? ObsKind::kFeatures : ObsKind::kPixels;
+}
+
 }  // namespace budvln::learner

@@ -48,6 +48,9 @@ void TrainingSession::RunDagger(const std::string& phase) {
   InboxConfig icfg;
   icfg.max_policy_lag = 0;  // every iteration collects with the weights it starts from
   icfg.max_steps = config_.GetInt("env.max_steps");
+  icfg.frame_height = model_.image_height;
+  icfg.frame_width = model_.image_width;
+  icfg.feature_dim = model_.feature_dim;
   RolloutInbox inbox(icfg, &scheduler);
 
   int first = 0, u = 0;
@@ -74,7 +77,7 @@ void TrainingSession::RunDagger(const std::string& phase) {
     how.dagger_beta = static_cast<float>(std::pow(learner_.dagger_p, it + 1));
     how.expert = learner_.dagger_expert == "waypoints" ? Expert::kWaypoints : Expert::kGoal;
     how.temperature = 1.f;  // the policy's own actions are sampled
-    how.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
+    how.observations = TrainObservations(freeze);
     how.blind = TrainBlind();
     std::vector<Task> tasks = scheduler.Issue(how, per_iteration, TaskScheduler::Clock::now());
     const auto inbox_before = InboxCounts(inbox);

@@ -73,6 +73,9 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
   InboxConfig icfg;
   icfg.max_policy_lag = learner_.max_policy_lag + learner_.publish_every - 1;
   icfg.max_steps = config_.GetInt("env.max_steps");
+  icfg.frame_height = model_.image_height;
+  icfg.frame_width = model_.image_width;
+  icfg.feature_dim = model_.feature_dim;
   RolloutInbox inbox(icfg, &scheduler);
 
   int first = 1;
@@ -112,7 +115,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
     how.group_size = learner_.group_size;
     how.route = RouteOf(method);
     how.temperature = method == Method::kDagger ? 1.f : static_cast<float>(learner_.temperature);
-    how.observations = freeze ? ObsKind::kFeatures : ObsKind::kPixels;
+    how.observations = TrainObservations(freeze);
     how.blind = TrainBlind();
     std::vector<Task> tasks = scheduler.Issue(how, per_update, TaskScheduler::Clock::now());
     const auto inbox_before = InboxCounts(inbox);

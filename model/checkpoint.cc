@@ -54,8 +54,11 @@ class Reader {
 
 std::string SerializeCheckpoint(const ParamStore<float>& params) {
   std::string out(kMagic, sizeof(kMagic));
-  Put<uint32_t>(&out, kCheckpointVersion);
+  // Version 1 where it suffices, so files without an encoder stay as they were.
+  const bool with_input = params.input_hash() != 0;
+  Put<uint32_t>(&out, with_input ? kCheckpointVersion : 1);
   Put<uint64_t>(&out, params.ArchHash());
+  if (with_input) Put<uint64_t>(&out, params.input_hash());
   Put<uint32_t>(&out, static_cast<uint32_t>(params.tensors().size()));
   for (const TensorSpec& t : params.tensors()) {
     Put<uint32_t>(&out, static_cast<uint32_t>(t.name.size()));
@@ -82,8 +85,8 @@ void ParseCheckpoint(std::string_view bytes, const std::string& source, ParamSto
   Reader r(bytes, source);
   r.Bytes(sizeof(kMagic), "magic");
   const uint32_t version = r.Get<uint32_t>("version");
-  if (version != kCheckpointVersion) {
-    Fail("{}: checkpoint format version {} (this build reads {})", source, version,
+  if (version < 1 || version > kCheckpointVersion) {
+    Fail("{}: checkpoint format version {} (this build reads 1 to {})", source, version,
          kCheckpointVersion);
   }
   const std::string_view body = bytes.substr(0, bytes.size() - 8);
@@ -91,6 +94,25 @@ void ParseCheckpoint(std::string_view bytes, const std::string& source, ParamSto
   std::memcpy(&checksum, bytes.data() + bytes.size() - 8, 8);
   if (checksum != HashName(body)) Fail("{}: checkpoint checksum mismatch (corrupt file)", source);
   const uint64_t arch = r.Get<uint64_t>("architecture hash");
+  const uint64_t input = version >= 2 ? r.Get<uint64_t>("encoder hash") : 0;
+  if (input != params->input_hash()) {
+    if (input == 0) {
+      Fail(
+          "{}: checkpoint of a policy with its own CNN; this model sees through "
+          "model.rgb_encoder.onnx (encoder {:016x})",
+          source, params->input_hash());
+    }
+    if (params->input_hash() == 0) {
+      Fail(
+          "{}: checkpoint of a policy fed by a pretrained encoder (file hash {:016x}); set "
+          "model.rgb_encoder.onnx to that file",
+          source, input);
+    }
+    Fail(
+        "{}: checkpoint trained on the features of another encoder file (hash {:016x}; "
+        "model.rgb_encoder.onnx has {:016x})",
+        source, input, params->input_hash());
+  }
   const uint64_t model_arch = params->ArchHash();
   // A checkpoint without adapters (pretraining) loads into a model with them
   // (LoRA fine-tuning): its base tensors are copied, the adapters keep their

@@ -12,6 +12,17 @@ const config::Section<ModelConfig>& ModelConfigSection() {
            .Key("conv_kernel", &C::conv_kernel, "Conv kernel size (padding kernel/2)", {1, 11})
            .Key("conv_stride", &C::conv_stride, "Conv stride", {1, 4})
            .Key("feature_dim", &C::feature_dim, "Per-frame feature size", {1, 8192})
+           .Key("rgb_encoder.onnx", &C::rgb_encoder_onnx,
+                "Frozen pretrained RGB encoder (ONNX file) replacing the CNN; empty: none")
+           .Key("rgb_encoder.size", &C::rgb_encoder_size,
+                "Side of the encoder's square input (frames are resized); 0: the frame's size",
+                {0, 1024})
+           .Key("rgb_encoder.mean", &C::rgb_encoder_mean,
+                "Per-channel mean subtracted from [0, 1] RGB values", {-10.0, 10.0})
+           .Key("rgb_encoder.std", &C::rgb_encoder_std,
+                "Per-channel divisor after the mean is subtracted", {1e-6, 100.0})
+           .Key("rgb_encoder.output", &C::rgb_encoder_output,
+                "The encoder layer whose output are the features; empty: the network's output")
            .Key("vocab_size", &C::vocab_size, "Instruction vocabulary size", {2, 1000000})
            .Key("max_instruction_tokens", &C::max_instruction_tokens,
                 "Longest instruction (tokens) accepted", {1, 4096})

@@ -11,13 +11,22 @@
 namespace budvln::model {
 
 struct ModelConfig {
-  // Visual encoder: a CNN over RGB frames (CHW floats in [0, 1]).
+  // Visual encoder: a CNN over RGB frames (CHW floats in [0, 1]), trained.
   int image_height = 64;
   int image_width = 64;
   std::vector<int> conv_channels = {16, 32, 32, 32};
   int conv_kernel = 3;  // padding kernel / 2
   int conv_stride = 2;
   int feature_dim = 256;  // per-frame feature (what a frozen encoder ships)
+  // A frozen pretrained RGB encoder (model/onnx_encoder.h) in place of the
+  // CNN above: its features feed the state GRU directly, and feature_dim and
+  // encoder_hash are set from the file by ResolveEncoders().
+  std::string rgb_encoder_onnx;  // empty: the CNN
+  int rgb_encoder_size = 0;      // square input side; 0: the frame's size
+  std::vector<double> rgb_encoder_mean = {0.485, 0.456, 0.406};
+  std::vector<double> rgb_encoder_std = {0.229, 0.224, 0.225};
+  std::string rgb_encoder_output;  // layer whose output are the features; empty: the last
+  uint64_t encoder_hash = 0;       // not a key: the encoder file's hash (ResolveEncoders)
   // Instruction encoder.
   int vocab_size = 2504;
   int max_instruction_tokens = 200;

@@ -103,12 +103,14 @@ uint64_t HashTensors(const std::vector<TensorSpec>& tensors, bool with_lora) {
 
 template <typename T>
 uint64_t ParamStore<T>::ArchHash() const {
-  return HashTensors(tensors_, true);
+  const uint64_t h = HashTensors(tensors_, true);
+  return input_hash_ == 0 ? h : MixSeed(h, input_hash_);
 }
 
 template <typename T>
 uint64_t ParamStore<T>::BaseArchHash() const {
-  return HashTensors(tensors_, false);
+  const uint64_t h = HashTensors(tensors_, false);
+  return input_hash_ == 0 ? h : MixSeed(h, input_hash_);
 }
 
 template <typename T>

@@ -16,6 +16,10 @@
 // out: a model with adapters has the BaseArchHash() of the same model
 // without them (its ArchHash()), which is how a pretrained checkpoint is
 // recognised as the base of a LoRA fine-tuning run (checkpoint.h).
+// input_hash() names what the model is fed beyond its own tensors (the file
+// hash of a frozen pretrained encoder; 0: nothing): both architecture hashes
+// cover it, so weights and checkpoints of a model that saw another encoder's
+// features are refused.
 //
 // Thread safety: const methods may run concurrently; SetTrainable() and
 // writes through data() need exclusive access.
@@ -85,6 +89,8 @@ class ParamStore {
   // Registration index of `name`, or -1.
   int Find(std::string_view name) const;
 
+  void SetInputHash(uint64_t h) { input_hash_ = h; }
+  uint64_t input_hash() const { return input_hash_; }
   uint64_t ArchHash() const;
   uint64_t BaseArchHash() const;  // ArchHash() without Group::kLora's tensors
   uint64_t LayoutHash() const;
@@ -109,6 +115,7 @@ class ParamStore {
 
   std::vector<TensorSpec> tensors_;
   std::vector<T> slab_;
+  uint64_t input_hash_ = 0;
   bool trainable_[kNumGroups];
   int64_t num_trainable_ = 0;
   uint64_t layout_version_ = 0;

@@ -18,31 +18,20 @@ void PixelsToInput(const uint8_t* hwc, int height, int width, float* chw) {
 template <typename T>
 PolicyT<T>::PolicyT(const ModelConfig& config) : config_(config) {
   const ModelConfig& c = config_;
-  if (c.conv_channels.empty()) Fail("model.conv_channels: at least one conv layer is needed");
-  ConvShape s;
-  s.in_c = 3;
-  s.in_h = c.image_height;
-  s.in_w = c.image_width;
-  for (size_t l = 0; l < c.conv_channels.size(); ++l) {
-    s.out_c = c.conv_channels[l];
-    s.kernel = c.conv_kernel;
-    s.stride = c.conv_stride;
-    s.pad = c.conv_kernel / 2;
-    conv_shapes_.push_back(s);
-    const std::string name = "visual.conv" + std::to_string(l);
-    conv_w_.push_back(
-        params_.Add(name + ".w", Group::kVisual, {s.out_c, s.in_c, s.kernel, s.kernel}, true));
-    conv_b_.push_back(params_.Add(name + ".b", Group::kVisual, {s.out_c}, false));
-    ConvShape next;
-    next.in_c = s.out_c;
-    next.in_h = s.out_h();
-    next.in_w = s.out_w();
-    s = next;
+  external_ = !c.rgb_encoder_onnx.empty();
+  if (external_) {
+    // The encoder's features are f_t: no CNN, no projection.
+    if (c.encoder_hash == 0) {
+      Fail("model.rgb_encoder.onnx: {}: the encoder was not loaded (ResolveEncoders)",
+           c.rgb_encoder_onnx);
+    }
+    params_.SetInputHash(c.encoder_hash);
+  } else {
+    AddConvStack();
   }
-  flat_dim_ = static_cast<int>(conv_shapes_.back().out_size());
   const int F = c.feature_dim, E = c.embed_dim, Hi = c.instruction_hidden, S = c.state_hidden;
   const int A = c.attention_dim, Ea = c.action_embed_dim;
-  visual_fc_ = AddLinear("visual.fc", Group::kVisual, flat_dim_, F, true);
+  if (!external_) visual_fc_ = AddLinear("visual.fc", Group::kVisual, flat_dim_, F, true);
   embed_ = params_.Add("instr.embed", Group::kInstruction, {c.vocab_size, E}, false);
   instr_fwd_ = AddGru("instr_gru.fwd", Group::kInstruction, E, Hi);
   instr_bwd_ = AddGru("instr_gru.bwd", Group::kInstruction, E, Hi);
@@ -72,6 +61,9 @@ PolicyT<T>::PolicyT(const ModelConfig& config) : config_(config) {
       auto it = std::find_if(linears.begin(), linears.end(),
                              [&](const auto& l) { return l.first == target; });
       if (it == linears.end()) Fail("model.lora_targets: unknown linear map '{}'", target);
+      if (external_ && target == "visual.fc") {
+        Fail("model.lora_targets: visual.fc does not exist with model.rgb_encoder.onnx set");
+      }
       LinearIds* ids = it->second;
       if (ids->lora_a >= 0) Fail("model.lora_targets: '{}' listed twice", target);
       ids->lora_a = params_.Add(target + ".lora_a", Group::kLora, {c.lora_rank, ids->in}, false);
@@ -84,6 +76,33 @@ PolicyT<T>::PolicyT(const ModelConfig& config) : config_(config) {
     if (!group) Fail("model.frozen_groups: unknown group '{}'", g);
     params_.SetTrainable(*group, false);
   }
+}
+
+template <typename T>
+void PolicyT<T>::AddConvStack() {
+  const ModelConfig& c = config_;
+  if (c.conv_channels.empty()) Fail("model.conv_channels: at least one conv layer is needed");
+  ConvShape s;
+  s.in_c = 3;
+  s.in_h = c.image_height;
+  s.in_w = c.image_width;
+  for (size_t l = 0; l < c.conv_channels.size(); ++l) {
+    s.out_c = c.conv_channels[l];
+    s.kernel = c.conv_kernel;
+    s.stride = c.conv_stride;
+    s.pad = c.conv_kernel / 2;
+    conv_shapes_.push_back(s);
+    const std::string name = "visual.conv" + std::to_string(l);
+    conv_w_.push_back(
+        params_.Add(name + ".w", Group::kVisual, {s.out_c, s.in_c, s.kernel, s.kernel}, true));
+    conv_b_.push_back(params_.Add(name + ".b", Group::kVisual, {s.out_c}, false));
+    ConvShape next;
+    next.in_c = s.out_c;
+    next.in_h = s.out_h();
+    next.in_w = s.out_w();
+    s = next;
+  }
+  flat_dim_ = static_cast<int>(conv_shapes_.back().out_size());
 }
 
 template <typename T>
@@ -207,6 +226,7 @@ bool PolicyT<T>::NeedsGrad(Group group, std::initializer_list<const LinearIds*> 
 
 template <typename T>
 int64_t PolicyT<T>::EncoderFlopsPerFrame() const {
+  if (external_) return 0;  // the ONNX encoder's cost is not the policy's
   int64_t macs = int64_t{flat_dim_} * config_.feature_dim;
   for (const ConvShape& s : conv_shapes_) macs += s.macs();
   return 2 * macs;
@@ -274,6 +294,7 @@ void PolicyT<T>::ConvForward(const Threads& th, Workspace<T>* ws, int N, const T
 template <typename T>
 void PolicyT<T>::EncodeFrames(const Threads& th, Workspace<T>* ws, int N, const T* pixels,
                               T* features) const {
+  BUDVLN_CHECK(!external_) << "the features of model.rgb_encoder.onnx come from OnnxEncoder";
   std::vector<std::vector<T>>& acts = ws->caller().Layers(Role::kPolicyActs);
   acts.resize(conv_shapes_.size() + 1);
   ConvForward(th, ws, N, pixels, acts.data());
@@ -354,6 +375,7 @@ template <typename T>
 void PolicyT<T>::Step(const Threads& th, InferenceState* state, const StepObs<T>& obs,
                       T* logits) const {
   BUDVLN_CHECK((obs.pixels == nullptr) != (obs.features == nullptr));
+  BUDVLN_CHECK(!external_ || obs.features) << "a policy with an ONNX encoder takes features";
   const ModelConfig& c = config_;
   const int B = state->B, S = c.state_hidden, Hi2 = 2 * c.instruction_hidden;
   for (int i = 0; i < B; ++i) {

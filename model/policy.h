@@ -18,6 +18,9 @@
 // Frozen encoder: with the visual group frozen, actors can call
 // EncodeFrames() and ship the features; Step() and Forward() then take
 // features instead of pixels (same numbers as feeding the pixels).
+// Pretrained encoder (model.rgb_encoder.onnx, model/onnx_encoder.h): the
+// policy has no visual group at all; f_t is the OnnxEncoder's output
+// (feature_dim of them), which Step() and Forward() always take.
 //
 // Memory: a call writes nothing but its outputs and an object its caller
 // owns, allocated on first use and reused (workspace.h): ResetEnv and Step
@@ -82,6 +85,8 @@ class PolicyT {
   ParamStore<T>& params() { return params_; }
   const ParamStore<T>& params() const { return params_; }
   int feature_dim() const { return config_.feature_dim; }
+  // f_t comes from an OnnxEncoder (model.rgb_encoder.onnx), not from pixels.
+  bool external_encoder() const { return external_; }
   int64_t frame_size() const { return int64_t{3} * config_.image_height * config_.image_width; }
   // Forward multiply-adds x2 per step (instruction encoding excluded; the
   // attention counted at `tokens` instruction tokens).
@@ -157,6 +162,7 @@ class PolicyT {
     T *f, *x, *h, *gates, *gscratch /* [M, 6S] */, *q, *p, *c, *z, *u, *mean, *rstd, *a1, *logits;
   };
 
+  void AddConvStack();  // the CNN's tensors and shapes
   LinearIds AddLinear(const std::string& name, Group group, int in, int out, bool bias);
   GruIds AddGru(const std::string& name, Group group, int in, int hidden);
   void Initialise();
@@ -177,6 +183,7 @@ class PolicyT {
   bool NeedsGrad(Group group, std::initializer_list<const LinearIds*> linears) const;
 
   ModelConfig config_;
+  bool external_ = false;  // an ONNX encoder provides f_t
   ParamStore<T> params_;
   std::vector<ConvShape> conv_shapes_;
   int flat_dim_ = 0;

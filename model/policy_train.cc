@@ -34,6 +34,7 @@ void PolicyT<T>::Forward(const Threads& th, const TrajectoryBatch<T>& batch, Cac
   const int Tn = batch.T_len, B = batch.B;
   BUDVLN_CHECK(Tn >= 1 && B >= 1);
   BUDVLN_CHECK((batch.obs.pixels == nullptr) != (batch.obs.features == nullptr));
+  BUDVLN_CHECK(!external_ || batch.obs.features) << "a policy with an ONNX encoder takes features";
   for (int b = 0; b < B; ++b) {
     BUDVLN_CHECK(batch.lengths[b] >= 1 && batch.lengths[b] <= Tn) << batch.lengths[b];
   }

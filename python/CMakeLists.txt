@@ -19,5 +19,5 @@ budvln_apply_flags(budvln_python_core)
 pybind11_add_module(budvln_python module.cc)
 set_target_properties(budvln_python PROPERTIES OUTPUT_NAME budvln
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(budvln_python PRIVATE budvln_python_core budvln_apps budvln::gen)
+target_link_libraries(budvln_python PRIVATE budvln_python_core budvln_apps budvln::gen budvln::model)
 budvln_apply_flags(budvln_python)

@@ -46,6 +46,7 @@
 #include "env/scene_cache.h"
 #include "gen/gen_config.h"
 #include "gen/generate.h"
+#include "model/onnx_encoder.h"
 #include "python/tools.h"
 #include "python/vec_env.h"
 
@@ -530,4 +531,38 @@ PYBIND11_MODULE(budvln, m) {
       },
       py::arg("root"), py::arg("scene_id"), py::arg("position"), py::arg("yaw"),
       py::arg("config") = py::none(), "One (rgb, depth) view of a dataset's scene");
+
+  m.def(
+      "encode_frames",
+      [](const std::string& onnx, const py::array_t<uint8_t, py::array::c_style>& frames, int size,
+         const std::vector<double>& mean, const std::vector<double>& std, const std::string& output,
+         int threads) {
+        if (frames.ndim() != 4 || frames.shape(3) != 3) {
+          throw py::value_error("frames: expected a uint8 array [n, height, width, 3]");
+        }
+        if (threads < 1) throw py::value_error("threads: must be >= 1");
+        const int n = static_cast<int>(frames.shape(0));
+        const int h = static_cast<int>(frames.shape(1)), w = static_cast<int>(frames.shape(2));
+        if (size < 0) throw py::value_error("size: must be >= 0 (0: the frames' size)");
+        model::EncoderSpec spec;
+        spec.onnx = onnx;
+        spec.height = size > 0 ? size : h;
+        spec.width = size > 0 ? size : w;
+        spec.mean = mean;
+        spec.std = std;
+        spec.output = output;
+        model::OnnxEncoder encoder(spec, h, w, threads);
+        py::array_t<float> features({n, encoder.dim()});
+        {
+          const py::gil_scoped_release release;
+          encoder.Encode(n, frames.data(), features.mutable_data());
+        }
+        return features;
+      },
+      py::arg("onnx"), py::arg("frames"), py::arg("size") = 0,
+      py::arg("mean") = std::vector<double>{0.485, 0.456, 0.406},
+      py::arg("std") = std::vector<double>{0.229, 0.224, 0.225}, py::arg("output") = "",
+      py::arg("threads") = 1,
+      "Features [n, dim] of RGB frames through an ONNX encoder, as budvln's actors compute them "
+      "(model.rgb_encoder.*)");
 }

@@ -12,11 +12,14 @@
 //
 // Counters: steps_per_s (env steps per wall second), and the share of the
 // Tick spent rendering, stepping envs and in inference (ActorCounters).
+// BM_ActorTickEncoder: the same with a pretrained ResNet-18 (see below).
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "actors/actor_core.h"
@@ -26,6 +29,7 @@
 #include "env/scene_cache.h"
 #include "gen/generate.h"
 #include "model/model_config.h"
+#include "model/onnx_encoder.h"
 
 namespace budvln::actors {
 namespace {
@@ -58,10 +62,9 @@ const Data& TinyData() {
   return *data;
 }
 
-void BM_ActorTick(benchmark::State& state) {
-  InitLogging("warn");
-  const int envs = static_cast<int>(state.range(0));
-  const int threads = static_cast<int>(state.range(1));
+// Ticks an ActorCore of `envs` copies on `threads` threads (see the top).
+void RunActor(benchmark::State& state, const model::ModelConfig& model_config,
+              const env::RenderConfig& render_config, int envs, int threads) {
   const Data& data = TinyData();
   ActorConfig config;
   config.envs = envs;
@@ -70,8 +73,8 @@ void BM_ActorTick(benchmark::State& state) {
   EpisodeLookup lookup = [&](const std::string&, int64_t id) -> const Episode& {
     return *data.train.Find(id);
   };
-  ActorCore core(config, model::ModelConfig{}, env::EnvConfig{}, env::RenderConfig{},
-                 TriggerConfig{}, lookup, data.scenes.get(), &pool);
+  ActorCore core(config, model_config, env::EnvConfig{}, render_config, TriggerConfig{}, lookup,
+                 data.scenes.get(), &pool);
   uint64_t next = 1;
   auto offer = [&] {
     while (core.free_slots() > 0) {
@@ -107,12 +110,51 @@ void BM_ActorTick(benchmark::State& state) {
   state.counters["env_share"] = total > 0 ? env / total : 0;
   state.counters["inference_share"] = total > 0 ? inference / total : 0;
 }
+
+void BM_ActorTick(benchmark::State& state) {
+  InitLogging("warn");
+  RunActor(state, model::ModelConfig{}, env::RenderConfig{}, static_cast<int>(state.range(0)),
+           static_cast<int>(state.range(1)));
+}
 BENCHMARK(BM_ActorTick)
     ->ArgNames({"envs", "threads"})
     ->ArgsProduct({{1, 4, 16}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+// The same at size x size frames, 8 envs on 2 threads, seeing through a
+// pretrained ResNet-18 (model.rgb_encoder.onnx: BUDVLN_BENCH_ENCODERS's
+// resnet18_<size>.onnx, made by bench/peers/run_encoder_peer.sh or
+// scripts/export_encoder.py), or (encoder 0) through the default CNN at that
+// size, its peer in the same run.
+void BM_ActorTickEncoder(benchmark::State& state) {
+  InitLogging("warn");
+  const int size = static_cast<int>(state.range(0));
+  const bool resnet = state.range(1) != 0;
+  model::ModelConfig model_config;
+  model_config.image_height = model_config.image_width = size;
+  env::RenderConfig render_config;
+  render_config.height = render_config.width = size;
+  if (resnet) {
+    const char* dir = std::getenv("BUDVLN_BENCH_ENCODERS");
+    const std::string file =
+        std::string(dir ? dir : "") + "/resnet18_" + std::to_string(size) + ".onnx";
+    if (dir == nullptr || !fs::exists(file)) {
+      state.SkipWithError("set BUDVLN_BENCH_ENCODERS (bench/peers/run_encoder_peer.sh makes it)");
+      return;
+    }
+    model_config.rgb_encoder_onnx = file;
+    model::ResolveEncoders(&model_config);
+  }
+  RunActor(state, model_config, render_config, 8, 2);
+}
+BENCHMARK(BM_ActorTickEncoder)
+    ->ArgNames({"size", "resnet18"})
+    ->ArgsProduct({{112, 224}, {0, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 
 }  // namespace
 }  // namespace budvln::actors

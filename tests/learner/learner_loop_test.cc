@@ -125,7 +125,10 @@ struct LoopFixture {
     options.clock = [clock] { return clock->Read(); };
   }
   std::vector<Task> Tasks(TestClock* clock, int n) {
-    return scheduler.Issue(Protocol::kGro, n, clock->Read());
+    Task how;
+    how.protocol = Protocol::kGro;
+    how.observations = ObsKind::kFeatures;  // what GroupAnswer carries
+    return scheduler.Issue(how, n, clock->Read());
   }
   std::unique_ptr<transport::Transport> transport;
   TaskScheduler scheduler;

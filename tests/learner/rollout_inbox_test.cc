@@ -13,8 +13,21 @@ using testing::FeatureTrajectory;
 
 class InboxTest : public ::testing::Test {
  protected:
-  InboxTest() : scheduler_("train", {10, 11, 12, 13}, 1, seconds(60)), inbox_(cfg_, &scheduler_) {
-    tasks_ = scheduler_.Issue(Protocol::kGro, 4, TaskScheduler::Clock::now());
+  InboxTest()
+      : cfg_(Config()),
+        scheduler_("train", {10, 11, 12, 13}, 1, seconds(60)),
+        inbox_(cfg_, &scheduler_) {
+    Task how;
+    how.protocol = Protocol::kGro;
+    how.observations = ObsKind::kFeatures;  // what the answers carry
+    tasks_ = scheduler_.Issue(how, 4, TaskScheduler::Clock::now());
+  }
+  static InboxConfig Config() {
+    InboxConfig c;
+    c.feature_dim = 8;  // FeatureTrajectory's
+    c.frame_height = 6;
+    c.frame_width = 4;
+    return c;
   }
 
   Rollout Group(const Task& t, uint64_t version) { return testing::GroupAnswer(t, version); }
@@ -84,9 +97,44 @@ TEST_F(InboxTest, MalformedRolloutsNameTheProblem) {
   short_obs.trajectories[2].observations.features.pop_back();
   EXPECT_EQ(inbox_.Offer(short_obs, 0, &why), Verdict::kMalformed);
 
-  EXPECT_EQ(inbox_.count(Verdict::kMalformed), 6u);
+  // Observations the model cannot take, or of another kind than asked.
+  Rollout wide = Group(tasks_[0], 0);
+  for (auto& t : wide.trajectories) {
+    t.observations.dim = 4;
+    t.observations.features.resize(t.steps.size() * 4);
+  }
+  EXPECT_EQ(inbox_.Offer(wide, 0, &why), Verdict::kMalformed);
+  EXPECT_NE(why.find("4 features per step, the model takes 8"), std::string::npos) << why;
+  Rollout frames = Group(tasks_[0], 0);
+  for (auto& t : frames.trajectories) {
+    t.observations = Observations{ObsKind::kPixels, 6, 4, 0, {}, {}};
+    t.observations.pixels.assign(t.steps.size() * 6 * 4 * 3, 9);
+  }
+  EXPECT_EQ(inbox_.Offer(frames, 0, &why), Verdict::kMalformed);
+  EXPECT_NE(why.find("observations of kind 1 where the task asked for 2"), std::string::npos)
+      << why;
+
+  EXPECT_EQ(inbox_.count(Verdict::kMalformed), 8u);
   // None of it consumed the task: a good answer is still accepted.
   EXPECT_EQ(inbox_.Offer(Rect(tasks_[0], 0, 2), 0), Verdict::kAccepted);
+}
+
+TEST(CheckRolloutShapeTest, FramesMustHaveTheModelsSize) {
+  Task task;
+  task.protocol = Protocol::kGro;
+  task.group_size = 1;
+  task.observations = ObsKind::kPixels;
+  Rollout r = testing::GroupAnswer(task, 0);
+  Observations& o = r.trajectories[0].observations;
+  o = Observations{ObsKind::kPixels, 6, 4, 0, {}, {}};
+  o.pixels.assign(r.trajectories[0].steps.size() * 6 * 4 * 3, 9);
+  InboxConfig cfg;
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg), "");  // sizes unknown: not checked
+  cfg.frame_height = 6;
+  cfg.frame_width = 4;
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg), "");
+  cfg.frame_width = 5;
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg), "trajectory 0: frames of 6x4, the model takes 6x5");
 }
 
 TEST(KindFitsProtocolTest, RoutingIsExclusivePerProtocol) {

@@ -137,6 +137,54 @@ TEST(CheckpointTest, CorruptOrMismatchedFilesAreRejectedAndTheModelIsUnchanged) 
 // the base tensors load, the adapters keep their initialisation, and the
 // model computes exactly what the checkpoint's did. The reverse, and a base
 // of other sizes, stay errors.
+// A policy fed by a pretrained encoder (model.rgb_encoder.onnx): no visual
+// tensors, the encoder's file hash in both architecture hashes and in the
+// checkpoint (format version 2), and a checkpoint of another encoder, or of
+// none, refused with a message saying which.
+TEST(CheckpointTest, TheEncodersHashIsStoredAndChecked) {
+  auto with_encoder = [](uint64_t hash) {
+    ModelConfig c = TinyConfig();
+    c.rgb_encoder_onnx = "enc.onnx";
+    c.encoder_hash = hash;
+    c.feature_dim = 16;  // what ResolveEncoders would set
+    return c;
+  };
+  Policy a(with_encoder(0x1234)), b(with_encoder(0x1234)), other(with_encoder(0x9999));
+  for (const TensorSpec& t : a.params().tensors()) EXPECT_NE(t.group, Group::kVisual) << t.name;
+  EXPECT_TRUE(a.external_encoder());
+  EXPECT_EQ(a.EncoderFlopsPerFrame(), 0);
+  EXPECT_EQ(a.params().input_hash(), 0x1234u);
+  EXPECT_NE(a.params().ArchHash(), other.params().ArchHash());
+  ModelConfig unresolved = with_encoder(0);
+  EXPECT_THROW(Policy{unresolved}, Error);
+
+  const std::string bytes = SerializeCheckpoint(a.params());
+  uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  EXPECT_EQ(version, 2u);
+  ParseCheckpoint(bytes, "enc.ckpt", &b.params());
+  EXPECT_TRUE(std::equal(a.params().values().begin(), a.params().values().end(),
+                         b.params().values().begin()));
+  const auto expect_error = [](const std::string& ckpt, Policy* into, const std::string& what) {
+    const std::vector<float> keep(into->params().values().begin(), into->params().values().end());
+    try {
+      ParseCheckpoint(ckpt, "x.ckpt", &into->params());
+      ADD_FAILURE() << "expected an Error: " << what;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(std::equal(keep.begin(), keep.end(), into->params().values().begin()));
+  };
+  expect_error(bytes, &other, "another encoder file");
+  Policy plain(TinyConfig());
+  expect_error(bytes, &plain, "fed by a pretrained encoder");
+  expect_error(SerializeCheckpoint(plain.params()), &a, "with its own CNN");
+  // A model without an encoder still writes (and reads) format version 1.
+  const std::string v1 = SerializeCheckpoint(plain.params());
+  std::memcpy(&version, v1.data() + 8, 4);
+  EXPECT_EQ(version, 1u);
+}
+
 TEST(CheckpointTest, ACheckpointWithoutAdaptersLoadsIntoALoraModel) {
   ModelConfig base = TinyConfig();
   base.init_seed = 21;
