@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/log.h"
 #include "core/rng.h"
 #include "model/onnx_encoder.h"
 
@@ -21,6 +22,7 @@ namespace {
 constexpr int kBatch = 8;
 
 void BM_OnnxEncoder(benchmark::State& state) {
+  InitLogging("warn");  // the encoder's load line would land in the JSON on stdout
   const int size = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   const char* dir = std::getenv("BUDVLN_BENCH_ENCODERS");
