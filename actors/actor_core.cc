@@ -49,8 +49,7 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
   }
   if (policy_.external_encoder()) {
     encoder_ = std::make_unique<model::OnnxEncoder>(model::RgbEncoderSpec(model_config),
-                                                    render_config.height, render_config.width,
-                                                    threads_->num_threads());
+                                                    render_config.height, render_config.width);
     if (encoder_->hash() != model_config.encoder_hash) {
       Fail("{}: the encoder file changed while the run started", model_config.rgb_encoder_onnx);
     }
@@ -171,7 +170,7 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     const int64_t row0 = int64_t{b} * block_;
     if (encoder_) {
       // An ONNX encoder's features are the policy's only input.
-      encoder_->Encode(block_, &frames_[size_t(row0) * frame_bytes],
+      encoder_->Encode(*threads_, block_, &frames_[size_t(row0) * frame_bytes],
                        &features_[size_t(row0 * fdim)]);
     } else {
       for (int64_t i = row0; i < row0 + block_; ++i) {

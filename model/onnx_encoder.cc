@@ -15,6 +15,8 @@ namespace budvln::model {
 
 struct OnnxEncoder::Net {
   cv::dnn::Net net;
+  std::vector<float> blob;  // [n, 3, height, width]
+  cv::Mat resized;          // one frame at the network's size
 };
 
 namespace {
@@ -35,12 +37,8 @@ EncoderSpec RgbEncoderSpec(const ModelConfig& config) {
   return s;
 }
 
-OnnxEncoder::OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_width,
-                         int num_threads)
-    : spec_(spec),
-      frame_height_(frame_height),
-      frame_width_(frame_width),
-      net_(std::make_unique<Net>()) {
+OnnxEncoder::OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_width)
+    : spec_(spec), frame_height_(frame_height), frame_width_(frame_width) {
   const std::string& file = spec_.onnx;
   if (spec_.mean.size() != 3 || spec_.std.size() != 3) {
     Fail("{}: the encoder's mean and std need 3 values each (RGB), got {} and {}", file,
@@ -51,33 +49,31 @@ OnnxEncoder::OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_wi
   }
   BUDVLN_CHECK(spec_.height > 0 && spec_.width > 0 && frame_height > 0 && frame_width > 0);
   if (!std::filesystem::is_regular_file(file)) Fail("{}: no such encoder file", file);
-  const std::string bytes = ReadFile(file);
-  hash_ = HashName(bytes);
+  bytes_ = ReadFile(file);
+  hash_ = HashName(bytes_);
   // OpenCV logs each failed node at ERROR level before throwing; the thrown
-  // message says the same, once.
+  // message says the same, once. Its threads: see the header.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-  if (num_threads > 0) cv::setNumThreads(num_threads);
+  cv::setNumThreads(0);
+  std::unique_ptr<Net> net;
   try {
-    net_->net = cv::dnn::readNetFromONNX(bytes.data(), bytes.size());
+    net = NewNet();
   } catch (const cv::Exception& e) {
     Fail("{}: OpenCV's DNN module cannot read this ONNX file: {}", file, What(e));
   }
-  if (net_->net.empty()) Fail("{}: the ONNX file holds no network", file);
-  net_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-  net_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   if (!spec_.output.empty()) {
-    const auto names = net_->net.getLayerNames();
+    const auto names = net->net.getLayerNames();
     if (std::find(names.begin(), names.end(), spec_.output) == names.end()) {
       Fail("{}: no layer named '{}' (the encoder's output)", file, spec_.output);
     }
   }
-  // Probe: a batch of two frames, else single frames.
+  // Probe: a chunk of frames, else single frames.
   auto run = [&](int n) {
-    blob_.assign(size_t(n) * 3 * spec_.height * spec_.width, 0.f);
-    Forward(n, nullptr);
+    net->blob.assign(size_t(n) * 3 * spec_.height * spec_.width, 0.f);
+    dim_ = Forward(net.get(), n, nullptr);
   };
   try {
-    run(2);
+    run(kChunk);
   } catch (const cv::Exception&) {
     try {
       batched_ = false;
@@ -88,45 +84,71 @@ OnnxEncoder::OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_wi
            spec_.width, What(e));
     }
   }
+  ReturnNet(std::move(net));
   spdlog::info("visual encoder {}: {}x{} RGB -> {} features (hash {:016x})", file, spec_.height,
                spec_.width, dim_, hash_);
 }
 
 OnnxEncoder::~OnnxEncoder() = default;
 
-void OnnxEncoder::Forward(int n, float* features) {
+std::unique_ptr<OnnxEncoder::Net> OnnxEncoder::NewNet() const {
+  auto net = std::make_unique<Net>();
+  net->net = cv::dnn::readNetFromONNX(bytes_.data(), bytes_.size());
+  if (net->net.empty()) Fail("{}: the ONNX file holds no network", spec_.onnx);
+  net->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  return net;
+}
+
+std::unique_ptr<OnnxEncoder::Net> OnnxEncoder::TakeNet() const {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (!free_.empty()) {
+      std::unique_ptr<Net> net = std::move(free_.back());
+      free_.pop_back();
+      return net;
+    }
+  }
+  return NewNet();  // read once already: cannot fail now but for memory
+}
+
+void OnnxEncoder::ReturnNet(std::unique_ptr<Net> net) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  free_.push_back(std::move(net));
+}
+
+int OnnxEncoder::Forward(Net* net, int n, float* features) const {
   if (!batched_ && n > 1) {
     const size_t per = size_t(3) * spec_.height * spec_.width;
-    std::vector<float> all(std::move(blob_));
+    std::vector<float> all(std::move(net->blob));
+    int d = 0;
     for (int i = 0; i < n; ++i) {
-      blob_.assign(all.begin() + static_cast<std::ptrdiff_t>(i * per),
-                   all.begin() + static_cast<std::ptrdiff_t>((i + 1) * per));
-      Forward(1, features ? features + size_t(i) * dim_ : nullptr);
+      net->blob.assign(all.begin() + static_cast<std::ptrdiff_t>(i * per),
+                       all.begin() + static_cast<std::ptrdiff_t>((i + 1) * per));
+      d = Forward(net, 1, features ? features + size_t(i) * dim_ : nullptr);
     }
-    blob_ = std::move(all);
-    return;
+    net->blob = std::move(all);
+    return d;
   }
   const int shape[4] = {n, 3, spec_.height, spec_.width};
-  const cv::Mat input(4, shape, CV_32F, blob_.data());
-  net_->net.setInput(input);
-  const cv::Mat out = spec_.output.empty() ? net_->net.forward() : net_->net.forward(spec_.output);
+  const cv::Mat input(4, shape, CV_32F, net->blob.data());
+  net->net.setInput(input);
+  const cv::Mat out = spec_.output.empty() ? net->net.forward() : net->net.forward(spec_.output);
   if (out.dims < 1 || out.size[0] != n || out.type() != CV_32F) {
     Fail("{}: the encoder's output is not one float vector per frame", spec_.onnx);
   }
   const int d = static_cast<int>(out.total() / size_t(n));
-  if (dim_ == 0) dim_ = d;
+  if (features == nullptr) return d;  // the probe
   if (d != dim_) Fail("{}: the encoder's output size changed ({} then {})", spec_.onnx, dim_, d);
-  if (features) {
-    const cv::Mat flat = out.isContinuous() ? out : out.clone();
-    std::copy_n(flat.ptr<float>(), size_t(n) * dim_, features);
-  }
+  const cv::Mat flat = out.isContinuous() ? out : out.clone();
+  std::copy_n(flat.ptr<float>(), size_t(n) * dim_, features);
+  return d;
 }
 
-void OnnxEncoder::Encode(int n, const uint8_t* frames, float* features) {
-  if (n <= 0) return;
+void OnnxEncoder::EncodeChunk(Net* net, int n, const uint8_t* frames, float* features) const {
   const int h = spec_.height, w = spec_.width;
   const size_t plane = size_t(h) * w;
-  blob_.resize(size_t(n) * 3 * plane);
+  net->blob.resize(size_t(n) * 3 * plane);
   float scale[3], shift[3];  // (x / 255 - mean) / std = x * scale + shift
   for (int c = 0; c < 3; ++c) {
     scale[c] = static_cast<float>(1.0 / (255.0 * spec_.std[c]));
@@ -134,31 +156,43 @@ void OnnxEncoder::Encode(int n, const uint8_t* frames, float* features) {
   }
   const bool resize = h != frame_height_ || w != frame_width_;
   const int interp = (h < frame_height_ || w < frame_width_) ? cv::INTER_AREA : cv::INTER_LINEAR;
-  cv::Mat resized;
   for (int i = 0; i < n; ++i) {
     const uint8_t* src = frames + size_t(i) * frame_height_ * frame_width_ * 3;
     if (resize) {
       // NOLINTNEXTLINE(cppcoreguidelines-pro-type-const-cast): cv::Mat views are non-const; read
       // only
       const cv::Mat frame(frame_height_, frame_width_, CV_8UC3, const_cast<uint8_t*>(src));
-      cv::resize(frame, resized, cv::Size(w, h), 0, 0, interp);
-      src = resized.ptr<uint8_t>();
+      cv::resize(frame, net->resized, cv::Size(w, h), 0, 0, interp);
+      src = net->resized.ptr<uint8_t>();
     }
-    float* dst = blob_.data() + size_t(i) * 3 * plane;
+    float* dst = net->blob.data() + size_t(i) * 3 * plane;
     for (size_t p = 0; p < plane; ++p) {
       for (int c = 0; c < 3; ++c) dst[c * plane + p] = float(src[3 * p + c]) * scale[c] + shift[c];
     }
   }
   try {
-    Forward(n, features);
+    Forward(net, n, features);
   } catch (const cv::Exception& e) {
-    Fail("{}: the encoder failed on a batch of {} frames: {}", spec_.onnx, n, What(e));
+    Fail("{}: the encoder failed on {} frames: {}", spec_.onnx, n, What(e));
   }
+}
+
+void OnnxEncoder::Encode(const Threads& th, int n, const uint8_t* frames, float* features) const {
+  if (n <= 0) return;
+  const int chunks = (n + kChunk - 1) / kChunk;
+  const size_t frame_bytes = size_t(frame_height_) * frame_width_ * 3;
+  th.For(chunks, [&](int64_t c) {
+    const int first = static_cast<int>(c) * kChunk, count = std::min(kChunk, n - first);
+    std::unique_ptr<Net> net = TakeNet();
+    EncodeChunk(net.get(), count, frames + size_t(first) * frame_bytes,
+                features + size_t(first) * dim_);
+    ReturnNet(std::move(net));
+  });
 }
 
 void ResolveEncoders(ModelConfig* config) {
   if (config->rgb_encoder_onnx.empty()) return;
-  const OnnxEncoder encoder(RgbEncoderSpec(*config), config->image_height, config->image_width, 0);
+  const OnnxEncoder encoder(RgbEncoderSpec(*config), config->image_height, config->image_width);
   config->feature_dim = encoder.dim();
   config->encoder_hash = encoder.hash();
 }

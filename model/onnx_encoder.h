@@ -19,21 +19,28 @@
 // (ParamStore::input_hash), so a policy trained on one encoder's features
 // never silently runs on another's.
 //
-// Threads: OpenCV's DNN runs its loops on OpenCV's own oneTBB arena, whose
-// size is process-wide (cv::setNumThreads); the constructor sets it to
-// `num_threads` (0 leaves it as it is). Features do not depend on the thread count nor on which
-// frames share a batch (tests/model/onnx_encoder_test.cc checks both).
+// Threads: frames are encoded in fixed chunks of kChunk, in parallel over the
+// caller's Threads, each chunk by one copy of the network (copies are made
+// as threads need them, from the file's bytes kept in memory) running on
+// that thread alone: OpenCV's own threading is switched off, process-wide
+// (cv::setNumThreads(0)), because on 2 cores it gained 1.2x where two copies
+// on two threads gain 2x (docs/benchmarks.md). Features do not depend on the
+// thread count nor on which frames share a call
+// (tests/python/test_encoder.py checks both, bitwise).
 //
-// Thread safety: Encode() mutates the network's buffers: one call at a time
-// per object (an actor owns one). Distinct objects may run concurrently.
+// Thread safety: Encode() may run concurrently from several threads (the
+// copies are handed out under a lock). Memory: one copy of the weights per
+// thread that encodes at once.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "model/model_config.h"
+#include "model/threads.h"
 
 namespace budvln::model {
 
@@ -51,9 +58,11 @@ EncoderSpec RgbEncoderSpec(const ModelConfig& config);
 
 class OnnxEncoder {
  public:
+  static constexpr int kChunk = 2;  // frames per forward pass
+
   // Reads and checks the file (see above). frame_height x frame_width is the
   // size of the frames Encode() will get.
-  OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_width, int num_threads);
+  OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_width);
   ~OnnxEncoder();
   OnnxEncoder(const OnnxEncoder&) = delete;
   OnnxEncoder& operator=(const OnnxEncoder&) = delete;
@@ -63,19 +72,27 @@ class OnnxEncoder {
   const EncoderSpec& spec() const { return spec_; }
 
   // n frames [n, frame_height, frame_width, 3] (RGB, HWC) -> features [n, dim()].
-  void Encode(int n, const uint8_t* frames, float* features);
+  void Encode(const Threads& th, int n, const uint8_t* frames, float* features) const;
 
  private:
-  void Forward(int n, float* features);
+  struct Net;  // one copy of the network and its input buffer
+  std::unique_ptr<Net> NewNet() const;
+  std::unique_ptr<Net> TakeNet() const;
+  void ReturnNet(std::unique_ptr<Net> net) const;
+  // The frames' normalised NCHW batch into net's input, then its forward pass.
+  void EncodeChunk(Net* net, int n, const uint8_t* frames, float* features) const;
+  // Runs net on its input of n frames; returns the features per frame, which
+  // it writes unless `features` is null (the probe).
+  int Forward(Net* net, int n, float* features) const;
 
   EncoderSpec spec_;
   int frame_height_, frame_width_;
+  std::string bytes_;  // the file, for more copies
   int dim_ = 0;
   uint64_t hash_ = 0;
   bool batched_ = true;  // false: the network takes one frame per forward pass
-  struct Net;
-  std::unique_ptr<Net> net_;
-  std::vector<float> blob_;  // [n, 3, height, width]
+  mutable std::mutex mutex_;
+  mutable std::vector<std::unique_ptr<Net>> free_;  // guarded by mutex_
 };
 
 // Fills in what a configured encoder decides about the policy: feature_dim

@@ -551,11 +551,12 @@ PYBIND11_MODULE(budvln, m) {
         spec.mean = mean;
         spec.std = std;
         spec.output = output;
-        model::OnnxEncoder encoder(spec, h, w, threads);
+        const model::OnnxEncoder encoder(spec, h, w);
+        const model::Threads pool(threads);
         py::array_t<float> features({n, encoder.dim()});
         {
           const py::gil_scoped_release release;
-          encoder.Encode(n, frames.data(), features.mutable_data());
+          encoder.Encode(pool, n, frames.data(), features.mutable_data());
         }
         return features;
       },

@@ -35,14 +35,15 @@ void BM_OnnxEncoder(benchmark::State& state) {
   EncoderSpec spec;
   spec.onnx = file;
   spec.height = spec.width = size;
-  OnnxEncoder encoder(spec, size, size, threads);
+  const OnnxEncoder encoder(spec, size, size);
+  const Threads pool(threads);
   Rng rng(5);
   std::vector<uint8_t> frames(size_t(kBatch) * size * size * 3);
   for (uint8_t& p : frames) p = static_cast<uint8_t>(rng.UniformInt(256));
   std::vector<float> features(size_t(kBatch) * encoder.dim());
-  encoder.Encode(kBatch, frames.data(), features.data());  // warm-up: buffers
+  encoder.Encode(pool, kBatch, frames.data(), features.data());  // warm-up: buffers
   for (auto _ : state) {
-    encoder.Encode(kBatch, frames.data(), features.data());
+    encoder.Encode(pool, kBatch, frames.data(), features.data());
     benchmark::DoNotOptimize(features.data());
   }
   state.SetItemsProcessed(state.iterations() * kBatch);
