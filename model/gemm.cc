@@ -47,10 +47,14 @@ bool UseBlas(int M, int N, int K) { return M >= kBlasMinM && N >= kBlasMinN && K
 // OpenBLAS computes on its caller's thread: the parallelism is the tiles'
 // (Threads), and a product's sums must not depend on a thread count. Set
 // once, before the first product.
+}  // namespace
+
 void BlasSerial() {
   static const bool once = (openblas_set_num_threads(1), true);
   (void)once;
 }
+
+namespace {
 
 void Blas(bool ta, bool tb, int M, int N, int K, const float* A, int lda, const float* B, int ldb,
           float* C, int ldc, bool acc) {

@@ -22,6 +22,11 @@
 
 namespace budvln::model {
 
+// Sets OpenBLAS, process-wide, to compute on its caller's thread (what the
+// first product does); OnnxEncoder calls it too, since OpenCV's DNN module
+// runs its products through the same OpenBLAS.
+void BlasSerial();
+
 // C[M, N] = op(A) op(B) (+ C when accumulate), all row-major with leading
 // dimensions lda, ldb, ldc. op(A) is A [M, K] or, with trans_a, A^T where A
 // is stored [K, M]; likewise op(B) is B [K, N] or B^T of a [N, K] store.

@@ -10,6 +10,7 @@
 #include "core/log.h"
 #include "core/rng.h"
 #include "core/run_dir.h"
+#include "model/gemm.h"
 
 namespace budvln::model {
 
@@ -54,7 +55,8 @@ OnnxEncoder::OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_wi
   // OpenCV logs each failed node at ERROR level before throwing; the thrown
   // message says the same, once. Its threads: see the header.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-  cv::setNumThreads(0);
+  cv::setNumThreads(1);
+  BlasSerial();
   std::unique_ptr<Net> net;
   try {
     net = NewNet();
@@ -67,22 +69,13 @@ OnnxEncoder::OnnxEncoder(const EncoderSpec& spec, int frame_height, int frame_wi
       Fail("{}: no layer named '{}' (the encoder's output)", file, spec_.output);
     }
   }
-  // Probe: a chunk of frames, else single frames.
-  auto run = [&](int n) {
-    net->blob.assign(size_t(n) * 3 * spec_.height * spec_.width, 0.f);
-    dim_ = Forward(net.get(), n, nullptr);
-  };
+  // Probe: one forward pass on a zero chunk, which also gives the output size.
   try {
-    run(kChunk);
-  } catch (const cv::Exception&) {
-    try {
-      batched_ = false;
-      run(1);
-      spdlog::info("{}: the network takes one frame at a time (a fixed batch dimension)", file);
-    } catch (const cv::Exception& e) {
-      Fail("{}: the network does not run on a [1, 3, {}, {}] input: {}", file, spec_.height,
-           spec_.width, What(e));
-    }
+    net->blob.assign(size_t(kChunk) * 3 * spec_.height * spec_.width, 0.f);
+    dim_ = Forward(net.get(), kChunk, nullptr);
+  } catch (const cv::Exception& e) {
+    Fail("{}: the network does not run on a [{}, 3, {}, {}] input: {}", file, kChunk, spec_.height,
+         spec_.width, What(e));
   }
   ReturnNet(std::move(net));
   spdlog::info("visual encoder {}: {}x{} RGB -> {} features (hash {:016x})", file, spec_.height,
@@ -118,18 +111,6 @@ void OnnxEncoder::ReturnNet(std::unique_ptr<Net> net) const {
 }
 
 int OnnxEncoder::Forward(Net* net, int n, float* features) const {
-  if (!batched_ && n > 1) {
-    const size_t per = size_t(3) * spec_.height * spec_.width;
-    std::vector<float> all(std::move(net->blob));
-    int d = 0;
-    for (int i = 0; i < n; ++i) {
-      net->blob.assign(all.begin() + static_cast<std::ptrdiff_t>(i * per),
-                       all.begin() + static_cast<std::ptrdiff_t>((i + 1) * per));
-      d = Forward(net, 1, features ? features + size_t(i) * dim_ : nullptr);
-    }
-    net->blob = std::move(all);
-    return d;
-  }
   const int shape[4] = {n, 3, spec_.height, spec_.width};
   const cv::Mat input(4, shape, CV_32F, net->blob.data());
   net->net.setInput(input);

@@ -6,27 +6,28 @@
 // Preprocessing, torchvision's convention: an RGB frame (HWC uint8) is
 // resized to the encoder's input size when it differs (area averaging when
 // shrinking, bilinear when enlarging), scaled to [0, 1], normalised per
-// channel as (x - mean[c]) / std[c], and the frames of a call go in as one
-// NCHW float batch. The chosen output (the network's last by default) is
+// channel as (x - mean[c]) / std[c], and fed as one [1, 3, H, W] float
+// input (see Threads). The chosen output (the network's last by default) is
 // flattened to dim() floats per frame.
 //
 // Loading checks everything a run needs before it starts: the file exists and
-// OpenCV can read every operator in it, the network runs on a [2, 3, H, W]
-// batch of the configured size (else on single frames, which some exports
-// with a fixed batch dimension need), and the output has the same size for
-// every frame. Each failure is an Error of one line naming the file and the
-// problem. hash() is the file's FNV-1a 64: checkpoints and weights carry it
+// OpenCV can read every operator in it, the network runs on a [1, 3, H, W]
+// input of the configured size (so exports with a fixed batch dimension of
+// 1 work too), and its output is one float vector. Each failure is an Error of one line naming the
+// file and the problem. hash() is the file's FNV-1a 64: checkpoints and weights carry it
 // (ParamStore::input_hash), so a policy trained on one encoder's features
 // never silently runs on another's.
 //
-// Threads: frames are encoded in fixed chunks of kChunk, in parallel over the
-// caller's Threads, each chunk by one copy of the network (copies are made
-// as threads need them, from the file's bytes kept in memory) running on
-// that thread alone: OpenCV's own threading is switched off, process-wide
-// (cv::setNumThreads(0)), because on 2 cores it gained 1.2x where two copies
-// on two threads gain 2x (docs/benchmarks.md). Features do not depend on the
-// thread count nor on which frames share a call
-// (tests/python/test_encoder.py checks both, bitwise).
+// Threads: each frame is its own forward pass (kChunk = 1), so its features
+// are a function of the frame alone; frames run in parallel over the
+// caller's Threads, each on a copy of the network (made as threads need
+// them, from the file's bytes kept in memory) computing on that thread alone:
+// OpenCV's own threading and OpenBLAS's (which OpenCV's products use) are
+// switched off, process-wide (cv::setNumThreads(1), BlasSerial()). On 2
+// cores this ran 1.5x the frames/s of OpenCV's own parallel loops over one
+// batch (docs/benchmarks.md, "encoder"). Features do not depend on the thread
+// count nor on which frames share a call (tests/python/test_encoder.py
+// checks both, bitwise).
 //
 // Thread safety: Encode() may run concurrently from several threads (the
 // copies are handed out under a lock). Memory: one copy of the weights per
@@ -58,7 +59,7 @@ EncoderSpec RgbEncoderSpec(const ModelConfig& config);
 
 class OnnxEncoder {
  public:
-  static constexpr int kChunk = 2;  // frames per forward pass
+  static constexpr int kChunk = 1;  // frames per forward pass (see above)
 
   // Reads and checks the file (see above). frame_height x frame_width is the
   // size of the frames Encode() will get.
@@ -90,7 +91,6 @@ class OnnxEncoder {
   std::string bytes_;  // the file, for more copies
   int dim_ = 0;
   uint64_t hash_ = 0;
-  bool batched_ = true;  // false: the network takes one frame per forward pass
   mutable std::mutex mutex_;
   mutable std::vector<std::unique_ptr<Net>> free_;  // guarded by mutex_
 };
