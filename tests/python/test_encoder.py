@@ -163,10 +163,10 @@ def test_a_tiny_run_trains_and_evaluates_through_the_encoder(data, tmp_path):
     metrics = (runs / "a" / "metrics.jsonl").read_text()
     assert '"phase":"finetune"' in metrics.replace(" ", "")
     assert (runs / "a" / "eval_pretrained_val_unseen.jsonl").exists()
-    # The same run again is the same run.
+    # The same run again, its actors on 2 threads, is the same run.
     write_config(config, data, runs, encoders[0], "b")
-    r = subprocess.run([BIN, "train", "--config", str(config)], capture_output=True, text=True,
-                       timeout=900)
+    r = subprocess.run([BIN, "train", "--config", str(config), "--set", "actors.threads=2"],
+                       capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr
     assert (runs / "b" / "pretrained.ckpt").read_bytes() == ckpt.read_bytes()
     # A checkpoint made with one encoder refuses another.
