@@ -48,6 +48,7 @@
 #include "learner/dagger.h"
 #include "learner/learner_config.h"
 #include "learner/learner_loop.h"
+#include "learner/rollout_inbox.h"
 #include "learner/run_state.h"
 #include "learner/trainer.h"
 #include "model/model_config.h"
@@ -117,6 +118,9 @@ class TrainingSession {
   // What training rollouts carry: features when the visual group is frozen
   // or an ONNX encoder sees for the policy, else pixels.
   ObsKind TrainObservations(bool freeze_visual) const;
+  // The inbox's checks: rollouts of policy versions >= current - lag, the
+  // episode step limit, and the model's frame size and feature size.
+  InboxConfig InboxFor(int max_policy_lag) const;
 
   // Loads weights from a checkpoint into the current policy.
   void LoadWeights(const std::string& checkpoint);

@@ -79,6 +79,16 @@ Blind TrainingSession::EvalBlind() const {
 
 Blind TrainingSession::TrainBlind() const { return BlindNamed(data_.train_blind); }
 
+InboxConfig TrainingSession::InboxFor(int max_policy_lag) const {
+  InboxConfig c;
+  c.max_policy_lag = max_policy_lag;
+  c.max_steps = config_.GetInt("env.max_steps");
+  c.frame_height = model_.image_height;
+  c.frame_width = model_.image_width;
+  c.feature_dim = model_.feature_dim;
+  return c;
+}
+
 ObsKind TrainingSession::TrainObservations(bool freeze_visual) const {
   const bool features = freeze_visual || !model_.rgb_encoder_onnx.empty();
   return features ? ObsKind::kFeatures : ObsKind::kPixels;

@@ -45,13 +45,8 @@ void TrainingSession::RunDagger(const std::string& phase) {
   TaskScheduler scheduler("train", ids, MixSeed(seed_, HashName(phase)),
                           std::chrono::duration_cast<TaskScheduler::Clock::duration>(
                               std::chrono::duration<double>(learner_.lease_seconds)));
-  InboxConfig icfg;
-  icfg.max_policy_lag = 0;  // every iteration collects with the weights it starts from
-  icfg.max_steps = config_.GetInt("env.max_steps");
-  icfg.frame_height = model_.image_height;
-  icfg.frame_width = model_.image_width;
-  icfg.feature_dim = model_.feature_dim;
-  RolloutInbox inbox(icfg, &scheduler);
+  // Lag 0: every iteration collects with the weights it starts from.
+  RolloutInbox inbox(InboxFor(0), &scheduler);
 
   int first = 0, u = 0;
   if (state_.phase && state_.phase->phase == phase) {

@@ -63,10 +63,7 @@ EvalSummary TrainingSession::RunEvaluation(const std::string& split, const std::
                           std::chrono::duration_cast<TaskScheduler::Clock::duration>(
                               std::chrono::duration<double>(learner_.lease_seconds)));
   scheduler.set_position({0, 0, next_task_id_});
-  InboxConfig icfg;
-  icfg.max_policy_lag = 0;
-  icfg.max_steps = config_.GetInt("env.max_steps");
-  RolloutInbox inbox(icfg, &scheduler);
+  RolloutInbox inbox(InboxFor(0), &scheduler);
   // `weights` are those of version_ (a resumed run publishes them again
   // under the same version).
   if (version_ == 0) ++version_;

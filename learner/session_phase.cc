@@ -70,13 +70,7 @@ void TrainingSession::RunPhase(Method method, int updates, int per_update,
   const auto lease = std::chrono::duration_cast<TaskScheduler::Clock::duration>(
       std::chrono::duration<double>(learner_.lease_seconds));
   TaskScheduler scheduler("train", ids, MixSeed(seed_, HashName(phase)), lease);
-  InboxConfig icfg;
-  icfg.max_policy_lag = learner_.max_policy_lag + learner_.publish_every - 1;
-  icfg.max_steps = config_.GetInt("env.max_steps");
-  icfg.frame_height = model_.image_height;
-  icfg.frame_width = model_.image_width;
-  icfg.feature_dim = model_.feature_dim;
-  RolloutInbox inbox(icfg, &scheduler);
+  RolloutInbox inbox(InboxFor(learner_.max_policy_lag + learner_.publish_every - 1), &scheduler);
 
   int first = 1;
   if (state_.phase && state_.phase->phase == phase) {

@@ -140,8 +140,8 @@ void OnnxEncoder::EncodeChunk(Net* net, int n, const uint8_t* frames, float* fea
   for (int i = 0; i < n; ++i) {
     const uint8_t* src = frames + size_t(i) * frame_height_ * frame_width_ * 3;
     if (resize) {
-      // NOLINTNEXTLINE(cppcoreguidelines-pro-type-const-cast): cv::Mat views are non-const; read
-      // only
+      // A read-only view (cv::Mat takes non-const data).
+      // NOLINTNEXTLINE(cppcoreguidelines-pro-type-const-cast)
       const cv::Mat frame(frame_height_, frame_width_, CV_8UC3, const_cast<uint8_t*>(src));
       cv::resize(frame, net->resized, cv::Size(w, h), 0, 0, interp);
       src = net->resized.ptr<uint8_t>();
@@ -177,10 +177,6 @@ void ResolveEncoders(ModelConfig* config) {
   config->feature_dim = encoder.dim();
   config->encoder_hash = encoder.hash();
 }
-
-}  // namespace budvln::model
-
-namespace budvln::model {
 
 ModelConfig ReadModelConfig(const config::Config& config) {
   ModelConfig c = ModelConfigSection().Read(config);

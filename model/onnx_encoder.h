@@ -13,10 +13,10 @@
 // Loading checks everything a run needs before it starts: the file exists and
 // OpenCV can read every operator in it, the network runs on a [1, 3, H, W]
 // input of the configured size (so exports with a fixed batch dimension of
-// 1 work too), and its output is one float vector. Each failure is an Error of one line naming the
-// file and the problem. hash() is the file's FNV-1a 64: checkpoints and weights carry it
-// (ParamStore::input_hash), so a policy trained on one encoder's features
-// never silently runs on another's.
+// 1 work too), and its output is one float vector. Each failure is an Error
+// of one line naming the file and the problem. hash() is the file's FNV-1a
+// 64: checkpoints and weights carry it (ParamStore::input_hash), so a policy
+// trained on one encoder's features never silently runs on another's.
 //
 // Threads: each frame is its own forward pass (kChunk = 1), so its features
 // are a function of the frame alone; frames run in parallel over the
@@ -46,11 +46,11 @@
 namespace budvln::model {
 
 struct EncoderSpec {
-  std::string onnx;                                  // the file
-  int height = 0, width = 0;                         // network input size
-  std::vector<double> mean = {0.485, 0.456, 0.406};  // per channel, on [0, 1] values
-  std::vector<double> std = {0.229, 0.224, 0.225};
-  std::string output;  // layer name; empty: the network's output
+  std::string onnx;           // the file
+  int height = 0, width = 0;  // network input size
+  std::vector<double> mean;   // per channel (3), on [0, 1] values
+  std::vector<double> std;    // per channel (3), after the mean
+  std::string output;         // layer name; empty: the network's output
 };
 
 // The RGB encoder model.rgb_encoder.* describes for frames of the model's

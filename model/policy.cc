@@ -27,11 +27,10 @@ PolicyT<T>::PolicyT(const ModelConfig& config) : config_(config) {
     }
     params_.SetInputHash(c.encoder_hash);
   } else {
-    AddConvStack();
+    AddVisualGroup();
   }
   const int F = c.feature_dim, E = c.embed_dim, Hi = c.instruction_hidden, S = c.state_hidden;
   const int A = c.attention_dim, Ea = c.action_embed_dim;
-  if (!external_) visual_fc_ = AddLinear("visual.fc", Group::kVisual, flat_dim_, F, true);
   embed_ = params_.Add("instr.embed", Group::kInstruction, {c.vocab_size, E}, false);
   instr_fwd_ = AddGru("instr_gru.fwd", Group::kInstruction, E, Hi);
   instr_bwd_ = AddGru("instr_gru.bwd", Group::kInstruction, E, Hi);
@@ -79,7 +78,7 @@ PolicyT<T>::PolicyT(const ModelConfig& config) : config_(config) {
 }
 
 template <typename T>
-void PolicyT<T>::AddConvStack() {
+void PolicyT<T>::AddVisualGroup() {
   const ModelConfig& c = config_;
   if (c.conv_channels.empty()) Fail("model.conv_channels: at least one conv layer is needed");
   ConvShape s;
@@ -103,6 +102,7 @@ void PolicyT<T>::AddConvStack() {
     s = next;
   }
   flat_dim_ = static_cast<int>(conv_shapes_.back().out_size());
+  visual_fc_ = AddLinear("visual.fc", Group::kVisual, flat_dim_, c.feature_dim, true);
 }
 
 template <typename T>

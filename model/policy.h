@@ -162,7 +162,7 @@ class PolicyT {
     T *f, *x, *h, *gates, *gscratch /* [M, 6S] */, *q, *p, *c, *z, *u, *mean, *rstd, *a1, *logits;
   };
 
-  void AddConvStack();  // the CNN's tensors and shapes
+  void AddVisualGroup();  // the CNN's tensors and shapes, then visual.fc
   LinearIds AddLinear(const std::string& name, Group group, int in, int out, bool bias);
   GruIds AddGru(const std::string& name, Group group, int in, int hidden);
   void Initialise();

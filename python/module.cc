@@ -561,8 +561,8 @@ PYBIND11_MODULE(budvln, m) {
         return features;
       },
       py::arg("onnx"), py::arg("frames"), py::arg("size") = 0,
-      py::arg("mean") = std::vector<double>{0.485, 0.456, 0.406},
-      py::arg("std") = std::vector<double>{0.229, 0.224, 0.225}, py::arg("output") = "",
+      py::arg("mean") = model::ModelConfig{}.rgb_encoder_mean,
+      py::arg("std") = model::ModelConfig{}.rgb_encoder_std, py::arg("output") = "",
       py::arg("threads") = 1,
       "Features [n, dim] of RGB frames through an ONNX encoder, as budvln's actors compute them "
       "(model.rgb_encoder.*)");
