@@ -22,20 +22,21 @@ double Seconds(transport::Clock::duration d) { return std::chrono::duration<doub
 }  // namespace
 
 ActorLoop::ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
-                     uint64_t actor_id, const RunId& run)
+                     uint64_t actor_id, const RunId& run, Joined joined)
     : config_(config),
       core_(core),
       actor_id_(actor_id),
       run_(run),
       tasks_(transport->MakeReader<Task>(run)),
       weights_(transport->MakeReader<Weights>(run)),
-      control_(transport->MakeReader<Control>(run)),
+      control_(joined.control ? std::move(joined.control) : transport->MakeReader<Control>(run)),
       rollouts_(transport->MakeWriter<Rollout>(run)),
       status_(transport->MakeWriter<Status>(run)),
       last_heard_(transport::Clock::now()),
       started_(last_heard_) {
   BUDVLN_CHECK(actor_id_ != 0 && run_.valid());
   core_->set_actor_id(actor_id_);
+  if (joined.heard.sequence > 0) OnControl(joined.heard);
 }
 
 void ActorLoop::Heartbeat(bool force) {
@@ -120,25 +121,29 @@ void ActorLoop::DrainTasks(milliseconds wait) {
 void ActorLoop::DrainControl() {
   Control c;
   while (control_->Take(&c, transport::After(kPoll)) == transport::ReadResult::kOk) {
-    last_heard_ = transport::Clock::now();
-    if (c.sequence <= control_sequence_) continue;
-    control_sequence_ = c.sequence;
-    if (c.command == ControlCommand::kStop) draining_ = true;
-    if (c.command == ControlCommand::kRun && !c.learner.empty() && c.learner != learner_) {
-      spdlog::info("actor {:016x}: {} learner {} of run {} ({})", actor_id_,
-                   learner_.empty() ? "joined" : "the learner restarted:", c.learner, c.run_name,
-                   run_.Short());
-      if (!learner_.empty()) {
-        // A restarted learner resumes from a checkpoint: its versions may be
-        // below ours and its tasks are new. Drop the old learner's queue and
-        // start nothing until its weights have arrived.
-        weights_->ForgetVersion();
-        have_next_ = false;
-        pending_.clear();
-        weights_stale_ = true;
-      }
-      learner_ = c.learner;
+    if (control_->last_run() == run_) OnControl(c);
+  }
+}
+
+void ActorLoop::OnControl(const Control& c) {
+  last_heard_ = transport::Clock::now();
+  if (c.sequence <= control_sequence_) return;
+  control_sequence_ = c.sequence;
+  if (c.command == ControlCommand::kStop) draining_ = true;
+  if (c.command == ControlCommand::kRun && !c.learner.empty() && c.learner != learner_) {
+    spdlog::info("actor {:016x}: {} learner {} of run {} ({})", actor_id_,
+                 learner_.empty() ? "joined" : "the learner restarted:", c.learner, c.run_name,
+                 run_.Short());
+    if (!learner_.empty()) {
+      // A restarted learner resumes from a checkpoint: its versions may be
+      // below ours and its tasks are new. Drop the old learner's queue and
+      // start nothing until its weights have arrived.
+      weights_->ForgetVersion();
+      have_next_ = false;
+      pending_.clear();
+      weights_stale_ = true;
     }
+    learner_ = c.learner;
   }
 }
 

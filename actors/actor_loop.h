@@ -44,8 +44,19 @@ class ActorLoop {
  public:
   // `actor_id`: this actor's identity within the run (fresh and random per
   // start, non-zero); `run`: the run it serves (valid).
+  //
+  // `joined`, when the run was chosen by hearing its learner: the control
+  // reader that heard it (of that run or of every run) and what it heard.
+  // The loop reads control through it from then on, so nothing the learner
+  // says after that is missed: a reader made here could match only after a
+  // learner that stopped at once had exited, and its stop would never come.
+  // Other runs' messages on it are skipped.
+  struct Joined {
+    std::unique_ptr<transport::Reader<Control>> control;
+    Control heard;
+  };
   ActorLoop(const ActorConfig& config, ActorCore* core, transport::Transport* transport,
-            uint64_t actor_id, const RunId& run);
+            uint64_t actor_id, const RunId& run, Joined joined = {});
 
   // Serves until Stop() or a kStop control message; returns the rollouts sent.
   uint64_t Run();
@@ -59,6 +70,7 @@ class ActorLoop {
   void DrainWeights();
   void DrainTasks(std::chrono::milliseconds wait);
   void DrainControl();
+  void OnControl(const Control& c);
   bool Send(const Rollout& r);
   void WarnIfSilent(const char* waiting_for);
 

@@ -53,10 +53,12 @@ struct ActorArgs {
 // hear it first) or by name, else the first learner heard on the domain.
 // A learner is heard through its control messages (transient-local, so one
 // that started earlier is heard at once); a run whose last word was stop is
-// passed over. Throws ExitStatus 130 on Ctrl-C and Error after
+// passed over. The reader that heard the learner and what it heard go to
+// the actor's loop (ActorLoop::Joined), so that a stop written right after
+// is not missed. Throws ExitStatus 130 on Ctrl-C and Error after
 // actors.join_wait_seconds without a learner of the run.
 RunId FindRun(transport::Transport& transport, const actors::ActorConfig& c,
-              const std::atomic<bool>& stop) {
+              const std::atomic<bool>& stop, actors::ActorLoop::Joined* joined) {
   if (const auto id = RunId::Parse(c.join)) {
     spdlog::info("actor: serving run {} (actors.join)", id->Hex());
     return *id;
@@ -79,6 +81,8 @@ RunId FindRun(transport::Transport& transport, const actors::ActorConfig& c,
     if (named && msg.command != ControlCommand::kStop) {
       spdlog::info("actor: serving run {} (id {}) of learner {}", msg.run_name, run.Hex(),
                    msg.learner);
+      joined->control = std::move(control);
+      joined->heard = msg;
       return run;
     }
     if (passed.insert(run).second) {
@@ -123,9 +127,11 @@ void RunActor(const ActorArgs& a) {
   actors::ActorCore core(actor_config, model::ReadModelConfig(cfg), env_config,
                          env::RenderConfigSection().Read(cfg),
                          actors::TriggerConfigSection().Read(cfg), lookup, &scenes, &threads);
-  const RunId run = FindRun(*transport, actor_config, stop);
+  actors::ActorLoop::Joined joined;
+  const RunId run = FindRun(*transport, actor_config, stop, &joined);
   const uint64_t actor_id = std::random_device{}() * 0x9e3779b97f4a7c15ull ^ std::random_device{}();
-  actors::ActorLoop loop(actor_config, &core, transport.get(), actor_id | 1, run);
+  actors::ActorLoop loop(actor_config, &core, transport.get(), actor_id | 1, run,
+                         std::move(joined));
   spdlog::info("actor {:016x} (pid {}) of run {}: {} envs, {} threads, {} transport on domain {}",
                loop.actor_id(), ::getpid(), run.Short(), actor_config.envs, actor_config.threads,
                transport_config.backend, transport_config.domain_id);

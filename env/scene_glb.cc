@@ -48,30 +48,30 @@ void AppendBytes(std::vector<unsigned char>* out, const void* data, size_t n) {
   out->insert(out->end(), p, p + n);
 }
 
-// One component at `p` of the given glTF component type, converted to T.
-template <typename T>
-T ReadComponent(const unsigned char* p, int component_type) {
+// One index at `p`. glTF indices are unsigned bytes, shorts or ints; the caller
+// has refused any other component type (a float index would be out of range).
+uint32_t ReadIndex(const unsigned char* p, int component_type) {
   switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-      float f;
-      std::memcpy(&f, p, sizeof(f));
-      return static_cast<T>(f);
-    }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
       uint32_t v;
       std::memcpy(&v, p, sizeof(v));
-      return static_cast<T>(v);
+      return v;
     }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
       uint16_t v;
       std::memcpy(&v, p, sizeof(v));
-      return static_cast<T>(v);
+      return v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-      return static_cast<T>(*p);
     default:
-      return T{};
+      return *p;
   }
+}
+
+bool IsIndexType(const tinygltf::Accessor& a) {
+  return a.type == TINYGLTF_TYPE_SCALAR &&
+         (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT ||
+          a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+          a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE);
 }
 
 // The bytes of buffer view `index`, bounds-checked against its buffer (each
@@ -721,8 +721,11 @@ Scene ParseScene(const std::string& path, const StageFrame& frame, const std::st
           Fail("{}: primitive indices accessor {} does not exist", path, prim.indices);
         }
         const tinygltf::Accessor& ia = model.accessors[prim.indices];
+        if (!IsIndexType(ia)) {
+          Fail("{}: primitive indices accessor {} is not of unsigned scalars", path, prim.indices);
+        }
         for (size_t i = 0; i < ia.count; ++i) {
-          idx.push_back(ReadComponent<uint32_t>(Element(model, ia, i, path), ia.componentType));
+          idx.push_back(ReadIndex(Element(model, ia, i, path), ia.componentType));
         }
       } else {
         for (size_t i = 0; i < pa.count; ++i) idx.push_back(static_cast<uint32_t>(i));

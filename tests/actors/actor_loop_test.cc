@@ -1,10 +1,12 @@
 // ActorLoop over the in-memory transport: what its heartbeats say about the
-// samples it dropped and the weight versions it never ran, and that an actor
-// bound to one run never takes another run's tasks, weights or stop.
+// samples it dropped and the weight versions it never ran, that an actor
+// bound to one run never takes another run's tasks, weights or stop, and
+// that one joined through the reader that heard its learner hears its stop.
 #include "actors/actor_loop.h"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <thread>
 
@@ -144,6 +146,76 @@ TEST_F(ActorLoopTest, AnotherRunsTasksWeightsAndStopNeverReachIt) {
   Status heard;
   EXPECT_EQ(other_status->Take(&heard, milliseconds(300)), transport::ReadResult::kTimeout)
       << "another run heard this actor's heartbeat";
+}
+
+// `budvln actor` chooses its run by hearing the learner on a reader of every
+// run and hands that reader to the loop (ActorLoop::Joined), so a stop the
+// learner writes at once is heard even if the learner then exits before any
+// new reader could have met it. On that shared reader another run's stop is
+// skipped, and its own run's stop ends the loop.
+class JoinedActorLoopTest : public ActorCoreTest {};
+
+TEST_F(JoinedActorLoopTest, AnActorJoinedThroughEveryRunsReaderHearsOnlyItsRunsStop) {
+  transport::TransportConfig tc;
+  tc.backend = "memory";
+  tc.domain_id = 8;
+  auto transport = transport::Transport::Create(tc, "test");
+  auto every = transport->MakeReader<Control>(RunId{});
+  auto control = transport->MakeWriter<Control>(kRun);
+  auto other_control = transport->MakeWriter<Control>(kOtherRun);
+  auto weights = transport->MakeWriter<Weights>(kRun);
+  auto status = transport->MakeReader<Status>(kRun);
+  Control run;
+  run.sequence = 1;
+  run.learner = "learner pid 1";
+  run.run_name = "joined";
+  ASSERT_EQ(control->Write(run, milliseconds(1000)), transport::WriteResult::kOk);
+  ActorLoop::Joined joined;
+  ASSERT_EQ(every->Take(&joined.heard, milliseconds(1000)), transport::ReadResult::kOk);
+  ASSERT_EQ(every->last_run(), kRun);
+  joined.control = std::move(every);
+
+  ActorConfig config;
+  config.heartbeat_seconds = 0.01;
+  config.task_wait_seconds = 0.01;
+  auto core = Make(2, &one_);
+  ActorLoop loop(config, core.get(), transport.get(), 42, kRun, std::move(joined));
+  std::atomic<bool> returned{false};
+  std::thread thread([&] {
+    loop.Run();
+    returned.store(true);
+  });
+  Control stop;
+  stop.sequence = 9;
+  stop.command = ControlCommand::kStop;
+  ASSERT_EQ(other_control->Write(stop, milliseconds(1000)), transport::WriteResult::kOk);
+  // Weights of its own run, written after the other run's stop: once they
+  // are installed that stop has been read, and the actor still has slots.
+  ASSERT_TRUE(weights->WaitForReaders(1, transport::After(std::chrono::seconds(10))));
+  Weights w;
+  w.version = 1;
+  w.architecture_hash = core->policy().params().ArchHash();
+  model::PackCanonical(core->policy().params(), &w.parameters);
+  ASSERT_EQ(weights->Write(w, milliseconds(1000)), transport::WriteResult::kOk);
+  Status s;
+  bool installed = false;
+  for (auto deadline = transport::After(std::chrono::seconds(20));
+       !installed && transport::Clock::now() < deadline;) {
+    installed = status->Take(&s, milliseconds(100)) == transport::ReadResult::kOk &&
+                s.weights_version == 1;
+  }
+  ASSERT_TRUE(installed) << "the actor never installed its run's weights";
+  EXPECT_GT(s.slots, 0) << "another run's stop drained this actor";
+  EXPECT_FALSE(returned.load()) << "another run's stop ended this actor";
+  stop.sequence = 2;
+  ASSERT_EQ(control->Write(stop, milliseconds(1000)), transport::WriteResult::kOk);
+  for (auto deadline = transport::After(std::chrono::seconds(20));
+       !returned.load() && transport::Clock::now() < deadline;) {
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  EXPECT_TRUE(returned.load()) << "its run's stop did not end the actor";
+  loop.Stop();
+  thread.join();
 }
 
 }  // namespace

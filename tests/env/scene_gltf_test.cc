@@ -191,7 +191,22 @@ TEST(SceneGltf, CyclesMissingNodesAndRequiredExtensionsAreOneLineErrors) {
       "extensionsRequired": ["KHR_draco_mesh_compression"])");
   EXPECT_NE(ext.find("KHR_draco_mesh_compression"), std::string::npos) << ext;
   EXPECT_NE(ext.find("bad.gltf"), std::string::npos) << ext;
-  for (const std::string& e : {cycle, missing, ext}) EXPECT_EQ(e.find('\n'), std::string::npos);
+  // Indices of floats (accessor 1) are not glTF: refused, not cast (the
+  // fuzzer's find: -1.0f read as an unsigned index is undefined).
+  std::string float_indices;
+  try {
+    LoadScene(WriteGltf(dir.path(), "bad",
+                        R"([{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}])",
+                        R"([{"mesh": 0}])", R"(, "scenes": [{"nodes": [0]}])"),
+              SceneFrame::kYUp);
+  } catch (const Error& e) {
+    float_indices = e.what();
+  }
+  EXPECT_NE(float_indices.find("indices accessor 1"), std::string::npos) << float_indices;
+  for (const std::string& e : {cycle, missing, ext, float_indices}) {
+    EXPECT_FALSE(e.empty());
+    EXPECT_EQ(e.find('\n'), std::string::npos);
+  }
 }
 
 // A quad with NORMAL, TEXCOORD_0 and COLOR_0 (normalised unsigned shorts) and
