@@ -9,11 +9,19 @@ fine-tuning until --minutes have passed; then the learner is stopped with
 SIGINT, as a user would (it keeps its last checkpoint). Every --kill-every
 seconds one actor, chosen by a seeded generator, is killed and a new one
 started in its place. Every --sample-every seconds it records the resident
-memory of the learner and of each actor process.
+memory of the learner and of each actor process. The fine-tuning learning
+rate is 0 unless --finetune-lr says otherwise: every update still runs (the
+GRPO / rectification losses, the optimizer, the weights broadcast), but the
+policy, hence the episodes and the work per env step, stays the same, so a
+change of throughput is the system's. (A learning run's throughput swings
+with its episodes: the first hour-long soak, learning at the default
+fine-tuning rate, rose and fell by a third over ~20-minute waves.)
 
 Reported (soak.json, soak.md, soak.png in --out), over minutes of
 fine-tuning wall time:
   throughput   env steps consumed by the learner per second, per minute
+               (cumulative steps interpolated at the minute boundaries), and
+               updates per second
   memory       learner RSS, and the RSS of the actor processes alive
   rollouts     accepted, and rejected by reason (duplicate, stale, unknown
                task, malformed), tasks re-sent after a lease expired, and
@@ -27,6 +35,7 @@ of the last 10 minutes >= 90% of the first 10, no accepted rollout lost.
   bench/soak.py --quick --out /tmp/soak  # three minutes, 3 actors, a kill every 30 s
 """
 import argparse
+import bisect
 import json
 import os
 import random
@@ -84,29 +93,36 @@ def analyse(lines, samples, kills, args):
     if len(ft) < 3:
         fail(f"only {len(ft)} fine-tuning updates were recorded: nothing to report")
     t_first = ft[0]["wall_seconds"]
-    minutes = int((ft[-1]["wall_seconds"] - t_first) // 60)
-    per_minute = []
-    for m in range(minutes):
-        inside = [j for j in ft if m * 60 <= j["wall_seconds"] - t_first < (m + 1) * 60 + 1e-9]
-        if len(inside) < 2:
-            per_minute.append({"minute": m, "env_steps_per_s": 0.0, "updates": len(inside)})
-            continue
-        a, b = inside[0], inside[-1]
-        per_minute.append({
-            "minute": m, "updates": len(inside),
-            "env_steps_per_s": (b["env_steps"] - a["env_steps"]) /
-                               (b["wall_seconds"] - a["wall_seconds"])})
+    times = [j["wall_seconds"] - t_first for j in ft]
+    steps = [j["env_steps"] for j in ft]
+
+    def steps_at(t):
+        """Env steps consumed by time t, linear between update lines: a window's
+        count then includes the pause after a kill (the killed actor's tasks
+        wait for their lease) even when no line falls inside it. Counting only
+        between the first and last line inside each minute left those pauses
+        out, since kills fall on minute boundaries."""
+        i = bisect.bisect_right(times, t)
+        if i == 0:
+            return steps[0]
+        if i == len(times):
+            return steps[-1]
+        a, b = times[i - 1], times[i]
+        return steps[i - 1] + (steps[i] - steps[i - 1]) * (t - a) / (b - a)
 
     def rate(t0, t1):
-        inside = [j for j in ft if t0 <= j["wall_seconds"] - t_first < t1]
-        if len(inside) < 2:
-            return None
-        a, b = inside[0], inside[-1]
-        return (b["env_steps"] - a["env_steps"]) / (b["wall_seconds"] - a["wall_seconds"])
+        t1 = min(t1, times[-1])
+        return (steps_at(t1) - steps_at(t0)) / (t1 - t0) if t1 > t0 else None
 
-    span = ft[-1]["wall_seconds"] - t_first
+    span = times[-1]
+    minutes = int(span // 60)
+    per_minute = [{"minute": m, "updates": sum(m * 60 <= t < (m + 1) * 60 for t in times),
+                   "env_steps_per_s": rate(m * 60, (m + 1) * 60)} for m in range(minutes)]
     edge = min(600.0, span / 3)  # 10 minutes, or a third of a short run
-    first, last = rate(0, edge), rate(span - edge, span + 1)
+    first, last = rate(0, edge), rate(span - edge, span)
+
+    def updates_per_s(t0, t1):
+        return sum(t0 <= t < t1 for t in times) / (t1 - t0)
     # Memory: the learner's RSS, and over the actors alive at each sample.
     learner = [(s["t"], s["learner"]) for s in samples if s["learner"] is not None]
     actors = [(s["t"], sum(s["actors"]) / len(s["actors"])) for s in samples if s["actors"]]
@@ -131,6 +147,13 @@ def analyse(lines, samples, kills, args):
         "updates": len(ft), "minutes": span / 60, "kills": len(kills),
         "env_steps_per_s_by_minute": per_minute,
         "env_steps_per_s_first": first, "env_steps_per_s_last": last,
+        # Updates per second and env steps per update in both windows: with a
+        # learning policy the episodes' lengths change, and with them the
+        # steps an update consumes (its fixed costs weigh more on shorter ones).
+        "updates_per_s_first": updates_per_s(0, edge),
+        "updates_per_s_last": updates_per_s(span - edge, span + 1e-9),
+        # The learner's cumulative env steps by its wall clock, every line.
+        "series": {"seconds": [round(t, 3) for t in times], "env_steps": steps},
         "throughput_last_over_first": last / first if first and last else None,
         "window_seconds": edge,
         "learner_rss_kib": learner, "actor_rss_kib_mean": actors,
@@ -171,7 +194,10 @@ def write_markdown(res, path):
     inbox = ", ".join(f"{k} {v}" for k, v in sorted(r["inbox"].items()))
     out += ["",
             f"- Env steps/s consumed: first window {r['env_steps_per_s_first']:.0f}, last "
-            f"{r['env_steps_per_s_last']:.0f}.",
+            f"{r['env_steps_per_s_last']:.0f}; updates/s {r['updates_per_s_first']:.2f} and "
+            f"{r['updates_per_s_last']:.2f}. Fine-tuning learning rate "
+            f"{res['finetune_lr']:g}" + (" (the policy never changes: a stationary workload)."
+                                         if res["finetune_lr"] == 0 else "."),
             f"- Actor processes' mean RSS, growth after the first window: "
             + (f"{100 * r['actor_rss_growth_after_window']:+.1f}%."
                if r["actor_rss_growth_after_window"] is not None else "-."),
@@ -223,6 +249,11 @@ def main():
     ap.add_argument("--sample-every", type=float, default=5, help="seconds between RSS samples")
     ap.add_argument("--instructions", type=int, default=8, help="instructions per update")
     ap.add_argument("--pretrain-updates", type=int, default=50)
+    ap.add_argument("--finetune-lr", type=float, default=0.0,
+                    help="0 (default): the fine-tuned policy never changes, so its episodes, "
+                         "and the work per env step, are the same all hour and throughput over "
+                         "time measures the system; > 0 soaks a learning run, whose episodes "
+                         "change as it learns")
     ap.add_argument("--seed", type=int, default=1, help="of the kill schedule and the run")
     ap.add_argument("--data", default=os.path.join(ROOT, "data", "quickstart"))
     ap.add_argument("--preset", default="quickstart", help="generated into --data if missing")
@@ -253,7 +284,8 @@ data: {{dir: {args.data}, generate_preset: {args.preset}, eval_splits: []}}
 env: {{scenes_dir: {args.data}/scenes}}
 transport: {{backend: dds, profile: loopback, domain_id: {domain}}}
 actors: {{envs: {args.envs}, threads: 1, join: soak}}
-pretrain: {{updates: {args.pretrain_updates}, instructions_per_update: 16}}
+pretrain: {{updates: {args.pretrain_updates}, instructions_per_update: 16,
+          finetune_lr: {args.finetune_lr}}}
 learner: {{method: budvln, updates: 1000000, instructions_per_update: {args.instructions},
           group_size: 4, temperature: 0.4, eval_every: 0}}
 """)
@@ -334,6 +366,7 @@ learner: {{method: budvln, updates: 1000000, instructions_per_update: {args.inst
                "date": provenance.now(),
                "load_before": load_before, "cores": args.cores, "actors": args.actors,
                "envs": args.envs, "kill_every": args.kill_every,
+               "finetune_lr": args.finetune_lr,
                "kill_minutes": [k / 60 for k in kills], "report": report}
         os.makedirs(args.out, exist_ok=True)
         with open(os.path.join(args.out, "soak.json"), "w") as f:
