@@ -23,15 +23,18 @@ double Since(Clock::time_point t0) {
 // initialised before a batched step).
 const std::vector<int32_t> kIdleTokens = {1};
 
-// The frame of a vision-blind task (Blind::kVision): uniform mid grey.
+// The frame of a vision-blind task (Blind::kVision): uniform mid grey, and
+// depth half the range everywhere.
 constexpr uint8_t kBlindGrey = 128;
+constexpr uint16_t kBlindDepth = 32768;
 
 }  // namespace
 
 ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_config,
                      const env::EnvConfig& env_config, const env::RenderConfig& render_config,
                      const TriggerConfig& triggers, EpisodeLookup episodes, env::SceneCache* scenes,
-                     const model::Threads* threads)
+                     const model::Threads* threads,
+                     std::shared_ptr<const model::OnnxEncoder> encoder)
     : config_(config),
       render_config_(render_config),
       episodes_(std::move(episodes)),
@@ -48,8 +51,10 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
         model_config.image_height);
   }
   if (policy_.external_encoder()) {
-    encoder_ = std::make_unique<model::OnnxEncoder>(model::RgbEncoderSpec(model_config),
-                                                    render_config.height, render_config.width);
+    encoder_ = encoder ? std::move(encoder)
+                       : std::make_shared<const model::OnnxEncoder>(
+                             model::RgbEncoderSpec(model_config), render_config.height,
+                             render_config.width);
     if (encoder_->hash() != model_config.encoder_hash) {
       Fail("{}: the encoder file changed while the run started", model_config.rgb_encoder_onnx);
     }
@@ -70,7 +75,12 @@ ActorCore::ActorCore(const ActorConfig& config, const model::ModelConfig& model_
   }
   // Per-row buffers cover whole blocks; padding rows stay zero.
   const size_t rows = size_t(blocks) * block_;
-  frames_.assign(rows * render_config.width * render_config.height * 3, 0);
+  const size_t plane = size_t(render_config.width) * render_config.height;
+  if (model_config.uses_rgb()) frames_.assign(rows * plane * 3, 0);
+  if (model_config.uses_depth()) {
+    depth_metres_.assign(rows * plane, 0.f);
+    depth_.assign(rows * plane, 0);
+  }
   if (!encoder_) input_.assign(rows * policy_.frame_size(), 0.f);
   features_.assign(rows * policy_.feature_dim(), 0.f);
   logits_.assign(rows * kNumActions, 0.f);
@@ -116,7 +126,13 @@ void ActorCore::EnsureRenderer(Slot* slot) {
 
 void ActorCore::Tick(std::vector<Rollout>* out) {
   const int m = slots();
-  const size_t frame_bytes = size_t(render_config_.width) * render_config_.height * 3;
+  const size_t plane = size_t(render_config_.width) * render_config_.height;
+  const size_t frame_bytes = plane * 3;
+  const bool rgb = policy_.config().uses_rgb(), depth = policy_.config().uses_depth();
+  const auto rgb_of = [&](int64_t row) {
+    return rgb ? &frames_[size_t(row) * frame_bytes] : nullptr;
+  };
+  const auto depth_of = [&](int64_t row) { return depth ? &depth_[size_t(row) * plane] : nullptr; };
   if (config_.help_groups) {
     // Free copies take the members nobody has started yet, in slot order.
     size_t owner = 0;
@@ -135,11 +151,16 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
   threads_->For(m, [&](int64_t i) {
     Slot& s = slots_[size_t(i)];
     if (!s.runner->active()) return;
-    const std::span<uint8_t> frame(&frames_[size_t(i) * frame_bytes], frame_bytes);
+    // Only what the policy sees is rendered.
+    const std::span<uint8_t> frame(rgb_of(i), rgb ? frame_bytes : 0);
+    const std::span<float> metres(depth ? &depth_metres_[size_t(i) * plane] : nullptr,
+                                  depth ? plane : 0);
     if (s.runner->task().blind == Blind::kVision) {
       std::fill(frame.begin(), frame.end(), kBlindGrey);  // nothing to see
+      if (depth) std::fill_n(depth_of(i), plane, kBlindDepth);
     } else {
-      s.renderer->Render(s.runner->pose(), frame, {});
+      s.renderer->Render(s.runner->pose(), frame, metres);
+      if (depth) model::DepthToWire(metres, render_config_.max_depth_m, depth_of(i));
     }
   });
   counters_.seconds_render += Since(t0);
@@ -170,12 +191,11 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     const int64_t row0 = int64_t{b} * block_;
     if (encoder_) {
       // An ONNX encoder's features are the policy's only input.
-      encoder_->Encode(*threads_, block_, &frames_[size_t(row0) * frame_bytes],
-                       &features_[size_t(row0 * fdim)]);
+      encoder_->Encode(*threads_, block_, rgb_of(row0), &features_[size_t(row0 * fdim)]);
     } else {
       for (int64_t i = row0; i < row0 + block_; ++i) {
-        model::PixelsToInput(&frames_[size_t(i) * frame_bytes], render_config_.height,
-                             render_config_.width, &input_[size_t(i * fsize)]);
+        model::FrameToInput(rgb_of(i), depth_of(i), render_config_.height, render_config_.width,
+                            &input_[size_t(i * fsize)]);
       }
       if (need_features) {
         // In the scratch of the block's state, which its Step uses next.
@@ -203,7 +223,8 @@ void ActorCore::Tick(std::vector<Rollout>* out) {
     actions_[size_t(i)] = 0;
     if (!r->active()) return;
     TickInput in;
-    in.pixels = &frames_[size_t(i) * frame_bytes];
+    in.pixels = rgb_of(i);
+    in.depth = depth_of(i);
     if (r->records_features()) in.features = &features_[size_t(i) * policy_.feature_dim()];
     if (r->wants_policy()) in.logits = &logits_[size_t(i) * kNumActions];
     actions_[size_t(i)] = static_cast<int32_t>(r->Advance(in));

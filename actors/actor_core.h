@@ -6,7 +6,10 @@
 //   Offer(task) -> a free EpisodeRunner begins it
 //   Tick():  free runners take GRPO group members nobody has started yet
 //            (actors.help_groups), so a group's members run side by side
-//            -> render every active runner's view (parallel over runners)
+//            -> render every active runner's view (parallel over runners):
+//               RGB, depth or both, as model.inputs says the policy sees
+//               it; depth goes to 16 bits (model::DepthToWire) at once, so
+//               the policy and the rollout see the same values
 //            -> features (frozen encoder) when rollouts carry features, or
 //               always from an ONNX encoder (model.rgb_encoder.onnx)
 //            -> Policy::Step in blocks of exactly actors.inference_block rows
@@ -59,10 +62,14 @@ struct ActorCounters {
 
 class ActorCore {
  public:
+  // `encoder`: the process's ONNX encoder of model.rgb_encoder.onnx
+  // (model::ResolveEncoders), shared by its actors (Encode is thread-safe);
+  // null: loaded here when the model has one.
   ActorCore(const ActorConfig& config, const model::ModelConfig& model_config,
             const env::EnvConfig& env_config, const env::RenderConfig& render_config,
             const TriggerConfig& triggers, EpisodeLookup episodes, env::SceneCache* scenes,
-            const model::Threads* threads);
+            const model::Threads* threads,
+            std::shared_ptr<const model::OnnxEncoder> encoder = nullptr);
 
   int slots() const { return static_cast<int>(runners_.size()); }
   int free_slots() const;
@@ -105,15 +112,19 @@ class ActorCore {
   env::SceneCache* scenes_;
   const model::Threads* threads_;
   model::Policy policy_;
-  std::unique_ptr<model::OnnxEncoder> encoder_;        // model.rgb_encoder.onnx, else null
+  std::shared_ptr<const model::OnnxEncoder> encoder_;  // model.rgb_encoder.onnx, else null
   int block_ = 1;                                      // rows per policy call
   std::vector<model::Policy::InferenceState> states_;  // one per block
   uint64_t weights_version_ = 0;
   uint64_t actor_id_ = 0;
   std::vector<Slot> slots_;
   std::vector<EpisodeRunner*> runners_;
-  // Per-tick buffers, sized once.
+  // Per-tick buffers, sized once, one frame per row: RGB when the policy
+  // sees it (model.inputs), depth as rendered and as rollouts carry it
+  // (model::DepthToWire) when it sees depth.
   std::vector<uint8_t> frames_;
+  std::vector<float> depth_metres_;
+  std::vector<uint16_t> depth_;
   std::vector<float> input_, features_, logits_;
   std::vector<int32_t> actions_;
   mutable ActorCounters counters_;

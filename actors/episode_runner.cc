@@ -102,8 +102,10 @@ void EpisodeRunner::Record(const TickInput& in, Action action,
   s.label = label;
   Observations& o = current_.observations;
   if (o.kind == ObsKind::kPixels) {
-    BUDVLN_CHECK(in.pixels != nullptr);
-    o.pixels.insert(o.pixels.end(), in.pixels, in.pixels + size_t(height_) * width_ * 3);
+    BUDVLN_CHECK(in.pixels != nullptr || in.depth != nullptr);
+    const size_t plane = size_t(height_) * width_;
+    if (in.pixels != nullptr) o.pixels.insert(o.pixels.end(), in.pixels, in.pixels + plane * 3);
+    if (in.depth != nullptr) o.depth.insert(o.depth.end(), in.depth, in.depth + plane);
   } else if (o.kind == ObsKind::kFeatures) {
     BUDVLN_CHECK(in.features != nullptr);
     o.features.insert(o.features.end(), in.features, in.features + feature_dim_);
@@ -326,7 +328,11 @@ void EpisodeRunner::StartRectification() {
   const size_t k = static_cast<size_t>(chosen->steps);
   probe.steps.resize(k);
   Observations& o = probe.observations;
-  if (o.kind == ObsKind::kPixels) o.pixels.resize(k * size_t(height_) * width_ * 3);
+  if (o.kind == ObsKind::kPixels) {
+    // RGB, depth or both: whichever the frames carry.
+    if (!o.pixels.empty()) o.pixels.resize(k * size_t(height_) * width_ * 3);
+    if (!o.depth.empty()) o.depth.resize(k * size_t(height_) * width_);
+  }
   if (o.kind == ObsKind::kFeatures) o.features.resize(k * size_t(feature_dim_));
   probe.positions.resize(k + 1);
   rollout_.prefix_length = static_cast<int32_t>(k);

@@ -80,7 +80,11 @@ requires(sizeof...(R) > 0 &&
 }
 
 struct TickInput {
-  const uint8_t* pixels = nullptr;  // HWC frame at pose() (height * width * 3)
+  // The frame at pose() as the policy sees it (model.inputs): RGB HWC
+  // (height * width * 3) and depth (height * width, model::DepthToWire),
+  // each null when not seen.
+  const uint8_t* pixels = nullptr;
+  const uint16_t* depth = nullptr;
   const float* features = nullptr;  // [feature_dim] when the task records features
   const float* logits = nullptr;    // [4] when wants_policy() was true
 };

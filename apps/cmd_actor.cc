@@ -124,9 +124,11 @@ void RunActor(const ActorArgs& a) {
   tbb::global_control tbb_budget(tbb::global_control::max_allowed_parallelism,
                                  static_cast<size_t>(actor_config.threads));
   model::Threads threads(actor_config.threads);
-  actors::ActorCore core(actor_config, model::ReadModelConfig(cfg), env_config,
-                         env::RenderConfigSection().Read(cfg),
-                         actors::TriggerConfigSection().Read(cfg), lookup, &scenes, &threads);
+  std::shared_ptr<const model::OnnxEncoder> encoder;
+  const model::ModelConfig model_config = model::ReadModelConfig(cfg, &encoder);
+  actors::ActorCore core(
+      actor_config, model_config, env_config, env::RenderConfigSection().Read(cfg),
+      actors::TriggerConfigSection().Read(cfg), lookup, &scenes, &threads, std::move(encoder));
   actors::ActorLoop::Joined joined;
   const RunId run = FindRun(*transport, actor_config, stop, &joined);
   const uint64_t actor_id = std::random_device{}() * 0x9e3779b97f4a7c15ull ^ std::random_device{}();

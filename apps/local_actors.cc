@@ -35,7 +35,8 @@ void LocalActors::Stop() {
 void LocalActors::Start() {
   Stop();
   const auto actor_config = actors::ActorConfigSection().Read(config_);
-  const auto model_config = model::ReadModelConfig(config_);
+  std::shared_ptr<const model::OnnxEncoder> encoder;  // read once, shared by the actors
+  const auto model_config = model::ReadModelConfig(config_, &encoder);
   const auto env_config = env::EnvConfigSection().Read(config_);
   const auto render_config = env::RenderConfigSection().Read(config_);
   const auto triggers = actors::TriggerConfigSection().Read(config_);
@@ -51,9 +52,9 @@ void LocalActors::Start() {
     Actor& a = actors_[i];
     a.transport = transport::Transport::Create(transport_, "actor");
     a.threads = std::make_unique<model::Threads>(actor_config.threads);
-    a.core =
-        std::make_unique<actors::ActorCore>(actor_config, model_config, env_config, render_config,
-                                            triggers, lookup, scenes_.get(), a.threads.get());
+    a.core = std::make_unique<actors::ActorCore>(actor_config, model_config, env_config,
+                                                 render_config, triggers, lookup, scenes_.get(),
+                                                 a.threads.get(), encoder);
     std::mt19937_64 gen(next_seed_++);
     a.loop = std::make_unique<actors::ActorLoop>(actor_config, a.core.get(), a.transport.get(),
                                                  gen() | 1, run_);

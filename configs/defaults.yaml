@@ -36,6 +36,8 @@ security:
   # Identity of actor participants (DIR/identities/<identity>); the learner's is 'learner'
   identity: actor-1
 model:
+  # What the policy sees: rgb, depth (normalised to [0, 1] by render.max_depth_m) or rgbd (both, as four channels of one CNN)
+  inputs: rgb
   # Frame height in pixels
   image_height: 64
   # Frame width in pixels

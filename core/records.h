@@ -193,9 +193,15 @@ struct Step {
 // All observations of a trajectory, one per step, contiguous.
 struct Observations {
   ObsKind kind = ObsKind::kNone;
-  // kPixels: height x width x 3 uint8 (HWC) per step; kFeatures: dim floats.
+  // kPixels: the frames the policy sees (model.inputs): RGB as height x
+  // width x 3 uint8 (HWC) per step, depth as height x width uint16 per step,
+  // or both; what the policy does not see is left empty. kFeatures: dim
+  // floats per step.
   int32_t height = 0, width = 0, dim = 0;
-  std::vector<uint8_t> pixels;  // steps * height * width * 3
+  std::vector<uint8_t> pixels;  // steps * height * width * 3, or empty
+  // Depth clipped to [0, render.max_depth_m] and divided by it (VLN-CE's
+  // normalisation), as round(x * 65535): model::DepthToWire.
+  std::vector<uint16_t> depth;  // steps * height * width, or empty
   std::vector<float> features;  // steps * dim
 };
 
@@ -401,6 +407,7 @@ requires(sizeof...(R) > 0 &&
   f(Field{"width"}, r.width...);
   f(Field{"dim"}, r.dim...);
   f(Field{"pixels"}, r.pixels...);
+  f(Field{"depth"}, r.depth...);
   f(Field{"features"}, r.features...);
 }
 

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   Write(dir, "task", t::MakeTask(&rng));
   Write(dir, "rollout_pixels", t::MakeRollout(&rng, budvln::ObsKind::kPixels, 2, 3, 8));
   Write(dir, "rollout_features", t::MakeRollout(&rng, budvln::ObsKind::kFeatures, 1, 4, 0, 16));
+  Write(dir, "rollout_rgbd", t::MakeDepthRollout(&rng, /*rgb=*/true, 1, 3, 8));
+  Write(dir, "rollout_depth", t::MakeDepthRollout(&rng, /*rgb=*/false, 2, 2, 8));
   Write(dir, "weights", t::MakeWeights(&rng, 64, 3));
   Write(dir, "status", t::MakeStatus(&rng));
   Write(dir, "control", t::MakeControl(&rng));

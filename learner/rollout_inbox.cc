@@ -66,11 +66,14 @@ std::string CheckRolloutShape(const Rollout& r, const Task& task, const InboxCon
     const bool needs_obs = r.kind != RolloutKind::kEval;
     const auto& o = t.observations;
     if (needs_obs) {
-      const size_t per_step = o.kind == ObsKind::kPixels
-                                  ? static_cast<size_t>(o.height) * o.width * 3
-                                  : static_cast<size_t>(o.dim);
-      const size_t have = o.kind == ObsKind::kPixels ? o.pixels.size() : o.features.size();
-      if (o.kind == ObsKind::kNone || per_step == 0 || have != per_step * n) {
+      const size_t plane = static_cast<size_t>(o.height) * o.width;
+      const bool matches = o.kind == ObsKind::kPixels
+                               ? plane > 0 && (!o.pixels.empty() || !o.depth.empty()) &&
+                                     (o.pixels.empty() || o.pixels.size() == plane * 3 * n) &&
+                                     (o.depth.empty() || o.depth.size() == plane * n)
+                               : o.kind == ObsKind::kFeatures && o.dim > 0 &&
+                                     o.features.size() == static_cast<size_t>(o.dim) * n;
+      if (!matches) {
         return fmt::format("trajectory {}: observations do not match its {} steps", i, n);
       }
       if (o.kind != task.observations) {
@@ -81,6 +84,15 @@ std::string CheckRolloutShape(const Rollout& r, const Task& task, const InboxCon
           (o.height != config.frame_height || o.width != config.frame_width)) {
         return fmt::format("trajectory {}: frames of {}x{}, the model takes {}x{}", i, o.height,
                            o.width, config.frame_height, config.frame_width);
+      }
+      if (o.kind == ObsKind::kPixels && config.frame_height > 0 &&
+          (o.pixels.empty() == config.frame_rgb || o.depth.empty() == config.frame_depth)) {
+        const auto seen = [](bool rgb, bool depth) {
+          return rgb && depth ? "RGB and depth" : rgb ? "RGB only" : "depth only";
+        };
+        return fmt::format("trajectory {}: frames of {}, the model sees {}", i,
+                           seen(!o.pixels.empty(), !o.depth.empty()),
+                           seen(config.frame_rgb, config.frame_depth));
       }
       if (o.kind == ObsKind::kFeatures && config.feature_dim > 0 && o.dim != config.feature_dim) {
         return fmt::format("trajectory {}: {} features per step, the model takes {}", i, o.dim,

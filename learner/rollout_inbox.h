@@ -34,8 +34,11 @@ struct InboxConfig {
   int max_policy_lag = 1;  // accept rollouts from versions >= current - lag
   int max_steps = 500;     // step limit of an episode (+1 for the rectification's joins)
   // The model's inputs, when known (0: not checked): frames of
-  // frame_height x frame_width, features of feature_dim floats.
+  // frame_height x frame_width, features of feature_dim floats; with
+  // frame_height set, frames carry RGB exactly when frame_rgb and depth
+  // exactly when frame_depth (model.inputs).
   int frame_height = 0, frame_width = 0, feature_dim = 0;
+  bool frame_rgb = true, frame_depth = false;
 };
 
 enum class Verdict : uint8_t { kAccepted, kUnknownTask, kDuplicate, kStale, kMalformed };

@@ -85,6 +85,8 @@ InboxConfig TrainingSession::InboxFor(int max_policy_lag) const {
   c.max_steps = config_.GetInt("env.max_steps");
   c.frame_height = model_.image_height;
   c.frame_width = model_.image_width;
+  c.frame_rgb = model_.uses_rgb();
+  c.frame_depth = model_.uses_depth();
   c.feature_dim = model_.feature_dim;
   return c;
 }

@@ -156,18 +156,23 @@ void Trainer::RunChunk(std::span<const Sequence> chunk, const TokenLookup& token
     const Observations& o = tr.observations;
     const int len = chunk[b].length();
     lengths_[b] = len;
+    const size_t plane = static_cast<size_t>(o.height) * o.width;
     if (pixels) {
-      BUDVLN_CHECK(o.height == policy_->config().image_height &&
-                   o.width == policy_->config().image_width)
+      const model::ModelConfig& mc = policy_->config();
+      BUDVLN_CHECK(o.height == mc.image_height && o.width == mc.image_width)
           << "frames of " << o.height << "x" << o.width << " do not fit the model";
+      BUDVLN_CHECK(o.pixels.empty() != mc.uses_rgb() && o.depth.empty() != mc.uses_depth())
+          << "frames of other channels than model.inputs " << mc.inputs;
     } else {
       BUDVLN_CHECK_EQ(o.dim, policy_->feature_dim());
     }
     for (int t = 0; t < len; ++t) {
       float* dst = &obs_[static_cast<size_t>((int64_t{t} * B + b) * frame)];
       if (pixels) {
-        model::PixelsToInput(&o.pixels[static_cast<size_t>(t) * o.height * o.width * 3], o.height,
-                             o.width, dst);
+        const auto step = static_cast<size_t>(t);
+        model::FrameToInput(o.pixels.empty() ? nullptr : &o.pixels[step * plane * 3],
+                            o.depth.empty() ? nullptr : &o.depth[step * plane], o.height, o.width,
+                            dst);
       } else {
         std::copy_n(&o.features[static_cast<size_t>(t) * o.dim], o.dim, dst);
       }

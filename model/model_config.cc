@@ -6,7 +6,11 @@ const config::Section<ModelConfig>& ModelConfigSection() {
   using C = ModelConfig;
   static const auto* section =
       &(new config::Section<C>("model"))
-           ->Key("image_height", &C::image_height, "Frame height in pixels", {4, 1024})
+           ->Key("inputs", &C::inputs,
+                 "What the policy sees: rgb, depth (normalised to [0, 1] by render.max_depth_m) "
+                 "or rgbd (both, as four channels of one CNN)",
+                 {std::nullopt, std::nullopt, {"rgb", "depth", "rgbd"}})
+           .Key("image_height", &C::image_height, "Frame height in pixels", {4, 1024})
            .Key("image_width", &C::image_width, "Frame width in pixels", {4, 1024})
            .Key("conv_channels", &C::conv_channels, "Output channels of each conv layer", {1, 1024})
            .Key("conv_kernel", &C::conv_kernel, "Conv kernel size (padding kernel/2)", {1, 11})

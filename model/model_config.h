@@ -11,7 +11,14 @@
 namespace budvln::model {
 
 struct ModelConfig {
-  // Visual encoder: a CNN over RGB frames (CHW floats in [0, 1]), trained.
+  // What the policy sees of each frame: "rgb", "depth" or "rgbd" (RGB and
+  // depth stacked as four channels of one CNN).
+  std::string inputs = "rgb";
+  bool uses_rgb() const { return inputs != "depth"; }
+  bool uses_depth() const { return inputs != "rgb"; }
+  int input_channels() const { return (uses_rgb() ? 3 : 0) + (uses_depth() ? 1 : 0); }
+  // Visual encoder: a CNN over the frames (CHW floats in [0, 1]: RGB / 255,
+  // then normalised depth), trained.
   int image_height = 64;
   int image_width = 64;
   std::vector<int> conv_channels = {16, 32, 32, 32};

@@ -171,16 +171,20 @@ void OnnxEncoder::Encode(const Threads& th, int n, const uint8_t* frames, float*
   });
 }
 
-void ResolveEncoders(ModelConfig* config) {
-  if (config->rgb_encoder_onnx.empty()) return;
-  const OnnxEncoder encoder(RgbEncoderSpec(*config), config->image_height, config->image_width);
-  config->feature_dim = encoder.dim();
-  config->encoder_hash = encoder.hash();
+std::shared_ptr<const OnnxEncoder> ResolveEncoders(ModelConfig* config) {
+  if (config->rgb_encoder_onnx.empty()) return nullptr;
+  auto encoder = std::make_shared<const OnnxEncoder>(RgbEncoderSpec(*config), config->image_height,
+                                                     config->image_width);
+  config->feature_dim = encoder->dim();
+  config->encoder_hash = encoder->hash();
+  return encoder;
 }
 
-ModelConfig ReadModelConfig(const config::Config& config) {
+ModelConfig ReadModelConfig(const config::Config& config,
+                            std::shared_ptr<const OnnxEncoder>* encoder) {
   ModelConfig c = ModelConfigSection().Read(config);
-  ResolveEncoders(&c);
+  auto loaded = ResolveEncoders(&c);
+  if (encoder != nullptr) *encoder = std::move(loaded);
   return c;
 }
 

@@ -96,11 +96,15 @@ class OnnxEncoder {
 };
 
 // Fills in what a configured encoder decides about the policy: feature_dim
-// becomes the encoder's output size and encoder_hash its file's hash (loads
-// and checks the file; a no-op without model.rgb_encoder.onnx). Learner and
-// actors call it on the config they build the Policy from.
-void ResolveEncoders(ModelConfig* config);
-// ModelConfigSection().Read(config), resolved.
-ModelConfig ReadModelConfig(const config::Config& config);
+// becomes the encoder's output size and encoder_hash its file's hash. Loads
+// and checks the file and returns the encoder, for frames of the model's
+// image size (null without model.rgb_encoder.onnx): actors of one process
+// share it (ActorCore's `encoder`), so the file is read once per process.
+// Learner and actors call it on the config they build the Policy from.
+std::shared_ptr<const OnnxEncoder> ResolveEncoders(ModelConfig* config);
+// ModelConfigSection().Read(config), resolved; the encoder into *encoder
+// when given.
+ModelConfig ReadModelConfig(const config::Config& config,
+                            std::shared_ptr<const OnnxEncoder>* encoder = nullptr);
 
 }  // namespace budvln::model

@@ -8,10 +8,27 @@
 
 namespace budvln::model {
 
-void PixelsToInput(const uint8_t* hwc, int height, int width, float* chw) {
+void FrameToInput(const uint8_t* rgb, const uint16_t* depth, int height, int width, float* chw) {
+  BUDVLN_CHECK(rgb != nullptr || depth != nullptr);
   const int64_t plane = int64_t{height} * width;
-  for (int64_t i = 0; i < plane; ++i) {
-    for (int c = 0; c < 3; ++c) chw[c * plane + i] = hwc[i * 3 + c] * (1.0f / 255.0f);
+  if (rgb != nullptr) {
+    for (int64_t i = 0; i < plane; ++i) {
+      for (int c = 0; c < 3; ++c) chw[c * plane + i] = rgb[i * 3 + c] * (1.0f / 255.0f);
+    }
+    chw += 3 * plane;
+  }
+  if (depth != nullptr) {
+    for (int64_t i = 0; i < plane; ++i) chw[i] = depth[i] * (1.0f / 65535.0f);
+  }
+}
+
+void DepthToWire(std::span<const float> metres, double max_depth_m, uint16_t* out) {
+  BUDVLN_CHECK(max_depth_m > 0);
+  const float scale = static_cast<float>(65535.0 / max_depth_m);
+  for (size_t i = 0; i < metres.size(); ++i) {
+    // NaN (never rendered, but never trusted either) reads as the nearest.
+    const float d = std::isnan(metres[i]) ? 0.f : metres[i];
+    out[i] = static_cast<uint16_t>(std::clamp(d * scale, 0.f, 65535.f) + 0.5f);  // rounded
   }
 }
 
@@ -19,6 +36,10 @@ template <typename T>
 PolicyT<T>::PolicyT(const ModelConfig& config) : config_(config) {
   const ModelConfig& c = config_;
   external_ = !c.rgb_encoder_onnx.empty();
+  if (external_ && c.inputs != "rgb") {
+    Fail("model.inputs: {} with model.rgb_encoder.onnx set: an ONNX encoder sees RGB only",
+         c.inputs);
+  }
   if (external_) {
     // The encoder's features are f_t: no CNN, no projection.
     if (c.encoder_hash == 0) {
@@ -82,7 +103,7 @@ void PolicyT<T>::AddVisualGroup() {
   const ModelConfig& c = config_;
   if (c.conv_channels.empty()) Fail("model.conv_channels: at least one conv layer is needed");
   ConvShape s;
-  s.in_c = 3;
+  s.in_c = c.input_channels();
   s.in_h = c.image_height;
   s.in_w = c.image_width;
   for (size_t l = 0; l < c.conv_channels.size(); ++l) {

@@ -1,7 +1,8 @@
 // The navigation policy pi(a_t | instruction, o_0..o_t, a_0..a_{t-1}),
 // cross-modal in the spirit of VLN-CE's CMA:
 //
-//   frame [3, H, W] -> conv+ReLU x L -> fc+ReLU -> f_t [F]        (group visual)
+//   frame [C, H, W] -> conv+ReLU x L -> fc+ReLU -> f_t [F]        (group visual)
+//     (C: 3 for RGB, 1 for depth, 4 for both; model.inputs)
 //   tokens [n] -> embedding -> BiGRU -> V [n, 2Hi] -> K = Wk V [n, A]
 //                                                   (instruction; Wk is head)
 //   x_t = [f_t, E_act[a_{t-1}]] -> GRU -> h_t [S]                 (state)
@@ -48,13 +49,22 @@
 
 namespace budvln::model {
 
-// HWC uint8 pixels [h, w, 3] -> CHW floats in [0, 1] [3, h, w].
-void PixelsToInput(const uint8_t* hwc, int height, int width, float* chw);
+// One frame as the CNN's input, CHW floats in [0, 1] [C, h, w]: the RGB
+// channels (HWC uint8 [h, w, 3], / 255) when `rgb` is given, then the depth
+// channel (uint16 [h, w] as DepthToWire made it, / 65535) when `depth` is.
+// Pass exactly what the policy's model.inputs use (C = input_channels()).
+void FrameToInput(const uint8_t* rgb, const uint16_t* depth, int height, int width, float* chw);
+
+// Depth in metres -> the 16 bits rollouts carry: clipped to
+// [0, max_depth_m], divided by max_depth_m (VLN-CE's normalisation between a
+// minimum depth of 0 and the maximum) and rounded to x * 65535. Actors feed
+// their policy these values too, so inference and training see the same.
+void DepthToWire(std::span<const float> metres, double max_depth_m, uint16_t* out);
 
 // One step's observations for M rows: exactly one of the two is set.
 template <typename T>
 struct StepObs {
-  const T* pixels = nullptr;    // [M, 3, H, W], CHW in [0, 1]
+  const T* pixels = nullptr;    // [M, C, H, W] from FrameToInput
   const T* features = nullptr;  // [M, F], from EncodeFrames()
 };
 
@@ -87,7 +97,10 @@ class PolicyT {
   int feature_dim() const { return config_.feature_dim; }
   // f_t comes from an OnnxEncoder (model.rgb_encoder.onnx), not from pixels.
   bool external_encoder() const { return external_; }
-  int64_t frame_size() const { return int64_t{3} * config_.image_height * config_.image_width; }
+  // Floats of one frame's input [C, H, W] (C = model.inputs' channels).
+  int64_t frame_size() const {
+    return int64_t{config_.input_channels()} * config_.image_height * config_.image_width;
+  }
   // Forward multiply-adds x2 per step (instruction encoding excluded; the
   // attention counted at `tokens` instruction tokens).
   int64_t ForwardFlopsPerStep(int tokens) const;

@@ -254,19 +254,31 @@ void Check(const Observations& o, size_t steps) {
   const auto side_ok = [](int32_t v) { return v >= 1 && v <= WireLimits::kMaxImageSide; };
   switch (o.kind) {
     case ObsKind::kNone:
-      if (o.height || o.width || o.dim || !o.pixels.empty() || !o.features.empty()) {
+      if (o.height || o.width || o.dim || !o.pixels.empty() || !o.depth.empty() ||
+          !o.features.empty()) {
         Reject(RejectReason::kShapeMismatch, "observations");
       }
       break;
-    case ObsKind::kPixels:
-      if (!side_ok(o.height) || !side_ok(o.width) || o.dim != 0 || !o.features.empty() ||
-          o.pixels.size() != steps * o.height * o.width * 3) {
+    case ObsKind::kPixels: {
+      if (!side_ok(o.height) || !side_ok(o.width) || o.dim != 0 || !o.features.empty()) {
+        Reject(RejectReason::kShapeMismatch, "observations.pixels");
+      }
+      // RGB, depth or both, each for every step; a step has at least one.
+      const size_t plane = steps * o.height * o.width;
+      if (!o.pixels.empty() && o.pixels.size() != plane * 3) {
+        Reject(RejectReason::kShapeMismatch, "observations.pixels");
+      }
+      if (!o.depth.empty() && o.depth.size() != plane) {
+        Reject(RejectReason::kShapeMismatch, "observations.depth");
+      }
+      if (steps > 0 && o.pixels.empty() && o.depth.empty()) {
         Reject(RejectReason::kShapeMismatch, "observations.pixels");
       }
       break;
+    }
     case ObsKind::kFeatures:
       if (o.dim < 1 || o.dim > WireLimits::kMaxFeatureDim || o.height || o.width ||
-          !o.pixels.empty() || o.features.size() != steps * o.dim) {
+          !o.pixels.empty() || !o.depth.empty() || o.features.size() != steps * o.dim) {
         Reject(RejectReason::kShapeMismatch, "observations.features");
       }
       CheckAllFinite(o.features, "observations.features");
@@ -364,7 +376,7 @@ void Encode(const Rollout& r, const RunId& run, std::vector<uint8_t>* out) {
   size_t bytes = kWireHeaderBytes + 256;
   for (const Trajectory& t : r.trajectories) {
     bytes += 160 + t.steps.size() * 35 + t.positions.size() * 12 + t.observations.pixels.size() +
-             t.observations.features.size() * 4;
+             t.observations.depth.size() * 2 + t.observations.features.size() * 4;
   }
   out->reserve(bytes);
   EncodeRecord(r, run, out);

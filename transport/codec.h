@@ -38,7 +38,7 @@ namespace budvln::transport {
 inline constexpr uint32_t kWireMagic = 0x4E4C5642;  // "BVLN" read little-endian
 // The layout's version: it changes whenever a record's field list does, and
 // a message of another version is rejected (kWrongVersion).
-inline constexpr uint16_t kWireVersion = 6;
+inline constexpr uint16_t kWireVersion = 7;
 inline constexpr size_t kWireHeaderBytes = 24;
 
 // Limits a decoded record must respect (beyond the topic's message size).

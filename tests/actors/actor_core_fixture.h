@@ -24,10 +24,13 @@ class ActorCoreTest : public ::testing::Test {
     world_.AddEpisode(4, 1, 1, 0, 0, 3.0);
   }
 
-  std::unique_ptr<ActorCore> Make(int envs, const model::Threads* threads) {
+  // `inputs`: what the policy sees (model.inputs).
+  std::unique_ptr<ActorCore> Make(int envs, const model::Threads* threads,
+                                  const std::string& inputs = "rgb") {
     ActorConfig c;
     c.envs = envs;
     auto model = testing::TinyModel();
+    model.inputs = inputs;
     return std::make_unique<ActorCore>(c, model, env::EnvConfig{}, testing::SmallRender(),
                                        TriggerConfig{}, world_.Lookup(), world_.cache(), threads);
   }

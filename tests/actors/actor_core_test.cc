@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "actor_core_fixture.h"
 #include "members.h"
@@ -85,23 +86,36 @@ TEST_F(ActorCoreTest, GroupHasGTrajectoriesFromOneStartProbeFirstAndGreedy) {
   }
 }
 
-TEST_F(ActorCoreTest, RecordedLogProbsEqualTheModelsRecomputation) {
-  auto actor = Make(4, &one_);
+// For every kind of input: the rollout's frames (RGB, 16-bit depth, or
+// both) turned into the learner's input give the log-probabilities the actor
+// recorded, so what the actor's policy saw is what the rollout carries.
+class ActorInputsTest : public ActorCoreTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(ActorInputsTest, RecordedLogProbsEqualTheModelsRecomputation) {
+  auto actor = Make(4, &one_, GetParam());
   const auto tasks = Tasks(Protocol::kGro);
   const auto rollouts = actor->Run(tasks);
   ASSERT_FALSE(tasks.empty());
   ASSERT_EQ(rollouts.size(), tasks.size()) << "every task answered, once";
   const model::Policy& policy = actor->policy();
+  const bool rgb = policy.config().uses_rgb(), depth = policy.config().uses_depth();
   int checked = 0;
+  std::set<uint16_t> depths;
   for (const Rollout& r : rollouts) {
     const Episode& ep = world_.Lookup()("train", r.episode_id);
     for (const Trajectory& t : r.trajectories) {
       const int T = static_cast<int>(t.steps.size());
+      const Observations& o = t.observations;
+      constexpr size_t kPlane = 32 * 32;
+      ASSERT_EQ(o.pixels.size(), rgb ? T * kPlane * 3 : 0u);
+      ASSERT_EQ(o.depth.size(), depth ? T * kPlane : 0u);
+      depths.insert(o.depth.begin(), o.depth.end());
       std::vector<float> input(size_t(T) * policy.frame_size());
       std::vector<int32_t> actions(static_cast<size_t>(T));
       for (int s = 0; s < T; ++s) {
-        model::PixelsToInput(&t.observations.pixels[size_t(s) * 32 * 32 * 3], 32, 32,
-                             &input[size_t(s) * policy.frame_size()]);
+        model::FrameToInput(rgb ? &o.pixels[s * kPlane * 3] : nullptr,
+                            depth ? &o.depth[s * kPlane] : nullptr, 32, 32,
+                            &input[size_t(s) * policy.frame_size()]);
         actions[s] = static_cast<int32_t>(t.steps[s].action);
       }
       model::TrajectoryBatch<float> batch;
@@ -129,7 +143,13 @@ TEST_F(ActorCoreTest, RecordedLogProbsEqualTheModelsRecomputation) {
     }
   }
   EXPECT_GT(checked, 0) << "no log-probability was compared";
+  // Rendered depth, not a constant: walls near and far.
+  if (depth) {
+    EXPECT_GT(depths.size(), 100u);
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(Inputs, ActorInputsTest, ::testing::Values("rgb", "depth", "rgbd"));
 
 TEST_F(ActorCoreTest, EvalCarriesMetricsAndNoObservations) {
   auto actor = Make(2, &one_);

@@ -201,8 +201,8 @@ TEST_F(JoinedActorLoopTest, AnActorJoinedThroughEveryRunsReaderHearsOnlyItsRunsS
   bool installed = false;
   for (auto deadline = transport::After(std::chrono::seconds(20));
        !installed && transport::Clock::now() < deadline;) {
-    installed = status->Take(&s, milliseconds(100)) == transport::ReadResult::kOk &&
-                s.weights_version == 1;
+    installed =
+        status->Take(&s, milliseconds(100)) == transport::ReadResult::kOk && s.weights_version == 1;
   }
   ASSERT_TRUE(installed) << "the actor never installed its run's weights";
   EXPECT_GT(s.slots, 0) << "another run's stop drained this actor";

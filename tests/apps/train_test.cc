@@ -348,6 +348,43 @@ TEST_F(TrainTest, APretrainedCheckpointIsASharedStart) {
   EXPECT_NE(r.err.find("/nonexistent/x.ckpt"), std::string::npos) << r.err;
 }
 
+// Depth and RGB-D policies (model.inputs) through the whole pipeline: the
+// actors render depth, ship it as 16 bits, the learner pretrains on it,
+// fine-tunes with BudVLN and both policies are evaluated; a checkpoint of
+// one input kind is refused by a run of another, naming the file.
+TEST_F(TrainTest, DepthAndRgbdPoliciesTrainFineTuneAndEvaluate) {
+  const fs::path config = WritePretrainConfig(4);
+  for (const std::string inputs : {"depth", "rgbd"}) {
+    SCOPED_TRACE(inputs);
+    const auto r = RunBudvln("train --config " + config.string() + " --set run.name=" + inputs +
+                             " --set model.inputs=" + inputs +
+                             " --set learner.updates=2 --set learner.instructions_per_update=4"
+                             " --set learner.group_size=3");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const fs::path run = runs_.path() / inputs;
+    EXPECT_TRUE(fs::exists(run / "pretrained.ckpt"));
+    EXPECT_TRUE(fs::exists(run / "finetuned.ckpt"));
+    int pretrain = 0, finetune = 0, eval = 0;
+    for (const auto& j : Metrics(inputs)) {
+      pretrain += j["phase"] == "pretrain";
+      finetune += j["phase"] == "finetune";
+      eval += j["phase"] == "eval";
+    }
+    EXPECT_EQ(pretrain, 4);
+    EXPECT_EQ(finetune, 2);
+    EXPECT_GE(eval, 2) << "the pretrained and the fine-tuned policies are evaluated";
+    EXPECT_FALSE(ReadFile(run / "eval_pretrained_val_unseen.jsonl").empty());
+    EXPECT_FALSE(ReadFile(run / "eval_budvln_val_unseen.jsonl").empty());
+  }
+  const fs::path depth_ckpt = runs_.path() / "depth" / "pretrained.ckpt";
+  const auto r = RunBudvln("train --config " + config.string() +
+                           " --set run.name=mixed --set model.inputs=rgb"
+                           " --set pretrain.checkpoint=" +
+                           depth_ckpt.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find(depth_ckpt.string()), std::string::npos) << r.err;
+}
+
 // A unimodal baseline (data.train_blind=instruction) learns nothing from the
 // words: trained and evaluated on a copy of the dataset whose every word is
 // another one, it ends with the same weights and the same evaluations, while

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "task_answers.h"
 
 namespace budvln::learner {
@@ -119,7 +121,7 @@ TEST_F(InboxTest, MalformedRolloutsNameTheProblem) {
   EXPECT_EQ(inbox_.Offer(Rect(tasks_[0], 0, 2), 0), Verdict::kAccepted);
 }
 
-TEST(CheckRolloutShapeTest, FramesMustHaveTheModelsSize) {
+TEST(CheckRolloutShapeTest, FramesMustHaveTheModelsSizeAndChannels) {
   Task task;
   task.protocol = Protocol::kGro;
   task.group_size = 1;
@@ -135,6 +137,22 @@ TEST(CheckRolloutShapeTest, FramesMustHaveTheModelsSize) {
   EXPECT_EQ(CheckRolloutShape(r, task, cfg), "");
   cfg.frame_width = 5;
   EXPECT_EQ(CheckRolloutShape(r, task, cfg), "trajectory 0: frames of 6x4, the model takes 6x5");
+  // The channels the model sees (model.inputs): RGB alone here.
+  cfg.frame_width = 4;
+  const size_t steps = r.trajectories[0].steps.size();
+  o.depth.assign(steps * 6 * 4, 7);
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg),
+            "trajectory 0: frames of RGB and depth, the model sees RGB only");
+  cfg.frame_depth = true;
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg), "");
+  cfg.frame_rgb = false;
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg),
+            "trajectory 0: frames of RGB and depth, the model sees depth only");
+  o.pixels.clear();
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg), "");
+  o.depth.pop_back();
+  EXPECT_EQ(CheckRolloutShape(r, task, cfg),
+            "trajectory 0: observations do not match its " + std::to_string(steps) + " steps");
 }
 
 TEST(KindFitsProtocolTest, RoutingIsExclusivePerProtocol) {

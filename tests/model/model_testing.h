@@ -79,7 +79,7 @@ OwnedBatch<T> RandomBatch(const ModelConfig& c, int T_len, const std::vector<int
     for (auto& v : o.features) v = static_cast<T>(rng.Uniform());
     o.view.obs.features = o.features.data();
   } else {
-    o.pixels.resize(rows * 3 * c.image_height * c.image_width);
+    o.pixels.resize(rows * c.input_channels() * c.image_height * c.image_width);
     for (auto& v : o.pixels) v = static_cast<T>(rng.Uniform());
     o.view.obs.pixels = o.pixels.data();
   }

@@ -1,8 +1,13 @@
 // The whole policy: gradient checks over padded batches (double precision),
-// inference == training, frozen-encoder features, LoRA, errors.
+// inference == training (RGB, depth, RGB-D), frame inputs, frozen-encoder
+// features, LoRA, errors.
 #include "model/policy.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
 
 #include "model/distributions.h"
 #include "model_testing.h"
@@ -62,6 +67,17 @@ void CheckPolicyGradients(const ModelConfig& config, int T_len, std::vector<int3
 
 TEST(PolicyGradientTest, PixelsPaddedBatchMatchesFiniteDifferences) {
   CheckPolicyGradients(TinyConfig(), 5, {5, 3, 1}, /*features=*/false, 6);
+}
+
+// Depth alone (one input channel) and RGB-D (four): the first convolution's
+// weights see each channel, so a wrong channel stride shows up here.
+TEST(PolicyGradientTest, DepthAndRgbdInputsMatchFiniteDifferences) {
+  for (const char* inputs : {"depth", "rgbd"}) {
+    SCOPED_TRACE(inputs);
+    ModelConfig c = TinyConfig();
+    c.inputs = inputs;
+    CheckPolicyGradients(c, 4, {4, 2}, /*features=*/false, 6);
+  }
 }
 
 TEST(PolicyGradientTest, FeaturesOver55StepsMatchesFiniteDifferences) {
@@ -138,19 +154,55 @@ std::vector<float> RunInference(const Policy& policy, const testing::OwnedBatch<
 }
 
 TEST(PolicyModesTest, StepByStepInferenceEqualsWholeSequenceForwardBitwise) {
-  ModelConfig c;  // the default architecture, smaller frames
-  c.image_height = 32;
-  c.image_width = 32;
-  Policy policy(c);
-  for (bool features : {false, true}) {
-    auto batch = RandomBatch<float>(c, 9, {9, 9, 9, 9, 9}, 21, features);
-    Policy::Cache cache;
-    std::vector<float> train(size_t(9) * 5 * kNumActions);
-    policy.Forward(SerialThreads(), batch.view, &cache, train.data());
-    const std::vector<float> infer = RunInference(policy, batch, SerialThreads());
-    ASSERT_EQ(train.size(), infer.size());
-    for (size_t i = 0; i < train.size(); ++i) ASSERT_EQ(train[i], infer[i]) << i;
+  for (const char* inputs : {"rgb", "depth", "rgbd"}) {
+    SCOPED_TRACE(inputs);
+    ModelConfig c;  // the default architecture, smaller frames
+    c.inputs = inputs;
+    c.image_height = 32;
+    c.image_width = 32;
+    Policy policy(c);
+    EXPECT_EQ(policy.frame_size(), int64_t{c.input_channels()} * 32 * 32);
+    for (bool features : {false, true}) {
+      auto batch = RandomBatch<float>(c, 9, {9, 9, 9, 9, 9}, 21, features);
+      Policy::Cache cache;
+      std::vector<float> train(size_t(9) * 5 * kNumActions);
+      policy.Forward(SerialThreads(), batch.view, &cache, train.data());
+      const std::vector<float> infer = RunInference(policy, batch, SerialThreads());
+      ASSERT_EQ(train.size(), infer.size());
+      for (size_t i = 0; i < train.size(); ++i) ASSERT_EQ(train[i], infer[i]) << i;
+    }
   }
+}
+
+// The CNN's input from a frame: RGB / 255 in channels 0-2, then depth as
+// DepthToWire stores it / 65535; depth clipped to [0, max] and rounded.
+TEST(PolicyInputsTest, FramesBecomeChannelsInOrderAndDepthIsNormalised) {
+  const std::vector<float> metres = {-1.f, 0.f, 2.5f, 10.f, 12.f, std::nanf("")};
+  std::vector<uint16_t> wire(metres.size());
+  DepthToWire(metres, 10.0, wire.data());
+  EXPECT_EQ(wire, (std::vector<uint16_t>{0, 0, 16384, 65535, 65535, 0}));
+  const std::vector<uint8_t> rgb = {0, 51, 255, 102, 204, 153};  // 2 pixels, HWC
+  const std::vector<uint16_t> depth = {65535, 13107};
+  std::vector<float> rgbd(8), d(2), only_rgb(6);
+  FrameToInput(rgb.data(), depth.data(), 1, 2, rgbd.data());
+  FrameToInput(nullptr, depth.data(), 1, 2, d.data());
+  FrameToInput(rgb.data(), nullptr, 1, 2, only_rgb.data());
+  const std::vector<float> want = {0.f, 0.4f, 0.2f, 0.8f, 1.f, 0.6f, 1.f, 0.2f};  // CHW
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(rgbd[i], want[i], 1e-6) << i;
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(only_rgb[i], rgbd[i]) << i;
+  EXPECT_EQ(d[0], rgbd[6]);
+  EXPECT_EQ(d[1], rgbd[7]);
+  // The channels are part of the architecture: checkpoints of one are not
+  // weights of another.
+  ModelConfig c = TinyConfig();
+  const uint64_t rgb_hash = Policy(c).params().ArchHash();
+  c.inputs = "depth";
+  const uint64_t depth_hash = Policy(c).params().ArchHash();
+  c.inputs = "rgbd";
+  const uint64_t rgbd_hash = Policy(c).params().ArchHash();
+  EXPECT_NE(rgb_hash, depth_hash);
+  EXPECT_NE(rgb_hash, rgbd_hash);
+  EXPECT_NE(depth_hash, rgbd_hash);
 }
 
 TEST(PolicyModesTest, IndependentResetsMatchFreshTrajectories) {
@@ -276,6 +328,16 @@ TEST(PolicyErrorsTest, BadConfigAndBadTokensAreErrors) {
   c = TinyConfig();
   c.conv_channels = {};
   EXPECT_THROW(Policy{c}, Error);
+  c = TinyConfig();  // an ONNX encoder sees RGB: depth needs the CNN
+  c.rgb_encoder_onnx = "resnet.onnx";
+  c.encoder_hash = 5;
+  c.inputs = "rgbd";
+  try {
+    Policy p(c);
+    ADD_FAILURE() << "an ONNX encoder with depth inputs was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("model.inputs"), std::string::npos) << e.what();
+  }
   Policy policy(TinyConfig());
   auto state = policy.NewState(1);
   const std::vector<int32_t> bad = {3, 4, 999, 0};

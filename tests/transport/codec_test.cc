@@ -33,6 +33,8 @@ TEST(Codec, EveryRecordKindRoundTrips) {
   ExpectRoundTrip(MakeRollout(&rng, ObsKind::kPixels, 4, 60));
   ExpectRoundTrip(MakeRollout(&rng, ObsKind::kFeatures, 1, 30));
   ExpectRoundTrip(MakeRollout(&rng, ObsKind::kNone, 2, 5));
+  ExpectRoundTrip(testing::MakeDepthRollout(&rng, /*rgb=*/true, 2, 7, 16));
+  ExpectRoundTrip(testing::MakeDepthRollout(&rng, /*rgb=*/false, 1, 9, 16));
   ExpectRoundTrip(Rollout{});
   ExpectRoundTrip(testing::MakeWeights(&rng, 1000, 7));
   ExpectRoundTrip(testing::MakeStatus(&rng));
@@ -141,6 +143,24 @@ TEST(Codec, RejectsBadRolloutContents) {
 
   r = base;
   r.trajectories[0].observations.pixels.pop_back();  // 4 x 8 x 8 x 3 - 1 bytes
+  Encode(r, testing::kTestRun, &bytes);
+  EXPECT_EQ(Decode(bytes, &out), RejectReason::kShapeMismatch);
+
+  // Depth: a plane per step, or none; and a step must carry RGB or depth.
+  const Rollout rgbd = testing::MakeDepthRollout(&rng, /*rgb=*/true, 1, 4, 8);
+  r = rgbd;
+  r.trajectories[0].observations.depth.pop_back();
+  Encode(r, testing::kTestRun, &bytes);
+  EXPECT_EQ(Decode(bytes, &out), RejectReason::kShapeMismatch);
+  r = rgbd;
+  r.trajectories[0].observations.pixels.clear();  // depth alone: fine
+  Encode(r, testing::kTestRun, &bytes);
+  EXPECT_EQ(Decode(bytes, &out), std::nullopt);
+  r.trajectories[0].observations.depth.clear();  // neither
+  Encode(r, testing::kTestRun, &bytes);
+  EXPECT_EQ(Decode(bytes, &out), RejectReason::kShapeMismatch);
+  r = MakeRollout(&rng, ObsKind::kFeatures, 1, 4, 0, 8);
+  r.trajectories[0].observations.depth.assign(4, 1);  // features carry no frames
   Encode(r, testing::kTestRun, &bytes);
   EXPECT_EQ(Decode(bytes, &out), RejectReason::kShapeMismatch);
 

@@ -77,6 +77,17 @@ Rollout MakeRollout(Rng* rng, ObsKind kind, int trajectories, int steps, int sid
   return r;
 }
 
+Rollout MakeDepthRollout(Rng* rng, bool rgb, int trajectories, int steps, int side) {
+  Rollout r = MakeRollout(rng, ObsKind::kPixels, trajectories, steps, side);
+  for (Trajectory& t : r.trajectories) {
+    Observations& o = t.observations;
+    if (!rgb) o.pixels.clear();
+    o.depth.resize(size_t(steps) * side * side);
+    for (uint16_t& d : o.depth) d = static_cast<uint16_t>(rng->UniformInt(65536));
+  }
+  return r;
+}
+
 Weights MakeWeights(Rng* rng, size_t parameters, uint64_t version) {
   Weights w;
   w.version = version;

@@ -23,6 +23,9 @@ Task MakeTask(Rng* rng);
 // side x side RGB pixels (kind kPixels) or `dim`-float features (kFeatures).
 Rollout MakeRollout(Rng* rng, ObsKind kind, int trajectories, int steps, int side = 64,
                     int dim = 128);
+// The same with frames that carry 16-bit depth: with RGB too (`rgb`) or
+// depth alone (model.inputs rgbd or depth).
+Rollout MakeDepthRollout(Rng* rng, bool rgb, int trajectories, int steps, int side = 64);
 Weights MakeWeights(Rng* rng, size_t parameters, uint64_t version);
 Status MakeStatus(Rng* rng);
 Control MakeControl(Rng* rng);
