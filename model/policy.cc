@@ -28,7 +28,7 @@ void DepthToWire(std::span<const float> metres, double max_depth_m, uint16_t* ou
   for (size_t i = 0; i < metres.size(); ++i) {
     // NaN (never rendered, but never trusted either) reads as the nearest.
     const float d = std::isnan(metres[i]) ? 0.f : metres[i];
-    out[i] = static_cast<uint16_t>(std::clamp(d * scale, 0.f, 65535.f) + 0.5f);  // rounded
+    out[i] = static_cast<uint16_t>(std::lround(std::clamp(d * scale, 0.f, 65535.f)));
   }
 }
 

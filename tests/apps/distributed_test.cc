@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -407,7 +409,7 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
   Rng rng = Rng::Stream(23, "chaos", 0);
   const std::vector<int> learner_kill_lines = {6, 13};
   int actor_kills = 0, learner_kills = 0, resumes = 0, at = 0, restarts = 0;
-  std::vector<long> rss;  // the learner's, sampled while it runs
+  std::vector<int64_t> rss;  // the learner's, sampled while it runs
   const auto deadline = Clock::now() + std::chrono::minutes(15);
   while (Clock::now() < deadline) {
     if (!learner.Alive()) {
@@ -494,9 +496,9 @@ TEST_F(DistributedTest, ChaosOfActorAndLearnerKillsEndsLikeTheUninterruptedRun) 
   // The learner's memory does not grow with the faults: the largest resident
   // size of the run's second half is within 25% of the first half's.
   ASSERT_GT(rss.size(), 10u);
-  const auto half = rss.begin() + static_cast<long>(rss.size() / 2);
-  const long first = *std::max_element(rss.begin(), half),
-             second = *std::max_element(half, rss.end());
+  const auto half = rss.begin() + static_cast<std::ptrdiff_t>(rss.size() / 2);
+  const int64_t first = *std::max_element(rss.begin(), half),
+                second = *std::max_element(half, rss.end());
   EXPECT_LE(second, first + first / 4)
       << "learner RSS " << first << " kB, then " << second << " kB";
 }

@@ -407,7 +407,7 @@ TEST_P(Conformance, StatusIsKeepLastAndNeverBlocks) {
   // Best-effort: a heartbeat repeated gets through.
   bool arrived = false;
   for (int k = 0; k < 100 && !arrived; ++k) {
-    s.episodes = static_cast<uint64_t>(n + k);
+    s.episodes = static_cast<uint64_t>(n) + static_cast<uint64_t>(k);
     ASSERT_EQ(w->Write(s, milliseconds(0)), WriteResult::kOk);
     arrived = r->Take(&s, milliseconds(50)) == ReadResult::kOk;
   }
